@@ -1,0 +1,167 @@
+//! Small dense factorisations in place on preallocated storage, for allocation-free
+//! dynamics (nalgebra's decompositions take their matrix by value).
+
+use nalgebra::DMatrix;
+
+/// The matrix handed to [`cholesky_in_place`] was not positive definite.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("matrix is not positive definite (pivot {pivot} = {value:e})")]
+pub struct NotPositiveDefinite {
+    /// Row of the failing pivot.
+    pub pivot: usize,
+    /// Its value before the square root.
+    pub value: f64,
+}
+
+/// Cholesky factor `A = L Lᵀ` of the leading n × n block, L written to the lower triangle.
+pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), NotPositiveDefinite> {
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return Err(NotPositiveDefinite { pivot: j, value: d });
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solve `L y = b` in place with L from [`cholesky_in_place`].
+pub fn forward_substitute(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Solve `Lᵀ x = y` in place.
+pub fn backward_substitute(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Solve `A x = b` in place given the Cholesky factor of A.
+pub fn cholesky_solve(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    forward_substitute(l, n, b);
+    backward_substitute(l, n, b);
+}
+
+/// Solve `K x = b` for a symmetric positive semi-definite K (leading n × n block,
+/// overwritten) by Cholesky with diagonal pivoting. Pivots below `rel_tol` × the
+/// largest diagonal are treated as zero: the matching unknowns are set to 0, which
+/// gives an exact solution when b lies in the range of K (redundant constraints).
+/// Returns the numerical rank. `b` is overwritten with x; `perm` needs length ≥ n.
+pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], perm: &mut [usize], rel_tol: f64) -> usize {
+    for (i, p) in perm.iter_mut().enumerate().take(n) {
+        *p = i;
+    }
+    let max_diag = (0..n).map(|i| k[(i, i)]).fold(0.0_f64, f64::max);
+    let tol = rel_tol * max_diag;
+    let mut rank = n;
+    for j in 0..n {
+        let mut p = j;
+        for i in j + 1..n {
+            if k[(i, i)] > k[(p, p)] {
+                p = i;
+            }
+        }
+        if !(k[(p, p)] > tol) {
+            rank = j;
+            break;
+        }
+        if p != j {
+            k.swap_rows(j, p);
+            k.swap_columns(j, p);
+            perm.swap(j, p);
+        }
+        let d = k[(j, j)].sqrt();
+        k[(j, j)] = d;
+        for i in j + 1..n {
+            k[(i, j)] /= d;
+        }
+        for c in j + 1..n {
+            let lc = k[(c, j)];
+            for r in c..n {
+                let v = k[(r, j)] * lc;
+                k[(r, c)] -= v;
+                k[(c, r)] = k[(r, c)];
+            }
+        }
+    }
+    // Permute b, solve on the leading rank × rank block, zero the rest, un-permute.
+    // perm[j] = original index at position j; apply in place via a cycle-free copy.
+    let mut tmp = [0.0f64; 64];
+    assert!(n <= tmp.len(), "semidefinite_solve supports at most 64 unknowns");
+    for j in 0..n {
+        tmp[j] = b[perm[j]];
+    }
+    forward_substitute(k, rank, &mut tmp[..rank]);
+    backward_substitute(k, rank, &mut tmp[..rank]);
+    for v in tmp.iter_mut().take(n).skip(rank) {
+        *v = 0.0;
+    }
+    for j in 0..n {
+        b[perm[j]] = tmp[j];
+    }
+    rank
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn cholesky_solves_spd_system() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+        let x = [1.0, -2.0, 0.5];
+        let b = &a * DMatrix::from_column_slice(3, 1, &x);
+        let mut l = a.clone();
+        cholesky_in_place(&mut l, 3).unwrap();
+        let mut y = [b[0], b[1], b[2]];
+        cholesky_solve(&l, 3, &mut y);
+        for i in 0..3 {
+            assert_relative_eq!(y[i], x[i], epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn cholesky_rejects_indefinite() {
+        let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert_eq!(cholesky_in_place(&mut a, 2).unwrap_err().pivot, 1);
+    }
+
+    #[test]
+    fn semidefinite_solve_handles_redundant_rows() {
+        // K = J Jᵀ with J having a repeated row: rank 2 of 3.
+        let j = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 2.0, 1.0, 0.0]);
+        let k = &j * j.transpose();
+        let x_true = DMatrix::from_column_slice(3, 1, &[0.3, -0.7, 0.0]);
+        let b = &k * &x_true;
+        let mut kk = k.clone();
+        let mut x = [b[0], b[1], b[2]];
+        let mut perm = [0; 3];
+        let rank = semidefinite_solve(&mut kk, 3, &mut x, &mut perm, 1e-10);
+        assert_eq!(rank, 2);
+        let xs = DMatrix::from_column_slice(3, 1, &x);
+        assert_relative_eq!(&k * xs, b, epsilon = 1e-12);
+    }
+}

@@ -1,0 +1,497 @@
+//! Screw theory on SE(3) in the (ω, v) convention of thesis §4.4 (Lynch & Park).
+//!
+//! Twists `V = (ω, v)` and wrenches `F = (τ, f)` are 6-vectors with the angular
+//! part first. A [`Pose`] `T_ab` is the configuration of frame {b} in frame {a}:
+//! it maps coordinates in {b} to coordinates in {a}.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// A twist (ω, v): angular then linear velocity, rad/s and m/s.
+pub type Twist = Vector6<f64>;
+/// A wrench (τ, f): moment then force, N·m and N.
+pub type Wrench = Vector6<f64>;
+
+/// Angular part of a twist or wrench.
+#[inline]
+pub fn angular(x: &Vector6<f64>) -> Vector3<f64> {
+    Vector3::new(x[0], x[1], x[2])
+}
+
+/// Linear part of a twist or wrench.
+#[inline]
+pub fn linear(x: &Vector6<f64>) -> Vector3<f64> {
+    Vector3::new(x[3], x[4], x[5])
+}
+
+/// Stack an angular and a linear part into a 6-vector.
+#[inline]
+pub fn stack(a: &Vector3<f64>, l: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a[0], a[1], a[2], l[0], l[1], l[2])
+}
+
+/// Skew-symmetric matrix `[w]` with `[w] x = w × x`.
+#[inline]
+pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+}
+
+/// A rigid transform `T = (R, p)` in SE(3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Rotation matrix R (orthonormal, det +1).
+    pub rot: Matrix3<f64>,
+    /// Translation p, m.
+    pub trans: Vector3<f64>,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl Pose {
+    /// The identity transform.
+    pub fn identity() -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            trans: Vector3::zeros(),
+        }
+    }
+
+    /// A transform from rotation and translation.
+    pub fn new(rot: Matrix3<f64>, trans: Vector3<f64>) -> Self {
+        Self { rot, trans }
+    }
+
+    /// A pure translation.
+    pub fn from_translation(p: Vector3<f64>) -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            trans: p,
+        }
+    }
+
+    /// SDF/URDF pose convention: translation, then roll–pitch–yaw as fixed-axis
+    /// rotations about x, y, z (R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+    pub fn from_xyz_rpy(xyz: Vector3<f64>, rpy: Vector3<f64>) -> Self {
+        let rz = so3_exp(&(Vector3::z() * rpy[2]));
+        let ry = so3_exp(&(Vector3::y() * rpy[1]));
+        let rx = so3_exp(&(Vector3::x() * rpy[0]));
+        Self {
+            rot: rz * ry * rx,
+            trans: xyz,
+        }
+    }
+
+    /// Composition `self · other`.
+    #[inline]
+    pub fn compose(&self, other: &Pose) -> Pose {
+        Pose {
+            rot: self.rot * other.rot,
+            trans: self.rot * other.trans + self.trans,
+        }
+    }
+
+    /// The inverse transform `(Rᵀ, −Rᵀp)`.
+    #[inline]
+    pub fn inverse(&self) -> Pose {
+        let rt = self.rot.transpose();
+        Pose {
+            rot: rt,
+            trans: -(rt * self.trans),
+        }
+    }
+
+    /// Map a point from the local frame to the reference frame.
+    #[inline]
+    pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rot * p + self.trans
+    }
+
+    /// Adjoint map `[Ad_T]`, thesis Eq. 4.23.
+    pub fn adjoint(&self) -> Matrix6<f64> {
+        let mut ad = Matrix6::zeros();
+        let pr = skew(&self.trans) * self.rot;
+        ad.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        ad.fixed_view_mut::<3, 3>(3, 0).copy_from(&pr);
+        ad.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rot);
+        ad
+    }
+
+    /// `[Ad_T] V` without forming the 6×6 matrix, thesis Eq. 4.23.
+    #[inline]
+    pub fn act_twist(&self, v: &Twist) -> Twist {
+        let w = self.rot * angular(v);
+        let lin = self.trans.cross(&w) + self.rot * linear(v);
+        stack(&w, &lin)
+    }
+
+    /// `[Ad_T]⁻¹ V = [Ad_{T⁻¹}] V`.
+    #[inline]
+    pub fn inv_act_twist(&self, v: &Twist) -> Twist {
+        let rt = self.rot.transpose();
+        let w = angular(v);
+        let wl = rt * w;
+        let lin = rt * (linear(v) - self.trans.cross(&w));
+        stack(&wl, &lin)
+    }
+
+    /// Co-adjoint `[Ad_T]ᵀ F`: a wrench in the reference frame expressed in the
+    /// local frame (Eq. 4.24 uses it to pull a child's wrench to its parent).
+    #[inline]
+    pub fn coadjoint_wrench(&self, f: &Wrench) -> Wrench {
+        let rt = self.rot.transpose();
+        let m = angular(f);
+        let fl = linear(f);
+        let tau = rt * (m - self.trans.cross(&fl));
+        stack(&tau, &(rt * fl))
+    }
+
+    /// `[Ad_{T⁻¹}]ᵀ F`: a wrench in the local frame expressed in the reference frame.
+    #[inline]
+    pub fn inv_coadjoint_wrench(&self, f: &Wrench) -> Wrench {
+        let fl = self.rot * linear(f);
+        let m = self.rot * angular(f) + self.trans.cross(&fl);
+        stack(&m, &fl)
+    }
+
+    /// 4×4 homogeneous matrix, for display and tests.
+    pub fn to_homogeneous(&self) -> nalgebra::Matrix4<f64> {
+        let mut h = nalgebra::Matrix4::identity();
+        h.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        h.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.trans);
+        h
+    }
+}
+
+impl std::ops::Mul for Pose {
+    type Output = Pose;
+    fn mul(self, rhs: Pose) -> Pose {
+        self.compose(&rhs)
+    }
+}
+
+/// Lie bracket matrix `[ad_V]`, thesis Eq. 4.19.
+pub fn ad_matrix(v: &Twist) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    let w = skew(&angular(v));
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
+    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(&linear(v)));
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
+    m
+}
+
+/// Lie bracket `[ad_V] W`, thesis Eq. 4.19, without forming the matrix.
+#[inline]
+pub fn ad_twist(v: &Twist, w: &Twist) -> Twist {
+    let (vw, vv) = (angular(v), linear(v));
+    let (ww, wv) = (angular(w), linear(w));
+    stack(&vw.cross(&ww), &(vv.cross(&ww) + vw.cross(&wv)))
+}
+
+/// `[ad_V]ᵀ F`, the co-adjoint action of a twist on a wrench (Eq. 4.24).
+#[inline]
+pub fn ad_transpose_wrench(v: &Twist, f: &Wrench) -> Wrench {
+    let (vw, vv) = (angular(v), linear(v));
+    let (m, fl) = (angular(f), linear(f));
+    // [ω]ᵀ = −[ω]: (−ω×m − v×f, −ω×f)
+    stack(&(-vw.cross(&m) - vv.cross(&fl)), &(-vw.cross(&fl)))
+}
+
+/// Rodrigues' formula: `exp([ω])` for a rotation vector ω (Lynch & Park Eq. 3.51).
+pub fn so3_exp(w: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = w.norm_squared();
+    let k = skew(w);
+    let (a, b) = if theta2 < 1e-12 {
+        (1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0)
+    } else {
+        let t = theta2.sqrt();
+        (t.sin() / t, (1.0 - t.cos()) / theta2)
+    };
+    Matrix3::identity() + k * a + k * k * b
+}
+
+/// Matrix logarithm of a rotation: the rotation vector ω with |ω| ∈ [0, π].
+pub fn so3_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let cos_t = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = cos_t.acos();
+    let vee = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    if theta < 1e-6 {
+        // sin θ/θ ≈ 1 − θ²/6
+        return vee * (0.5 / (1.0 - theta * theta / 6.0));
+    }
+    if std::f64::consts::PI - theta < 1e-4 {
+        // Near π the antisymmetric part vanishes; use the symmetric part R = 2nnᵀ − I.
+        let b = (r + Matrix3::identity()) * 0.5;
+        let mut i = 0;
+        for k in 1..3 {
+            if b[(k, k)] > b[(i, i)] {
+                i = k;
+            }
+        }
+        let mut n = b.column(i).into_owned() / b[(i, i)].max(1e-300).sqrt();
+        n /= n.norm();
+        // Fix the sign with the small antisymmetric part when it is informative.
+        if n.dot(&vee) < 0.0 {
+            n = -n;
+        }
+        return n * theta;
+    }
+    vee * (theta / (2.0 * theta.sin()))
+}
+
+/// `exp([S]θ)` for a twist ξ = Sθ (Lynch & Park Prop. 3.25).
+pub fn se3_exp(xi: &Twist) -> Pose {
+    let w = angular(xi);
+    let v = linear(xi);
+    let theta2 = w.norm_squared();
+    let k = skew(&w);
+    let (b, c) = if theta2 < 1e-12 {
+        (0.5 - theta2 / 24.0, 1.0 / 6.0 - theta2 / 120.0)
+    } else {
+        let t = theta2.sqrt();
+        ((1.0 - t.cos()) / theta2, (t - t.sin()) / (theta2 * t))
+    };
+    let g = Matrix3::identity() + k * b + k * k * c;
+    Pose {
+        rot: so3_exp(&w),
+        trans: g * v,
+    }
+}
+
+/// Matrix logarithm of SE(3): the twist ξ with `exp([ξ]) = T`, |ω| ≤ π.
+pub fn se3_log(t: &Pose) -> Twist {
+    let w = so3_log(&t.rot);
+    let theta2 = w.norm_squared();
+    let k = skew(&w);
+    // G⁻¹ = I − ½[ω] + (1/θ² − (1+cos θ)/(2θ sin θ)) [ω]²
+    let c = if theta2 < 1e-10 {
+        1.0 / 12.0 + theta2 / 720.0
+    } else {
+        let th = theta2.sqrt();
+        1.0 / theta2 - (1.0 + th.cos()) / (2.0 * th * th.sin())
+    };
+    let ginv = Matrix3::identity() - k * 0.5 + k * k * c;
+    stack(&w, &(ginv * t.trans))
+}
+
+/// Spatial inertia of a rigid body about a frame {b}, thesis Eq. 4.18,
+/// generalised to a centre of mass `com` offset from the frame origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialInertia {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in {b}, m.
+    pub com: Vector3<f64>,
+    /// Rotational inertia about the centre of mass, in {b} axes, kg·m².
+    pub inertia_com: Matrix3<f64>,
+}
+
+impl SpatialInertia {
+    /// A body of `mass` with its centre of mass at `com` and inertia `inertia_com` there.
+    pub fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
+        Self {
+            mass,
+            com,
+            inertia_com,
+        }
+    }
+
+    /// The 6×6 matrix `G = [[I_c + m[c][c]ᵀ, m[c]], [m[c]ᵀ, mI]]`; Eq. 4.18 when c = 0.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let c = skew(&self.com);
+        let mut g = Matrix6::zeros();
+        let top_left = self.inertia_com + c * c.transpose() * self.mass;
+        g.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
+        g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(c * self.mass));
+        g.fixed_view_mut::<3, 3>(3, 0).copy_from(&(c.transpose() * self.mass));
+        g.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        g
+    }
+
+    /// Momentum `G V` without forming the 6×6 matrix.
+    #[inline]
+    pub fn momentum(&self, v: &Twist) -> Wrench {
+        let w = angular(v);
+        let p = (linear(v) + w.cross(&self.com)) * self.mass; // m (v − c×ω)
+        let h = self.inertia_com * w + self.com.cross(&p);
+        stack(&h, &p)
+    }
+
+    /// Kinetic energy ½ Vᵀ G V, J.
+    pub fn kinetic_energy(&self, v: &Twist) -> f64 {
+        0.5 * v.dot(&self.momentum(v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    fn vec3() -> impl Strategy<Value = Vector3<f64>> {
+        (-3.0..3.0f64, -3.0..3.0f64, -3.0..3.0f64).prop_map(|(a, b, c)| Vector3::new(a, b, c))
+    }
+    fn twist() -> impl Strategy<Value = Twist> {
+        (vec3(), vec3()).prop_map(|(a, b)| stack(&a, &b))
+    }
+    /// Rotation vectors with |ω| < π, so that log is the inverse of exp.
+    fn small_twist() -> impl Strategy<Value = Twist> {
+        (vec3(), vec3()).prop_map(|(a, b)| {
+            let n = a.norm();
+            let a = if n > 3.0 { a * (3.0 / n) } else { a };
+            stack(&a, &b)
+        })
+    }
+    fn pose() -> impl Strategy<Value = Pose> {
+        twist().prop_map(|x| se3_exp(&x))
+    }
+
+    fn hat(v: &Twist) -> nalgebra::Matrix4<f64> {
+        let mut m = nalgebra::Matrix4::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&skew(&angular(v)));
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&linear(v));
+        m
+    }
+
+    /// Matrix exponential by scaling and squaring a Taylor series, independent of Rodrigues.
+    fn expm(a: &nalgebra::Matrix4<f64>) -> nalgebra::Matrix4<f64> {
+        let s = 10;
+        let x = a / f64::from(1 << s);
+        let mut term = nalgebra::Matrix4::identity();
+        let mut sum = nalgebra::Matrix4::identity();
+        for k in 1..20 {
+            term = term * x / k as f64;
+            sum += term;
+        }
+        for _ in 0..s {
+            sum = sum * sum;
+        }
+        sum
+    }
+
+    #[test]
+    fn skew_is_cross_product() {
+        let a = Vector3::new(1.0, -2.0, 0.5);
+        let b = Vector3::new(0.3, 0.7, -1.1);
+        assert_relative_eq!(skew(&a) * b, a.cross(&b), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn quarter_turn_about_z() {
+        let r = so3_exp(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        assert_relative_eq!(r * Vector3::x(), Vector3::y(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn log_near_pi_recovers_axis() {
+        let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+        for th in [std::f64::consts::PI - 1e-7, std::f64::consts::PI] {
+            let w = so3_log(&so3_exp(&(axis * th)));
+            assert_relative_eq!(so3_exp(&w), so3_exp(&(axis * th)), epsilon = 1e-9);
+            assert_relative_eq!(w.norm(), th, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn rpy_matches_fixed_axis_convention() {
+        let t = Pose::from_xyz_rpy(Vector3::zeros(), Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        assert_relative_eq!(t.rot * Vector3::x(), Vector3::y(), epsilon = 1e-15);
+        let t = Pose::from_xyz_rpy(Vector3::zeros(), Vector3::new(0.0, std::f64::consts::FRAC_PI_2, 0.0));
+        assert_relative_eq!(t.rot * Vector3::z(), Vector3::x(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn spatial_inertia_is_eq_4_18_at_com() {
+        let i = Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.3));
+        let g = SpatialInertia::new(2.0, Vector3::zeros(), i).matrix();
+        let mut expect = Matrix6::zeros();
+        expect.fixed_view_mut::<3, 3>(0, 0).copy_from(&i);
+        expect.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * 2.0));
+        assert_relative_eq!(g, expect, epsilon = 1e-15);
+    }
+
+    proptest! {
+        #[test]
+        fn se3_exp_matches_series(x in twist()) {
+            let t = se3_exp(&x);
+            prop_assert!((t.to_homogeneous() - expm(&hat(&x))).norm() < 1e-9);
+        }
+
+        #[test]
+        fn se3_log_inverts_exp(x in small_twist()) {
+            let back = se3_log(&se3_exp(&x));
+            prop_assert!((back - x).norm() < 1e-8 * (1.0 + x.norm()));
+        }
+
+        #[test]
+        fn so3_exp_is_rotation(w in vec3()) {
+            let r = so3_exp(&w);
+            prop_assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-12);
+            prop_assert!((r.determinant() - 1.0).abs() < 1e-12);
+        }
+
+        #[test]
+        fn adjoint_is_conjugation(t in pose(), v in twist()) {
+            // [Ad_T V] = T [V] T⁻¹
+            let lhs = hat(&t.act_twist(&v));
+            let th = t.to_homogeneous();
+            let rhs = th * hat(&v) * th.try_inverse().unwrap();
+            prop_assert!((lhs - rhs).norm() < 1e-9);
+            prop_assert!((t.adjoint() * v - t.act_twist(&v)).norm() < 1e-10);
+        }
+
+        #[test]
+        fn adjoint_is_homomorphism(a in pose(), b in pose(), v in twist()) {
+            let lhs = a.compose(&b).adjoint();
+            let rhs = a.adjoint() * b.adjoint();
+            prop_assert!((lhs - rhs).norm() < 1e-9);
+            prop_assert!((a.inverse().adjoint() - a.adjoint().try_inverse().unwrap()).norm() < 1e-8);
+            prop_assert!((a.inv_act_twist(&a.act_twist(&v)) - v).norm() < 1e-10);
+        }
+
+        #[test]
+        fn coadjoint_preserves_power(t in pose(), v in twist(), f in twist()) {
+            // Power is frame-independent: (Ad_T V)·F = V·(Ad_Tᵀ F).
+            let p1 = t.act_twist(&v).dot(&f);
+            let p2 = v.dot(&t.coadjoint_wrench(&f));
+            prop_assert!((p1 - p2).abs() < 1e-9 * (1.0 + p1.abs()));
+            prop_assert!((t.adjoint().transpose() * f - t.coadjoint_wrench(&f)).norm() < 1e-10);
+            prop_assert!((t.inv_coadjoint_wrench(&t.coadjoint_wrench(&f)) - f).norm() < 1e-10);
+        }
+
+        #[test]
+        fn ad_is_lie_bracket(v in twist(), w in twist()) {
+            // [ad_V]W = [V][W] − [W][V] and antisymmetry.
+            let lhs = hat(&ad_twist(&v, &w));
+            let rhs = hat(&v) * hat(&w) - hat(&w) * hat(&v);
+            prop_assert!((lhs - rhs).norm() < 1e-10);
+            prop_assert!((ad_twist(&v, &w) + ad_twist(&w, &v)).norm() < 1e-10);
+            prop_assert!((ad_matrix(&v) * w - ad_twist(&v, &w)).norm() < 1e-10);
+            prop_assert!((ad_matrix(&v).transpose() * w - ad_transpose_wrench(&v, &w)).norm() < 1e-10);
+        }
+
+        #[test]
+        fn adjoint_intertwines_bracket(t in pose(), v in twist(), w in twist()) {
+            // Ad_T [ad_V] W = [ad_{Ad_T V}] Ad_T W
+            let lhs = t.act_twist(&ad_twist(&v, &w));
+            let rhs = ad_twist(&t.act_twist(&v), &t.act_twist(&w));
+            prop_assert!((lhs - rhs).norm() < 1e-9);
+        }
+
+        #[test]
+        fn momentum_matches_matrix(m in 0.1..5.0f64, c in vec3(), v in twist()) {
+            let i = Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.25));
+            let g = SpatialInertia::new(m, c, i);
+            prop_assert!((g.matrix() * v - g.momentum(&v)).norm() < 1e-10);
+            // Shifting the frame to the COM gives ½mv_c² + ½ωᵀI_cω.
+            let w = angular(&v);
+            let vc = linear(&v) + w.cross(&c);
+            let ke = 0.5 * m * vc.norm_squared() + 0.5 * w.dot(&(i * w));
+            prop_assert!((g.kinetic_energy(&v) - ke).abs() < 1e-9 * (1.0 + ke));
+        }
+    }
+}
