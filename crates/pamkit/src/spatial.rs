@@ -214,31 +214,33 @@ pub fn so3_exp(w: &Vector3<f64>) -> Matrix3<f64> {
 
 /// Matrix logarithm of a rotation: the rotation vector ω with |ω| ∈ [0, π].
 pub fn so3_log(r: &Matrix3<f64>) -> Vector3<f64> {
-    let cos_t = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let theta = cos_t.acos();
     let vee = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    // θ from atan2(sin, cos) stays accurate near 0 and π, where acos alone does not.
+    let sin_t = 0.5 * vee.norm();
+    let cos_t = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0);
+    let theta = sin_t.atan2(cos_t);
     if theta < 1e-6 {
         // sin θ/θ ≈ 1 − θ²/6
         return vee * (0.5 / (1.0 - theta * theta / 6.0));
     }
-    if std::f64::consts::PI - theta < 1e-4 {
-        // Near π the antisymmetric part vanishes; use the symmetric part R = 2nnᵀ − I.
-        let b = (r + Matrix3::identity()) * 0.5;
+    if std::f64::consts::PI - theta < 1e-3 {
+        // Near π the antisymmetric part vanishes; use nnᵀ = ((R + Rᵀ)/2 − cos θ I)/(1 − cos θ).
+        let nn = ((r + r.transpose()) * 0.5 - Matrix3::identity() * cos_t) / (1.0 - cos_t);
         let mut i = 0;
         for k in 1..3 {
-            if b[(k, k)] > b[(i, i)] {
+            if nn[(k, k)] > nn[(i, i)] {
                 i = k;
             }
         }
-        let mut n = b.column(i).into_owned() / b[(i, i)].max(1e-300).sqrt();
+        let mut n = nn.column(i).into_owned() / nn[(i, i)].max(1e-300).sqrt();
         n /= n.norm();
-        // Fix the sign with the small antisymmetric part when it is informative.
+        // The small antisymmetric part still fixes the sign of the axis.
         if n.dot(&vee) < 0.0 {
             n = -n;
         }
         return n * theta;
     }
-    vee * (theta / (2.0 * theta.sin()))
+    vee * (theta / (2.0 * sin_t))
 }
 
 /// `exp([S]θ)` for a twist ξ = Sθ (Lynch & Park Prop. 3.25).

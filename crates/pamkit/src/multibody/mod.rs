@@ -9,6 +9,7 @@ pub mod forward;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
+pub mod stance;
 pub mod workspace;
 
 pub use contact::*;
@@ -17,4 +18,5 @@ pub use forward::*;
 pub use kinematics::*;
 pub use model::*;
 pub use rnea::*;
+pub use stance::*;
 pub use workspace::*;

@@ -1,0 +1,3 @@
+//! Robots built into pamkit, embedded so every command runs with no files.
+
+pub mod jumping;
