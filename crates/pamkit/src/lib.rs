@@ -6,7 +6,12 @@
 //! [`spatial`] and [`linalg`] (math); [`multibody`] (physics); [`description`]
 //! (robot files); [`robots`] (built-in robots).
 
+// Dense kernels index several arrays with one counter; iterators would obscure the maths.
+#![allow(clippy::needless_range_loop)]
+
+pub mod description;
 pub mod linalg;
 pub mod multibody;
+pub mod robots;
 pub mod spatial;
 pub mod units;

@@ -20,7 +20,7 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), NotPositi
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || d.is_infinite() {
             return Err(NotPositiveDefinite { pivot: j, value: d });
         }
         let d = d.sqrt();
@@ -83,7 +83,7 @@ pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], perm: &
                 p = i;
             }
         }
-        if !(k[(p, p)] > tol) {
+        if k[(p, p)].is_nan() || k[(p, p)] <= tol {
             rank = j;
             break;
         }

@@ -293,11 +293,7 @@ pub struct SpatialInertia {
 impl SpatialInertia {
     /// A body of `mass` with its centre of mass at `com` and inertia `inertia_com` there.
     pub fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
-        Self {
-            mass,
-            com,
-            inertia_com,
-        }
+        Self { mass, com, inertia_com }
     }
 
     /// The 6×6 matrix `G = [[I_c + m[c][c]ᵀ, m[c]], [m[c]ᵀ, mI]]`; Eq. 4.18 when c = 0.
@@ -320,6 +316,35 @@ impl SpatialInertia {
         let p = (linear(v) + w.cross(&self.com)) * self.mass; // m (v − c×ω)
         let h = self.inertia_com * w + self.com.cross(&p);
         stack(&h, &p)
+    }
+
+    /// The same body described in a frame {a}, given `t` = the pose of {b} in {a}
+    /// (equal to `Ad_{T⁻¹}ᵀ G Ad_{T⁻¹}` but without 6×6 products).
+    pub fn transformed(&self, t: &Pose) -> SpatialInertia {
+        SpatialInertia {
+            mass: self.mass,
+            com: t.transform_point(&self.com),
+            inertia_com: t.rot * self.inertia_com * t.rot.transpose(),
+        }
+    }
+
+    /// The inertia of two bodies rigidly joined (both in the same frame): masses add,
+    /// centres of mass average, and rotational inertias add by the parallel-axis theorem.
+    pub fn combined(&self, other: &SpatialInertia) -> SpatialInertia {
+        let mass = self.mass + other.mass;
+        if mass <= 0.0 {
+            return *self;
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |b: &SpatialInertia| {
+            let d = b.com - com;
+            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * b.mass
+        };
+        SpatialInertia {
+            mass,
+            com,
+            inertia_com: self.inertia_com + other.inertia_com + shift(self) + shift(other),
+        }
     }
 
     /// Kinetic energy ½ Vᵀ G V, J.
@@ -412,7 +437,9 @@ mod tests {
         let g = SpatialInertia::new(2.0, Vector3::zeros(), i).matrix();
         let mut expect = Matrix6::zeros();
         expect.fixed_view_mut::<3, 3>(0, 0).copy_from(&i);
-        expect.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * 2.0));
+        expect
+            .fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * 2.0));
         assert_relative_eq!(g, expect, epsilon = 1e-15);
     }
 
@@ -482,6 +509,17 @@ mod tests {
             let lhs = t.act_twist(&ad_twist(&v, &w));
             let rhs = ad_twist(&t.act_twist(&v), &t.act_twist(&w));
             prop_assert!((lhs - rhs).norm() < 1e-9);
+        }
+
+        #[test]
+        fn transformed_and_combined_match_matrix_algebra(t in pose(), c1 in vec3(), c2 in vec3()) {
+            let a = SpatialInertia::new(1.3, c1, Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.25)));
+            let b = SpatialInertia::new(0.4, c2, Matrix3::from_diagonal(&Vector3::new(0.05, 0.03, 0.04)));
+            let ad = t.inverse().adjoint();
+            let expect = ad.transpose() * a.matrix() * ad;
+            prop_assert!((a.transformed(&t).matrix() - expect).norm() < 1e-9 * (1.0 + expect.norm()));
+            let sum = a.matrix() + b.matrix();
+            prop_assert!((a.combined(&b).matrix() - sum).norm() < 1e-9 * (1.0 + sum.norm()));
         }
 
         #[test]

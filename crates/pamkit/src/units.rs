@@ -86,11 +86,7 @@ impl Dimension {
             D::Time => ("time", "s", r#""0.01 s" or "150 ms""#),
             D::Angle => ("angle", "rad", r#""1.2 rad" or "60 deg""#),
             D::Stiffness => ("stiffness", "N/m", r#""500 N/m" or "10 N/cm""#),
-            D::TorsionalStiffness => (
-                "torsional stiffness",
-                "N·m/rad",
-                r#""2 N·m/rad" or "0.05 N·m/deg""#,
-            ),
+            D::TorsionalStiffness => ("torsional stiffness", "N·m/rad", r#""2 N·m/rad" or "0.05 N·m/deg""#),
             D::Volume => ("volume", "m³", r#""42.43 cm³" or "0.5 L""#),
             D::Slope => ("slope", "m/rad", r#""2 cm/rad" or "0.3 mm/deg""#),
             D::Force => ("force", "N", r#""120 N" or "25 lbf""#),
@@ -404,11 +400,7 @@ fn fraction(s: &str, i: usize) -> Option<(f64, f64, usize)> {
     if end == slash + 1 {
         return None;
     }
-    Some((
-        s[i..slash].parse().ok()?,
-        s[slash + 1..end].parse().ok()?,
-        end,
-    ))
+    Some((s[i..slash].parse().ok()?, s[slash + 1..end].parse().ok()?, end))
 }
 
 /// Split a trimmed, non-empty string into its signed number and the (trimmed) unit text.
@@ -419,11 +411,7 @@ fn split_number(s: &str) -> Result<(f64, &str), NumError> {
         Some(b'+') => (false, 1),
         _ => (false, 0),
     };
-    let word_end = start
-        + b[start..]
-            .iter()
-            .take_while(|c| c.is_ascii_alphabetic())
-            .count();
+    let word_end = start + b[start..].iter().take_while(|c| c.is_ascii_alphabetic()).count();
     if ["nan", "inf", "infinity"]
         .iter()
         .any(|w| s[start..word_end].eq_ignore_ascii_case(w))
@@ -457,9 +445,7 @@ fn split_number(s: &str) -> Result<(f64, &str), NumError> {
         let after_ws = int_end + s[int_end..].len() - s[int_end..].trim_start().len();
         let frac = match fraction(s, start) {
             Some((n, d, e)) => Some((0.0, n, d, e)),
-            None if after_ws > int_end => {
-                fraction(s, after_ws).map(|(n, d, e)| (magnitude, n, d, e))
-            }
+            None if after_ws > int_end => fraction(s, after_ws).map(|(n, d, e)| (magnitude, n, d, e)),
             None => None,
         };
         if let Some((whole, num, den, e)) = frac {
@@ -649,26 +635,15 @@ mod tests {
 
     #[test]
     fn wrappers_and_conversions() {
-        assert_relative_eq!(
-            parse_length("3/16 in").unwrap(),
-            0.0047625,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(parse_length("3/16 in").unwrap(), 0.0047625, max_relative = 1e-12);
         assert_relative_eq!(parse_pressure_abs("550 kPa").unwrap(), 651_325.0);
-        assert_relative_eq!(
-            parse_angle("60 deg").unwrap(),
-            PI / 3.0,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(parse_angle("60 deg").unwrap(), PI / 3.0, max_relative = 1e-12);
         assert_relative_eq!(parse_time("150 ms").unwrap(), 0.15, max_relative = 1e-12);
         assert_eq!(gauge_to_abs(0.0), ATMOSPHERIC_PRESSURE);
         assert_eq!(abs_to_gauge(ATMOSPHERIC_PRESSURE), 0.0);
         assert_eq!(psi_to_pa(1.0), 6894.757293168361);
         assert_relative_eq!(pa_to_psi(psi_to_pa(65.0)), 65.0, max_relative = 1e-15);
-        assert_relative_eq!(
-            gauge_to_abs(psi_to_pa(65.0)),
-            parse_pressure_abs("65 psi").unwrap()
-        );
+        assert_relative_eq!(gauge_to_abs(psi_to_pa(65.0)), parse_pressure_abs("65 psi").unwrap());
     }
 
     #[test]
@@ -680,12 +655,8 @@ mod tests {
                 D::Length,
                 |e| matches!(e, UnitError::UnknownUnit { unit, .. } if unit == "furlong"),
             ),
-            ("65 PSI", D::Pressure, |e| {
-                matches!(e, UnitError::UnknownUnit { .. })
-            }),
-            ("5 m·s", D::Time, |e| {
-                matches!(e, UnitError::UnknownUnit { .. })
-            }),
+            ("65 PSI", D::Pressure, |e| matches!(e, UnitError::UnknownUnit { .. })),
+            ("5 m·s", D::Time, |e| matches!(e, UnitError::UnknownUnit { .. })),
             ("3 kg", D::Length, |e| {
                 matches!(
                     e,
@@ -697,13 +668,7 @@ mod tests {
                 )
             }),
             ("2 N·m", D::TorsionalStiffness, |e| {
-                matches!(
-                    e,
-                    UnitError::WrongDimension {
-                        found: D::Torque,
-                        ..
-                    }
-                )
+                matches!(e, UnitError::WrongDimension { found: D::Torque, .. })
             }),
             ("5 %", D::Length, |e| {
                 matches!(
@@ -717,45 +682,21 @@ mod tests {
             ("3 m", D::Dimensionless, |e| {
                 matches!(e, UnitError::WrongDimension { .. })
             }),
-            ("abc", D::Pressure, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("1.2.3 m", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("1 3 in", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("3/ in", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("1.5/2 in", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("--3 m", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            (". m", D::Length, |e| {
-                matches!(e, UnitError::BadNumber { .. })
-            }),
-            ("1/0 in", D::Length, |e| {
-                matches!(e, UnitError::ZeroDenominator { .. })
-            }),
+            ("abc", D::Pressure, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("1.2.3 m", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("1 3 in", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("3/ in", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("1.5/2 in", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("--3 m", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            (". m", D::Length, |e| matches!(e, UnitError::BadNumber { .. })),
+            ("1/0 in", D::Length, |e| matches!(e, UnitError::ZeroDenominator { .. })),
             ("2 0/0 in", D::Length, |e| {
                 matches!(e, UnitError::ZeroDenominator { .. })
             }),
-            ("nan m", D::Length, |e| {
-                matches!(e, UnitError::NonFinite { .. })
-            }),
-            ("-inf", D::Length, |e| {
-                matches!(e, UnitError::NonFinite { .. })
-            }),
-            ("1e999 m", D::Length, |e| {
-                matches!(e, UnitError::NonFinite { .. })
-            }),
-            ("1e308 kPa", D::Pressure, |e| {
-                matches!(e, UnitError::NonFinite { .. })
-            }),
+            ("nan m", D::Length, |e| matches!(e, UnitError::NonFinite { .. })),
+            ("-inf", D::Length, |e| matches!(e, UnitError::NonFinite { .. })),
+            ("1e999 m", D::Length, |e| matches!(e, UnitError::NonFinite { .. })),
+            ("1e308 kPa", D::Pressure, |e| matches!(e, UnitError::NonFinite { .. })),
             ("", D::Length, |e| matches!(e, UnitError::Empty { .. })),
             ("   ", D::Angle, |e| matches!(e, UnitError::Empty { .. })),
             ("-200 psia", D::Pressure, |e| {
@@ -801,13 +742,7 @@ mod tests {
             for b in &UNITS[i + 1..] {
                 let (ca, cb) = (canonical(a.0), canonical(b.0));
                 assert_ne!(ca, cb, "{} vs {}", a.0, b.0);
-                assert_ne!(
-                    ca.replace('·', ""),
-                    cb.replace('·', ""),
-                    "{} vs {}",
-                    a.0,
-                    b.0
-                );
+                assert_ne!(ca.replace('·', ""), cb.replace('·', ""), "{} vs {}", a.0, b.0);
             }
             assert!(a.2.is_finite() && a.2 > 0.0, "{}", a.0);
             assert!(a.3 == Offset::None || a.1 == D::Pressure, "{}", a.0);
@@ -823,11 +758,7 @@ mod tests {
             assert!(!d.name().is_empty());
             // The SI unit is in the table with scale 1 (absolute form for pressure).
             if d != D::Dimensionless {
-                let si = if d == D::Pressure {
-                    "Pa abs"
-                } else {
-                    d.si_unit()
-                };
+                let si = if d == D::Pressure { "Pa abs" } else { d.si_unit() };
                 assert_eq!(parse(&format!("1 {si}"), d), Ok(1.0), "{d:?}");
             }
         }

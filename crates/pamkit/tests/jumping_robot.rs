@@ -41,7 +41,9 @@ fn q(model: &Model, name: &str) -> usize {
 fn random_config(model: &Model, rng: &mut Rng) -> Configuration {
     let mut c = model.neutral();
     let xi = rng.vec(6, 1.0);
-    c.base = c.base.compose(&se3_exp(&nalgebra::Vector6::from_column_slice(xi.as_slice())));
+    c.base = c
+        .base
+        .compose(&se3_exp(&nalgebra::Vector6::from_column_slice(xi.as_slice())));
     for x in c.q.iter_mut() {
         *x = rng.uniform(-1.5, 1.5);
     }
@@ -54,7 +56,11 @@ fn built_in_model_facts() {
     assert_eq!(model.n_links(), 5);
     assert_eq!(model.nv, 10);
     assert!(model.is_floating());
-    assert_relative_eq!(model.total_mass(), 2.0 * M_SHANK + 2.0 * M_THIGH + M_TORSO, epsilon = 1e-12);
+    assert_relative_eq!(
+        model.total_mass(),
+        2.0 * M_SHANK + 2.0 * M_THIGH + M_TORSO,
+        epsilon = 1e-12
+    );
     forward_kinematics(&model, &mut ws, &model.neutral());
     let torso = model.link_index("torso").unwrap();
     assert_relative_eq!(ws.pose[torso].trans, Vector3::new(0.0, 0.0, 2.0 * L), epsilon = 1e-12);
@@ -105,7 +111,9 @@ fn crouch_collapse_matches_virtual_work() {
     for deg in [15.0f64, 45.0, 60.0, 80.0] {
         let th = deg.to_radians();
         let c = jumping::crouch(&model, &mut ws, th).unwrap();
-        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &[0.0; 10], &feet).unwrap().clone();
+        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &[0.0; 10], &feet)
+            .unwrap()
+            .clone();
         let thdd = collapse_rate(th);
         assert_relative_eq!(qdd[q(&model, "knee_r")], 2.0 * thdd, max_relative = 1e-10);
         assert_relative_eq!(qdd[q(&model, "knee_l")], 2.0 * thdd, max_relative = 1e-10);
@@ -136,7 +144,9 @@ fn ground_reaction_balances_momentum() {
         assert!((&j * &v).norm() < 1e-10);
         let mut tau = rng.vec(10, 20.0);
         tau.rows_mut(0, 6).fill(0.0);
-        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice(), &feet).unwrap().clone();
+        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice(), &feet)
+            .unwrap()
+            .clone();
         let lam = ws.contact_force.rows(0, ws.contact_rows).into_owned();
         forward_acceleration(&model, &mut ws, &c, v.as_slice(), qdd.as_slice());
         let a_com = com_acceleration(&model, &ws);
@@ -164,7 +174,9 @@ fn free_fall_accelerates_com_at_g() {
         let v = rng.vec(10, 2.0);
         let mut tau = rng.vec(10, 5.0);
         tau.rows_mut(0, 6).fill(0.0);
-        let qdd = forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice()).unwrap().clone();
+        let qdd = forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice())
+            .unwrap()
+            .clone();
         forward_acceleration(&model, &mut ws, &c, v.as_slice(), qdd.as_slice());
         assert_relative_eq!(com_acceleration(&model, &ws), model.gravity, epsilon = 1e-10);
     }
@@ -178,7 +190,9 @@ fn rnea_inverts_forward_dynamics_and_crba_matches_rnea() {
         let c = random_config(&model, &mut rng);
         let v = rng.vec(10, 2.0);
         let tau = rng.vec(10, 5.0);
-        let qdd = forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice()).unwrap().clone();
+        let qdd = forward_dynamics(&model, &mut ws, &c, v.as_slice(), tau.as_slice())
+            .unwrap()
+            .clone();
         let back = rnea(&model, &mut ws, &c, v.as_slice(), qdd.as_slice(), None).clone();
         assert_relative_eq!(back, tau, epsilon = 1e-9);
         let m = mass_matrix(&model, &mut ws, &c).clone();
@@ -207,15 +221,22 @@ fn jacobians_match_finite_differences() {
         let link = model.link_index("shank_l").unwrap();
         let mut jb = DMatrix::zeros(6, 10);
         body_jacobian(&model, &ws, link, &mut jb);
-        assert_relative_eq!(jb.clone() * &v, DVector::from_column_slice(ws.twist[link].as_slice()), epsilon = 1e-12);
+        assert_relative_eq!(
+            jb.clone() * &v,
+            DVector::from_column_slice(ws.twist[link].as_slice()),
+            epsilon = 1e-12
+        );
         contact_jacobian(&model, &mut ws, v.as_slice(), &feet);
         let jc = ws.contact_jac.rows(0, 10).into_owned();
         let bias = ws.contact_bias.rows(0, 10).into_owned();
         let t0 = ws.pose[link];
-        let foot0: Vec<Vector3<f64>> = feet.iter().map(|&f| {
-            let k = &model.contacts[f];
-            ws.pose[k.link].transform_point(&k.point)
-        }).collect();
+        let foot0: Vec<Vector3<f64>> = feet
+            .iter()
+            .map(|&f| {
+                let k = &model.contacts[f];
+                ws.pose[k.link].transform_point(&k.point)
+            })
+            .collect();
         for k in 0..10 {
             let mut e = DVector::zeros(10);
             e[k] = 1.0;
@@ -225,12 +246,28 @@ fn jacobians_match_finite_differences() {
             integrate_configuration(&model, &mut cm, e.as_slice(), -eps);
             forward_kinematics(&model, &mut ws, &cp);
             let tp = ws.pose[link];
-            let fp: Vec<Vector3<f64>> = feet.iter().map(|&f| { let kk = &model.contacts[f]; ws.pose[kk.link].transform_point(&kk.point) }).collect();
+            let fp: Vec<Vector3<f64>> = feet
+                .iter()
+                .map(|&f| {
+                    let kk = &model.contacts[f];
+                    ws.pose[kk.link].transform_point(&kk.point)
+                })
+                .collect();
             forward_kinematics(&model, &mut ws, &cm);
             let tm = ws.pose[link];
-            let fm: Vec<Vector3<f64>> = feet.iter().map(|&f| { let kk = &model.contacts[f]; ws.pose[kk.link].transform_point(&kk.point) }).collect();
+            let fm: Vec<Vector3<f64>> = feet
+                .iter()
+                .map(|&f| {
+                    let kk = &model.contacts[f];
+                    ws.pose[kk.link].transform_point(&kk.point)
+                })
+                .collect();
             let fd = (se3_log(&t0.inverse().compose(&tp)) - se3_log(&t0.inverse().compose(&tm))) / (2.0 * eps);
-            assert_relative_eq!(jb.column(k).into_owned(), DVector::from_column_slice(fd.as_slice()), epsilon = 1e-7);
+            assert_relative_eq!(
+                jb.column(k).into_owned(),
+                DVector::from_column_slice(fd.as_slice()),
+                epsilon = 1e-7
+            );
             for (i, _) in feet.iter().enumerate() {
                 let fdp = (fp[i] - fm[i]) / (2.0 * eps);
                 for d in 0..3 {
@@ -268,7 +305,9 @@ fn squeeze_torques_cause_no_motion() {
     tau[q(&model, "hip_r")] = 2.0;
     tau[q(&model, "knee_l")] = 1.0;
     tau[q(&model, "hip_l")] = 2.0;
-    let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &tau, &feet).unwrap().clone();
+    let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &tau, &feet)
+        .unwrap()
+        .clone();
     assert!(qdd.norm() < 1e-10, "q̈ = {qdd}");
     assert!(ws.contact_force[0].abs() > 1.0, "the squeeze must push on the ground");
     assert_relative_eq!(ws.contact_force[0], -ws.contact_force[5], epsilon = 1e-10);
@@ -287,7 +326,11 @@ fn static_holding_torques_match_virtual_work() {
         let dv = -G * L * th.sin() * (M_SHANK + 3.0 * M_THIGH + 2.0 * M_TORSO);
         let names = model.q_names();
         for (k, name) in names.iter().enumerate() {
-            let expect = if name.starts_with("knee") { 2.0 * dv / 10.0 } else { -dv / 10.0 };
+            let expect = if name.starts_with("knee") {
+                2.0 * dv / 10.0
+            } else {
+                -dv / 10.0
+            };
             assert_relative_eq!(sol.joint_torque[k], expect, max_relative = 1e-8);
         }
         // Round trip: those torques hold the crouch still, each foot carrying half the weight.
@@ -295,7 +338,9 @@ fn static_holding_torques_match_virtual_work() {
         for k in 0..4 {
             tau[model.v_of_q(k)] = sol.joint_torque[k];
         }
-        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &tau, &feet).unwrap().clone();
+        let qdd = constrained_forward_dynamics(&model, &mut ws, &c, &[0.0; 10], &tau, &feet)
+            .unwrap()
+            .clone();
         assert!(qdd.norm() < 1e-9, "q̈ = {qdd}");
         assert_relative_eq!(ws.contact_force[2], model.total_mass() * G / 2.0, max_relative = 1e-10);
         assert_relative_eq!(ws.contact_force[7], model.total_mass() * G / 2.0, max_relative = 1e-10);
@@ -327,8 +372,12 @@ fn sdf_and_urdf_give_identical_dynamics() {
         let ms = mass_matrix(&sdf, &mut ws_s, &c).clone();
         let mu = mass_matrix(&urdf, &mut ws_u, &c).clone();
         assert_relative_eq!(ms, mu, epsilon = 1e-12);
-        let a = constrained_forward_dynamics(&sdf, &mut ws_s, &c, v.as_slice(), tau.as_slice(), &feet).unwrap().clone();
-        let b = constrained_forward_dynamics(&urdf, &mut ws_u, &c, v.as_slice(), tau.as_slice(), &feet).unwrap().clone();
+        let a = constrained_forward_dynamics(&sdf, &mut ws_s, &c, v.as_slice(), tau.as_slice(), &feet)
+            .unwrap()
+            .clone();
+        let b = constrained_forward_dynamics(&urdf, &mut ws_u, &c, v.as_slice(), tau.as_slice(), &feet)
+            .unwrap()
+            .clone();
         assert_relative_eq!(a, b, epsilon = 1e-9);
     }
     let _ = Pose::identity();

@@ -12,7 +12,11 @@ fn rod(name: &str, m: f64, l: f64) -> Link {
     let jt = m * l * l / 12.0;
     Link {
         name: name.into(),
-        inertia: SpatialInertia::new(m, Vector3::new(0.0, 0.0, -l / 2.0), Matrix3::from_diagonal(&Vector3::new(jt, jt, 1e-6 * jt))),
+        inertia: SpatialInertia::new(
+            m,
+            Vector3::new(0.0, 0.0, -l / 2.0),
+            Matrix3::from_diagonal(&Vector3::new(jt, jt, 1e-6 * jt)),
+        ),
     }
 }
 
@@ -30,7 +34,11 @@ fn revolute_y(name: &str, home: Pose) -> Joint {
 /// Two rods in series, pinned to the world at the origin, swinging in the x–z plane.
 fn double_pendulum(m1: f64, l1: f64, m2: f64, l2: f64) -> Model {
     let specs = vec![
-        LinkSpec { link: rod("upper", m1, l1), parent: None, joint: revolute_y("shoulder", Pose::identity()) },
+        LinkSpec {
+            link: rod("upper", m1, l1),
+            parent: None,
+            joint: revolute_y("shoulder", Pose::identity()),
+        },
         LinkSpec {
             link: rod("lower", m2, l2),
             parent: Some("upper".into()),
@@ -41,13 +49,20 @@ fn double_pendulum(m1: f64, l1: f64, m2: f64, l2: f64) -> Model {
 }
 
 fn config(q: &[f64]) -> Configuration {
-    Configuration { base: Pose::identity(), q: q.to_vec() }
+    Configuration {
+        base: Pose::identity(),
+        q: q.to_vec(),
+    }
 }
 
 #[test]
 fn single_pendulum_matches_closed_form() {
     let (m, l) = (0.7, 0.9);
-    let specs = vec![LinkSpec { link: rod("rod", m, l), parent: None, joint: revolute_y("pivot", Pose::identity()) }];
+    let specs = vec![LinkSpec {
+        link: rod("rod", m, l),
+        parent: None,
+        joint: revolute_y("pivot", Pose::identity()),
+    }];
     let model = Model::new("pendulum", specs, vec![]).unwrap();
     let mut ws = Workspace::new(&model);
     let i_pivot = m * l * l / 3.0;
@@ -65,7 +80,12 @@ fn double_pendulum_matches_lagrangian() {
     let mut ws = Workspace::new(&model);
     let (c1, c2) = (l1 / 2.0, l2 / 2.0);
     let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
-    for &(t1, t2, w1, w2) in &[(0.3, -0.7, 1.1, -0.4), (2.0, 1.0, -3.0, 2.0), (0.0, 0.0, 0.0, 0.0), (-1.4, 2.9, 0.5, 5.0)] {
+    for &(t1, t2, w1, w2) in &[
+        (0.3, -0.7, 1.1, -0.4),
+        (2.0, 1.0, -3.0, 2.0),
+        (0.0, 0.0, 0.0, 0.0),
+        (-1.4, 2.9, 0.5, 5.0),
+    ] {
         let q = config(&[t1, t2]);
         let m = mass_matrix(&model, &mut ws, &q).clone();
         let m11 = i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * f64::cos(t2));

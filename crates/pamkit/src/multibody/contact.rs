@@ -29,7 +29,10 @@ pub fn pin_normals(axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
 /// pin the moments about its two normal axes ([`pin_normals`]).
 pub fn contact_jacobian(model: &Model, ws: &mut Workspace, v: &[f64], active: &[usize]) {
     let rows = model.contact_rows(active);
-    assert!(rows <= ws.contact_jac.nrows(), "more contact rows than the workspace holds");
+    assert!(
+        rows <= ws.contact_jac.nrows(),
+        "more contact rows than the workspace holds"
+    );
     acceleration_pass(model, &ws.x_parent, &ws.twist, v, None, &Twist::zeros(), &mut ws.accel0);
     ws.contact_rows = rows;
     let Workspace {
@@ -232,7 +235,11 @@ pub fn contact_inverse_dynamics(
     let eps = 1e-10 * scale;
     // Project out what y can absorb; τ solves the rest in the least-norm sense.
     let (proj_at, proj_r) = if nb + m > 0 {
-        let pinv = a_y.clone().svd(true, true).pseudo_inverse(eps).unwrap_or_else(|_| DMatrix::zeros(nb + m, rows));
+        let pinv = a_y
+            .clone()
+            .svd(true, true)
+            .pseudo_inverse(eps)
+            .unwrap_or_else(|_| DMatrix::zeros(nb + m, rows));
         let p = DMatrix::identity(rows, rows) - &a_y * &pinv;
         (&p * &a_t, &p * &rhs)
     } else {
@@ -244,7 +251,10 @@ pub fn contact_inverse_dynamics(
         .unwrap_or_else(|_| DVector::zeros(nq));
     let rest = &rhs - &a_t * &tau;
     let y = if nb + m > 0 {
-        a_y.clone().svd(true, true).solve(&rest, eps).unwrap_or_else(|_| DVector::zeros(nb + m))
+        a_y.clone()
+            .svd(true, true)
+            .solve(&rest, eps)
+            .unwrap_or_else(|_| DVector::zeros(nb + m))
     } else {
         DVector::zeros(0)
     };
@@ -265,4 +275,19 @@ pub fn contact_inverse_dynamics(
         contact_force: y.rows(nb, m).into_owned(),
         residual,
     })
+}
+
+/// Degrees of freedom left when the `active` contacts are held at `config`:
+/// nv − rank(J) (e.g. 3 for the jumping robot with both feet pinned). Allocates.
+pub fn contact_mobility(model: &Model, ws: &mut Workspace, config: &Configuration, active: &[usize]) -> usize {
+    if active.is_empty() {
+        return model.nv;
+    }
+    let zero = vec![0.0; model.nv];
+    forward_velocity(model, ws, config, &zero);
+    contact_jacobian(model, ws, &zero, active);
+    let j = ws.contact_jac.rows(0, ws.contact_rows).into_owned();
+    let sv = j.singular_values();
+    let tol = 1e-9 * sv.max().max(1e-300);
+    model.nv - sv.iter().filter(|&&s| s > tol).count()
 }

@@ -18,14 +18,13 @@ pub fn mass_matrix<'w>(model: &Model, ws: &'w mut Workspace, config: &Configurat
 pub(crate) fn mass_matrix_from_kinematics(model: &Model, ws: &mut Workspace) {
     let n = model.n_links();
     for i in 0..n {
-        ws.composite[i] = model.links[i].inertia.matrix();
+        ws.composite[i] = model.links[i].inertia;
     }
     for i in (1..n).rev() {
         if let Some(p) = model.parent[i] {
-            // Ic_λ += Ad_{T_{i,λ}}ᵀ Ic_i Ad_{T_{i,λ}}
-            let ad = ws.x_parent[i].inverse().adjoint();
-            let add = ad.transpose() * ws.composite[i] * ad;
-            ws.composite[p] += add;
+            // Ic_λ += Ad_{T_{i,λ}}ᵀ Ic_i Ad_{T_{i,λ}}: the subtree seen from the parent frame.
+            let moved = ws.composite[i].transformed(&ws.x_parent[i]);
+            ws.composite[p] = ws.composite[p].combined(&moved);
         }
     }
     ws.mass_matrix.fill(0.0);
@@ -34,7 +33,7 @@ pub(crate) fn mass_matrix_from_kinematics(model: &Model, ws: &mut Workspace) {
         for c in 0..dof {
             let s = motion_column(model, i, c);
             let col = model.v_index[i] + c;
-            let mut f = ws.composite[i] * s;
+            let mut f = ws.composite[i].momentum(&s);
             let mut j = i;
             loop {
                 let kind = model.joints[j].kind;

@@ -40,7 +40,11 @@ pub fn joint_velocity(model: &Model, i: usize, v: &[f64]) -> Twist {
 
 /// Poses of every link: `ws.x_parent` (in the parent) and `ws.pose` (in the world).
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, config: &Configuration) {
-    assert_eq!(config.q.len(), model.nq, "configuration has the wrong number of joint positions");
+    assert_eq!(
+        config.q.len(),
+        model.nq,
+        "configuration has the wrong number of joint positions"
+    );
     for i in 0..model.n_links() {
         let x = joint_transform(model, i, config);
         ws.x_parent[i] = x;
@@ -93,16 +97,18 @@ pub(crate) fn acceleration_pass(
 }
 
 /// Poses, twists and body accelerations (without gravity) of every link, Eqs. 4.20–4.22.
-pub fn forward_acceleration(
-    model: &Model,
-    ws: &mut Workspace,
-    config: &Configuration,
-    v: &[f64],
-    a: &[f64],
-) {
+pub fn forward_acceleration(model: &Model, ws: &mut Workspace, config: &Configuration, v: &[f64], a: &[f64]) {
     assert_eq!(a.len(), model.nv, "acceleration has the wrong length");
     forward_velocity(model, ws, config, v);
-    acceleration_pass(model, &ws.x_parent, &ws.twist, v, Some(a), &Twist::zeros(), &mut ws.accel);
+    acceleration_pass(
+        model,
+        &ws.x_parent,
+        &ws.twist,
+        v,
+        Some(a),
+        &Twist::zeros(),
+        &mut ws.accel,
+    );
 }
 
 /// Call `f(column, A)` for every velocity coordinate that moves `link`, with `A` the

@@ -232,11 +232,7 @@ pub struct Configuration {
 
 impl Model {
     /// Build a model from links in any order; checks names, a single root and a tree.
-    pub fn new(
-        name: &str,
-        specs: Vec<LinkSpec>,
-        contacts: Vec<ContactSpec>,
-    ) -> Result<Model, ModelError> {
+    pub fn new(name: &str, specs: Vec<LinkSpec>, contacts: Vec<ContactSpec>) -> Result<Model, ModelError> {
         let mut seen = std::collections::HashSet::new();
         let mut seen_j = std::collections::HashSet::new();
         for s in &specs {
@@ -269,17 +265,20 @@ impl Model {
                 ));
             }
         }
-        // Breadth-first order from the root, keeping file order among siblings.
-        let mut order = vec![roots[0]];
-        let mut k = 0;
-        while k < order.len() {
-            let pname = &specs[order[k]].link.name;
-            for (i, s) in specs.iter().enumerate() {
-                if s.parent.as_deref() == Some(pname.as_str()) {
-                    order.push(i);
-                }
+        // Depth-first order from the root, keeping file order among siblings, so each
+        // chain (e.g. a leg) stays contiguous and parents precede children.
+        let mut order = Vec::with_capacity(specs.len());
+        let mut stack = vec![roots[0]];
+        while let Some(k) = stack.pop() {
+            if order.contains(&k) {
+                continue;
             }
-            k += 1;
+            order.push(k);
+            let name = specs[k].link.name.as_str();
+            let kids: Vec<usize> = (0..specs.len())
+                .filter(|&i| specs[i].parent.as_deref() == Some(name))
+                .collect();
+            stack.extend(kids.into_iter().rev());
         }
         if order.len() != specs.len() {
             let missing = (0..specs.len())

@@ -28,12 +28,7 @@ pub fn rnea<'w>(
 }
 
 /// Bias forces h(q, v) = Coriolis + centrifugal + gravity, written to `ws.bias`.
-pub fn bias_forces<'w>(
-    model: &Model,
-    ws: &'w mut Workspace,
-    config: &Configuration,
-    v: &[f64],
-) -> &'w DVector<f64> {
+pub fn bias_forces<'w>(model: &Model, ws: &'w mut Workspace, config: &Configuration, v: &[f64]) -> &'w DVector<f64> {
     forward_velocity(model, ws, config, v);
     let g = gravity_twist(&model.gravity);
     acceleration_pass(model, &ws.x_parent, &ws.twist, v, None, &g, &mut ws.accel);

@@ -1,8 +1,8 @@
 //! Preallocated buffers for the multibody algorithms, so hot loops never allocate.
 
 use super::model::Model;
-use crate::spatial::{Pose, Twist, Wrench};
-use nalgebra::{DMatrix, DVector, Matrix6};
+use crate::spatial::{Pose, SpatialInertia, Twist, Wrench};
+use nalgebra::{DMatrix, DVector};
 
 /// Results and scratch space of the multibody algorithms, sized for one model.
 #[derive(Debug, Clone)]
@@ -18,7 +18,7 @@ pub struct Workspace {
     /// Wrench `F_i` transmitted through joint i, in frame {i}, Eq. 4.24.
     pub wrench: Vec<Wrench>,
     /// Composite spatial inertia of the subtree at each link, in its frame.
-    pub composite: Vec<Matrix6<f64>>,
+    pub composite: Vec<SpatialInertia>,
     /// Generalised forces from [`super::rnea`], length nv.
     pub tau: DVector<f64>,
     /// Bias forces h(q, v) (Coriolis, centrifugal, gravity), length nv.
@@ -61,7 +61,7 @@ impl Workspace {
             twist: vec![Twist::zeros(); n],
             accel: vec![Twist::zeros(); n],
             wrench: vec![Wrench::zeros(); n],
-            composite: vec![Matrix6::zeros(); n],
+            composite: model.links.iter().map(|l| l.inertia).collect(),
             tau: DVector::zeros(nv),
             bias: DVector::zeros(nv),
             mass_matrix: DMatrix::zeros(nv, nv),

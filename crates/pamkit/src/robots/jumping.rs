@@ -43,11 +43,16 @@ pub enum CrouchError {
 /// The symmetric crouch θ: each shank tilted θ from vertical with the knees outward,
 /// knee = 2θ, hip = −θ, torso level above the feet at `2·0.55·cos θ`.
 pub fn crouch(model: &Model, ws: &mut Workspace, theta: f64) -> Result<Configuration, CrouchError> {
-    if !(theta.abs() < std::f64::consts::FRAC_PI_2) {
+    if theta.is_nan() || theta.abs() >= std::f64::consts::FRAC_PI_2 {
         return Err(CrouchError::BadAngle(theta.to_degrees()));
     }
     let mut config = model.neutral();
-    for (name, angle) in [("knee_r", 2.0 * theta), ("hip_r", -theta), ("hip_l", -theta), ("knee_l", 2.0 * theta)] {
+    for (name, angle) in [
+        ("knee_r", 2.0 * theta),
+        ("hip_r", -theta),
+        ("hip_l", -theta),
+        ("knee_l", 2.0 * theta),
+    ] {
         let j = model.joint_index(name).ok_or(CrouchError::MissingJoint(name))?;
         if let Some(k) = model.q_index[j] {
             config.q[k] = angle;
@@ -61,7 +66,11 @@ pub fn crouch(model: &Model, ws: &mut Workspace, theta: f64) -> Result<Configura
 
 /// Indices of the contacts foot_r and foot_l.
 pub fn feet(model: &Model) -> Result<[usize; 2], CrouchError> {
-    let r = model.contact_index("foot_r").ok_or(CrouchError::MissingContact("foot_r"))?;
-    let l = model.contact_index("foot_l").ok_or(CrouchError::MissingContact("foot_l"))?;
+    let r = model
+        .contact_index("foot_r")
+        .ok_or(CrouchError::MissingContact("foot_r"))?;
+    let l = model
+        .contact_index("foot_l")
+        .ok_or(CrouchError::MissingContact("foot_l"))?;
     Ok([r, l])
 }
