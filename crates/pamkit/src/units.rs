@@ -274,6 +274,13 @@ const fn spellings_of<const N: usize>(d: Dimension) -> [&'static str; N] {
 /// optional. For [`Dimension::Pressure`] the result is **absolute** Pa: plain "psi", "psig",
 /// "Pa", "kPa", "MPa", "bar" are gauge (atmospheric pressure is added), "psia", "… abs",
 /// "bara", "atm" are absolute, and a bare number is already absolute Pa.
+///
+/// ```
+/// use pamkit::units::{parse, Dimension, ATMOSPHERIC_PRESSURE};
+/// assert!((parse("3/16 in", Dimension::Length).unwrap() - 0.0047625).abs() < 1e-15);
+/// assert_eq!(parse("550 kPa", Dimension::Pressure).unwrap(), 550e3 + ATMOSPHERIC_PRESSURE);
+/// assert!(parse("3 furlong", Dimension::Length).unwrap_err().to_string().contains("furlong"));
+/// ```
 pub fn parse(input: &str, dim: Dimension) -> Result<f64, UnitError> {
     let owned = || input.to_string();
     let s = input.trim();

@@ -154,6 +154,11 @@ pub fn inverse_state(
     ))
 }
 
+/// A value for a table: rounding noise below the printed precision shows as 0, not −0.
+fn shown(x: f64) -> f64 {
+    if x.abs() < 5e-5 { 0.0 } else { x }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn report(
     model: &Model,
@@ -197,26 +202,32 @@ fn report(
         let _ = writeln!(
             text,
             "{name:<12} {:>14.3} {:>16.4} {:>14.4}",
-            state.config.q[k].to_degrees(),
-            qdd[iv],
-            tau[iv]
+            shown(state.config.q[k].to_degrees()),
+            shown(qdd[iv]),
+            shown(tau[iv])
         );
     }
     let _ = writeln!(text, "\n{root_name} (root) acceleration, world frame:");
     let _ = writeln!(
         text,
         "  linear, at its centre of mass (m/s²): x {:>10.4}  y {:>10.4}  z {:>10.4}",
-        a_root.x, a_root.y, a_root.z
+        shown(a_root.x),
+        shown(a_root.y),
+        shown(a_root.z)
     );
     let _ = writeln!(
         text,
         "  angular (rad/s²):                    x {:>10.4}  y {:>10.4}  z {:>10.4}",
-        alpha_root.x, alpha_root.y, alpha_root.z
+        shown(alpha_root.x),
+        shown(alpha_root.y),
+        shown(alpha_root.z)
     );
     let _ = writeln!(
         text,
         "robot centre of mass acceleration (m/s²): x {:>10.4}  y {:>10.4}  z {:>10.4}",
-        a_com.x, a_com.y, a_com.z
+        shown(a_com.x),
+        shown(a_com.y),
+        shown(a_com.z)
     );
     let mut grf = serde_json::Map::new();
     if !state.contacts.is_empty() {
@@ -247,7 +258,11 @@ fn report(
         let _ = writeln!(
             text,
             "  {:<38} {:>10.4} {:>12.4} {:>10.4} {:>10.3}",
-            ct.name, f[2], f[0], f[1], ratio
+            ct.name,
+            shown(f[2]),
+            shown(f[0]),
+            shown(f[1]),
+            ratio
         );
         r += ct.kind.rows();
     }

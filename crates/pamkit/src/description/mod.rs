@@ -13,7 +13,7 @@ use xml::Src;
 
 /// Why a description could not be read: where (file, line, element, attribute) and what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{source_name}:{line}: <{element}>{}: {message}", attr_suffix(.attribute))]
+#[error("{}{message}", location(.source_name, *.line, .element, .attribute))]
 pub struct DescriptionError {
     /// File name or other label of the text.
     pub source_name: String,
@@ -88,4 +88,13 @@ pub fn load_robot_file(path: &std::path::Path) -> Result<Model, DescriptionError
         message: format!("cannot read the file: {e}"),
     })?;
     parse_robot(&text, &name)
+}
+
+/// `file:line: <element> attribute "x": `, or just `file: ` when the file could not be read.
+fn location(source: &str, line: u32, element: &str, attribute: &Option<String>) -> String {
+    if line == 0 {
+        format!("{source}: ")
+    } else {
+        format!("{source}:{line}: <{element}>{}: ", attr_suffix(attribute))
+    }
 }

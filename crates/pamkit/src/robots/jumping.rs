@@ -42,6 +42,17 @@ pub enum CrouchError {
 
 /// The symmetric crouch θ: each shank tilted θ from vertical with the knees outward,
 /// knee = 2θ, hip = −θ, torso level above the feet at `2·0.55·cos θ`.
+///
+/// ```
+/// use pamkit::multibody::{Workspace, forward_kinematics};
+/// use pamkit::robots::jumping;
+/// let model = jumping::model().unwrap();
+/// let mut ws = Workspace::new(&model);
+/// let q = jumping::crouch(&model, &mut ws, 60f64.to_radians()).unwrap();
+/// forward_kinematics(&model, &mut ws, &q);
+/// let torso_height = ws.pose[model.link_index("torso").unwrap()].trans.z;
+/// assert!((torso_height - 2.0 * 0.55 * 0.5).abs() < 1e-12);
+/// ```
 pub fn crouch(model: &Model, ws: &mut Workspace, theta: f64) -> Result<Configuration, CrouchError> {
     if theta.is_nan() || theta.abs() >= std::f64::consts::FRAC_PI_2 {
         return Err(CrouchError::BadAngle(theta.to_degrees()));

@@ -1,0 +1,202 @@
+//! The `pamkit` binary end to end: outputs obey physics, bad input fails cleanly.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+const G: f64 = 9.81;
+const TOTAL_MASS: f64 = 2.0 * 0.285 + 2.0 * 0.428 + 0.883;
+
+fn pamkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .args(args)
+        .output()
+        .expect("run pamkit")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = pamkit(args);
+    assert!(
+        out.status.success(),
+        "pamkit {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
+}
+
+/// Runs and must fail with exit code 2 and a one-line message containing every `needle`.
+fn fails(args: &[&str], needles: &[&str]) {
+    let out = pamkit(args);
+    assert_eq!(out.status.code(), Some(2), "pamkit {args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "one-line error expected, got: {err}");
+    for n in needles {
+        assert!(err.contains(n), "error for {args:?} should mention {n:?}: {err}");
+    }
+}
+
+#[test]
+fn model_show_reports_the_built_in_robot() {
+    let v = json(&["model", "show", "--json"]);
+    assert!((v["total_mass_kg"].as_f64().unwrap() - TOTAL_MASS).abs() < 1e-12);
+    assert!((v["standing_root_height_m"].as_f64().unwrap() - 1.1).abs() < 1e-12);
+    assert_eq!(v["dof"], 10);
+    // A planar closed chain of 6 bodies and 6 revolute joints: 3(6−1) − 2·6 = 3.
+    assert_eq!(v["dof_all_contacts_held"], 3);
+    assert_eq!(v["links"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn model_show_reads_the_urdf_too() {
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/jumping_robot.urdf");
+    let v = json(&["model", "show", urdf, "--json"]);
+    assert!((v["total_mass_kg"].as_f64().unwrap() - TOTAL_MASS).abs() < 1e-12);
+    assert!((v["standing_root_height_m"].as_f64().unwrap() - 1.1).abs() < 1e-12);
+}
+
+fn vec3(v: &Value) -> [f64; 3] {
+    let a = v.as_array().unwrap();
+    [a[0].as_f64().unwrap(), a[1].as_f64().unwrap(), a[2].as_f64().unwrap()]
+}
+
+#[test]
+fn forward_dynamics_balances_ground_forces() {
+    let v = json(&[
+        "dynamics",
+        "forward",
+        "--pose",
+        "crouch:45deg",
+        "--torques",
+        "knee_r=-2N·m,knee_l=-2.5,hip_r=1",
+        "--json",
+    ]);
+    let a = vec3(&v["com_acceleration_m_s2"]);
+    let grf = &v["ground_reaction_N"];
+    let fz = grf["foot_r"]["normal_N"].as_f64().unwrap() + grf["foot_l"]["normal_N"].as_f64().unwrap();
+    let fx = grf["foot_r"]["tangential_x_N"].as_f64().unwrap() + grf["foot_l"]["tangential_x_N"].as_f64().unwrap();
+    assert!(
+        (fz - TOTAL_MASS * (G + a[2])).abs() < 1e-9,
+        "Σ normal {fz} vs m(g + a_z)"
+    );
+    assert!((fx - TOTAL_MASS * a[0]).abs() < 1e-9, "Σ tangential {fx} vs m a_x");
+    assert!((v["joints"]["knee_r"]["torque_N_m"].as_f64().unwrap() + 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn forward_dynamics_of_symmetric_crouch_is_symmetric() {
+    let v = json(&["dynamics", "forward", "--json"]);
+    let j = &v["joints"];
+    let acc = |n: &str| j[n]["acceleration_rad_s2"].as_f64().unwrap();
+    assert!((acc("knee_r") - acc("knee_l")).abs() < 1e-9);
+    assert!((acc("knee_r") + 2.0 * acc("hip_r")).abs() < 1e-9, "knee = 2θ̈, hip = −θ̈");
+    assert!(acc("knee_r") > 0.0, "the unpowered crouch deepens");
+}
+
+#[test]
+fn inverse_dynamics_holds_the_crouch_with_the_weight_on_the_feet() {
+    let v = json(&["dynamics", "inverse", "--pose", "crouch:60deg", "--json"]);
+    let grf = &v["ground_reaction_N"];
+    for foot in ["foot_r", "foot_l"] {
+        assert!((grf[foot]["normal_N"].as_f64().unwrap() - TOTAL_MASS * G / 2.0).abs() < 1e-9);
+    }
+    // Feeding the holding torques back gives no motion.
+    let t = |n: &str| v["joints"][n]["torque_N_m"].as_f64().unwrap();
+    let torques = format!(
+        "knee_r={},knee_l={},hip_r={},hip_l={}",
+        t("knee_r"),
+        t("knee_l"),
+        t("hip_r"),
+        t("hip_l")
+    );
+    let f = json(&[
+        "dynamics",
+        "forward",
+        "--pose",
+        "crouch:60deg",
+        "--torques",
+        &torques,
+        "--json",
+    ]);
+    for n in ["knee_r", "knee_l", "hip_r", "hip_l"] {
+        assert!(f["joints"][n]["acceleration_rad_s2"].as_f64().unwrap().abs() < 1e-9);
+    }
+}
+
+#[test]
+fn flight_has_no_ground_forces_and_falls_at_g() {
+    let v = json(&[
+        "dynamics",
+        "forward",
+        "--contact",
+        "none",
+        "--torques",
+        "knee_r=3",
+        "--json",
+    ]);
+    assert!(v["ground_reaction_N"].as_object().unwrap().is_empty());
+    let a = vec3(&v["com_acceleration_m_s2"]);
+    assert!((a[2] + G).abs() < 1e-10 && a[0].abs() < 1e-10);
+}
+
+#[test]
+fn table_output_names_joints_and_feet() {
+    let out = pamkit(&["dynamics", "forward", "--pose", "crouch:30deg"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for n in ["knee_r", "hip_l", "foot_r", "normal z", "crouch 30.0°"] {
+        assert!(text.contains(n), "table should mention {n}: {text}");
+    }
+}
+
+#[test]
+fn bad_input_is_a_one_line_error() {
+    fails(&["dynamics", "forward", "--torques", "elbow=3"], &["elbow", "knee_r"]);
+    fails(
+        &["dynamics", "forward", "--pose", "crouch:60 furlong"],
+        &["furlong", "angle"],
+    );
+    fails(
+        &["dynamics", "forward", "--torques", "knee_r=3 kg"],
+        &["3 kg", "torque"],
+    );
+    fails(&["dynamics", "forward", "--pose", "crouch:95deg"], &["95.0°"]);
+    fails(&["dynamics", "forward", "--contact", "middle"], &["middle", "foot_r"]);
+    fails(&["dynamics", "forward", "--pose", "knee_r=30deg"], &["ground"]);
+    fails(&["dynamics", "forward", "--velocities", "knee_r=1"], &["joint rates"]);
+    fails(
+        &["dynamics", "inverse", "--accelerations", "knee_r=5"],
+        &["not possible"],
+    );
+    fails(&["model", "show", "/no/such/robot.sdf"], &["/no/such/robot.sdf"]);
+}
+
+#[test]
+fn malformed_robot_file_names_line_and_element() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.sdf");
+    let sdf = include_str!("../../../models/jumping_robot.sdf").replacen("<mass>0.285</mass>", "<mass>0.2x</mass>", 1);
+    let line = sdf.lines().position(|l| l.contains("0.2x")).unwrap() + 1;
+    std::fs::write(&path, sdf).unwrap();
+    fails(
+        &["model", "show", path.to_str().unwrap()],
+        &[&format!("bad.sdf:{line}"), "<mass>", "0.2x", "kg"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn demo_writes_its_results() {
+    let dir = std::env::temp_dir().join(format!("pamkit-demo-test-{}", std::process::id()));
+    let out = pamkit(&["demo", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["model.json", "crouch_collapse.json", "crouch_hold.json"] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        let _: Value = serde_json::from_str(&text).unwrap();
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+    std::fs::remove_dir_all(&dir).ok();
+}
