@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 use nalgebra::{DMatrix, DVector, Vector3};
 use pamkit::multibody::*;
 use pamkit::robots::jumping::{self, LINK_LENGTH as L};
-use pamkit::spatial::{Pose, se3_exp, se3_log};
+use pamkit::spatial::{se3_exp, se3_log, so3_log};
 
 const G: f64 = STANDARD_GRAVITY;
 const R: f64 = 0.02;
@@ -230,13 +230,15 @@ fn jacobians_match_finite_differences() {
         let jc = ws.contact_jac.rows(0, 10).into_owned();
         let bias = ws.contact_bias.rows(0, 10).into_owned();
         let t0 = ws.pose[link];
-        let foot0: Vec<Vector3<f64>> = feet
-            .iter()
-            .map(|&f| {
-                let k = &model.contacts[f];
-                ws.pose[k.link].transform_point(&k.point)
-            })
-            .collect();
+        let feet_at = |ws: &Workspace| -> Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)> {
+            feet.iter()
+                .map(|&f| {
+                    let k = &model.contacts[f];
+                    (ws.pose[k.link].transform_point(&k.point), ws.pose[k.link].rot)
+                })
+                .collect()
+        };
+        let (e1, e2) = pin_normals(&Vector3::y());
         for k in 0..10 {
             let mut e = DVector::zeros(10);
             e[k] = 1.0;
@@ -245,37 +247,27 @@ fn jacobians_match_finite_differences() {
             let mut cm = c.clone();
             integrate_configuration(&model, &mut cm, e.as_slice(), -eps);
             forward_kinematics(&model, &mut ws, &cp);
-            let tp = ws.pose[link];
-            let fp: Vec<Vector3<f64>> = feet
-                .iter()
-                .map(|&f| {
-                    let kk = &model.contacts[f];
-                    ws.pose[kk.link].transform_point(&kk.point)
-                })
-                .collect();
+            let (tp, fp) = (ws.pose[link], feet_at(&ws));
             forward_kinematics(&model, &mut ws, &cm);
-            let tm = ws.pose[link];
-            let fm: Vec<Vector3<f64>> = feet
-                .iter()
-                .map(|&f| {
-                    let kk = &model.contacts[f];
-                    ws.pose[kk.link].transform_point(&kk.point)
-                })
-                .collect();
+            let (tm, fm) = (ws.pose[link], feet_at(&ws));
             let fd = (se3_log(&t0.inverse().compose(&tp)) - se3_log(&t0.inverse().compose(&tm))) / (2.0 * eps);
             assert_relative_eq!(
                 jb.column(k).into_owned(),
                 DVector::from_column_slice(fd.as_slice()),
                 epsilon = 1e-7
             );
-            for (i, _) in feet.iter().enumerate() {
-                let fdp = (fp[i] - fm[i]) / (2.0 * eps);
+            for i in 0..feet.len() {
+                // Translation rows: the foot point's velocity; pin rows: the foot link's
+                // world angular velocity about the two axes normal to the pin.
+                let dp = (fp[i].0 - fm[i].0) / (2.0 * eps);
+                let dw = so3_log(&(fp[i].1 * fm[i].1.transpose())) / (2.0 * eps);
                 for d in 0..3 {
-                    assert_relative_eq!(jc[(5 * i + d, k)], fdp[d], epsilon = 1e-7);
+                    assert_relative_eq!(jc[(5 * i + d, k)], dp[d], epsilon = 1e-7);
                 }
+                assert_relative_eq!(jc[(5 * i + 3, k)], e1.dot(&dw), epsilon = 1e-7);
+                assert_relative_eq!(jc[(5 * i + 4, k)], e2.dot(&dw), epsilon = 1e-7);
             }
         }
-        let _ = foot0;
         // J̇v by differencing J v along the motion.
         let jv = |ws: &mut Workspace, cc: &Configuration| -> DVector<f64> {
             forward_velocity(&model, ws, cc, v.as_slice());
@@ -288,7 +280,6 @@ fn jacobians_match_finite_differences() {
         integrate_configuration(&model, &mut cm, v.as_slice(), -eps);
         let fd = (jv(&mut ws, &cp) - jv(&mut ws, &cm)) / (2.0 * eps);
         assert_relative_eq!(bias, fd, epsilon = 1e-6);
-        let _ = &jc;
     }
 }
 
@@ -380,5 +371,4 @@ fn sdf_and_urdf_give_identical_dynamics() {
             .clone();
         assert_relative_eq!(a, b, epsilon = 1e-9);
     }
-    let _ = Pose::identity();
 }
