@@ -12,6 +12,8 @@
 pub mod description;
 pub mod linalg;
 pub mod multibody;
+pub mod muscle;
+pub mod pneumatics;
 pub mod robots;
 pub mod spatial;
 pub mod units;

@@ -35,6 +35,12 @@ pub enum Dimension {
     MassFlow,
     /// N·m·s/rad (rotational viscous damping)
     Damping,
+    /// K (absolute temperature)
+    Temperature,
+    /// Pa·s (dynamic viscosity)
+    Viscosity,
+    /// J/(kg·K) (specific gas constant)
+    GasConstant,
     /// plain number (or percent)
     Dimensionless,
 }
@@ -73,6 +79,9 @@ impl Dimension {
             D::Torque => of!(D::Torque),
             D::MassFlow => of!(D::MassFlow),
             D::Damping => of!(D::Damping),
+            D::Temperature => of!(D::Temperature),
+            D::Viscosity => of!(D::Viscosity),
+            D::GasConstant => of!(D::GasConstant),
             D::Dimensionless => of!(D::Dimensionless),
         }
     }
@@ -93,6 +102,9 @@ impl Dimension {
             D::Torque => ("torque", "N·m", r#""3 N·m" or "50 N·cm""#),
             D::MassFlow => ("mass flow", "kg/s", r#""0.002 kg/s" or "1.5 g/s""#),
             D::Damping => ("damping", "N·m·s/rad", r#""0.1 N·m·s/rad" or "0.1""#),
+            D::Temperature => ("temperature", "K", r#""296.15 K" or "23 °C""#),
+            D::Viscosity => ("viscosity", "Pa·s", r#""1.8377e-5 Pa·s" or "0.018 cP""#),
+            D::GasConstant => ("specific gas constant", "J/(kg·K)", r#""287.055 J/(kg·K)""#),
             D::Dimensionless => ("dimensionless", "1", r#""0.15" or "15 %""#),
         }
     }
@@ -171,7 +183,11 @@ const DEG: f64 = PI / 180.0;
 enum Offset {
     None,
     Gauge,
+    Celsius,
 }
+
+/// 0 °C in kelvin.
+const ZERO_CELSIUS: f64 = 273.15;
 
 /// The one unit table: (spelling, dimension, SI per unit, offset kind).
 ///
@@ -240,6 +256,14 @@ const UNITS: &[(&str, Dimension, f64, Offset)] = &[
     ("kg/s", D::MassFlow, 1.0, Offset::None),
     ("g/s", D::MassFlow, 1e-3, Offset::None),
     ("N·m·s/rad", D::Damping, 1.0, Offset::None),
+    ("K", D::Temperature, 1.0, Offset::None),
+    ("°C", D::Temperature, 1.0, Offset::Celsius),
+    ("degC", D::Temperature, 1.0, Offset::Celsius),
+    ("Pa·s", D::Viscosity, 1.0, Offset::None),
+    ("mPa·s", D::Viscosity, 1e-3, Offset::None),
+    ("cP", D::Viscosity, 1e-3, Offset::None),
+    ("J/(kg·K)", D::GasConstant, 1.0, Offset::None),
+    ("J/kg/K", D::GasConstant, 1.0, Offset::None),
     ("%", D::Dimensionless, 1e-2, Offset::None),
 ];
 
@@ -325,6 +349,7 @@ pub fn parse(input: &str, dim: Dimension) -> Result<f64, UnitError> {
         match offset {
             Offset::None => value * scale,
             Offset::Gauge => value * scale + ATMOSPHERIC_PRESSURE,
+            Offset::Celsius => value * scale + ZERO_CELSIUS,
         }
     };
     if !si.is_finite() {
@@ -515,7 +540,10 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    const ALL: [Dimension; 14] = [
+    const ALL: [Dimension; 17] = [
+        D::Temperature,
+        D::Viscosity,
+        D::GasConstant,
         D::Length,
         D::Pressure,
         D::Mass,
@@ -538,6 +566,12 @@ mod tests {
         let cases: &[(&str, Dimension, f64)] = &[
             // Length
             ("3/16 in", D::Length, 0.0047625),
+            ("296.15 K", D::Temperature, 296.15),
+            ("23 °C", D::Temperature, 296.15),
+            ("1.8377e-5 Pa·s", D::Viscosity, 1.8377e-5),
+            ("0.018 cP", D::Viscosity, 1.8e-5),
+            ("287.055 J/(kg·K)", D::GasConstant, 287.055),
+            ("287.055 J/kg/K", D::GasConstant, 287.055),
             ("1 3/16 in", D::Length, 0.0301625),
             ("-1 3/16\"", D::Length, -0.0301625),
             ("3/16in", D::Length, 0.0047625),
@@ -752,7 +786,11 @@ mod tests {
                 assert_ne!(ca.replace('·', ""), cb.replace('·', ""), "{} vs {}", a.0, b.0);
             }
             assert!(a.2.is_finite() && a.2 > 0.0, "{}", a.0);
-            assert!(a.3 == Offset::None || a.1 == D::Pressure, "{}", a.0);
+            assert!(
+                a.3 == Offset::None || (a.3 == Offset::Gauge) == (a.1 == D::Pressure) || a.1 == D::Temperature,
+                "{}",
+                a.0
+            );
             assert_eq!(lookup(a.0).map(|e| e.0), Some(a.0));
         }
         let mut total = 0;
@@ -800,6 +838,7 @@ mod tests {
                let want = match offset {
                    Offset::None => v * scale,
                    Offset::Gauge => v * scale + ATMOSPHERIC_PRESSURE,
+                   Offset::Celsius => v * scale + ZERO_CELSIUS,
                };
                for text in [format!("{v} {unit}"), format!("{v}{unit}"), format!("{v:e} {unit}")] {
                    let got = parse(&text, dim);
