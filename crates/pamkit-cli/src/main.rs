@@ -2,6 +2,7 @@
 
 mod commands;
 mod output;
+mod report;
 mod robot_args;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,13 @@ enum Command {
     /// Rigid-body dynamics of a robot in one pose.
     #[command(subcommand)]
     Dynamics(commands::dynamics::DynamicsCommand),
+    /// Steady mass flow through the valve-to-muscle tube between two pressures.
+    Flow(commands::flow::FlowArgs),
+    /// Muscle pressure step response after the valve opens: CSV and SVG.
+    Inflate(commands::inflate::InflateArgs),
+    /// Muscle force models.
+    #[command(subcommand)]
+    Muscle(commands::muscle::MuscleCommand),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +41,9 @@ fn main() -> ExitCode {
         Command::Demo(a) => commands::demo::run(&a),
         Command::Model(c) => commands::model::run(&c),
         Command::Dynamics(c) => commands::dynamics::run(&c),
+        Command::Flow(a) => commands::flow::run(&a),
+        Command::Inflate(a) => commands::inflate::run(&a),
+        Command::Muscle(c) => commands::muscle::run(&c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -24,3 +24,44 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
+
+/// A CSV table: a header of snake_case names with unit suffixes, then rows of numbers.
+pub struct Csv {
+    /// Column names, e.g. `time_s`, `muscle_pressure_kPa`.
+    pub header: Vec<String>,
+    /// Rows, one value per column.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    /// An empty table with these columns.
+    pub fn new(header: &[&str]) -> Self {
+        Self {
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Append a row (must have one value per column).
+    pub fn push(&mut self, row: Vec<f64>) {
+        debug_assert_eq!(row.len(), self.header.len());
+        self.rows.push(row);
+    }
+
+    /// The table as text; numbers in shortest round-trip form.
+    pub fn to_text(&self) -> String {
+        let mut s = self.header.join(",");
+        s.push('\n');
+        for r in &self.rows {
+            let cells: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Write the table atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        write_atomic(path, self.to_text().as_bytes())
+    }
+}

@@ -2,4 +2,7 @@
 
 pub mod demo;
 pub mod dynamics;
+pub mod flow;
+pub mod inflate;
 pub mod model;
+pub mod muscle;
