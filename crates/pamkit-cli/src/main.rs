@@ -30,6 +30,8 @@ enum Command {
     Flow(commands::flow::FlowArgs),
     /// Muscle pressure step response after the valve opens: CSV and SVG.
     Inflate(commands::inflate::InflateArgs),
+    /// Linear cam moment arm and muscle displacement against joint angle: CSV and SVG.
+    Cam(commands::cam::CamArgs),
     /// Muscle force models.
     #[command(subcommand)]
     Muscle(commands::muscle::MuscleCommand),
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::Flow(a) => commands::flow::run(&a),
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),
+        Command::Cam(a) => commands::cam::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,6 +9,7 @@
 // Dense kernels index several arrays with one counter; iterators would obscure the maths.
 #![allow(clippy::needless_range_loop)]
 
+pub mod actuation;
 pub mod description;
 pub mod linalg;
 pub mod multibody;
@@ -16,4 +17,5 @@ pub mod muscle;
 pub mod pneumatics;
 pub mod robots;
 pub mod spatial;
+pub mod transmission;
 pub mod units;

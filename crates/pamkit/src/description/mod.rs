@@ -1,6 +1,7 @@
 //! Robot descriptions: SDF 1.6 and URDF readers for the subset robots use, with a
 //! `pamkit:contact` extension for ground contacts.
 
+pub mod actuation;
 mod sdf;
 mod urdf;
 mod xml;

@@ -1,0 +1,574 @@
+//! The actuation file (TOML): source tank, tubes, valves, muscles and one entry per
+//! muscle-driven joint. Quantities are strings with units ("74 in", "65 psi", "8.2 kN/m");
+//! a bare number is SI. Errors name the file, the key and the value.
+
+use crate::actuation::{Actuation, Actuator};
+use crate::muscle::{MeshSmooth, Muscle, MuscleForce, MuscleVolume, PolySurface, REFERENCE_STRETCH_STIFFNESS};
+use crate::pneumatics::{Gas, Tank, Tube, ValveSchedule};
+use crate::transmission::{JointLoads, Lever, LinearCam, Pulley, Transmission};
+use crate::units::{self, Dimension};
+use toml::{Table, Value};
+
+/// A problem in an actuation file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{source_name}: {key}: {message}")]
+pub struct ActuationError {
+    /// File name or label.
+    pub source_name: String,
+    /// Dotted key, e.g. `actuator[2].transmission.radius`, or `toml` for syntax errors.
+    pub key: String,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+/// The built-in jumping robot's actuation (`models/jumping_robot.toml`).
+pub const JUMPING_ROBOT_ACTUATION: &str = include_str!("../../../../models/jumping_robot.toml");
+
+/// Read an actuation file from disk (the error names the path).
+pub fn load_actuation_file(path: &std::path::Path) -> Result<Actuation, ActuationError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ActuationError {
+        source_name: name.clone(),
+        key: "file".into(),
+        message: format!("cannot read the file: {e}"),
+    })?;
+    parse_actuation(&text, &name)
+}
+
+/// Parse an actuation file. Attach angles are 0 and valves sealed until a scenario sets them.
+pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, ActuationError> {
+    let root: Table = text.parse().map_err(|e: toml::de::Error| ActuationError {
+        source_name: source_name.into(),
+        key: "toml".into(),
+        message: e.to_string().trim().replace('\n', " "),
+    })?;
+    let r = Reader { source_name };
+    r.only(
+        &root,
+        "",
+        &["gas", "source", "tube", "valves", "muscle", "defaults", "actuator"],
+    )?;
+    let empty = Table::new();
+    let gas_t = r.table(&root, "", "gas")?.unwrap_or(&empty);
+    r.only(
+        gas_t,
+        "gas",
+        &["gas_constant", "temperature", "viscosity", "atmosphere"],
+    )?;
+    let d = Gas::default();
+    let gas = Gas {
+        gas_constant: r.positive(
+            gas_t,
+            "gas",
+            "gas_constant",
+            Dimension::GasConstant,
+            Some(d.gas_constant),
+        )?,
+        temperature: r.positive(gas_t, "gas", "temperature", Dimension::Temperature, Some(d.temperature))?,
+        viscosity: r.positive(gas_t, "gas", "viscosity", Dimension::Viscosity, Some(d.viscosity))?,
+        atmosphere: r.positive(gas_t, "gas", "atmosphere", Dimension::Pressure, Some(d.atmosphere))?,
+    };
+    let src = r
+        .table(&root, "", "source")?
+        .ok_or_else(|| r.err("source", "missing: expected [source] with volume and pressure"))?;
+    r.only(src, "source", &["volume", "pressure"])?;
+    let tank = Tank {
+        volume: r.positive(src, "source", "volume", Dimension::Volume, None)?,
+    };
+    let source_pressure = r.quantity(src, "source", "pressure", Dimension::Pressure, None)?;
+    if source_pressure < gas.atmosphere {
+        return Err(r.err(
+            "source.pressure",
+            "is below atmospheric pressure: expected a gauge pressure ≥ 0 such as \"65 psi\"",
+        ));
+    }
+    let tube_t = r
+        .table(&root, "", "tube")?
+        .ok_or_else(|| r.err("tube", "missing: expected [tube] with length and inner_diameter"))?;
+    let tube = r.tube(tube_t, "tube", None)?;
+    let valves = r.table(&root, "", "valves")?.unwrap_or(&empty);
+    r.only(valves, "valves", &["sigmoid_time_constant"])?;
+    let valve_time_constant = r.positive(valves, "valves", "sigmoid_time_constant", Dimension::Time, Some(1e-3))?;
+    let muscle_t = r.table(&root, "", "muscle")?.unwrap_or(&empty);
+    let defaults = r.table(&root, "", "defaults")?.unwrap_or(&empty);
+    r.only(defaults, "defaults", ACTUATOR_KEYS)?;
+    let list = match root.get("actuator") {
+        None => {
+            return Err(r.err(
+                "actuator",
+                "missing: expected one [[actuator]] entry per muscle-driven joint",
+            ));
+        }
+        Some(Value::Array(a)) => a,
+        Some(_) => return Err(r.err("actuator", "must be an array of tables: write [[actuator]]")),
+    };
+    let mut actuators = Vec::new();
+    for (i, v) in list.iter().enumerate() {
+        let path = format!("actuator[{i}]");
+        let t = v.as_table().ok_or_else(|| r.err(&path, "must be a table"))?;
+        r.only(t, &path, ACTUATOR_KEYS)?;
+        let get = |key: &str| t.get(key).or_else(|| defaults.get(key));
+        let joint = match t.get("joint") {
+            Some(Value::String(s)) => s.clone(),
+            _ => {
+                return Err(r.err(
+                    &format!("{path}.joint"),
+                    "missing: expected the name of the driven joint, e.g. \"knee_r\"",
+                ));
+            }
+        };
+        if actuators.iter().any(|a: &Actuator| a.joint == joint) {
+            return Err(r.err(&format!("{path}.joint"), &format!("\"{joint}\" has a second actuator")));
+        }
+        let merged = |key: &str| -> Table {
+            let mut m = Table::new();
+            if let Some(x) = get(key) {
+                m.insert(key.into(), x.clone());
+            }
+            m
+        };
+        let stretch_sign = match get("drives").and_then(Value::as_str) {
+            Some("negative") => 1.0,
+            Some("positive") => -1.0,
+            Some(other) => {
+                return Err(r.err(&format!("{path}.drives"), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
+            }
+            None => {
+                return Err(r.err(
+                    &format!("{path}.drives"),
+                    "missing: expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)",
+                ));
+            }
+        };
+        let transmission = r.transmission(get("transmission"), &format!("{path}.transmission"))?;
+        let tendon_stiffness = r.positive(
+            &merged("tendon_stiffness"),
+            &path,
+            "tendon_stiffness",
+            Dimension::Stiffness,
+            None,
+        )?;
+        let damping = r.quantity(&merged("damping"), &path, "damping", Dimension::Damping, Some(0.0))?;
+        let (spring_k, spring_engage) = match get("spring") {
+            None => (0.0, 0.0),
+            Some(Value::Table(s)) => {
+                let sp = format!("{path}.spring");
+                r.only(s, &sp, &["stiffness", "engage"])?;
+                (
+                    r.quantity(s, &sp, "stiffness", Dimension::TorsionalStiffness, None)?,
+                    r.quantity(s, &sp, "engage", Dimension::Angle, Some(0.0))?,
+                )
+            }
+            Some(_) => {
+                return Err(r.err(
+                    &format!("{path}.spring"),
+                    "expected a table { stiffness = \"2.1 N·m/rad\", engage = \"0 deg\" }",
+                ));
+            }
+        };
+        let loads = JointLoads::new(spring_k, spring_engage, damping).map_err(|e| r.err(&path, &e.to_string()))?;
+        let tube = match get("tube") {
+            Some(Value::Table(tt)) => r.tube(tt, &format!("{path}.tube"), Some(&tube))?,
+            Some(_) => return Err(r.err(&format!("{path}.tube"), "expected a table like [tube]")),
+            None => tube,
+        };
+        let mut muscle = r.muscle(muscle_t, "muscle", &tube)?;
+        if let Some(v) = get("length_scale") {
+            let mut m = Table::new();
+            m.insert("length_scale".into(), v.clone());
+            muscle.length_scale = r.positive(&m, &path, "length_scale", Dimension::Dimensionless, None)?;
+        }
+        actuators.push(Actuator {
+            joint,
+            muscle,
+            tendon_stiffness,
+            transmission,
+            loads,
+            stretch_sign,
+            attach_angle: 0.0,
+            tube,
+            valve: ValveSchedule::default(),
+        });
+    }
+    Ok(Actuation {
+        gas,
+        tank,
+        source_pressure,
+        valve_time_constant,
+        actuators,
+    })
+}
+
+const ACTUATOR_KEYS: &[&str] = &[
+    "joint",
+    "drives",
+    "transmission",
+    "tendon_stiffness",
+    "damping",
+    "spring",
+    "tube",
+    "length_scale",
+];
+
+struct Reader<'a> {
+    source_name: &'a str,
+}
+
+impl Reader<'_> {
+    fn err(&self, key: &str, message: &str) -> ActuationError {
+        ActuationError {
+            source_name: self.source_name.into(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    fn join(path: &str, key: &str) -> String {
+        if path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{path}.{key}")
+        }
+    }
+
+    /// Reject keys outside `allowed` (catches typos such as "lenght").
+    fn only(&self, t: &Table, path: &str, allowed: &[&str]) -> Result<(), ActuationError> {
+        for k in t.keys() {
+            if !allowed.contains(&k.as_str()) {
+                return Err(self.err(
+                    &Self::join(path, k),
+                    &format!("unknown key: expected one of {}", allowed.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn table<'t>(&self, t: &'t Table, path: &str, key: &str) -> Result<Option<&'t Table>, ActuationError> {
+        match t.get(key) {
+            None => Ok(None),
+            Some(Value::Table(x)) => Ok(Some(x)),
+            Some(_) => Err(self.err(&Self::join(path, key), "must be a table")),
+        }
+    }
+
+    /// A quantity: a string with units, or a bare number in SI.
+    fn quantity(
+        &self,
+        t: &Table,
+        path: &str,
+        key: &str,
+        dim: Dimension,
+        default: Option<f64>,
+    ) -> Result<f64, ActuationError> {
+        let full = Self::join(path, key);
+        let v = match t.get(key) {
+            None => {
+                return default
+                    .ok_or_else(|| self.err(&full, &format!("missing: expected {} in {}", dim.name(), dim.si_unit())));
+            }
+            Some(Value::String(s)) => units::parse(s, dim).map_err(|e| self.err(&full, &e.to_string()))?,
+            Some(Value::Integer(i)) => *i as f64,
+            Some(Value::Float(f)) => *f,
+            Some(other) => {
+                return Err(self.err(
+                    &full,
+                    &format!(
+                        "a {} is not a quantity: expected a number or a string such as {}",
+                        other.type_str(),
+                        example(dim)
+                    ),
+                ));
+            }
+        };
+        if !v.is_finite() {
+            return Err(self.err(&full, "is not finite"));
+        }
+        Ok(v)
+    }
+
+    fn positive(
+        &self,
+        t: &Table,
+        path: &str,
+        key: &str,
+        dim: Dimension,
+        default: Option<f64>,
+    ) -> Result<f64, ActuationError> {
+        let v = self.quantity(t, path, key, dim, default)?;
+        if v <= 0.0 {
+            return Err(self.err(
+                &Self::join(path, key),
+                &format!("{v} {} must be positive", dim.si_unit()),
+            ));
+        }
+        Ok(v)
+    }
+
+    fn tube(&self, t: &Table, path: &str, base: Option<&Tube>) -> Result<Tube, ActuationError> {
+        self.only(t, path, &["length", "inner_diameter", "roughness"])?;
+        let tube = Tube {
+            length: self.positive(t, path, "length", Dimension::Length, base.map(|b| b.length))?,
+            diameter: self.positive(t, path, "inner_diameter", Dimension::Length, base.map(|b| b.diameter))?,
+            roughness: self.quantity(
+                t,
+                path,
+                "roughness",
+                Dimension::Length,
+                Some(base.map_or(1e-5, |b| b.roughness)),
+            )?,
+        };
+        if tube.roughness < 0.0 {
+            return Err(self.err(&Self::join(path, "roughness"), "must not be negative"));
+        }
+        Ok(tube)
+    }
+
+    fn transmission(&self, v: Option<&Value>, path: &str) -> Result<Transmission, ActuationError> {
+        let t = match v {
+            Some(Value::Table(t)) => t,
+            None => return Err(self.err(path, "missing: expected e.g. { type = \"pulley\", radius = \"4 cm\" }")),
+            Some(_) => {
+                return Err(self.err(
+                    path,
+                    "expected a table such as { type = \"pulley\", radius = \"4 cm\" }",
+                ));
+            }
+        };
+        let kind = t.get("type").and_then(Value::as_str).unwrap_or("");
+        let bad = |e: crate::transmission::TransmissionError| self.err(path, &e.to_string());
+        match kind {
+            "pulley" => {
+                self.only(t, path, &["type", "radius"])?;
+                Ok(Pulley::new(self.quantity(t, path, "radius", Dimension::Length, None)?)
+                    .map_err(bad)?
+                    .into())
+            }
+            "cam" => {
+                self.only(t, path, &["type", "r0", "slope", "link_length"])?;
+                let r0 = self.quantity(t, path, "r0", Dimension::Length, None)?;
+                let m = self.quantity(t, path, "slope", Dimension::Slope, None)?;
+                let d = self.quantity(t, path, "link_length", Dimension::Length, Some(0.55))?;
+                Ok(LinearCam::new(r0, m, d).map_err(bad)?.into())
+            }
+            "lever" => {
+                self.only(
+                    t,
+                    path,
+                    &["type", "length", "mounting_angle", "anchor_distance", "attach_flexion"],
+                )?;
+                let b = self.quantity(t, path, "length", Dimension::Length, None)?;
+                let a = self.quantity(t, path, "mounting_angle", Dimension::Angle, Some(0.0))?;
+                let dd = self.quantity(t, path, "anchor_distance", Dimension::Length, Some(0.3))?;
+                let f = self.quantity(
+                    t,
+                    path,
+                    "attach_flexion",
+                    Dimension::Angle,
+                    Some(std::f64::consts::FRAC_PI_2),
+                )?;
+                Ok(Lever::new(b, a, dd, f).map_err(bad)?.into())
+            }
+            other => Err(self.err(
+                &format!("{path}.type"),
+                &format!("\"{other}\": expected \"pulley\", \"cam\" or \"lever\""),
+            )),
+        }
+    }
+
+    fn muscle(&self, t: &Table, path: &str, tube: &Tube) -> Result<Muscle, ActuationError> {
+        self.only(
+            t,
+            path,
+            &[
+                "force_model",
+                "surface_terms_cm_kPa",
+                "stretch_stiffness",
+                "volume_cm3",
+                "volume_valid_to",
+                "dead_volume",
+                "length_scale",
+            ],
+        )?;
+        let stretch = self.positive(
+            t,
+            path,
+            "stretch_stiffness",
+            Dimension::Stiffness,
+            Some(REFERENCE_STRETCH_STIFFNESS),
+        )?;
+        let force = match t.get("force_model").and_then(Value::as_str).unwrap_or("mesh_smooth") {
+            "mesh_smooth" => MuscleForce::MeshSmooth(MeshSmooth::new(true)),
+            "mesh_smooth_raw" => MuscleForce::MeshSmooth(MeshSmooth::new(false)),
+            "reference_cubic" => MuscleForce::Surface(PolySurface {
+                stretch_stiffness: stretch,
+                ..PolySurface::mesh_reference_cubic()
+            }),
+            "surface" => {
+                let key = Self::join(path, "surface_terms_cm_kPa");
+                let terms = t.get("surface_terms_cm_kPa").and_then(Value::as_array).ok_or_else(|| {
+                    self.err(
+                        &key,
+                        "missing: expected [[c_power, p_power, coefficient], ...] with c in cm, p in kPa gauge, F in N",
+                    )
+                })?;
+                let mut out = Vec::new();
+                for (k, term) in terms.iter().enumerate() {
+                    let triple = term.as_array().filter(|a| a.len() == 3);
+                    let parsed = triple.and_then(|a| {
+                        let i = a[0].as_integer().filter(|&x| (0..=9).contains(&x))?;
+                        let j = a[1].as_integer().filter(|&x| (0..=9).contains(&x))?;
+                        let c = a[2].as_float().or_else(|| a[2].as_integer().map(|x| x as f64))?;
+                        Some((i as u32, j as u32, c))
+                    });
+                    out.push(parsed.ok_or_else(|| {
+                        self.err(
+                            &format!("{key}[{k}]"),
+                            "expected [c_power, p_power, coefficient] with powers 0–9",
+                        )
+                    })?);
+                }
+                MuscleForce::Surface(PolySurface::from_cm_kpa(&out, stretch))
+            }
+            other => {
+                return Err(self.err(
+                    &Self::join(path, "force_model"),
+                    &format!("\"{other}\": expected mesh_smooth, mesh_smooth_raw, reference_cubic or surface"),
+                ));
+            }
+        };
+        let volume = match t.get("volume_cm3") {
+            None => MuscleVolume::mesh_table_4_1(),
+            Some(Value::Array(a)) => {
+                let coeffs: Option<Vec<f64>> = a
+                    .iter()
+                    .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                    .collect();
+                let coeffs = coeffs.filter(|c| !c.is_empty()).ok_or_else(|| {
+                    self.err(
+                        &Self::join(path, "volume_cm3"),
+                        "expected polynomial coefficients [β0, β1, ...] in cm³ per cmᵏ",
+                    )
+                })?;
+                MuscleVolume::polynomial_cm(
+                    &coeffs,
+                    self.positive(t, path, "volume_valid_to", Dimension::Length, Some(0.07))?,
+                )
+            }
+            Some(_) => return Err(self.err(&Self::join(path, "volume_cm3"), "expected an array of numbers")),
+        };
+        let dead_volume = match t.get("dead_volume") {
+            None => tube.volume(),
+            Some(Value::String(s)) if s == "tube" => tube.volume(),
+            Some(_) => self.quantity(t, path, "dead_volume", Dimension::Volume, None)?,
+        };
+        if dead_volume < 0.0 {
+            return Err(self.err(&Self::join(path, "dead_volume"), "must not be negative"));
+        }
+        Ok(Muscle {
+            force,
+            volume,
+            dead_volume,
+            length_scale: self.positive(t, path, "length_scale", Dimension::Dimensionless, Some(1.0))?,
+        })
+    }
+}
+
+fn example(dim: Dimension) -> &'static str {
+    match dim {
+        Dimension::Length => "\"4 cm\"",
+        Dimension::Pressure => "\"65 psi\"",
+        Dimension::Stiffness => "\"8.2 kN/m\"",
+        Dimension::Volume => "\"1.475 L\"",
+        Dimension::Time => "\"1 ms\"",
+        Dimension::Angle => "\"10 deg\"",
+        _ => "\"<number> <unit>\"",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn built_in_actuation_has_the_thesis_values() {
+        let a = parse_actuation(JUMPING_ROBOT_ACTUATION, "jumping_robot.toml").unwrap();
+        assert_relative_eq!(a.tank.volume, 1.475e-3, max_relative = 1e-12);
+        assert_relative_eq!(
+            a.source_pressure,
+            65.0 * 6894.757293168361 + 101_325.0,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(a.valve_time_constant, 1e-3);
+        let names: Vec<&str> = a.actuators.iter().map(|x| x.joint.as_str()).collect();
+        assert_eq!(names, ["knee_r", "hip_r", "hip_l", "knee_l"]);
+        for x in &a.actuators {
+            assert_relative_eq!(x.tube.length, 74.0 * 0.0254, max_relative = 1e-12);
+            assert_relative_eq!(x.tube.diameter, 0.1575 * 0.0254, max_relative = 1e-12);
+            assert_relative_eq!(x.tendon_stiffness, 8200.0);
+            assert_relative_eq!(x.muscle.dead_volume, x.tube.volume(), max_relative = 1e-12);
+            assert_relative_eq!(x.transmission.state(-0.1).moment_arm, 0.04, max_relative = 1e-12);
+            assert_relative_eq!(x.loads.damping, 0.03);
+            let k = if x.joint.starts_with("knee") { 2.1 } else { 2.5 };
+            assert_relative_eq!(x.loads.spring_stiffness, k);
+            assert_eq!(x.stretch_sign, if x.joint.starts_with("knee") { 1.0 } else { -1.0 });
+        }
+        // The unpressurized muscle holds the reference air mass (shared/reference/mesh-muscle.md).
+        assert_relative_eq!(a.initial_muscle_mass(0), 7.873e-5, max_relative = 5e-4);
+    }
+
+    fn err(text: &str) -> String {
+        parse_actuation(text, "t.toml").unwrap_err().to_string()
+    }
+
+    const BASE: &str = r#"
+[source]
+volume = "1.5 L"
+pressure = "550 kPa"
+[tube]
+length = "74 in"
+inner_diameter = "0.1575 in"
+[[actuator]]
+joint = "knee_r"
+drives = "negative"
+tendon_stiffness = "80 N/cm"
+transmission = { type = "pulley", radius = "4.5 cm" }
+"#;
+
+    #[test]
+    fn minimal_file_with_defaults() {
+        let a = parse_actuation(BASE, "t.toml").unwrap();
+        assert_relative_eq!(a.actuators[0].tendon_stiffness, 8000.0);
+        assert_relative_eq!(a.source_pressure, 651_325.0);
+        assert_eq!(a.gas, Gas::default());
+    }
+
+    #[test]
+    fn errors_name_the_key_and_value() {
+        let e = err(&BASE.replace("length = \"74 in\"", "lenght = \"74 in\""));
+        assert!(e.contains("t.toml: tube.lenght: unknown key"), "{e}");
+        let e = err(&BASE.replace("\"4.5 cm\"", "\"4.5 furlong\""));
+        assert!(
+            e.contains("actuator[0].transmission.radius") && e.contains("furlong"),
+            "{e}"
+        );
+        let e = err(&BASE.replace("\"pulley\"", "\"gear\""));
+        assert!(e.contains("actuator[0].transmission.type") && e.contains("gear"), "{e}");
+        let e = err(&BASE.replace("\"negative\"", "\"inward\""));
+        assert!(e.contains("actuator[0].drives") && e.contains("inward"), "{e}");
+        let e = err(&BASE.replace("length = \"74 in\"", "length = \"-74 in\""));
+        assert!(e.contains("tube.length") && e.contains("positive"), "{e}");
+        let e = err(&BASE.replace(
+            "{ type = \"pulley\", radius = \"4.5 cm\" }",
+            "{ type = \"cam\", r0 = \"0 cm\", slope = \"-2 cm/rad\" }",
+        ));
+        assert!(e.contains("actuator[0].transmission") && e.contains("cam"), "{e}");
+        let e = err("[source\nvolume = 1");
+        assert!(e.starts_with("t.toml: toml:"), "{e}");
+        let e = err(&BASE.replace("pressure = \"550 kPa\"", "pressure = \"50 kPa abs\""));
+        assert!(e.contains("source.pressure") && e.contains("below atmospheric"), "{e}");
+        let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
+        assert!(err(&twice).contains("second actuator"));
+    }
+}
