@@ -200,3 +200,105 @@ fn demo_writes_its_results() {
     assert!(leftovers.is_empty(), "temporary files left behind");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn flow_is_antisymmetric_and_reports_the_regime() {
+    let f = json(&["flow", "--source", "65 psi", "--muscle", "20 psi", "--json"]);
+    let r = json(&["flow", "--source", "20 psi", "--muscle", "65 psi", "--json"]);
+    let (mf, mr) = (
+        f["mass_flow_kg_s"].as_f64().unwrap(),
+        r["mass_flow_kg_s"].as_f64().unwrap(),
+    );
+    assert!(mf > 0.0 && (mf + mr).abs() < 1e-15);
+    assert!(f["reynolds"].as_f64().unwrap() > 4000.0);
+    assert_eq!(f["regime"], "turbulent");
+    let z = json(&["flow", "--source", "30 psi", "--muscle", "30 psi", "--json"]);
+    assert_eq!(z["mass_flow_kg_s"].as_f64().unwrap(), 0.0);
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("pamkit-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn inflate_writes_a_monotone_step_response() {
+    let dir = temp_dir("inflate");
+    let out = pamkit(&["inflate", "--duration", "150 ms", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (header, rows) = read_csv(&dir.join("inflate.csv"));
+    assert_eq!(header[0], "time_s");
+    assert_eq!(header[1], "muscle_pressure_kPa");
+    let mut prev = -1.0;
+    for r in &rows {
+        assert!(r[1] >= prev - 1e-9, "muscle pressure must rise monotonically");
+        assert!(r[1] <= r[2] + 1e-9, "muscle below tank");
+        let total = r[4] + r[5];
+        assert!((total - (rows[0][4] + rows[0][5])).abs() < 1e-12, "air mass conserved");
+        prev = r[1];
+    }
+    assert!(rows.last().unwrap()[1] > 0.9 * rows[0][2] * 0.9);
+    let svg = std::fs::read_to_string(dir.join("inflate.svg")).unwrap();
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn force_map_matches_f0_at_rest() {
+    let dir = temp_dir("forcemap");
+    let out = pamkit(&[
+        "muscle",
+        "force-map",
+        "--pressures",
+        "100kPa,300kPa",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (header, rows) = read_csv(&dir.join("force_map.csv"));
+    assert_eq!(header, ["contraction_cm", "force_N_at_100_kPa", "force_N_at_300_kPa"]);
+    assert!((rows[0][1] - 196.6409).abs() < 1e-9 && (rows[0][2] - 589.9227).abs() < 1e-3);
+    assert!(rows.iter().all(|r| r[1] >= 0.0 && r[2] >= r[1] - 1e-12));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn cam_with_zero_slope_is_the_pulley() {
+    let dir = temp_dir("cam");
+    let out = pamkit(&[
+        "cam",
+        "--r0",
+        "4 cm",
+        "--slope",
+        "0 cm/rad",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (_, rows) = read_csv(&dir.join("cam.csv"));
+    for r in &rows {
+        assert!((r[1] - 4.0).abs() < 1e-7 && (r[1] - r[5]).abs() < 1e-7);
+        assert!((r[2] - r[6]).abs() < 1e-7);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn actuation_commands_reject_bad_input() {
+    fails(&["flow", "--tube-length", "-74 in"], &["--tube-length", "positive"]);
+    fails(&["flow", "--source", "65 psx"], &["psx"]);
+    fails(&["inflate", "--source", "0 psi"], &["--source", "not above"]);
+    fails(&["cam", "--r0", "0 cm", "--slope", "-2 cm/rad"], &["does not exist"]);
+    fails(&["muscle", "force-map", "--model", "hill"], &["hill", "mesh_smooth"]);
+}

@@ -1,7 +1,11 @@
-//! The dynamics algorithms allocate nothing once their workspace exists (hot loops).
+//! The dynamics and actuation algorithms allocate nothing once their buffers exist (hot loops).
 
+use pamkit::actuation::{ActuatorOutput, Switching, actuation_update};
+use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, parse_actuation};
 use pamkit::multibody::*;
+use pamkit::pneumatics::ValveSchedule;
 use pamkit::robots::jumping;
+use pamkit::transmission::{LinearCam, Transmission};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -22,7 +26,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 #[test]
-fn dynamics_do_not_allocate() {
+fn dynamics_and_actuation_do_not_allocate() {
     let model = jumping::model().unwrap();
     let mut ws = Workspace::new(&model);
     let config = jumping::crouch(&model, &mut ws, 0.8).unwrap();
@@ -30,6 +34,14 @@ fn dynamics_do_not_allocate() {
     let v: Vec<f64> = (0..model.nv).map(|k| 0.1 * k as f64).collect();
     let tau: Vec<f64> = (0..model.nv).map(|k| if k < 6 { 0.0 } else { 1.0 }).collect();
     let mut jb = nalgebra::DMatrix::zeros(6, model.nv);
+    let mut act = parse_actuation(JUMPING_ROBOT_ACTUATION, "built-in").unwrap();
+    for a in &mut act.actuators {
+        a.valve = ValveSchedule::window(0.0, 0.15).unwrap();
+    }
+    let cam: Transmission = LinearCam::new(0.013, 0.038, 0.55).unwrap().into();
+    let masses: Vec<f64> = (0..4).map(|i| 3.0 * act.initial_muscle_mass(i)).collect();
+    let mut out = vec![ActuatorOutput::default(); 4];
+    let tank = act.initial_tank_mass();
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for _ in 0..10 {
         rnea(&model, &mut ws, &config, &v, &tau, None);
@@ -41,6 +53,20 @@ fn dynamics_do_not_allocate() {
         forward_acceleration(&model, &mut ws, &config, &v, &tau);
         body_jacobian(&model, &ws, 4, &mut jb);
         std::hint::black_box(com_acceleration(&model, &ws));
+        for t in [0.01, 0.1, 0.2] {
+            actuation_update(&act, t, Switching::Hard, tank, &masses, &[0.3; 4], &[0.1; 4], &mut out);
+            actuation_update(
+                &act,
+                t,
+                Switching::Sigmoid,
+                tank,
+                &masses,
+                &[0.3; 4],
+                &[0.1; 4],
+                &mut out,
+            );
+        }
+        std::hint::black_box(cam.state(-0.7));
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(after - before, 0, "the dynamics allocated {} times", after - before);

@@ -19,13 +19,13 @@ pub struct CamArgs {
     #[arg(long, default_value = "3.8 cm/rad", allow_hyphen_values = true)]
     pub slope: String,
     /// Distance from the joint to the muscle's anchor (the link length d).
-    #[arg(long, default_value = "0.55 m")]
+    #[arg(long, default_value = "0.55 m", allow_hyphen_values = true)]
     pub link_length: String,
     /// Joint rotation swept from the attach pose in the muscle's pulling direction.
-    #[arg(long, default_value = "120 deg")]
+    #[arg(long, default_value = "120 deg", allow_hyphen_values = true)]
     pub range: String,
     /// Output folder.
-    #[arg(long, default_value = "pamkit-out/cam")]
+    #[arg(long, default_value = "pamkit-out/cam", allow_hyphen_values = true)]
     pub out: PathBuf,
 }
 

@@ -10,19 +10,19 @@ use serde_json::json;
 #[derive(Args)]
 pub struct FlowArgs {
     /// Upstream (source) pressure; plain psi/kPa are gauge, psia/"kPa abs" absolute.
-    #[arg(long, default_value = "65 psi")]
+    #[arg(long, default_value = "65 psi", allow_hyphen_values = true)]
     pub source: String,
     /// Downstream (muscle) pressure.
-    #[arg(long, default_value = "0 kPa")]
+    #[arg(long, default_value = "0 kPa", allow_hyphen_values = true)]
     pub muscle: String,
     /// Tube length.
-    #[arg(long, default_value = "74 in")]
+    #[arg(long, default_value = "74 in", allow_hyphen_values = true)]
     pub tube_length: String,
     /// Tube inner diameter (the robot's 3/16 in tube reduced by 0.03 in, thesis §4.2).
-    #[arg(long, default_value = "0.1575 in")]
+    #[arg(long, default_value = "0.1575 in", allow_hyphen_values = true)]
     pub tube_diameter: String,
     /// Wall roughness.
-    #[arg(long, default_value = "1e-5 m")]
+    #[arg(long, default_value = "1e-5 m", allow_hyphen_values = true)]
     pub roughness: String,
     /// Print one JSON object instead of text.
     #[arg(long)]

@@ -15,25 +15,25 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct InflateArgs {
     /// Source tank pressure (plain psi/kPa are gauge).
-    #[arg(long, default_value = "65 psi")]
+    #[arg(long, default_value = "65 psi", allow_hyphen_values = true)]
     pub source: String,
     /// Muscle contraction, held fixed during the fill.
-    #[arg(long, default_value = "0 cm")]
+    #[arg(long, default_value = "0 cm", allow_hyphen_values = true)]
     pub contraction: String,
     /// Tube inner diameter (the robot's 3/16 in tube reduced by 0.03 in, thesis §4.2).
-    #[arg(long, default_value = "0.1575 in")]
+    #[arg(long, default_value = "0.1575 in", allow_hyphen_values = true)]
     pub tube_diameter: String,
     /// Tube length.
-    #[arg(long, default_value = "74 in")]
+    #[arg(long, default_value = "74 in", allow_hyphen_values = true)]
     pub tube_length: String,
     /// Source tank volume.
-    #[arg(long, default_value = "1.475 L")]
+    #[arg(long, default_value = "1.475 L", allow_hyphen_values = true)]
     pub tank_volume: String,
     /// Simulated time after the valve opens.
-    #[arg(long, default_value = "200 ms")]
+    #[arg(long, default_value = "200 ms", allow_hyphen_values = true)]
     pub duration: String,
     /// Output folder.
-    #[arg(long, default_value = "pamkit-out/inflate")]
+    #[arg(long, default_value = "pamkit-out/inflate", allow_hyphen_values = true)]
     pub out: PathBuf,
 }
 

@@ -19,16 +19,20 @@ pub enum MuscleCommand {
 #[derive(Args)]
 pub struct ForceMapArgs {
     /// Pressures (gauge unless written psia / "kPa abs"), comma-separated.
-    #[arg(long, default_value = "50kPa,100kPa,150kPa,200kPa,250kPa,300kPa,345kPa,65psi")]
+    #[arg(
+        long,
+        default_value = "50kPa,100kPa,150kPa,200kPa,250kPa,300kPa,345kPa,65psi",
+        allow_hyphen_values = true
+    )]
     pub pressures: String,
     /// Force model: mesh_smooth (default), mesh_smooth_raw (reference x0 polynomial throughout) or reference_cubic.
-    #[arg(long, default_value = "mesh_smooth")]
+    #[arg(long, default_value = "mesh_smooth", allow_hyphen_values = true)]
     pub model: String,
     /// Largest contraction plotted.
-    #[arg(long, default_value = "8 cm")]
+    #[arg(long, default_value = "8 cm", allow_hyphen_values = true)]
     pub max_contraction: String,
     /// Output folder.
-    #[arg(long, default_value = "pamkit-out/force-map")]
+    #[arg(long, default_value = "pamkit-out/force-map", allow_hyphen_values = true)]
     pub out: PathBuf,
 }
 

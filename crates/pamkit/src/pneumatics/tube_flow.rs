@@ -60,7 +60,18 @@ pub struct TubeFlow {
 /// Haaland friction factor of thesis Eq. 4.7 and its derivative with respect to Re.
 #[inline]
 pub fn haaland_friction(re: f64, relative_roughness: f64) -> (f64, f64) {
-    let x = 6.9 / re + (relative_roughness / 3.7).powf(1.11);
+    haaland_with_roughness_term(re, roughness_term(relative_roughness))
+}
+
+/// The roughness term (ε/3.7D)^1.11 of Eq. 4.7, constant for a tube.
+#[inline]
+fn roughness_term(relative_roughness: f64) -> f64 {
+    (relative_roughness / 3.7).powf(1.11)
+}
+
+#[inline]
+fn haaland_with_roughness_term(re: f64, rough: f64) -> (f64, f64) {
+    let x = 6.9 / re + rough;
     let l = x.log10();
     let f = 1.0 / (1.8 * 1.8 * l * l);
     // df/dRe = −2/(1.8² l³) · dl/dRe, dl/dRe = (−6.9/Re²)/(x ln 10)
@@ -71,10 +82,15 @@ pub fn haaland_friction(re: f64, relative_roughness: f64) -> (f64, f64) {
 /// Darcy friction factor over all Reynolds numbers (laminar, blended, Haaland) and df/dRe.
 #[inline]
 pub fn friction_factor(re: f64, relative_roughness: f64) -> (f64, f64) {
+    blended_friction(re, roughness_term(relative_roughness))
+}
+
+#[inline]
+fn blended_friction(re: f64, rough: f64) -> (f64, f64) {
     if re <= LAMINAR_RE {
         return (64.0 / re, -64.0 / (re * re));
     }
-    let (fh, dfh) = haaland_friction(re, relative_roughness);
+    let (fh, dfh) = haaland_with_roughness_term(re, rough);
     if re >= TURBULENT_RE {
         return (fh, dfh);
     }
@@ -96,7 +112,7 @@ pub fn tube_mass_flow(tube: &Tube, gas: &Gas, p_up: f64, p_down: f64, warm_re: f
     let c = PI * tube.diameter * gas.viscosity / 4.0;
     let big_c = tube.area().powi(2) * tube.diameter / (tube.length * gas.rt() * c * c);
     let k = big_c * dp2.abs();
-    let rel = tube.roughness / tube.diameter;
+    let rough = roughness_term(tube.roughness / tube.diameter);
     // Laminar closed form when it stays laminar: 64 Re = K.
     let (re, f, dk_dre) = if k <= 64.0 * LAMINAR_RE {
         let re = k / 64.0;
@@ -110,17 +126,18 @@ pub fn tube_mass_flow(tube: &Tube, gas: &Gas, p_up: f64, p_down: f64, warm_re: f
         let ln_k = k.ln();
         for _ in 0..30 {
             let re = u.exp();
-            let (f, df) = friction_factor(re, rel);
+            let (f, df) = blended_friction(re, rough);
             let g = (re * re * f).ln() - ln_k;
             let dg = 2.0 + re * df / f;
             let step = g / dg;
             u -= step;
-            if step.abs() < 1e-13 {
+            // Newton converges quadratically: after a step below 1e-8 the error is ~1e-16.
+            if step.abs() < 1e-8 {
                 break;
             }
         }
         let re = u.exp().max(LAMINAR_RE);
-        let (f, df) = friction_factor(re, rel);
+        let (f, df) = blended_friction(re, rough);
         (re, f, 2.0 * re * f + re * re * df)
     };
     // dṁ/dp = c · dRe/dK · dK/dp; the sign of Δp² cancels in the derivatives.
