@@ -12,10 +12,12 @@
 pub mod actuation;
 pub mod description;
 pub mod linalg;
+pub mod model;
 pub mod multibody;
 pub mod muscle;
 pub mod pneumatics;
 pub mod robots;
+pub mod sim;
 pub mod spatial;
 pub mod transmission;
 pub mod units;

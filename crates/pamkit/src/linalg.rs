@@ -14,47 +14,62 @@ pub struct NotPositiveDefinite {
 }
 
 /// Cholesky factor `A = L Lᵀ` of the leading n × n block, L written to the lower triangle.
+/// Right-looking, column by column, so the inner loops run over contiguous memory.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), NotPositiveDefinite> {
+    let ld = a.nrows();
+    let m = a.as_mut_slice();
     for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
+        let d = m[j + j * ld];
         if d.is_nan() || d <= 0.0 || d.is_infinite() {
             return Err(NotPositiveDefinite { pivot: j, value: d });
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+        m[j + j * ld] = d;
+        let inv = 1.0 / d;
+        for x in &mut m[j * ld + j + 1..j * ld + n] {
+            *x *= inv;
+        }
+        // Trailing update of the lower triangle: A[i, c] −= L[i, j] L[c, j] for c > j, i ≥ c.
+        for c in j + 1..n {
+            let lcj = m[c + j * ld];
+            if lcj == 0.0 {
+                continue;
             }
-            a[(i, j)] = s / d;
+            let (left, right) = m.split_at_mut(c * ld);
+            let col_j = &left[j * ld + c..j * ld + n];
+            let col_c = &mut right[c..n];
+            for (x, &l) in col_c.iter_mut().zip(col_j) {
+                *x -= l * lcj;
+            }
         }
     }
     Ok(())
 }
 
-/// Solve `L y = b` in place with L from [`cholesky_in_place`].
+/// Solve `L y = b` in place with L from [`cholesky_in_place`] (column-oriented).
 pub fn forward_substitute(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
+    let ld = l.nrows();
+    let m = l.as_slice();
+    for k in 0..n {
+        let bk = b[k] / m[k + k * ld];
+        b[k] = bk;
+        for (x, &lik) in b[k + 1..n].iter_mut().zip(&m[k * ld + k + 1..k * ld + n]) {
+            *x -= lik * bk;
         }
-        b[i] = s / l[(i, i)];
     }
 }
 
-/// Solve `Lᵀ x = y` in place.
+/// Solve `Lᵀ x = y` in place (dot products down the columns of L).
 pub fn backward_substitute(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    let ld = l.nrows();
+    let m = l.as_slice();
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let dot: f64 = m[i * ld + i + 1..i * ld + n]
+            .iter()
+            .zip(&b[i + 1..n])
+            .map(|(a, c)| a * c)
+            .sum();
+        b[i] = (b[i] - dot) / m[i + i * ld];
     }
 }
 

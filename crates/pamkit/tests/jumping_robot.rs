@@ -372,3 +372,39 @@ fn sdf_and_urdf_give_identical_dynamics() {
         assert_relative_eq!(a, b, epsilon = 1e-9);
     }
 }
+
+#[test]
+fn plastic_impact_stops_the_feet_and_never_adds_energy() {
+    let (model, mut ws) = robot();
+    let feet = jumping::feet(&model).unwrap();
+    let mut rng = Rng(77);
+    for _ in 0..10 {
+        let c = jumping::crouch(&model, &mut ws, rng.uniform(0.2, 1.0)).unwrap();
+        let v0 = rng.vec(10, 2.0);
+        let mut v = v0.clone();
+        forward_velocity(&model, &mut ws, &c, v0.as_slice());
+        let ke0 = kinetic_energy(&model, &ws);
+        plastic_impact(&model, &mut ws, &c, v.as_mut_slice(), &feet).unwrap();
+        forward_velocity(&model, &mut ws, &c, v.as_slice());
+        let ke1 = kinetic_energy(&model, &ws);
+        contact_jacobian(&model, &mut ws, v.as_slice(), &feet);
+        let j = ws.contact_jac.rows(0, ws.contact_rows).into_owned();
+        assert!((&j * &v).norm() < 1e-10, "feet must be at rest after impact");
+        assert!(ke1 <= ke0 + 1e-12);
+        // Momentum balance: the change of total momentum equals the ground impulse.
+        let mtot = model.total_mass();
+        forward_velocity(&model, &mut ws, &c, v0.as_slice());
+        let p0 = com_velocity(&model, &ws) * mtot;
+        forward_velocity(&model, &mut ws, &c, v.as_slice());
+        let p1 = com_velocity(&model, &ws) * mtot;
+        // Recompute the impulse from a fresh call (plastic_impact leaves it in contact_force).
+        let mut v2 = v0.clone();
+        plastic_impact(&model, &mut ws, &c, v2.as_mut_slice(), &feet).unwrap();
+        let imp = Vector3::new(
+            ws.contact_force[0] + ws.contact_force[5],
+            ws.contact_force[1] + ws.contact_force[6],
+            ws.contact_force[2] + ws.contact_force[7],
+        );
+        assert_relative_eq!(p1 - p0, imp, epsilon = 1e-9);
+    }
+}

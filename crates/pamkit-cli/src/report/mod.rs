@@ -14,6 +14,7 @@
 // The commands adopt these figures one by one; until all of them do, parts stay unused.
 #![allow(dead_code, unused_imports)]
 
+mod animation;
 mod axes;
 mod contour;
 mod svg;
@@ -22,6 +23,7 @@ mod ticks;
 #[cfg(test)]
 mod xml_check;
 
+pub use animation::*;
 pub use axes::AxisMap;
 pub use contour::{ContourPlot, iso_lines, iso_segments, viridis};
 pub use svg_plot::{LegendPos, LinePlot};

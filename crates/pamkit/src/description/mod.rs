@@ -2,6 +2,7 @@
 //! `pamkit:contact` extension for ground contacts.
 
 pub mod actuation;
+pub mod scenario;
 mod sdf;
 mod urdf;
 mod xml;

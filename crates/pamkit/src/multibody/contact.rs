@@ -75,6 +75,21 @@ pub fn contact_jacobian(model: &Model, ws: &mut Workspace, v: &[f64], active: &[
     }
 }
 
+/// `K = YᵀY` for the first `m` columns of Y (nv rows), with contiguous column dot products.
+fn schur_complement(y: &DMatrix<f64>, nv: usize, m: usize, k: &mut DMatrix<f64>) {
+    let ld = y.nrows();
+    let ys = y.as_slice();
+    for a in 0..m {
+        let ca = &ys[a * ld..a * ld + nv];
+        for b in a..m {
+            let cb = &ys[b * ld..b * ld + nv];
+            let s: f64 = ca.iter().zip(cb).map(|(p, q)| p * q).sum();
+            k[(a, b)] = s;
+            k[(b, a)] = s;
+        }
+    }
+}
+
 /// Forward dynamics with the `active` contacts held: `ws.qdd` and the contact
 /// forces `ws.contact_force` (world frame, force on the robot; rows as in
 /// [`contact_jacobian`]). Contact-free when `active` is empty.
@@ -111,16 +126,7 @@ pub fn constrained_forward_dynamics<'w>(
         let col = &mut ws.y.as_mut_slice()[r * nv..(r + 1) * nv];
         forward_substitute(&ws.mass_chol, nv, col);
     }
-    for a in 0..m {
-        for b in a..m {
-            let mut s = 0.0;
-            for k in 0..nv {
-                s += ws.y[(k, a)] * ws.y[(k, b)];
-            }
-            ws.k[(a, b)] = s;
-            ws.k[(b, a)] = s;
-        }
-    }
+    schur_complement(&ws.y, nv, m, &mut ws.k);
     // K λ = −(J̇v + J q̈₀)
     for r in 0..m {
         let mut s = ws.contact_bias[r];
@@ -290,4 +296,57 @@ pub fn contact_mobility(model: &Model, ws: &mut Workspace, config: &Configuratio
     let sv = j.singular_values();
     let tol = 1e-9 * sv.max().max(1e-300);
     model.nv - sv.iter().filter(|&&s| s > tol).count()
+}
+
+/// Perfectly plastic impact: the velocity just after the `active` contacts engage,
+/// `v⁺ = v⁻ + M⁻¹JᵀΛ` with the impulse `Λ` that brings every contact row to rest
+/// (`J v⁺ = 0`); writes v⁺ into `v` and the impulse (N·s, world frame) into
+/// `ws.contact_force`. This is the velocity projection in the kinetic-energy metric, so
+/// kinetic energy never increases. Allocation-free.
+pub fn plastic_impact(
+    model: &Model,
+    ws: &mut Workspace,
+    config: &Configuration,
+    v: &mut [f64],
+    active: &[usize],
+) -> Result<(), DynamicsError> {
+    if active.is_empty() {
+        return Ok(());
+    }
+    let nv = model.nv;
+    forward_velocity(model, ws, config, v);
+    factor_mass_matrix(model, ws)?;
+    contact_jacobian(model, ws, v, active);
+    let m = ws.contact_rows;
+    for r in 0..m {
+        for k in 0..nv {
+            ws.y[(k, r)] = ws.contact_jac[(r, k)];
+        }
+        let col = &mut ws.y.as_mut_slice()[r * nv..(r + 1) * nv];
+        forward_substitute(&ws.mass_chol, nv, col);
+    }
+    schur_complement(&ws.y, nv, m, &mut ws.k);
+    for r in 0..m {
+        let mut s = 0.0;
+        for k in 0..nv {
+            s += ws.contact_jac[(r, k)] * v[k];
+        }
+        ws.tmp_c[r] = -s;
+    }
+    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], &mut ws.perm, 1e-10);
+    for r in 0..m {
+        ws.contact_force[r] = ws.tmp_c[r];
+    }
+    for k in 0..nv {
+        let mut s = 0.0;
+        for r in 0..m {
+            s += ws.contact_jac[(r, k)] * ws.contact_force[r];
+        }
+        ws.tmp_v[k] = s;
+    }
+    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+    for k in 0..nv {
+        v[k] += ws.tmp_v[k];
+    }
+    Ok(())
 }

@@ -1,0 +1,397 @@
+//! The scenario file (TOML): which robot, its start pose, the valve schedules, the source
+//! pressure, the integrator and when to stop. Quantities are strings with units; a bare
+//! number is SI. Errors name the file, the key and the value.
+
+use crate::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
+use crate::sim::{EndCondition, IntegratorChoice, Scenario, StartPose};
+use crate::units::{self, Dimension};
+use toml::{Table, Value};
+
+/// The built-in default scenario (`models/default_scenario.toml`).
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../../models/default_scenario.toml");
+
+/// A problem in a scenario file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{source_name}: {key}: {message}")]
+pub struct ScenarioError {
+    /// File name or label.
+    pub source_name: String,
+    /// Dotted key, e.g. `valves.knee_r[1].at`.
+    pub key: String,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+/// Where a robot or actuation file comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FileRef {
+    /// The built-in jumping robot's file.
+    Builtin,
+    /// A path (relative paths are relative to the scenario file's folder).
+    Path(std::path::PathBuf),
+}
+
+/// A parsed scenario: files, valve schedules by key (joint name, joint-name prefix such as
+/// `knee`, or `all`), and the rest of the settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioFile {
+    /// Robot description (SDF/URDF).
+    pub robot: FileRef,
+    /// Actuation file (TOML).
+    pub actuation: FileRef,
+    /// Valve schedules as written, resolved against the robot by [`resolve_valves`].
+    pub valves: Vec<(String, ValveSchedule)>,
+    /// Everything else; its `valves` are filled by [`resolve_valves`].
+    pub scenario: Scenario,
+}
+
+/// Turn valve keys into one schedule per driven joint: an exact joint name wins over a
+/// prefix (`knee` → knee_r, knee_l), which wins over `all`. Unknown keys are errors.
+pub fn resolve_valves(
+    keys: &[(String, ValveSchedule)],
+    joints: &[&str],
+) -> Result<Vec<(String, ValveSchedule)>, String> {
+    let mut out: Vec<(String, ValveSchedule, u8)> = Vec::new();
+    for (key, sched) in keys {
+        let (targets, rank): (Vec<&str>, u8) = if key == "all" {
+            (joints.to_vec(), 0)
+        } else if joints.contains(&key.as_str()) {
+            (vec![key.as_str()], 2)
+        } else {
+            let m: Vec<&str> = joints.iter().copied().filter(|j| j.starts_with(key.as_str())).collect();
+            if m.is_empty() {
+                return Err(format!(
+                    "valves.{key}: no muscle-driven joint is called \"{key}\" or starts with it (joints: {}; or \"all\")",
+                    joints.join(", ")
+                ));
+            }
+            (m, 1)
+        };
+        for j in targets {
+            match out.iter_mut().find(|(n, _, _)| n == j) {
+                Some(entry) if entry.2 <= rank => {
+                    entry.1 = sched.clone();
+                    entry.2 = rank;
+                }
+                Some(_) => {}
+                None => out.push((j.to_string(), sched.clone(), rank)),
+            }
+        }
+    }
+    Ok(out.into_iter().map(|(j, s, _)| (j, s)).collect())
+}
+
+/// Parse a scenario file.
+pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, ScenarioError> {
+    let err = |key: &str, message: String| ScenarioError {
+        source_name: source_name.into(),
+        key: key.into(),
+        message,
+    };
+    let root: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| err("toml", e.to_string().trim().replace('\n', " ")))?;
+    let allowed = [
+        "robot",
+        "actuation",
+        "start",
+        "source",
+        "valves",
+        "integrator",
+        "output",
+        "end",
+        "contact",
+    ];
+    for k in root.keys() {
+        if !allowed.contains(&k.as_str()) {
+            return Err(err(k, format!("unknown key: expected one of {}", allowed.join(", "))));
+        }
+    }
+    let file = |key: &str| -> Result<FileRef, ScenarioError> {
+        match root.get(key) {
+            None => Ok(FileRef::Builtin),
+            Some(Value::String(s)) if s == "builtin" => Ok(FileRef::Builtin),
+            Some(Value::String(s)) => Ok(FileRef::Path(s.into())),
+            Some(_) => Err(err(key, "expected \"builtin\" or a file path".into())),
+        }
+    };
+    let empty = Table::new();
+    let table = |key: &str| -> Result<&Table, ScenarioError> {
+        match root.get(key) {
+            None => Ok(&empty),
+            Some(Value::Table(t)) => Ok(t),
+            Some(_) => Err(err(key, "must be a table".into())),
+        }
+    };
+    let only = |t: &Table, path: &str, keys: &[&str]| -> Result<(), ScenarioError> {
+        for k in t.keys() {
+            if !keys.contains(&k.as_str()) {
+                return Err(err(
+                    &format!("{path}.{k}"),
+                    format!("unknown key: expected one of {}", keys.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    };
+    let quantity = |v: &Value, key: &str, dim: Dimension| -> Result<f64, ScenarioError> {
+        let x = match v {
+            Value::String(s) => units::parse(s, dim).map_err(|e| err(key, e.to_string()))?,
+            Value::Integer(i) => *i as f64,
+            Value::Float(f) => *f,
+            other => return Err(err(key, format!("a {} is not a {}", other.type_str(), dim.name()))),
+        };
+        if !x.is_finite() {
+            return Err(err(key, "is not finite".into()));
+        }
+        Ok(x)
+    };
+    let get = |t: &Table, path: &str, key: &str, dim: Dimension, default: f64| -> Result<f64, ScenarioError> {
+        t.get(key)
+            .map_or(Ok(default), |v| quantity(v, &format!("{path}.{key}"), dim))
+    };
+    let positive = |x: f64, key: &str, unit: &str| -> Result<f64, ScenarioError> {
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(err(key, format!("{x} {unit} must be positive")))
+        }
+    };
+
+    let start_t = table("start")?;
+    only(start_t, "start", &["crouch", "joints"])?;
+    let start = match (start_t.get("crouch"), start_t.get("joints")) {
+        (Some(_), Some(_)) => return Err(err("start", "give either crouch or joints, not both".into())),
+        (Some(v), None) => StartPose::Crouch(quantity(v, "start.crouch", Dimension::Angle)?),
+        (None, Some(Value::Table(j))) => {
+            let mut list = Vec::new();
+            for (name, v) in j {
+                list.push((
+                    name.clone(),
+                    quantity(v, &format!("start.joints.{name}"), Dimension::Angle)?,
+                ));
+            }
+            StartPose::Joints(list)
+        }
+        (None, Some(_)) => return Err(err("start.joints", "expected a table of joint = angle".into())),
+        (None, None) => StartPose::Crouch(60f64.to_radians()),
+    };
+    let src_t = table("source")?;
+    only(src_t, "source", &["pressure"])?;
+    let source_pressure = match src_t.get("pressure") {
+        Some(v) => Some(quantity(v, "source.pressure", Dimension::Pressure)?),
+        None => None,
+    };
+    let mut valves = Vec::new();
+    for (key, v) in table("valves")? {
+        valves.push((
+            key.clone(),
+            parse_schedule(v, &format!("valves.{key}"), &err, &quantity)?,
+        ));
+    }
+    let int_t = table("integrator")?;
+    only(int_t, "integrator", &["method", "rtol", "max_step", "step"])?;
+    let integrator = match int_t.get("method").and_then(Value::as_str).unwrap_or("dopri5") {
+        "dopri5" => IntegratorChoice::Dopri5 {
+            rtol: positive(
+                get(int_t, "integrator", "rtol", Dimension::Dimensionless, 1e-5)?,
+                "integrator.rtol",
+                "",
+            )?,
+            max_step: positive(
+                get(int_t, "integrator", "max_step", Dimension::Time, 0.02)?,
+                "integrator.max_step",
+                "s",
+            )?,
+        },
+        "rk4" => IntegratorChoice::Rk4 {
+            step: positive(
+                get(int_t, "integrator", "step", Dimension::Time, 2.5e-4)?,
+                "integrator.step",
+                "s",
+            )?,
+        },
+        other => {
+            return Err(err(
+                "integrator.method",
+                format!("\"{other}\": expected \"dopri5\" or \"rk4\""),
+            ));
+        }
+    };
+    let out_t = table("output")?;
+    only(out_t, "output", &["interval"])?;
+    let output_interval = positive(
+        get(out_t, "output", "interval", Dimension::Time, 1e-3)?,
+        "output.interval",
+        "s",
+    )?;
+    let end_t = table("end")?;
+    only(end_t, "end", &["condition", "time_limit"])?;
+    let end = match end_t.get("condition").and_then(Value::as_str).unwrap_or("apex") {
+        "apex" => EndCondition::Apex,
+        "landing" => EndCondition::Landing,
+        "time" => EndCondition::TimeLimit,
+        other => {
+            return Err(err(
+                "end.condition",
+                format!("\"{other}\": expected apex, landing or time"),
+            ));
+        }
+    };
+    let time_limit = positive(
+        get(end_t, "end", "time_limit", Dimension::Time, 1.0)?,
+        "end.time_limit",
+        "s",
+    )?;
+    let contact_t = table("contact")?;
+    only(contact_t, "contact", &["friction"])?;
+    let friction = get(contact_t, "contact", "friction", Dimension::Dimensionless, 0.9)?;
+    if friction < 0.0 {
+        return Err(err("contact.friction", format!("{friction} must not be negative")));
+    }
+    Ok(ScenarioFile {
+        robot: file("robot")?,
+        actuation: file("actuation")?,
+        valves,
+        scenario: Scenario {
+            start,
+            valves: Vec::new(),
+            source_pressure,
+            integrator,
+            end,
+            time_limit,
+            friction,
+            output_interval,
+        },
+    })
+}
+
+/// A schedule: an array of `{ at = "150 ms", action = "seal" }`, or `{ open = .., close = .. }`.
+fn parse_schedule(
+    v: &Value,
+    path: &str,
+    err: &impl Fn(&str, String) -> ScenarioError,
+    quantity: &impl Fn(&Value, &str, Dimension) -> Result<f64, ScenarioError>,
+) -> Result<ValveSchedule, ScenarioError> {
+    let events = match v {
+        Value::Table(t) if t.contains_key("open") => {
+            for k in t.keys() {
+                if k != "open" && k != "close" {
+                    return Err(err(&format!("{path}.{k}"), "unknown key: expected open, close".into()));
+                }
+            }
+            let open = quantity(&t["open"], &format!("{path}.open"), Dimension::Time)?;
+            let mut ev = vec![ValveEvent {
+                time: open,
+                action: ValveAction::Inflate,
+            }];
+            if let Some(c) = t.get("close") {
+                ev.push(ValveEvent {
+                    time: quantity(c, &format!("{path}.close"), Dimension::Time)?,
+                    action: ValveAction::Seal,
+                });
+            }
+            ev
+        }
+        Value::Array(list) => {
+            let mut ev = Vec::new();
+            for (i, e) in list.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                let t = e
+                    .as_table()
+                    .ok_or_else(|| err(&p, "expected { at = \"0 s\", action = \"inflate\" }".into()))?;
+                for k in t.keys() {
+                    if k != "at" && k != "action" {
+                        return Err(err(&format!("{p}.{k}"), "unknown key: expected at, action".into()));
+                    }
+                }
+                let at = t.get("at").ok_or_else(|| {
+                    err(
+                        &format!("{p}.at"),
+                        "missing: expected the event time, e.g. \"150 ms\"".into(),
+                    )
+                })?;
+                let time = quantity(at, &format!("{p}.at"), Dimension::Time)?;
+                let action = t
+                    .get("action")
+                    .and_then(Value::as_str)
+                    .and_then(ValveAction::parse)
+                    .ok_or_else(|| {
+                        err(
+                            &format!("{p}.action"),
+                            "expected \"inflate\", \"seal\" or \"vent\"".into(),
+                        )
+                    })?;
+                ev.push(ValveEvent { time, action });
+            }
+            ev
+        }
+        _ => {
+            return Err(err(
+                path,
+                "expected [{ at = \"0 s\", action = \"inflate\" }, ...] or { open = \"0 s\", close = \"150 ms\" }"
+                    .into(),
+            ));
+        }
+    };
+    for (i, e) in events.iter().enumerate() {
+        if e.time < 0.0 {
+            return Err(err(
+                &format!("{path}[{i}]"),
+                format!("time {} s is negative: valve events start at t = 0", e.time),
+            ));
+        }
+    }
+    ValveSchedule::new(events).map_err(|e| err(path, e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scenario_parses() {
+        let s = parse_scenario(DEFAULT_SCENARIO, "default").unwrap();
+        assert_eq!(s.robot, FileRef::Builtin);
+        assert_eq!(s.scenario.start, StartPose::Crouch(60f64.to_radians()));
+        assert_eq!(s.scenario.end, EndCondition::Apex);
+        let v = resolve_valves(&s.valves, &["knee_r", "hip_r", "hip_l", "knee_l"]).unwrap();
+        assert_eq!(v.len(), 4);
+        for (_, sched) in &v {
+            assert_eq!(sched.events().len(), 2);
+            assert_eq!(sched.events()[1].time, 0.15);
+        }
+    }
+
+    #[test]
+    fn valve_keys_resolve_by_precedence() {
+        let w = |o: f64| ValveSchedule::window(o, 0.15).unwrap();
+        let keys = vec![
+            ("all".to_string(), w(0.0)),
+            ("hip".to_string(), w(0.02)),
+            ("hip_l".to_string(), w(0.05)),
+        ];
+        let v = resolve_valves(&keys, &["knee_r", "hip_r", "hip_l", "knee_l"]).unwrap();
+        let open = |j: &str| v.iter().find(|(n, _)| n == j).unwrap().1.events()[0].time;
+        assert_eq!((open("knee_r"), open("hip_r"), open("hip_l")), (0.0, 0.02, 0.05));
+        assert!(
+            resolve_valves(&[("elbow".into(), w(0.0))], &["knee_r"])
+                .unwrap_err()
+                .contains("elbow")
+        );
+    }
+
+    #[test]
+    fn errors_name_key_and_value() {
+        let e = |t: &str| parse_scenario(t, "s.toml").unwrap_err().to_string();
+        assert!(e("[start]\ncrouch = \"60 furlong\"").contains("start.crouch"));
+        assert!(e("[start]\ncrouch = \"60 furlong\"").contains("furlong"));
+        assert!(e("[valves]\nknee = [{ at = \"-5 ms\", action = \"inflate\" }]").contains("negative"));
+        assert!(e("[valves]\nknee = [{ action = \"inflate\" }]").contains("valves.knee[0].at"));
+        assert!(e("[valves]\nknee = [{ at = \"0 s\", action = \"blow\" }]").contains("valves.knee[0].action"));
+        assert!(e("[integrator]\nmethod = \"euler\"").contains("euler"));
+        assert!(e("[end]\ntimelimit = \"1 s\"").contains("end.timelimit"));
+        assert!(e("[sauce]\npressure = 1").contains("sauce"));
+        assert!(e("[source]\npressure = \"65 psx\"").contains("psx"));
+    }
+}

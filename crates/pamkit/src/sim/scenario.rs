@@ -1,0 +1,94 @@
+//! What to simulate: start pose, valve schedules, source pressure, integrator and the
+//! end condition, in SI (the TOML reader is `description::scenario`).
+
+use crate::pneumatics::ValveSchedule;
+
+/// The start pose.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StartPose {
+    /// Symmetric crouch θ (rad): knee = 2θ, hip = −θ, torso level (jumping robot).
+    Crouch(f64),
+    /// Named joint angles (rad); unnamed joints 0, torso level, feet placed on the ground.
+    Joints(Vec<(String, f64)>),
+}
+
+/// When the simulation stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndCondition {
+    /// At the apex of the flight (the root's vertical velocity crosses zero).
+    Apex,
+    /// At the first touchdown after a flight.
+    Landing,
+    /// Only at the time limit.
+    TimeLimit,
+}
+
+impl EndCondition {
+    /// Name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndCondition::Apex => "apex",
+            EndCondition::Landing => "landing",
+            EndCondition::TimeLimit => "time",
+        }
+    }
+}
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IntegratorChoice {
+    /// Classical RK4 with a fixed step (s).
+    Rk4 {
+        /// Step, s.
+        step: f64,
+    },
+    /// Dormand–Prince 5(4), adaptive, with relative tolerance and a largest step (s).
+    Dopri5 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Largest step, s.
+        max_step: f64,
+    },
+}
+
+/// A jump to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Start pose (every muscle is attached taut and unpressurized there).
+    pub start: StartPose,
+    /// Valve schedule per driven joint name; joints not listed stay sealed.
+    pub valves: Vec<(String, ValveSchedule)>,
+    /// Source tank pressure (Pa absolute), overriding the actuation file.
+    pub source_pressure: Option<f64>,
+    /// Integrator.
+    pub integrator: IntegratorChoice,
+    /// End condition.
+    pub end: EndCondition,
+    /// Time limit, s.
+    pub time_limit: f64,
+    /// Coulomb friction coefficient for the slip check.
+    pub friction: f64,
+    /// Output sample interval, s (trajectory rows).
+    pub output_interval: f64,
+}
+
+impl Scenario {
+    /// The default jump: 60° crouch, every valve inflating at 0 s and sealing at 0.15 s,
+    /// the actuation file's source pressure (65 psi for the built-in robot), to the apex.
+    pub fn default_jump(joints: &[&str]) -> Scenario {
+        let window = ValveSchedule::window(0.0, 0.15).unwrap_or_default();
+        Scenario {
+            start: StartPose::Crouch(60f64.to_radians()),
+            valves: joints.iter().map(|j| (j.to_string(), window.clone())).collect(),
+            source_pressure: None,
+            integrator: IntegratorChoice::Dopri5 {
+                rtol: 1e-5,
+                max_step: 0.02,
+            },
+            end: EndCondition::Apex,
+            time_limit: 1.0,
+            friction: 0.9,
+            output_interval: 1e-3,
+        }
+    }
+}
