@@ -26,6 +26,8 @@ enum Command {
     /// Rigid-body dynamics of a robot in one pose.
     #[command(subcommand)]
     Dynamics(commands::dynamics::DynamicsCommand),
+    /// Simulate one jump from a scenario: trajectory CSV, summary JSON, plots, animation.
+    Simulate(commands::simulate::SimulateArgs),
     /// Steady mass flow through the valve-to-muscle tube between two pressures.
     Flow(commands::flow::FlowArgs),
     /// Muscle pressure step response after the valve opens: CSV and SVG.
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::Model(c) => commands::model::run(&c),
         Command::Dynamics(c) => commands::dynamics::run(&c),
         Command::Flow(a) => commands::flow::run(&a),
+        Command::Simulate(a) => commands::simulate::run(&a),
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),
         Command::Cam(a) => commands::cam::run(&a),

@@ -189,10 +189,23 @@ fn demo_writes_its_results() {
     let dir = std::env::temp_dir().join(format!("pamkit-demo-test-{}", std::process::id()));
     let out = pamkit(&["demo", "--out", dir.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["model.json", "crouch_collapse.json", "crouch_hold.json"] {
+    for f in ["model.json", "crouch_hold.json", "summary.json"] {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
         let _: Value = serde_json::from_str(&text).unwrap();
     }
+    for f in [
+        "trajectory.csv",
+        "animation.html",
+        "pressures.svg",
+        "joint_angles.svg",
+        "torso_height.svg",
+        "com_power.svg",
+    ] {
+        assert!(dir.join(f).exists(), "demo should write {f}");
+    }
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["lifted_off"], true, "the demo jump must lift off");
+    assert!(summary["jump_height_m"].as_f64().unwrap() > 0.0);
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".tmp"))
@@ -301,4 +314,85 @@ fn actuation_commands_reject_bad_input() {
     fails(&["inflate", "--source", "0 psi"], &["--source", "not above"]);
     fails(&["cam", "--r0", "0 cm", "--slope", "-2 cm/rad"], &["does not exist"]);
     fails(&["muscle", "force-map", "--model", "hill"], &["hill", "mesh_smooth"]);
+}
+
+#[test]
+fn simulate_writes_a_consistent_trajectory() {
+    let dir = temp_dir("simulate");
+    let out = pamkit(&[
+        "simulate",
+        "--valves",
+        "all=0:0.15",
+        "--source",
+        "65 psi",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "time_s",
+        "contact_phase",
+        "knee_r_angle_rad",
+        "knee_r_pressure_kPa",
+        "tank_air_mass_kg",
+        "com_z_m",
+        "foot_r_normal_force_N",
+        "torso_z_m",
+        "com_power_W",
+        "hip_l_moment_arm_cm",
+        "knee_l_tendon_stretch_mm",
+    ] {
+        assert!(header.contains(&col), "column {col} missing");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // Rows every millisecond; phases named; the jump ends in flight.
+    let t: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    for w in t.windows(2) {
+        assert!((w[1] - w[0] - 1e-3).abs() < 1e-9);
+    }
+    assert_eq!(rows[0][1], "double_support");
+    assert_eq!(rows.last().unwrap()[1], "flight");
+    // In flight the feet carry nothing.
+    for r in rows.iter().filter(|r| r[1] == "flight") {
+        assert_eq!(r[col("foot_r_normal_force_N")].parse::<f64>().unwrap(), 0.0);
+    }
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let apex = summary["max_torso_height_m"].as_f64().unwrap();
+    let z_max = rows
+        .iter()
+        .map(|r| r[col("torso_z_m")].parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    assert!((apex - z_max).abs() < 2e-3, "summary apex {apex} vs trajectory {z_max}");
+    assert!((summary["jump_height_m"].as_f64().unwrap() - (apex - 1.1)).abs() < 1e-9);
+    let html = std::fs::read_to_string(dir.join("animation.html")).unwrap();
+    assert!(html.contains("id=\"robot\"") && !html.contains("http://") && !html.contains("https://"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_rejects_bad_scenarios() {
+    let dir = temp_dir("badscenario");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let s = write("a.toml", "[valves]\nelbow = { open = \"0 s\", close = \"0.1 s\" }\n");
+    fails(&["simulate", &s], &["valves.elbow", "knee_r"]);
+    let s = write(
+        "b.toml",
+        "[valves]\nknee = [{ at = \"-1 ms\", action = \"inflate\" }]\n",
+    );
+    fails(&["simulate", &s], &["valves.knee[0]", "negative"]);
+    let s = write("c.toml", "[start]\ncrouch = \"60 furlong\"\n");
+    fails(&["simulate", &s], &["start.crouch", "furlong"]);
+    let s = write("d.toml", "[valves]\nknee = [{ action = \"inflate\" }]\n");
+    fails(&["simulate", &s], &["valves.knee[0].at", "missing"]);
+    fails(&["simulate", "--valves", "knee=0:abc"], &["--valves", "abc"]);
+    fails(&["simulate", "--source", "-200 kPa"], &["--source"]);
+    std::fs::remove_dir_all(&dir).ok();
 }

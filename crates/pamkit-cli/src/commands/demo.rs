@@ -1,10 +1,12 @@
 //! `pamkit demo`: the main job on the built-in jumping robot, no arguments needed.
 //!
-//! Until the simulator exists this shows the robot and the dynamics of its crouch:
-//! the collapse with no muscle torque, and the torques that hold the crouch still.
+//! Simulates the default jump (60° crouch, valves open 0–150 ms from a 65 psi tank) and
+//! writes its trajectory, summary, plots and animation, plus the robot's description and
+//! the static torques that hold the start crouch.
 
-use super::dynamics::{forward_state, inverse_state};
+use super::dynamics::inverse_state;
 use super::model::describe;
+use super::simulate::{SimulateArgs, build_job, run_and_write};
 use crate::output::write_json;
 use crate::robot_args::{build_state, load_robot};
 use anyhow::Result;
@@ -16,11 +18,8 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct DemoArgs {
     /// Output folder.
-    #[arg(long, default_value = "pamkit-out/demo")]
+    #[arg(long, default_value = "pamkit-out")]
     pub out: PathBuf,
-    /// Crouch angle of the example pose.
-    #[arg(long, default_value = "60deg")]
-    pub crouch: String,
 }
 
 /// Run the demo.
@@ -28,22 +27,32 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let robot = load_robot(None)?;
     let model = &robot.model;
     let mut ws = Workspace::new(model);
-    let (model_json, model_text) = describe(model, &robot.source);
-    println!("{model_text}");
-    let pose = format!("crouch:{}", args.crouch);
-    let state = build_state(model, &mut ws, &pose, "both", None)?;
-    let collapse = forward_state(model, &mut ws, &state, &vec![0.0; model.nv], &robot.source, "both")?;
-    println!("— With no muscle torque the crouch collapses —\n{}", collapse.text);
+    let (model_json, _) = describe(model, &robot.source);
+    let state = build_state(model, &mut ws, "crouch:60deg", "both", None)?;
     let hold = inverse_state(model, &mut ws, &state, &vec![0.0; model.nq], &robot.source, "both")?;
+    let job = build_job(&SimulateArgs {
+        scenario: None,
+        valves: None,
+        schedule: None,
+        source: None,
+        out: args.out.clone(),
+    })?;
     println!(
-        "— Minimum-norm joint torques that hold the crouch still —\n{}",
-        hold.text
+        "pamkit demo — the built-in jumping robot ({} links, {:.3} kg) jumps from a 60° crouch,\nevery valve open from 0 to 150 ms, tank at {:.0} kPa gauge\n",
+        model.n_links(),
+        model.total_mass(),
+        (job.robot.actuation.source_pressure - job.robot.actuation.gas.atmosphere) * 1e-3
     );
+    let text = run_and_write(&job, &args.out)?;
     write_json(&args.out.join("model.json"), &model_json)?;
-    write_json(&args.out.join("crouch_collapse.json"), &collapse.json)?;
     write_json(&args.out.join("crouch_hold.json"), &hold.json)?;
+    print!("{text}");
     println!(
-        "wrote {}/{{model,crouch_collapse,crouch_hold}}.json",
+        "also wrote {0}/model.json and {0}/crouch_hold.json (torques that hold the start crouch)",
+        args.out.display()
+    );
+    println!(
+        "open {}/animation.html in a browser to watch the jump",
         args.out.display()
     );
     Ok(())

@@ -7,3 +7,4 @@ pub mod flow;
 pub mod inflate;
 pub mod model;
 pub mod muscle;
+pub mod simulate;

@@ -1,0 +1,524 @@
+//! `pamkit simulate`: one jump from a scenario — trajectory CSV, summary JSON, plots in
+//! the style of thesis Figs. 5.7–5.8 and 6.8–6.9, and a self-contained animation.
+
+use crate::output::{write_atomic, write_json};
+use crate::report::{Animation, AnimationFrame, LinePlot, LineStyle, Series, animation_html};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args;
+use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
+use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, parse_scenario, resolve_valves};
+use pamkit::description::{load_robot_file, parse_sdf};
+use pamkit::model::{Robot, RobotWorkspace};
+use pamkit::pneumatics::ValveSchedule;
+use pamkit::robots::jumping;
+use pamkit::sim::{JumpResult, Observation, PreparedJump, SimWorkspace, observe, prepare, simulate};
+use pamkit::units::{self, Dimension};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// `pamkit simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML); the built-in default jump when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Valve windows `group=open:close`, e.g. `knee=0:0.15,hip=20ms:150ms` (group: a joint,
+    /// a joint-name prefix or `all`; bare times in s). Overrides the scenario's valves.
+    #[arg(long, allow_hyphen_values = true)]
+    pub valves: Option<String>,
+    /// A file with a `[valves]` table (same format as in scenarios), applied before `--valves`.
+    #[arg(long)]
+    pub schedule: Option<PathBuf>,
+    /// Source tank pressure (plain kPa/psi are gauge), overriding the scenario.
+    #[arg(long, allow_hyphen_values = true)]
+    pub source: Option<String>,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/simulate")]
+    pub out: PathBuf,
+}
+
+/// Run `pamkit simulate`.
+pub fn run(a: &SimulateArgs) -> Result<()> {
+    let job = build_job(a)?;
+    let text = run_and_write(&job, &a.out)?;
+    print!("{text}");
+    Ok(())
+}
+
+/// Read the scenario, robot and actuation, apply the command-line overrides, prepare.
+pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
+    let (text, name, dir) = match &a.scenario {
+        Some(p) => (
+            std::fs::read_to_string(p).with_context(|| format!("cannot read scenario {}", p.display()))?,
+            p.display().to_string(),
+            p.parent().map(Path::to_path_buf).unwrap_or_default(),
+        ),
+        None => (
+            DEFAULT_SCENARIO.to_string(),
+            "default scenario (built in)".to_string(),
+            PathBuf::new(),
+        ),
+    };
+    let file = parse_scenario(&text, &name)?;
+    let resolve = |p: &Path| if p.is_relative() { dir.join(p) } else { p.to_path_buf() };
+    let model = match &file.robot {
+        FileRef::Builtin => parse_sdf(jumping::SDF, jumping::SDF_NAME)?,
+        FileRef::Path(p) => load_robot_file(&resolve(p))?,
+    };
+    let actuation = match &file.actuation {
+        FileRef::Builtin => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?,
+        FileRef::Path(p) => load_actuation_file(&resolve(p))?,
+    };
+    let robot = Robot::new(model, actuation)?;
+    let mut keys = file.valves.clone();
+    if let Some(path) = &a.schedule {
+        let t = std::fs::read_to_string(path).with_context(|| format!("cannot read schedule {}", path.display()))?;
+        let s = parse_scenario(&t, &path.display().to_string())?;
+        keys.extend(s.valves);
+    }
+    if let Some(spec) = &a.valves {
+        keys.extend(parse_valve_windows(spec)?);
+    }
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.joint.as_str()).collect();
+    let mut scenario = file.scenario;
+    scenario.valves = resolve_valves(&keys, &joints).map_err(|e| anyhow!("{e}"))?;
+    if let Some(s) = &a.source {
+        let p = units::parse(s, Dimension::Pressure).map_err(|e| anyhow!("--source: {e}"))?;
+        if p < units::ATMOSPHERIC_PRESSURE {
+            bail!("--source: {s:?} is below atmospheric pressure");
+        }
+        scenario.source_pressure = Some(p);
+    }
+    Ok(prepare(&robot, &scenario)?)
+}
+
+/// `knee=0:0.15,hip=20ms:150ms` → (key, inflate-then-seal window) pairs.
+fn parse_valve_windows(spec: &str) -> Result<Vec<(String, ValveSchedule)>> {
+    let mut out = Vec::new();
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (key, window) = item
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--valves: \"{item}\" should be group=open:close, e.g. knee=0:0.15"))?;
+        let (open, close) = window.split_once(':').ok_or_else(|| {
+            anyhow!("--valves: \"{window}\" should be open:close in s (or with units, e.g. 0ms:150ms)")
+        })?;
+        let t = |s: &str| units::parse(s.trim(), Dimension::Time).map_err(|e| anyhow!("--valves: {key}: {e}"));
+        let (o, c) = (t(open)?, t(close)?);
+        if o < 0.0 || c < 0.0 {
+            bail!("--valves: {key}: times must not be negative (got {o} s to {c} s)");
+        }
+        out.push((
+            key.trim().to_string(),
+            ValveSchedule::window(o, c).map_err(|e| anyhow!("--valves: {key}: {e}"))?,
+        ));
+    }
+    Ok(out)
+}
+
+/// Contact-phase name of a held-contact mask.
+fn phase(robot: &Robot, held: u32) -> &'static str {
+    let names: Vec<&str> = robot
+        .model
+        .contacts
+        .iter()
+        .enumerate()
+        .filter(|(c, _)| held & (1 << c) != 0)
+        .map(|(_, k)| k.name.as_str())
+        .collect();
+    match names.len() {
+        0 => "flight",
+        n if n == robot.model.contacts.len() && n > 1 => "double_support",
+        _ if names.iter().all(|n| n.ends_with("_l")) => "left_support",
+        _ if names.iter().all(|n| n.ends_with("_r")) => "right_support",
+        _ => "partial_support",
+    }
+}
+
+/// Simulate, write every output into `out`, and return the text summary.
+pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
+    let robot = &job.robot;
+    let mut sw = SimWorkspace::new(robot);
+    let started = std::time::Instant::now();
+    let res = simulate(job, &mut sw, true)?;
+    let elapsed = started.elapsed();
+    let mut rw = RobotWorkspace::new(robot);
+    let obs: Vec<Observation> = res
+        .samples
+        .iter()
+        .map(|s| observe(robot, &mut rw, s))
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow!("{e}"))?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("trajectory.csv"), trajectory_csv(robot, &obs).as_bytes())?;
+    write_plots(robot, &res, &obs, out)?;
+    write_atomic(
+        &out.join("animation.html"),
+        animation_html(&animation(robot, &res, &obs)).as_bytes(),
+    )?;
+    write_json(
+        &out.join("summary.json"),
+        &summary_json(robot, job, &res, elapsed.as_secs_f64()),
+    )?;
+    Ok(summary_text(robot, &res, out, elapsed.as_secs_f64()))
+}
+
+fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
+    let m = &robot.model;
+    let mut h: Vec<String> = vec!["time_s".into(), "contact_phase".into()];
+    for j in m.q_names() {
+        for s in ["angle_rad", "rate_rad_s", "acceleration_rad_s2", "torque_N_m"] {
+            h.push(format!("{j}_{s}"));
+        }
+    }
+    for a in &robot.actuation.actuators {
+        for s in [
+            "pressure_kPa",
+            "air_mass_kg",
+            "volume_cm3",
+            "contraction_cm",
+            "force_N",
+            "mass_flow_kg_s",
+            "tendon_stretch_mm",
+            "moment_arm_cm",
+        ] {
+            h.push(format!("{}_{s}", a.joint));
+        }
+    }
+    let root = &m.links[0].name;
+    h.extend(["tank_pressure_kPa".into(), "tank_air_mass_kg".into()]);
+    for s in [
+        "x_m",
+        "y_m",
+        "z_m",
+        "roll_rad",
+        "pitch_rad",
+        "yaw_rad",
+        "wx_rad_s",
+        "wy_rad_s",
+        "wz_rad_s",
+        "vx_m_s",
+        "vy_m_s",
+        "vz_m_s",
+    ] {
+        h.push(format!("{root}_{s}"));
+    }
+    for s in [
+        "com_x_m",
+        "com_y_m",
+        "com_z_m",
+        "com_vx_m_s",
+        "com_vy_m_s",
+        "com_vz_m_s",
+    ] {
+        h.push(s.into());
+    }
+    for c in &m.contacts {
+        h.push(format!("{}_normal_force_N", c.name));
+        h.push(format!("{}_tangential_force_N", c.name));
+    }
+    h.push("com_power_W".into());
+    let mut s = h.join(",");
+    s.push('\n');
+    for o in obs {
+        let mut row: Vec<f64> = Vec::with_capacity(h.len());
+        for j in &o.joints {
+            row.extend_from_slice(j);
+        }
+        for mu in &o.muscles {
+            row.extend([
+                mu.pressure_gauge * 1e-3,
+                mu.air_mass,
+                mu.volume * 1e6,
+                mu.contraction * 1e2,
+                mu.force,
+                mu.mass_flow,
+                mu.tendon_stretch * 1e3,
+                mu.moment_arm * 1e2,
+            ]);
+        }
+        row.extend([o.tank.0 * 1e-3, o.tank.1]);
+        row.extend(o.root_position.iter());
+        row.extend(o.root_rpy.iter());
+        row.extend(o.root_twist);
+        row.extend(o.com.0.iter());
+        row.extend(o.com.1.iter());
+        for f in &o.contact_force {
+            row.extend([f.z, f.x]);
+        }
+        row.push(o.com_power);
+        let _ = write!(s, "{},{}", o.time, phase(robot, o.held));
+        for x in row {
+            let _ = write!(s, ",{x}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
+    let mut seen = Vec::new();
+    for e in res.events.iter().filter(|e| !e.touchdown) {
+        if !seen.iter().any(|&t: &f64| (t - e.time).abs() < 1e-6) {
+            seen.push(e.time);
+            p = p.vline(e.time * 1e3, "liftoff");
+        }
+    }
+    if let Some(t) = res.apex_time {
+        p = p.vline(t * 1e3, "apex");
+    }
+    p
+}
+
+fn write_plots(robot: &Robot, res: &JumpResult, obs: &[Observation], out: &Path) -> Result<()> {
+    let t: Vec<f64> = obs.iter().map(|o| o.time * 1e3).collect();
+    let per_muscle = |title: &str, y: &str, f: &dyn Fn(&pamkit::sim::MuscleObservation) -> f64| {
+        let mut p = LinePlot::new(title, "time (ms)", y);
+        for (i, a) in robot.actuation.actuators.iter().enumerate() {
+            let style = if a.joint.ends_with("_l") {
+                LineStyle::Dashed
+            } else {
+                LineStyle::Solid
+            };
+            p = p.series(
+                Series::from_xy(&a.joint, &t, &obs.iter().map(|o| f(&o.muscles[i])).collect::<Vec<_>>()).style(style),
+            );
+        }
+        with_events(p, res)
+    };
+    let pressures = per_muscle("Muscle pressures", "pressure (kPa gauge)", &|m| m.pressure_gauge * 1e-3).series(
+        Series::from_xy(
+            "source tank",
+            &t,
+            &obs.iter().map(|o| o.tank.0 * 1e-3).collect::<Vec<_>>(),
+        )
+        .style(LineStyle::Dotted),
+    );
+    let mut angles = LinePlot::new("Joint angles", "time (ms)", "angle (deg)");
+    for (k, name) in robot.model.q_names().iter().enumerate() {
+        let style = if name.ends_with("_l") {
+            LineStyle::Dashed
+        } else {
+            LineStyle::Solid
+        };
+        angles = angles.series(
+            Series::from_xy(
+                name,
+                &t,
+                &obs.iter().map(|o| o.joints[k][0].to_degrees()).collect::<Vec<_>>(),
+            )
+            .style(style),
+        );
+    }
+    let root = &robot.model.links[0].name;
+    let torso = with_events(
+        LinePlot::new("Torso and centre-of-mass height", "time (ms)", "height (m)")
+            .series(Series::from_xy(
+                &format!("{root} height"),
+                &t,
+                &obs.iter().map(|o| o.root_position.z).collect::<Vec<_>>(),
+            ))
+            .series(
+                Series::from_xy("centre of mass", &t, &obs.iter().map(|o| o.com.0.z).collect::<Vec<_>>())
+                    .style(LineStyle::Dashed),
+            )
+            .series(
+                Series::from_xy(
+                    "standing height",
+                    &[t[0], *t.last().unwrap_or(&0.0)],
+                    &[robot.standing_height; 2],
+                )
+                .style(LineStyle::Dotted),
+            ),
+        res,
+    );
+    let power = with_events(
+        LinePlot::new("Centre-of-mass power", "time (ms)", "power (W)").series(Series::from_xy(
+            "m a·v of the centre of mass",
+            &t,
+            &obs.iter().map(|o| o.com_power).collect::<Vec<_>>(),
+        )),
+        res,
+    );
+    let plots = [
+        ("pressures.svg", with_events(pressures, res)),
+        ("joint_angles.svg", with_events(angles, res)),
+        ("torso_height.svg", torso),
+        (
+            "muscle_contraction.svg",
+            per_muscle("Muscle contraction", "contraction (cm)", &|m| m.contraction * 1e2),
+        ),
+        (
+            "muscle_volume.svg",
+            per_muscle("Muscle air volume", "volume (cm³)", &|m| m.volume * 1e6),
+        ),
+        (
+            "muscle_force.svg",
+            per_muscle("Muscle force", "force (N)", &|m| m.force),
+        ),
+        ("com_power.svg", power),
+    ];
+    for (name, p) in plots {
+        write_atomic(&out.join(name), p.to_svg().as_bytes())?;
+    }
+    Ok(())
+}
+
+fn animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> Animation {
+    let mut events: Vec<(f64, String)> = Vec::new();
+    for e in &res.events {
+        let label = if e.touchdown { "touchdown" } else { "liftoff" };
+        if !events.iter().any(|(t, l)| (t - e.time).abs() < 1e-6 && l == label) {
+            events.push((e.time, label.to_string()));
+        }
+    }
+    if let Some(t) = res.apex_time {
+        events.push((t, "apex".into()));
+    }
+    Animation {
+        title: format!("{} — jump height {:.3} m", robot.model.name, res.jump_height),
+        link_names: robot.model.links.iter().map(|l| l.name.clone()).collect(),
+        frames: obs
+            .iter()
+            .map(|o| AnimationFrame {
+                time: o.time,
+                segments: o.segments.iter().map(|[a, b]| [(a.x, a.z), (b.x, b.z)]).collect(),
+                torso_height: o.root_position.z,
+                phase: phase(robot, o.held).to_string(),
+            })
+            .collect(),
+        events,
+        standing_height: robot.standing_height,
+    }
+}
+
+fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f64) -> serde_json::Value {
+    let muscles: Vec<_> = robot
+        .actuation
+        .actuators
+        .iter()
+        .zip(&res.peaks)
+        .map(|(a, p)| {
+            json!({"joint": a.joint, "peak_pressure_kPa": p.pressure_gauge * 1e-3, "peak_force_N": p.force,
+                   "peak_torque_N_m": p.torque, "peak_contraction_cm": p.contraction * 1e2,
+                   "valve_events": a.valve.events().iter().map(|e| json!({"time_s": e.time, "action": e.action.name()})).collect::<Vec<_>>()})
+        })
+        .collect();
+    let liftoff: Vec<_> = res
+        .events
+        .iter()
+        .filter(|e| !e.touchdown)
+        .map(|e| json!({"contact": e.contact, "time_s": e.time}))
+        .collect();
+    let touchdown: Vec<_> = res
+        .events
+        .iter()
+        .filter(|e| e.touchdown)
+        .map(|e| json!({"contact": e.contact, "time_s": e.time}))
+        .collect();
+    let (integrator, setting) = match job.scenario.integrator {
+        pamkit::sim::IntegratorChoice::Rk4 { step } => ("rk4", json!({"step_s": step})),
+        pamkit::sim::IntegratorChoice::Dopri5 { rtol, max_step } => {
+            ("dopri5", json!({"rtol": rtol, "max_step_s": max_step}))
+        }
+    };
+    json!({
+        "robot": robot.model.name,
+        "end": res.end.name(),
+        "end_time_s": res.end_time,
+        "lifted_off": !liftoff.is_empty(),
+        "liftoff": liftoff,
+        "touchdown": touchdown,
+        "apex_time_s": res.apex_time,
+        "jump_height_m": res.jump_height,
+        "jump_height_definition": "highest torso height minus the standing torso height (thesis ch. 5)",
+        "standing_height_m": robot.standing_height,
+        "max_torso_height_m": res.max_root_height,
+        "com_rise_m": res.com_rise,
+        "source_pressure_kPa": (robot.actuation.source_pressure - robot.actuation.gas.atmosphere) * 1e-3,
+        "air_used_kg": res.air_used,
+        "air_mass_start_end_kg": [res.air_mass.0, res.air_mass.1],
+        "muscles": muscles,
+        "slip_warnings": res.slips.iter().map(|s| json!({"contact": s.contact, "from_s": s.from, "to_s": s.to, "max_tangential_over_normal": s.max_ratio})).collect::<Vec<_>>(),
+        "friction_coefficient": job.scenario.friction,
+        "integrator": {"method": integrator, "settings": setting, "steps": res.stats.steps, "rejected_steps": res.stats.rejected,
+                       "evaluations": res.stats.evaluations, "event_iterations": res.stats.event_iterations,
+                       "min_step_s": res.stats.min_step, "max_step_s": res.stats.max_step, "wall_time_s": seconds},
+    })
+}
+
+fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "jump of {} — ended at {} ({:.3} s)",
+        robot.model.name,
+        res.end.name(),
+        res.end_time
+    );
+    let lifts: Vec<_> = res.events.iter().filter(|e| !e.touchdown).collect();
+    if lifts.is_empty() {
+        let _ = writeln!(s, "no liftoff");
+    }
+    for e in &res.events {
+        let _ = writeln!(
+            s,
+            "  {} {} at {:.1} ms",
+            e.contact,
+            if e.touchdown { "touchdown" } else { "liftoff" },
+            e.time * 1e3
+        );
+    }
+    if let Some(t) = res.apex_time {
+        let _ = writeln!(s, "  apex at {:.1} ms", t * 1e3);
+    }
+    let _ = writeln!(
+        s,
+        "jump height {:.3} m (torso {:.3} m at its highest, standing {:.3} m); centre of mass rose {:.3} m",
+        res.jump_height, res.max_root_height, robot.standing_height, res.com_rise
+    );
+    let _ = writeln!(
+        s,
+        "{:<8} {:>14} {:>12} {:>14}",
+        "muscle", "peak kPa gauge", "peak force N", "peak torque N·m"
+    );
+    for (a, p) in robot.actuation.actuators.iter().zip(&res.peaks) {
+        let _ = writeln!(
+            s,
+            "{:<8} {:>14.1} {:>12.1} {:>14.2}",
+            a.joint,
+            p.pressure_gauge * 1e-3,
+            p.force,
+            p.torque
+        );
+    }
+    let _ = writeln!(
+        s,
+        "air used {:.3} g of {:.3} g",
+        res.air_used * 1e3,
+        res.air_mass.0 * 1e3
+    );
+    for w in &res.slips {
+        let _ = writeln!(
+            s,
+            "slip warning: {} needs |tangential|/normal up to {:.3e} from {:.1} to {:.1} ms",
+            w.contact,
+            w.max_ratio,
+            w.from * 1e3,
+            w.to * 1e3
+        );
+    }
+    let _ = writeln!(
+        s,
+        "integrator: {} steps ({} rejected), {} evaluations, {:.2} ms",
+        res.stats.steps,
+        res.stats.rejected,
+        res.stats.evaluations,
+        seconds * 1e3
+    );
+    let _ = writeln!(
+        s,
+        "wrote {0}/trajectory.csv, summary.json, animation.html and plots ({0}/*.svg)",
+        out.display()
+    );
+    s
+}
