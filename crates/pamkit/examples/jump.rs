@@ -1,43 +1,27 @@
-//! Simulate the default jump of the built-in robot and print its summary.
+//! Simulate the default jump of the built-in robot at a few source pressures and print
+//! the jump heights: the library calls behind `pamkit simulate`.
 
 use pamkit::model::Robot;
 use pamkit::sim::{Scenario, SimWorkspace, prepare, simulate};
+use pamkit::units::parse_pressure_abs;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = Robot::jumping_robot()?;
     let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
     let mut scenario = Scenario::default_jump(&joints);
-    if let (Ok(rtol), Ok(max_step)) = (std::env::var("RTOL"), std::env::var("MAX_STEP")) {
-        scenario.integrator = pamkit::sim::IntegratorChoice::Dopri5 {
-            rtol: rtol.parse()?,
-            max_step: max_step.parse()?,
-        };
-    }
-    if let Ok(step) = std::env::var("RK4") {
-        scenario.integrator = pamkit::sim::IntegratorChoice::Rk4 { step: step.parse()? };
-    }
-    let job = prepare(&robot, &scenario)?;
-    let mut sw = SimWorkspace::new(&job.robot);
-    let t0 = std::time::Instant::now();
-    let r = simulate(&job, &mut sw, false)?;
-    let dt = t0.elapsed();
-    println!(
-        "end {} at {:.6} s; jump height {:.6} m; COM rise {:.6} m",
-        r.end.name(),
-        r.end_time,
-        r.jump_height,
-        r.com_rise
-    );
-    for e in &r.events {
+    for source in ["45 psi", "55 psi", "65 psi", "550 kPa"] {
+        scenario.source_pressure = Some(parse_pressure_abs(source)?);
+        let job = prepare(&robot, &scenario)?;
+        let mut sw = SimWorkspace::new(&job.robot);
+        let r = simulate(&job, &mut sw, false)?;
+        let liftoff = r.events.iter().find(|e| !e.touchdown).map_or(f64::NAN, |e| e.time);
         println!(
-            "  {} {} at {:.4} s",
-            e.contact,
-            if e.touchdown { "touchdown" } else { "liftoff" },
-            e.time
+            "{source:>8}: liftoff {:.1} ms, apex {:.1} ms, jump height {:.3} m ({} steps)",
+            liftoff * 1e3,
+            r.apex_time.unwrap_or(f64::NAN) * 1e3,
+            r.jump_height,
+            r.stats.steps
         );
     }
-    println!("stats {:?}; {:?} wall", r.stats, dt);
-    println!("air {:?}, slips {:?}", r.air_mass, r.slips);
-    println!("peaks {:?}", r.peaks);
     Ok(())
 }

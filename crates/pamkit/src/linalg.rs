@@ -79,62 +79,69 @@ pub fn cholesky_solve(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
     backward_substitute(l, n, b);
 }
 
-/// Solve `K x = b` for a symmetric positive semi-definite K (leading n × n block,
-/// overwritten) by Cholesky with diagonal pivoting. Pivots below `rel_tol` × the
-/// largest diagonal are treated as zero: the matching unknowns are set to 0, which
-/// gives an exact solution when b lies in the range of K (redundant constraints).
-/// Returns the numerical rank. `b` is overwritten with x; `perm` needs length ≥ n.
-pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], perm: &mut [usize], rel_tol: f64) -> usize {
-    for (i, p) in perm.iter_mut().enumerate().take(n) {
-        *p = i;
-    }
-    let max_diag = (0..n).map(|i| k[(i, i)]).fold(0.0_f64, f64::max);
+/// Solve `K x = b` for a symmetric positive semi-definite K (leading n × n block of the
+/// lower triangle, overwritten) by Cholesky with zero-pivot deletion: a pivot below
+/// `rel_tol` × the largest diagonal marks a row that depends on earlier ones (in exact
+/// arithmetic its whole column is then zero); its unknown is set to 0. This gives an
+/// exact solution when b lies in the range of K (redundant constraints, such as both feet
+/// of a planar robot pinned in 3-D). Returns the numerical rank. `b` is overwritten with x.
+pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], rel_tol: f64) -> usize {
+    let ld = k.nrows();
+    let m = k.as_mut_slice();
+    let max_diag = (0..n).map(|i| m[i + i * ld]).fold(0.0_f64, f64::max);
     let tol = rel_tol * max_diag;
-    let mut rank = n;
+    let mut keep = [true; 64];
+    assert!(n <= keep.len(), "semidefinite_solve supports at most 64 unknowns");
+    let mut rank = 0;
     for j in 0..n {
-        let mut p = j;
-        for i in j + 1..n {
-            if k[(i, i)] > k[(p, p)] {
-                p = i;
+        let d = m[j + j * ld];
+        if d.is_nan() || d <= tol {
+            keep[j] = false;
+            for x in &mut m[j * ld + j..j * ld + n] {
+                *x = 0.0;
             }
+            continue;
         }
-        if k[(p, p)].is_nan() || k[(p, p)] <= tol {
-            rank = j;
-            break;
-        }
-        if p != j {
-            k.swap_rows(j, p);
-            k.swap_columns(j, p);
-            perm.swap(j, p);
-        }
-        let d = k[(j, j)].sqrt();
-        k[(j, j)] = d;
-        for i in j + 1..n {
-            k[(i, j)] /= d;
+        rank += 1;
+        let d = d.sqrt();
+        m[j + j * ld] = d;
+        let inv = 1.0 / d;
+        for x in &mut m[j * ld + j + 1..j * ld + n] {
+            *x *= inv;
         }
         for c in j + 1..n {
-            let lc = k[(c, j)];
-            for r in c..n {
-                let v = k[(r, j)] * lc;
-                k[(r, c)] -= v;
-                k[(c, r)] = k[(r, c)];
+            let lcj = m[c + j * ld];
+            if lcj == 0.0 {
+                continue;
+            }
+            let (left, right) = m.split_at_mut(c * ld);
+            for (x, &l) in right[c..n].iter_mut().zip(&left[j * ld + c..j * ld + n]) {
+                *x -= l * lcj;
             }
         }
     }
-    // Permute b, solve on the leading rank × rank block, zero the rest, un-permute.
-    // perm[j] = original index at position j; apply in place via a cycle-free copy.
-    let mut tmp = [0.0f64; 64];
-    assert!(n <= tmp.len(), "semidefinite_solve supports at most 64 unknowns");
     for j in 0..n {
-        tmp[j] = b[perm[j]];
+        if !keep[j] {
+            b[j] = 0.0;
+            continue;
+        }
+        let bj = b[j] / m[j + j * ld];
+        b[j] = bj;
+        for (x, &l) in b[j + 1..n].iter_mut().zip(&m[j * ld + j + 1..j * ld + n]) {
+            *x -= l * bj;
+        }
     }
-    forward_substitute(k, rank, &mut tmp[..rank]);
-    backward_substitute(k, rank, &mut tmp[..rank]);
-    for v in tmp.iter_mut().take(n).skip(rank) {
-        *v = 0.0;
-    }
-    for j in 0..n {
-        b[perm[j]] = tmp[j];
+    for i in (0..n).rev() {
+        if !keep[i] {
+            b[i] = 0.0;
+            continue;
+        }
+        let dot: f64 = m[i * ld + i + 1..i * ld + n]
+            .iter()
+            .zip(&b[i + 1..n])
+            .map(|(a, c)| a * c)
+            .sum();
+        b[i] = (b[i] - dot) / m[i + i * ld];
     }
     rank
 }
@@ -173,8 +180,7 @@ mod tests {
         let b = &k * &x_true;
         let mut kk = k.clone();
         let mut x = [b[0], b[1], b[2]];
-        let mut perm = [0; 3];
-        let rank = semidefinite_solve(&mut kk, 3, &mut x, &mut perm, 1e-10);
+        let rank = semidefinite_solve(&mut kk, 3, &mut x, 1e-10);
         assert_eq!(rank, 2);
         let xs = DMatrix::from_column_slice(3, 1, &x);
         assert_relative_eq!(&k * xs, b, epsilon = 1e-12);

@@ -135,7 +135,7 @@ pub fn constrained_forward_dynamics<'w>(
         }
         ws.tmp_c[r] = -s;
     }
-    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], &mut ws.perm, 1e-10);
+    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], 1e-10);
     for r in 0..m {
         ws.contact_force[r] = ws.tmp_c[r];
     }
@@ -333,7 +333,7 @@ pub fn plastic_impact(
         }
         ws.tmp_c[r] = -s;
     }
-    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], &mut ws.perm, 1e-10);
+    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], 1e-10);
     for r in 0..m {
         ws.contact_force[r] = ws.tmp_c[r];
     }

@@ -44,7 +44,6 @@ pub struct Workspace {
     /// Scratch vectors.
     pub(crate) tmp_v: DVector<f64>,
     pub(crate) tmp_c: DVector<f64>,
-    pub(crate) perm: Vec<usize>,
     /// Scratch twists (contact-free accelerations without gravity).
     pub(crate) accel0: Vec<Twist>,
 }
@@ -75,7 +74,6 @@ impl Workspace {
             k: DMatrix::zeros(rows, rows),
             tmp_v: DVector::zeros(nv),
             tmp_c: DVector::zeros(rows),
-            perm: vec![0; rows],
             accel0: vec![Twist::zeros(); n],
         }
     }

@@ -19,6 +19,12 @@ pub struct ForceEval {
 pub trait ForceModel {
     /// Force at gauge pressure `p_gauge` (Pa) and contraction `c` (m), with partials.
     fn eval(&self, p_gauge: f64, c: f64) -> ForceEval;
+
+    /// The free contraction at `p_gauge`: where the force first reaches zero, with its
+    /// derivative with respect to pressure (m, m/Pa), when the model knows it in closed form.
+    fn free_contraction(&self, _p_gauge: f64) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// The available force models (an enum, so hot loops dispatch statically).
@@ -39,6 +45,15 @@ impl ForceModel for MuscleForce {
             MuscleForce::MeshSmooth(m) => m.eval(p_gauge, c),
             MuscleForce::Surface(m) => m.eval(p_gauge, c),
             MuscleForce::McKibben(m) => m.eval(p_gauge, c),
+        }
+    }
+
+    #[inline]
+    fn free_contraction(&self, p_gauge: f64) -> Option<(f64, f64)> {
+        match self {
+            MuscleForce::MeshSmooth(m) => m.free_contraction(p_gauge),
+            MuscleForce::Surface(m) => m.free_contraction(p_gauge),
+            MuscleForce::McKibben(m) => m.free_contraction(p_gauge),
         }
     }
 }

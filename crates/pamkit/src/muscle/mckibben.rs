@@ -49,6 +49,18 @@ impl ForceModel for McKibben {
             d_contraction: -p_gauge * 6.0 * l / k,
         }
     }
+
+    /// L = b/√3 whatever the pressure (zero force when unpressurized: slack at rest).
+    fn free_contraction(&self, p_gauge: f64) -> Option<(f64, f64)> {
+        Some((
+            if p_gauge > 0.0 {
+                self.max_contraction().max(0.0)
+            } else {
+                0.0
+            },
+            0.0,
+        ))
+    }
 }
 
 #[cfg(test)]

@@ -111,6 +111,16 @@ impl ForceModel for MeshSmooth {
             d_contraction: dx * 1e2,
         }
     }
+
+    /// x0(g) in m, and dx0/dp in m/Pa.
+    #[inline]
+    fn free_contraction(&self, p_gauge: f64) -> Option<(f64, f64)> {
+        if p_gauge <= 0.0 {
+            return Some((0.0, 0.0));
+        }
+        let (x0, dx0) = self.max_contraction_cm(p_gauge * 1e-3);
+        Some((x0.max(0.0) * 1e-2, if x0 > 0.0 { dx0 * 1e-5 } else { 0.0 }))
+    }
 }
 
 #[cfg(test)]

@@ -57,6 +57,14 @@ impl Muscle {
         }
     }
 
+    /// Free contraction (m) and its pressure derivative (m/Pa) at gauge pressure `p_gauge`,
+    /// when the force model has it in closed form.
+    #[inline]
+    pub fn free_contraction(&self, p_gauge: f64) -> Option<(f64, f64)> {
+        let s = self.length_scale;
+        self.force.free_contraction(p_gauge).map(|(c, d)| (s * c, s * d))
+    }
+
     /// The thesis robot's mesh muscle: smooth force model, Table 4.1 volume, and the dead
     /// volume of its 74 in × 0.1575 in supply tube (shared/reference/mesh-muscle.md).
     pub fn mesh_reference() -> Self {

@@ -72,18 +72,7 @@ pub fn tendon_balance(muscle: &Muscle, gas: &Gas, k: f64, mass: f64, u: f64, war
         if h0 <= 0.0 {
             return slack_state(0.0, p0, v0, 0.0, u);
         }
-        let (mut a, mut b) = (0.0, lo);
-        for _ in 0..60 {
-            let mid = 0.5 * (a + b);
-            if residual(muscle, gas, k, mass, u, mid).4 > 0.0 {
-                a = mid;
-            } else {
-                b = mid;
-            }
-            if b - a < 1e-12 {
-                break;
-            }
-        }
+        let b = free_contraction(muscle, gas, k, mass, u, lo, warm);
         let (_, _, p, v, _, _) = residual(muscle, gas, k, mass, u, b);
         return slack_state(b, p, v, 0.0, u);
     }
@@ -99,15 +88,17 @@ pub fn tendon_balance(muscle: &Muscle, gas: &Gas, k: f64, mass: f64, u: f64, war
             b = c;
         }
         let newton = c - h / dh;
-        let next = if dh < 0.0 && newton > a && newton < b {
+        // Converged when the Newton step is below round-off: keep c (its residual is known).
+        if dh < 0.0 && (newton - c).abs() <= 1e-13 + 1e-12 * c.abs() {
+            break;
+        }
+        c = if dh < 0.0 && newton > a && newton < b {
             newton
         } else {
             0.5 * (a + b)
         };
-        let converged = (next - c).abs() <= 1e-13 + 1e-12 * c.abs();
-        c = next;
         last = residual(muscle, gas, k, mass, u, c);
-        if converged || b - a < 1e-14 {
+        if b - a < 1e-14 {
             break;
         }
     }
@@ -129,6 +120,54 @@ pub fn tendon_balance(muscle: &Muscle, gas: &Gas, k: f64, mass: f64, u: f64, war
         d_force_d_mass: k * dc_dm,
         d_force_d_displacement: k * (1.0 + dc_du),
     }
+}
+
+/// The free contraction in [0, hi] (F > 0 at 0, F ≤ 0 at hi). With a closed-form x0(p) it
+/// solves the simple root of φ(c) = c − x0(p(c)) (φ′ ≥ 1) by safeguarded Newton; otherwise
+/// it bisects F(c) = 0, whose root may be double (the smooth model leaves zero with zero slope).
+fn free_contraction(muscle: &Muscle, gas: &Gas, k: f64, mass: f64, u: f64, hi: f64, warm: f64) -> f64 {
+    let (mut a, mut b) = (0.0, hi);
+    let closed_form = muscle.free_contraction(0.0).is_some();
+    if closed_form {
+        let mut c = warm.clamp(a, b);
+        for _ in 0..30 {
+            let (v, dv) = muscle.volume(c);
+            let p = gas.pressure(mass, v);
+            let Some((x0, dx0)) = muscle.free_contraction(p - gas.atmosphere) else {
+                break;
+            };
+            let phi = c - x0;
+            if phi < 0.0 {
+                a = c;
+            } else {
+                b = c;
+            }
+            let dphi = 1.0 + dx0 * p * dv / v;
+            let newton = c - phi / dphi;
+            let next = if newton > a && newton < b {
+                newton
+            } else {
+                0.5 * (a + b)
+            };
+            if (next - c).abs() < 1e-13 || b - a < 1e-13 {
+                return next;
+            }
+            c = next;
+        }
+        return 0.5 * (a + b);
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (a + b);
+        if residual(muscle, gas, k, mass, u, mid).4 > 0.0 {
+            a = mid;
+        } else {
+            b = mid;
+        }
+        if b - a < 1e-12 {
+            break;
+        }
+    }
+    b
 }
 
 fn slack_state(c: f64, p: f64, v: f64, f: f64, u: f64) -> TendonBalance {
@@ -262,6 +301,20 @@ mod tests {
                 (up.force - um.force) / (2.0 * hu),
                 max_relative = 1e-4
             );
+        }
+    }
+
+    #[test]
+    fn slack_muscle_sits_at_its_free_contraction() {
+        let (m, gas) = setup();
+        for g in [5e4, 2e5, 4.48e5] {
+            let mass = mass_for(&m, &gas, g, 0.0);
+            let s = tendon_balance(&m, &gas, K, mass, -0.12, 0.0);
+            assert!(!s.taut && s.force == 0.0);
+            // Force is positive just short of the free contraction and zero at it.
+            let f = |c: f64| m.force(gas.pressure(mass, m.volume(c).0) - gas.atmosphere, c).force;
+            assert!(f(s.contraction - 1e-6) > 0.0, "g {g}: not the first zero of F");
+            assert!(f(s.contraction + 1e-9) == 0.0, "g {g}: F not zero past c_free");
         }
     }
 

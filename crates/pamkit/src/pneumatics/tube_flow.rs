@@ -118,25 +118,42 @@ pub fn tube_mass_flow(tube: &Tube, gas: &Gas, p_up: f64, p_down: f64, warm_re: f
         let re = k / 64.0;
         (re, 64.0 / re.max(f64::MIN_POSITIVE), 64.0)
     } else {
-        let mut u = if warm_re > LAMINAR_RE {
-            warm_re.ln()
-        } else {
-            (k / 0.03).sqrt().ln()
-        };
-        let ln_k = k.ln();
-        for _ in 0..30 {
-            let re = u.exp();
-            let (f, df) = blended_friction(re, rough);
-            let g = (re * re * f).ln() - ln_k;
-            let dg = 2.0 + re * df / f;
-            let step = g / dg;
-            u -= step;
-            // Newton converges quadratically: after a step below 1e-8 the error is ~1e-16.
-            if step.abs() < 1e-8 {
-                break;
+        // Warm start: plain Newton on Re² f(Re) = K, which converges in two or three steps
+        // from a nearby Re; it falls back to the log form when a step jumps far.
+        let mut warm = None;
+        if warm_re > LAMINAR_RE {
+            let mut re = warm_re;
+            for _ in 0..8 {
+                let (f, df) = blended_friction(re, rough);
+                let step = (re * re * f - k) / (2.0 * re * f + re * re * df);
+                let next = re - step;
+                if !(next > 0.5 * re && next < 2.0 * re) {
+                    break;
+                }
+                re = next;
+                if step.abs() < 1e-10 * re {
+                    warm = Some(re);
+                    break;
+                }
             }
         }
-        let re = u.exp().max(LAMINAR_RE);
+        let mut u = warm.map_or_else(|| (k / 0.03).sqrt().ln(), f64::ln);
+        if warm.is_none() {
+            let ln_k = k.ln();
+            for _ in 0..30 {
+                let re = u.exp();
+                let (f, df) = blended_friction(re, rough);
+                let g = (re * re * f).ln() - ln_k;
+                let dg = 2.0 + re * df / f;
+                let step = g / dg;
+                u -= step;
+                // Newton converges quadratically: after a step below 1e-8 the error is ~1e-16.
+                if step.abs() < 1e-8 {
+                    break;
+                }
+            }
+        }
+        let re = warm.unwrap_or_else(|| u.exp()).max(LAMINAR_RE);
         let (f, df) = blended_friction(re, rough);
         (re, f, 2.0 * re * f + re * re * df)
     };
