@@ -45,6 +45,8 @@ fn default_jump_lifts_off_and_flies() {
     assert_eq!(lifts.len(), 2, "both feet lift off: {:?}", res.events);
     assert!(res.jump_height > 0.05, "jump height {}", res.jump_height);
     assert!(res.apex_time.unwrap() > lifts[0].time);
+    // The pinned feet stay put: constraints on accelerations drift only by integration error.
+    assert!(res.max_contact_drift < 1e-5, "feet drifted {} m", res.max_contact_drift);
 }
 
 #[test]
@@ -137,12 +139,9 @@ fn closed_valves_never_lift_off_and_the_robot_settles() {
     assert_eq!(res.end, EndReason::TimeLimit);
     // Sealed muscles act as air springs: the crouch sags and its motion dies out.
     let mut rw = RobotWorkspace::new(&job.robot);
+    // Kinetic energy: total_energy leaves the sample's kinematics in the workspace.
     let ke = |s: &Sample, rw: &mut RobotWorkspace| {
-        let e = total_energy(&job.robot, rw, &s.y);
-        let l = rw.layout;
-        rw.layout.configuration(&s.y, &mut rw.config);
-        let _ = l;
-        e - potential_energy(&job.robot.model, &rw.ws)
+        total_energy(&job.robot, rw, &s.y) - potential_energy(&job.robot.model, &rw.ws)
     };
     // Peak kinetic energy per second: the bounce on the air springs dies out under damping.
     let peak = |a: f64, b: f64, rw: &mut RobotWorkspace| {

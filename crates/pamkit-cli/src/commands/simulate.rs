@@ -442,7 +442,8 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
         "friction_coefficient": job.scenario.friction,
         "integrator": {"method": integrator, "settings": setting, "steps": res.stats.steps, "rejected_steps": res.stats.rejected,
                        "evaluations": res.stats.evaluations, "event_iterations": res.stats.event_iterations,
-                       "min_step_s": res.stats.min_step, "max_step_s": res.stats.max_step, "wall_time_s": seconds},
+                       "min_step_s": res.stats.min_step, "max_step_s": res.stats.max_step, "wall_time_s": seconds,
+                       "max_contact_drift_m": res.max_contact_drift},
     })
 }
 
@@ -509,11 +510,12 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
     }
     let _ = writeln!(
         s,
-        "integrator: {} steps ({} rejected), {} evaluations, {:.2} ms",
+        "integrator: {} steps ({} rejected), {} evaluations, {:.2} ms; pinned feet drifted at most {:.1e} m",
         res.stats.steps,
         res.stats.rejected,
         res.stats.evaluations,
-        seconds * 1e3
+        seconds * 1e3,
+        res.max_contact_drift
     );
     let _ = writeln!(
         s,

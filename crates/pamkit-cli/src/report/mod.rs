@@ -11,7 +11,8 @@
 //!
 //! Write the result with `crate::output::write_atomic(path, plot.to_svg().as_bytes())`.
 
-// The commands adopt these figures one by one; until all of them do, parts stay unused.
+// The contour map, log axes and marker styles serve the design-study figures (jump height
+// over stiffness grids); they are built and tested now, before a command draws them.
 #![allow(dead_code, unused_imports)]
 
 mod animation;

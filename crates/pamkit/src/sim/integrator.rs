@@ -117,9 +117,7 @@ pub fn dopri5_step<E2>(
         if s == 6 {
             out.copy_from_slice(&b.tmp);
         }
-        let (done, rest) = b.k.split_at_mut(s);
-        let _ = done;
-        f(&b.tmp, &mut rest[0])?;
+        f(&b.tmp, &mut b.k[s])?;
     }
     for i in 0..n {
         let mut e = 0.0;

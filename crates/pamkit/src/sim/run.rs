@@ -134,6 +134,9 @@ pub struct JumpResult {
     pub slips: Vec<SlipWarning>,
     /// Integrator work.
     pub stats: IntegratorStats,
+    /// Largest distance a held contact drifted from where it was pinned, m (the contact
+    /// constraints are imposed on accelerations, so this measures integration drift).
+    pub max_contact_drift: f64,
     /// Recorded samples (empty unless recording).
     pub samples: Vec<Sample>,
 }
@@ -250,6 +253,7 @@ pub struct SimWorkspace {
     atol: Vec<f64>,
     held: Vec<usize>,
     armed: Vec<bool>,
+    anchor: Vec<nalgebra::Vector3<f64>>,
     guards_old: Vec<f64>,
     guards_new: Vec<f64>,
 }
@@ -273,6 +277,7 @@ impl SimWorkspace {
             atol: vec![0.0; n],
             held: Vec::with_capacity(nc),
             armed: vec![false; nc],
+            anchor: vec![nalgebra::Vector3::zeros(); nc],
             guards_old: vec![0.0; nc + 1],
             guards_new: vec![0.0; nc + 1],
         }
@@ -349,6 +354,8 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         };
     // Start: drop any foot the start pose would have to pull on.
     settle_contacts(robot, sw, t, &mut stats, &mut eval)?;
+    pin_anchors(robot, sw, &[]);
+    let mut max_drift: f64 = 0.0;
     forward_kinematics(model, &mut sw.rw.ws, &sw.rw.config);
     let com0 = center_of_mass(model, &sw.rw.ws).z;
     let mut max_com = com0;
@@ -540,6 +547,11 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
                 sw.armed[c] = true;
             }
         }
+        for &c in &sw.held {
+            let k = &model.contacts[c];
+            let p = sw.rw.ws.pose[k.link].transform_point(&k.point);
+            max_drift = max_drift.max((p - sw.anchor[c]).norm());
+        }
         update_peaks(&sw.rw, &mut peaks);
         check_slip(robot, &sw.rw, &sw.held, t, sc.friction, &mut slips);
         max_root = max_root.max(sw.y[2]);
@@ -570,6 +582,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
                         sw.held.push(g);
                         sw.held.sort_unstable();
                         sw.armed[g] = false;
+                        pin_anchors(robot, sw, &[g]);
                         let SimWorkspace { rw, y, held, .. } = sw;
                         rw.layout.configuration(y, &mut rw.config);
                         let v = &mut y[layout.v()..layout.v() + layout.nv];
@@ -626,8 +639,20 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         air_mass: (air0, air1),
         slips,
         stats,
+        max_contact_drift: max_drift,
         samples,
     })
+}
+
+/// Record where contacts are pinned: every held one at the start (`only` empty), else
+/// just those in `only`, at their current positions (from the last evaluation).
+fn pin_anchors(robot: &Robot, sw: &mut SimWorkspace, only: &[usize]) {
+    for c in 0..robot.model.contacts.len() {
+        if (only.is_empty() && sw.held.contains(&c)) || only.contains(&c) {
+            let k = &robot.model.contacts[c];
+            sw.anchor[c] = sw.rw.ws.pose[k.link].transform_point(&k.point);
+        }
+    }
 }
 
 /// After a mode change: re-evaluate, and release every held contact whose normal force
