@@ -23,27 +23,31 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), NotPositi
         if d.is_nan() || d <= 0.0 || d.is_infinite() {
             return Err(NotPositiveDefinite { pivot: j, value: d });
         }
-        let d = d.sqrt();
-        m[j + j * ld] = d;
-        let inv = 1.0 / d;
-        for x in &mut m[j * ld + j + 1..j * ld + n] {
-            *x *= inv;
-        }
-        // Trailing update of the lower triangle: A[i, c] −= L[i, j] L[c, j] for c > j, i ≥ c.
-        for c in j + 1..n {
-            let lcj = m[c + j * ld];
-            if lcj == 0.0 {
-                continue;
-            }
-            let (left, right) = m.split_at_mut(c * ld);
-            let col_j = &left[j * ld + c..j * ld + n];
-            let col_c = &mut right[c..n];
-            for (x, &l) in col_c.iter_mut().zip(col_j) {
-                *x -= l * lcj;
-            }
-        }
+        eliminate_column(m, ld, j, n, d);
     }
     Ok(())
+}
+
+/// One right-looking Cholesky step on column j (pivot value `d` > 0): L[j, j] = √d, scale
+/// the column below it, and update the trailing lower triangle
+/// `A[i, c] −= L[i, j] L[c, j]` for c > j, i ≥ c. Column-major, contiguous inner loops.
+fn eliminate_column(m: &mut [f64], ld: usize, j: usize, n: usize, d: f64) {
+    let d = d.sqrt();
+    m[j + j * ld] = d;
+    let inv = 1.0 / d;
+    for x in &mut m[j * ld + j + 1..j * ld + n] {
+        *x *= inv;
+    }
+    for c in j + 1..n {
+        let lcj = m[c + j * ld];
+        if lcj == 0.0 {
+            continue;
+        }
+        let (left, right) = m.split_at_mut(c * ld);
+        for (x, &l) in right[c..n].iter_mut().zip(&left[j * ld + c..j * ld + n]) {
+            *x -= l * lcj;
+        }
+    }
 }
 
 /// Solve `L y = b` in place with L from [`cholesky_in_place`] (column-oriented).
@@ -103,22 +107,7 @@ pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], rel_tol
             continue;
         }
         rank += 1;
-        let d = d.sqrt();
-        m[j + j * ld] = d;
-        let inv = 1.0 / d;
-        for x in &mut m[j * ld + j + 1..j * ld + n] {
-            *x *= inv;
-        }
-        for c in j + 1..n {
-            let lcj = m[c + j * ld];
-            if lcj == 0.0 {
-                continue;
-            }
-            let (left, right) = m.split_at_mut(c * ld);
-            for (x, &l) in right[c..n].iter_mut().zip(&left[j * ld + c..j * ld + n]) {
-                *x -= l * lcj;
-            }
-        }
+        eliminate_column(m, ld, j, n, d);
     }
     for j in 0..n {
         if !keep[j] {

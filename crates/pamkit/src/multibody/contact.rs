@@ -75,6 +75,34 @@ pub fn contact_jacobian(model: &Model, ws: &mut Workspace, v: &[f64], active: &[
     }
 }
 
+/// The contact response shared by the dynamics and the impact: with the mass matrix
+/// factored and the contact Jacobian built, solve `K λ = ws.tmp_c` for
+/// `K = J M⁻¹ Jᵀ` (via `Y = L⁻¹Jᵀ`, `K = YᵀY`), store λ in `ws.contact_force`, and leave
+/// the velocity change per unit time `M⁻¹Jᵀλ` in `ws.tmp_v`.
+fn solve_contact_response(nv: usize, ws: &mut Workspace) {
+    let m = ws.contact_rows;
+    for r in 0..m {
+        for k in 0..nv {
+            ws.y[(k, r)] = ws.contact_jac[(r, k)];
+        }
+        let col = &mut ws.y.as_mut_slice()[r * nv..(r + 1) * nv];
+        forward_substitute(&ws.mass_chol, nv, col);
+    }
+    schur_complement(&ws.y, nv, m, &mut ws.k);
+    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], 1e-10);
+    for r in 0..m {
+        ws.contact_force[r] = ws.tmp_c[r];
+    }
+    for k in 0..nv {
+        let mut s = 0.0;
+        for r in 0..m {
+            s += ws.contact_jac[(r, k)] * ws.contact_force[r];
+        }
+        ws.tmp_v[k] = s;
+    }
+    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+}
+
 /// `K = YᵀY` for the first `m` columns of Y (nv rows), with contiguous column dot products.
 fn schur_complement(y: &DMatrix<f64>, nv: usize, m: usize, k: &mut DMatrix<f64>) {
     let ld = y.nrows();
@@ -117,17 +145,8 @@ pub fn constrained_forward_dynamics<'w>(
         return Ok(&ws.qdd);
     }
     contact_jacobian(model, ws, v, active);
+    // K λ = −(J̇v + J q̈₀), then q̈ = q̈₀ + M⁻¹ Jᵀ λ.
     let m = ws.contact_rows;
-    // Y = L⁻¹ Jᵀ, K = Yᵀ Y = J M⁻¹ Jᵀ.
-    for r in 0..m {
-        for k in 0..nv {
-            ws.y[(k, r)] = ws.contact_jac[(r, k)];
-        }
-        let col = &mut ws.y.as_mut_slice()[r * nv..(r + 1) * nv];
-        forward_substitute(&ws.mass_chol, nv, col);
-    }
-    schur_complement(&ws.y, nv, m, &mut ws.k);
-    // K λ = −(J̇v + J q̈₀)
     for r in 0..m {
         let mut s = ws.contact_bias[r];
         for k in 0..nv {
@@ -135,19 +154,7 @@ pub fn constrained_forward_dynamics<'w>(
         }
         ws.tmp_c[r] = -s;
     }
-    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], 1e-10);
-    for r in 0..m {
-        ws.contact_force[r] = ws.tmp_c[r];
-    }
-    // q̈ = q̈₀ + M⁻¹ Jᵀ λ
-    for k in 0..nv {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += ws.contact_jac[(r, k)] * ws.contact_force[r];
-        }
-        ws.tmp_v[k] = s;
-    }
-    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+    solve_contact_response(nv, ws);
     for k in 0..nv {
         ws.qdd[k] += ws.tmp_v[k];
     }
@@ -317,34 +324,15 @@ pub fn plastic_impact(
     forward_velocity(model, ws, config, v);
     factor_mass_matrix(model, ws)?;
     contact_jacobian(model, ws, v, active);
-    let m = ws.contact_rows;
-    for r in 0..m {
-        for k in 0..nv {
-            ws.y[(k, r)] = ws.contact_jac[(r, k)];
-        }
-        let col = &mut ws.y.as_mut_slice()[r * nv..(r + 1) * nv];
-        forward_substitute(&ws.mass_chol, nv, col);
-    }
-    schur_complement(&ws.y, nv, m, &mut ws.k);
-    for r in 0..m {
+    // K Λ = −J v⁻, then v⁺ = v⁻ + M⁻¹ Jᵀ Λ.
+    for r in 0..ws.contact_rows {
         let mut s = 0.0;
         for k in 0..nv {
             s += ws.contact_jac[(r, k)] * v[k];
         }
         ws.tmp_c[r] = -s;
     }
-    semidefinite_solve(&mut ws.k, m, &mut ws.tmp_c.as_mut_slice()[..m], 1e-10);
-    for r in 0..m {
-        ws.contact_force[r] = ws.tmp_c[r];
-    }
-    for k in 0..nv {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += ws.contact_jac[(r, k)] * ws.contact_force[r];
-        }
-        ws.tmp_v[k] = s;
-    }
-    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+    solve_contact_response(nv, ws);
     for k in 0..nv {
         v[k] += ws.tmp_v[k];
     }

@@ -387,22 +387,9 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         let mut hs = h.min(max_step).min(limit);
         // One accepted step from (t, y, f0) into y_new with f_new = f(y_new).
         loop {
-            let SimWorkspace {
-                rw,
-                steps,
-                y,
-                y_new,
-                f0,
-                held,
-                ..
-            } = sw;
-            steps.k[0].copy_from_slice(f0);
-            let mut f = |yy: &[f64], dy: &mut [f64]| eval(rw, held, t, yy, dy, &mut stats);
-            if fixed {
-                rk4_step(y, hs, steps, y_new, &mut f).map_err(err_at(t))?;
-            } else {
-                dopri5_step(y, hs, steps, y_new, &mut f).map_err(err_at(t))?;
-                let e = error_norm(&steps.err, y, y_new, &sw.atol, rtol);
+            step_from(sw, t, hs, fixed, &mut stats, &mut eval)?;
+            if !fixed {
+                let e = error_norm(&sw.steps.err, &sw.y, &sw.y_new, &sw.atol, rtol);
                 if e > 1.0 && hs > 1e-9 {
                     stats.rejected += 1;
                     hs *= (0.9 * e.powf(-0.2)).clamp(0.2, 0.9);
@@ -503,24 +490,11 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
             }
             // The real step to the event time.
             hs = hh;
+            step_from(sw, t, hs, fixed, &mut stats, &mut eval)?;
+            layout.normalize(&mut sw.y_new);
             let SimWorkspace {
-                rw,
-                steps,
-                y,
-                y_new,
-                f0,
-                f_new,
-                held,
-                ..
+                rw, y_new, f_new, held, ..
             } = sw;
-            steps.k[0].copy_from_slice(f0);
-            let mut f = |yy: &[f64], dy: &mut [f64]| eval(rw, held, t, yy, dy, &mut stats);
-            if fixed {
-                rk4_step(y, hs, steps, y_new, &mut f).map_err(err_at(t))?;
-            } else {
-                dopri5_step(y, hs, steps, y_new, &mut f).map_err(err_at(t))?;
-            }
-            layout.normalize(y_new);
             eval(rw, held, t, y_new, f_new, &mut stats).map_err(err_at(t + hs))?;
         }
         // Accept the step: record samples inside it, update extremes.
@@ -653,6 +627,41 @@ fn pin_anchors(robot: &Robot, sw: &mut SimWorkspace, only: &[usize]) {
             sw.anchor[c] = sw.rw.ws.pose[k.link].transform_point(&k.point);
         }
     }
+}
+
+/// One step of size `hs` from (t, `sw.y`, `sw.f0`) into `sw.y_new` (valves held at `t`).
+fn step_from(
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    fixed: bool,
+    stats: &mut IntegratorStats,
+    eval: &mut impl FnMut(
+        &mut RobotWorkspace,
+        &[usize],
+        f64,
+        &[f64],
+        &mut [f64],
+        &mut IntegratorStats,
+    ) -> Result<(), DynamicsError>,
+) -> Result<(), SimError> {
+    let SimWorkspace {
+        rw,
+        steps,
+        y,
+        y_new,
+        f0,
+        held,
+        ..
+    } = sw;
+    steps.k[0].copy_from_slice(f0);
+    let mut f = |yy: &[f64], dy: &mut [f64]| eval(rw, held, t, yy, dy, stats);
+    let r = if fixed {
+        rk4_step(y, hs, steps, y_new, &mut f)
+    } else {
+        dopri5_step(y, hs, steps, y_new, &mut f)
+    };
+    r.map_err(|source| SimError::Dynamics { time: t, source })
 }
 
 /// After a mode change: re-evaluate, and release every held contact whose normal force
