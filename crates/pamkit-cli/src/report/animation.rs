@@ -139,22 +139,10 @@ fn script_json(v: &Value) -> String {
     o
 }
 
-/// Text for HTML element content (the title); line breaks become spaces.
+/// Text for HTML element content (the title): the SVG writer's XML escaping (`&apos;` is
+/// valid HTML5 too); line breaks become spaces.
 fn html_escape(s: &str) -> String {
-    let mut o = String::with_capacity(s.len() + 8);
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&#39;"),
-            '\n' | '\r' | '\t' => o.push(' '),
-            c if c.is_control() => {}
-            c => o.push(c),
-        }
-    }
-    o
+    super::svg::esc(s)
 }
 
 /// From the doctype to the opening of `<title>`.
