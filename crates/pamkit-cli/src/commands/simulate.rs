@@ -524,3 +524,39 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
     );
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::browser_tests::{chromium_available, load};
+
+    /// End to end: the real default jump's animation, opened in headless Chromium, draws
+    /// the five links, and moving the scrubber changes the frame drawn, with no script errors.
+    #[test]
+    fn simulated_jump_animation_draws_and_scrubs_in_chromium() {
+        if !chromium_available() {
+            return;
+        }
+        let dir = std::env::temp_dir().join(format!("pamkit-e2e-anim-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let job = build_job(&SimulateArgs {
+            scenario: None,
+            valves: None,
+            schedule: None,
+            source: None,
+            out: dir.clone(),
+        })
+        .unwrap();
+        run_and_write(&job, &dir).unwrap();
+        let page = dir.join("animation.html");
+        let start = load(&dir, &page, "e2e-start", "frame=0");
+        let scrubbed = load(&dir, &page, "e2e-scrub", "scrub=300");
+        assert_eq!(start["data-segments"], "5", "{start:?}");
+        assert_eq!(scrubbed["data-frame"], "300", "{scrubbed:?}");
+        assert_ne!(
+            start["data-checksum"], scrubbed["data-checksum"],
+            "the scrubbed frame must differ"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -933,7 +933,7 @@ mod tests {
 /// Skipped with a note when Chromium is missing, except under `CI`, where that is an error.
 /// `PAMKIT_BROWSER_OUT=<folder>` keeps the pages and a screenshot there.
 #[cfg(test)]
-mod browser_tests {
+pub(crate) mod browser_tests {
     use super::tests::jump_animation;
     use super::*;
     use std::collections::BTreeMap;
@@ -957,7 +957,7 @@ mod browser_tests {
         }
     }
 
-    fn chromium_available() -> bool {
+    pub(crate) fn chromium_available() -> bool {
         if Path::new(CHROMIUM).exists() {
             return true;
         }
@@ -1065,7 +1065,7 @@ mod browser_tests {
 
     /// Loads `page#hash` and returns the attributes of `<body>`, after checking that the page got
     /// ready without errors.
-    fn load(dir: &Path, page: &Path, tag: &str, hash: &str) -> BTreeMap<String, String> {
+    pub(crate) fn load(dir: &Path, page: &Path, tag: &str, hash: &str) -> BTreeMap<String, String> {
         let dom = chromium(dir, tag, &url(page, hash), &["--dump-dom".to_string()]);
         let a = body_attributes(&dom);
         let get = |k: &str| a.get(k).map(String::as_str);

@@ -24,6 +24,8 @@ mod ticks;
 #[cfg(test)]
 mod xml_check;
 
+#[cfg(test)]
+pub(crate) use animation::browser_tests;
 pub use animation::*;
 pub use axes::AxisMap;
 pub use contour::{ContourPlot, iso_lines, iso_segments, viridis};
