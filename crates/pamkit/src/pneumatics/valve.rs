@@ -140,6 +140,27 @@ impl ValveSchedule {
         ])
     }
 
+    /// Replace the schedule by the single window inflate at `open`, seal at `close`,
+    /// reusing its storage (no allocation once it has held two events).
+    pub fn set_window(&mut self, open: f64, close: f64) -> Result<(), ValveError> {
+        if !(open.is_finite() && close.is_finite()) {
+            return Err(ValveError::NotFinite { index: 0, time: if open.is_finite() { close } else { open } });
+        }
+        if close < open {
+            return Err(ValveError::ClosesBeforeOpening { open, close });
+        }
+        self.events.clear();
+        self.events.push(ValveEvent { time: open, action: ValveAction::Inflate });
+        self.events.push(ValveEvent { time: close, action: ValveAction::Seal });
+        Ok(())
+    }
+
+    /// Become a copy of `other`, reusing this schedule's storage.
+    pub fn assign_from(&mut self, other: &ValveSchedule) {
+        self.events.clear();
+        self.events.extend_from_slice(&other.events);
+    }
+
     /// The events, in time order.
     pub fn events(&self) -> &[ValveEvent] {
         &self.events
@@ -269,6 +290,17 @@ mod tests {
             let eq = sigmoid((t - to) / c) - sigmoid((t - tc) / c);
             assert!((s.blended_opening(t, c).inflate - eq).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn set_window_and_assign_reuse_the_schedule() {
+        let mut s = schedule();
+        s.set_window(0.02, 0.17).unwrap();
+        assert_eq!(s, ValveSchedule::window(0.02, 0.17).unwrap());
+        assert!(s.set_window(0.2, 0.1).is_err());
+        let other = schedule();
+        s.assign_from(&other);
+        assert_eq!(s, other);
     }
 
     #[test]

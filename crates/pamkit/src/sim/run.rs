@@ -37,7 +37,7 @@ pub enum EndReason {
     Landing,
     /// The time limit.
     TimeLimit,
-    /// The root fell below 10 % of its standing height.
+    /// The root fell below 10 % of its standing height (or half its start height).
     Fell,
 }
 
@@ -360,6 +360,9 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
     let com0 = center_of_mass(model, &sw.rw.ws).z;
     let mut max_com = com0;
     let mut max_root = sw.y[2];
+    // The root has fallen when it drops below 10 % of the standing height, or below half
+    // its start height for a start that low (the thesis' ch. 6 crouch starts at 7 cm).
+    let fall_height = (0.1 * robot.standing_height).min(0.5 * job.y0[2]);
     let mut apex_time = None;
     let mut end = EndReason::TimeLimit;
     let mut next_out = 0.0;
@@ -591,7 +594,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
             eval(rw, held, t, y, f0, &mut stats).map_err(err_at(t))?;
         }
         guards(&sw.rw, &sw.held, &mut sw.guards_old);
-        if sw.y[2] < 0.1 * robot.standing_height {
+        if sw.y[2] < fall_height {
             end = EndReason::Fell;
             stop = true;
         }
