@@ -11,6 +11,7 @@
 
 pub mod actuation;
 pub mod description;
+pub mod design;
 pub mod linalg;
 pub mod model;
 pub mod multibody;

@@ -258,3 +258,17 @@ fn halving_the_step_changes_the_jump_by_under_half_a_percent() {
     assert!((d - e).abs() < 0.005 * e.abs(), "dopri5: {d} vs {e}");
     assert!((b - e).abs() < 0.005 * e.abs(), "RK4 and dopri5 agree: {b} vs {e}");
 }
+
+#[test]
+fn a_reused_workspace_gives_bit_identical_results() {
+    let r = robot();
+    let a = prepare(&r, &default_scenario(&r)).unwrap();
+    let mut sc = default_scenario(&r);
+    sc.source_pressure = Some(3e5);
+    let b = prepare(&r, &sc).unwrap();
+    let mut sw = SimWorkspace::new(&a.robot);
+    let first = simulate(&a, &mut sw, false).unwrap();
+    simulate(&b, &mut sw, false).unwrap();
+    let again = simulate(&a, &mut sw, false).unwrap();
+    assert_eq!(first, again);
+}

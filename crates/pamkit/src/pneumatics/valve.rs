@@ -144,14 +144,23 @@ impl ValveSchedule {
     /// reusing its storage (no allocation once it has held two events).
     pub fn set_window(&mut self, open: f64, close: f64) -> Result<(), ValveError> {
         if !(open.is_finite() && close.is_finite()) {
-            return Err(ValveError::NotFinite { index: 0, time: if open.is_finite() { close } else { open } });
+            return Err(ValveError::NotFinite {
+                index: 0,
+                time: if open.is_finite() { close } else { open },
+            });
         }
         if close < open {
             return Err(ValveError::ClosesBeforeOpening { open, close });
         }
         self.events.clear();
-        self.events.push(ValveEvent { time: open, action: ValveAction::Inflate });
-        self.events.push(ValveEvent { time: close, action: ValveAction::Seal });
+        self.events.push(ValveEvent {
+            time: open,
+            action: ValveAction::Inflate,
+        });
+        self.events.push(ValveEvent {
+            time: close,
+            action: ValveAction::Seal,
+        });
         Ok(())
     }
 

@@ -5,7 +5,7 @@
 
 use super::integrator::{StepBuffers, dopri5_step, error_norm, hermite, rk4_step};
 use super::scenario::{EndCondition, IntegratorChoice, Scenario, StartPose};
-use crate::actuation::Switching;
+use crate::actuation::{ActuatorOutput, Switching};
 use crate::model::{Robot, RobotWorkspace, StateLayout, robot_derivative};
 use crate::multibody::{
     DynamicsError, Workspace, center_of_mass, forward_kinematics, ground_anchors, place_on_anchors, plastic_impact,
@@ -334,6 +334,11 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         ..Default::default()
     };
     sw.y.copy_from_slice(&job.y0);
+    // Forget the previous run's warm starts, so a result never depends on what ran before
+    // in this workspace (bit-identical results whatever the thread scheduling).
+    for a in sw.rw.actuators.iter_mut() {
+        *a = ActuatorOutput::default();
+    }
     sw.held.clear();
     sw.held.extend((0..nc).filter(|c| job.start_held & (1 << c) != 0));
     sw.armed.fill(false);
