@@ -28,6 +28,9 @@ enum Command {
     Dynamics(commands::dynamics::DynamicsCommand),
     /// Simulate one jump from a scenario: trajectory CSV, summary JSON, plots, animation.
     Simulate(commands::simulate::SimulateArgs),
+    /// Design studies of the jumping robot (thesis ch. 6): sweeps and particle swarms.
+    #[command(subcommand)]
+    Design(commands::design::DesignCommand),
     /// Steady mass flow through the valve-to-muscle tube between two pressures.
     Flow(commands::flow::FlowArgs),
     /// Muscle pressure step response after the valve opens: CSV and SVG.
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Model(c) => commands::model::run(&c),
         Command::Dynamics(c) => commands::dynamics::run(&c),
         Command::Flow(a) => commands::flow::run(&a),
+        Command::Design(c) => commands::design::run(&c),
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),

@@ -396,3 +396,49 @@ fn simulate_rejects_bad_scenarios() {
     fails(&["simulate", "--source", "-200 kPa"], &["--source"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn design_studies_write_their_evaluations_and_findings() {
+    let dir = temp_dir("design");
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let run = |args: &[&str]| {
+        let out = pamkit(args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["design", "stiffness", "--points", "4", "--out", &d("stiffness")]);
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("stiffness/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["evaluations"], 16);
+    // 10 N/cm tendons do not lift off; the stiffest corner jumps highest (thesis §6.3.1).
+    assert_eq!(s["findings"][2]["verdict"], "agrees");
+    assert_eq!(s["findings"][0]["verdict"], "agrees");
+    let csv = std::fs::read_to_string(dir.join("stiffness/stiffness.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 17);
+    assert!(csv.starts_with("hip_tendon_stiffness_N_m,knee_tendon_stiffness_N_m,lifted_off,jump_height_m"));
+    run(&["design", "pulley", "--points", "3", "--out", &d("pulley")]);
+    run(&["design", "timing", "--points", "3", "--out", &d("timing")]);
+    run(&[
+        "design",
+        "cam",
+        "--particles",
+        "6",
+        "--iterations",
+        "2",
+        "--out",
+        &d("cam"),
+    ]);
+    let c: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("cam/summary.json")).unwrap()).unwrap();
+    assert_eq!(c["evaluations"], 12);
+    for f in [
+        "pulley/pulley.svg",
+        "timing/timing.svg",
+        "cam/cam.svg",
+        "stiffness/stiffness.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -2,6 +2,7 @@
 
 pub mod cam;
 pub mod demo;
+pub mod design;
 pub mod dynamics;
 pub mod flow;
 pub mod inflate;

@@ -1,0 +1,443 @@
+//! `pamkit design <study>`: the thesis' design studies of the jumping robot (ch. 6) —
+//! tendon stiffness, activation timing, pulley radius and linear cams — each writing a
+//! CSV of every evaluation, an SVG plot and a summary that sets the thesis' finding beside ours.
+
+use crate::output::{write_atomic, write_json};
+use crate::report::{ContourPlot, LinePlot, Marker, Scale, Series};
+use anyhow::{Result, anyhow};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use pamkit::design::{
+    Bound, Constraints, DesignProblem, DesignVariable, Evaluation, JointGroup, MAX_TENDON_STIFFNESS, Objective,
+    Parameter, PsoSettings, evaluate_all, grid, grid_1d, pso_run, study_jump,
+};
+use pamkit::model::Robot;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The design studies.
+#[derive(Subcommand)]
+pub enum DesignCommand {
+    /// Hip × knee tendon stiffness, 10–10,000 N/cm on log axes (thesis §6.3.1, Fig. 6.7).
+    Stiffness(StudyArgs),
+    /// Jump height against hip activation offset, −100 to +100 ms (thesis Figs. 6.10, 6.14).
+    Timing(StudyArgs),
+    /// One pulley radius for every joint (thesis Fig. 6.15).
+    Pulley(StudyArgs),
+    /// Linear hip and knee cams by particle swarm (thesis §6.3.2, Table 6.1).
+    Cam(PsoArgs),
+}
+
+/// Options shared by the sweep studies.
+#[derive(Args)]
+pub struct StudyArgs {
+    /// Grid points per axis.
+    #[arg(long, default_value_t = 21)]
+    pub points: usize,
+    /// Output folder (default `pamkit-out/design/<study>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Options of the particle-swarm studies.
+#[derive(Args)]
+pub struct PsoArgs {
+    /// Particles per iteration (thesis: 5000).
+    #[arg(long, default_value_t = 5000)]
+    pub particles: usize,
+    /// Iterations (thesis: 50).
+    #[arg(long, default_value_t = 50)]
+    pub iterations: usize,
+    /// Random seed (the same seed gives the same result on any number of threads).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder (default `pamkit-out/design/<study>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The robot's tendon stiffness as built (8.2 kN/m, see models/jumping_robot.toml).
+const TRUE_STIFFNESS: f64 = 8200.0;
+
+/// Run a design study.
+pub fn run(cmd: &DesignCommand) -> Result<()> {
+    let robot = Robot::jumping_robot()?;
+    match cmd {
+        DesignCommand::Stiffness(a) => stiffness(&robot, a),
+        DesignCommand::Timing(a) => timing(&robot, a),
+        DesignCommand::Pulley(a) => pulley(&robot, a),
+        DesignCommand::Cam(a) => cam(&robot, a),
+    }
+}
+
+fn out_dir(given: &Option<PathBuf>, study: &str) -> Result<PathBuf> {
+    let d = given
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("pamkit-out/design").join(study));
+    std::fs::create_dir_all(&d).map_err(|e| anyhow!("cannot create {}: {e}", d.display()))?;
+    Ok(d)
+}
+
+fn bar(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} jumps, {per_sec}, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+/// Evaluate `points` in parallel batches, ticking a progress bar.
+fn sweep(problem: &DesignProblem, points: &[Vec<f64>], what: &str) -> Vec<Evaluation> {
+    let pb = bar(points.len() as u64, what);
+    let mut out = Vec::with_capacity(points.len());
+    for chunk in points.chunks(64) {
+        out.extend(evaluate_all(chunk, &|| problem.scratch(), &|s, x| {
+            problem.evaluate(s, x)
+        }));
+        pb.inc(chunk.len() as u64);
+    }
+    pb.finish_and_clear();
+    out
+}
+
+fn evaluation_csv(problem: &DesignProblem, points: &[Vec<f64>], evals: &[Evaluation]) -> String {
+    let mut s: Vec<String> = problem.variables.iter().map(DesignVariable::column).collect();
+    s.extend(
+        [
+            "lifted_off",
+            "jump_height_m",
+            "com_rise_m",
+            "liftoff_time_s",
+            "air_used_kg",
+            "peak_pressure_kPa",
+            "cost",
+        ]
+        .iter()
+        .map(|x| x.to_string()),
+    );
+    let mut text = s.join(",");
+    text.push('\n');
+    for (x, e) in points.iter().zip(evals) {
+        for v in x {
+            let _ = write!(text, "{v},");
+        }
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{}",
+            u8::from(e.lifted_off),
+            e.jump_height,
+            e.com_rise,
+            e.liftoff_time,
+            e.air_used,
+            e.peak_pressure_gauge * 1e-3,
+            e.cost
+        );
+    }
+    text
+}
+
+fn var(parameter: Parameter, group: JointGroup, bound: Bound) -> DesignVariable {
+    DesignVariable {
+        parameter,
+        group,
+        bound,
+    }
+}
+
+fn problem(robot: &Robot, k: f64, variables: Vec<DesignVariable>) -> Result<DesignProblem> {
+    Ok(DesignProblem {
+        base: study_jump(robot, k)?,
+        variables,
+        objective: Objective::JumpHeight,
+        constraints: Constraints::default(),
+    })
+}
+
+fn height(e: &Evaluation) -> f64 {
+    if e.lifted_off { e.jump_height } else { f64::NAN }
+}
+
+fn verdict(agrees: bool) -> &'static str {
+    if agrees { "agrees" } else { "differs" }
+}
+
+fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> Result<()> {
+    write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
+    write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())?;
+    write_json(&dir.join("summary.json"), &summary)?;
+    println!("{}", serde_json::to_string_pretty(&summary["findings"])?);
+    println!("wrote {0}/{name}.csv, {name}.svg and summary.json", dir.display());
+    Ok(())
+}
+
+fn stiffness(robot: &Robot, a: &StudyArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "stiffness")?;
+    let b = Bound::log(1e3, MAX_TENDON_STIFFNESS);
+    let variables = vec![
+        var(Parameter::TendonStiffness, JointGroup::Hips, b),
+        var(Parameter::TendonStiffness, JointGroup::Knees, b),
+    ];
+    let p = problem(robot, MAX_TENDON_STIFFNESS, variables)?;
+    let axis = grid_1d(&b, a.points.max(2));
+    let points = grid(&[axis.clone(), axis.clone()]);
+    let evals = sweep(&p, &points, "stiffness");
+    let n = axis.len();
+    // z[iy][ix]: x = hip stiffness, y = knee stiffness (the grid varies hip slowest).
+    let z: Vec<Vec<f64>> = (0..n)
+        .map(|iy| (0..n).map(|ix| height(&evals[ix * n + iy])).collect())
+        .collect();
+    let best = (0..evals.len())
+        .filter(|&i| evals[i].lifted_off)
+        .max_by(|&i, &j| evals[i].jump_height.total_cmp(&evals[j].jump_height));
+    let to_n_cm = |k: f64| k / 100.0;
+    let diag: Vec<f64> = (0..n).map(|i| height(&evals[i * n + i])).collect();
+    let diag_monotone = diag
+        .windows(2)
+        .all(|w| w[1].is_nan() && w[0].is_nan() || w[1] >= w[0] - 1e-9 || w[0].is_nan());
+    let at = |k: f64| {
+        let i = axis.iter().position(|&x| (x - k).abs() < 1e-6 * k);
+        i.map(|i| height(&evals[i * n + i]))
+    };
+    let (h100, h10000) = (at(1e4), at(1e6));
+    let ratio = match (h100, h10000) {
+        (Some(a), Some(b)) if a > 0.0 => Some(b / a),
+        _ => None,
+    };
+    let lifts_at_10 = evals[0].lifted_off;
+    let mut plot = ContourPlot::new(
+        "Jump height over hip and knee tendon stiffness (4.5 cm pulleys, 550 kPa)",
+        "hip tendon stiffness (N/cm)",
+        "knee tendon stiffness (N/cm)",
+        "jump height (m)",
+        axis.iter().map(|&k| to_n_cm(k)).collect(),
+        axis.iter().map(|&k| to_n_cm(k)).collect(),
+        z,
+    )
+    .x_scale(Scale::Log10)
+    .y_scale(Scale::Log10);
+    if let Some(i) = best {
+        plot = plot.marker(Marker::new(to_n_cm(points[i][0]), to_n_cm(points[i][1]), "maximum"));
+    }
+    let optimum = best.map(|i| {
+        json!({"hip_N_cm": to_n_cm(points[i][0]), "knee_N_cm": to_n_cm(points[i][1]), "jump_height_m": evals[i].jump_height})
+    });
+    let at_max_corner = best
+        .is_some_and(|i| points[i][0] >= 0.99 * MAX_TENDON_STIFFNESS && points[i][1] >= 0.99 * MAX_TENDON_STIFFNESS);
+    let summary = json!({
+        "study": "stiffness", "grid": [n, n], "evaluations": evals.len(), "optimum": optimum,
+        "findings": [
+            {"finding": "highest jump at the highest hip and knee stiffness", "thesis": "10,000 N/cm at both (Fig. 6.7)",
+             "ours": optimum, "verdict": verdict(at_max_corner)},
+            {"finding": "jump height at 10,000 N/cm over that at 100 N/cm", "thesis": 2.4, "ours": ratio,
+             "verdict": verdict(ratio.is_some_and(|r| (r - 2.4).abs() < 0.5))},
+            {"finding": "no liftoff with 10 N/cm tendons", "thesis": "does not leave the ground", "ours": if lifts_at_10 { "lifts off" } else { "does not lift off" },
+             "verdict": verdict(!lifts_at_10)},
+            {"finding": "jump height never decreases along the stiffness diagonal", "thesis": "monotone (Fig. 6.7)", "ours": diag_monotone, "verdict": verdict(diag_monotone)},
+        ],
+    });
+    finish(
+        &dir,
+        "stiffness",
+        evaluation_csv(&p, &points, &evals),
+        plot.to_svg(),
+        summary,
+    )
+}
+
+fn timing(robot: &Robot, a: &StudyArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "timing")?;
+    let offsets = grid_1d(&Bound::linear(-0.1, 0.1), a.points.max(2));
+    // Offset = hip opening − knee opening; whichever is first opens at 0, each stays open 150 ms.
+    let points: Vec<Vec<f64>> = offsets.iter().map(|&o| vec![o.max(0.0), (-o).max(0.0)]).collect();
+    let variables = |_: ()| {
+        vec![
+            var(Parameter::ValveOpen, JointGroup::Hips, Bound::linear(0.0, 0.1)),
+            var(Parameter::ValveOpen, JointGroup::Knees, Bound::linear(0.0, 0.1)),
+        ]
+    };
+    let mut plot = LinePlot::new(
+        "Jump height against hip activation offset (150 ms inflation)",
+        "hip activation offset (ms; negative: hips first)",
+        "jump height (m)",
+    );
+    let mut csv = String::new();
+    let mut results = Vec::new();
+    for (label, k) in [
+        ("10,000 N/cm tendons", MAX_TENDON_STIFFNESS),
+        ("robot's 82 N/cm tendons", TRUE_STIFFNESS),
+    ] {
+        let p = problem(robot, k, variables(()))?;
+        let evals = sweep(&p, &points, label);
+        let series: Vec<(f64, f64)> = offsets.iter().zip(&evals).map(|(&o, e)| (o * 1e3, height(e))).collect();
+        let best = series
+            .iter()
+            .copied()
+            .filter(|s| s.1.is_finite())
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        // Offsets within 2 % of the best height (the thesis' "window", Fig. 6.10).
+        let window: Vec<f64> = best
+            .map(|(_, hb)| series.iter().filter(|s| s.1 >= 0.98 * hb).map(|s| s.0).collect())
+            .unwrap_or_default();
+        results.push(
+            json!({"tendons": label, "tendon_stiffness_N_m": k, "best_offset_ms": best.map(|b| b.0),
+            "best_jump_height_m": best.map(|b| b.1),
+            "within_2_percent_ms": [window.first(), window.last()]}),
+        );
+        let _ = writeln!(csv, "# {label}");
+        csv.push_str(&evaluation_csv(&p, &points, &evals));
+        plot = plot.series(Series::new(label, series));
+    }
+    let best_stiff = results[0]["best_offset_ms"].as_f64();
+    let summary = json!({
+        "study": "timing", "offsets_ms": offsets.iter().map(|o| o * 1e3).collect::<Vec<_>>(), "results": results,
+        "findings": [
+            {"finding": "best hip activation offset with stiff tendons", "thesis": "+5 ms (knees 5 ms before hips), within 2 % from −5 to +15 ms (Fig. 6.10)",
+             "ours": results[0]["best_offset_ms"], "ours_within_2_percent_ms": results[0]["within_2_percent_ms"],
+             "verdict": verdict(best_stiff.is_some_and(|b| (-15.0..=25.0).contains(&b)))},
+            {"finding": "with the robot's own tendons the 2 % window is broader", "thesis": "similar, with a broader window (Fig. 6.14)",
+             "ours_within_2_percent_ms": results[1]["within_2_percent_ms"], "ours_best_offset_ms": results[1]["best_offset_ms"],
+             "verdict": verdict(width(&results[1]) > width(&results[0]))},
+        ],
+    });
+    finish(&dir, "timing", csv, plot.to_svg(), summary)
+}
+
+/// Width (ms) of a timing result's 2 % window.
+fn width(r: &Value) -> f64 {
+    let w = &r["within_2_percent_ms"];
+    match (w[0].as_f64(), w[1].as_f64()) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    }
+}
+
+fn pulley(robot: &Robot, a: &StudyArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "pulley")?;
+    let b = Bound::linear(0.01, 0.08);
+    let p = problem(
+        robot,
+        TRUE_STIFFNESS,
+        vec![var(Parameter::PulleyRadius, JointGroup::All, b)],
+    )?;
+    let points: Vec<Vec<f64>> = grid_1d(&b, a.points.max(2)).into_iter().map(|r| vec![r]).collect();
+    let evals = sweep(&p, &points, "pulley");
+    let series: Vec<(f64, f64)> = points
+        .iter()
+        .zip(&evals)
+        .map(|(x, e)| (x[0] * 100.0, height(e)))
+        .collect();
+    let best = series
+        .iter()
+        .copied()
+        .filter(|s| s.1.is_finite())
+        .max_by(|x, y| x.1.total_cmp(&y.1));
+    let mut plot = LinePlot::new(
+        "Jump height against pulley radius (all joints, 82 N/cm tendons)",
+        "pulley radius (cm)",
+        "jump height (m)",
+    )
+    .series(Series::new("jump height", series));
+    if let Some((r, h)) = best {
+        plot = plot.marker(Marker::new(r, h, "best"));
+    }
+    let summary = json!({
+        "study": "pulley", "evaluations": evals.len(),
+        "best_radius_cm": best.map(|b| b.0), "best_jump_height_m": best.map(|b| b.1),
+        "findings": [{"finding": "best single pulley radius", "thesis": "4.5 cm (Fig. 6.15)", "ours_cm": best.map(|b| b.0),
+            "verdict": verdict(best.is_some_and(|b| (b.0 - 4.5).abs() <= 1.0))}],
+    });
+    finish(
+        &dir,
+        "pulley",
+        evaluation_csv(&p, &points, &evals),
+        plot.to_svg(),
+        summary,
+    )
+}
+
+fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "cam")?;
+    let r0 = Bound::linear(0.0, 0.08);
+    let m = Bound::linear(-0.08, 0.08);
+    let variables = vec![
+        var(Parameter::CamR0, JointGroup::Hips, r0),
+        var(Parameter::CamSlope, JointGroup::Hips, m),
+        var(Parameter::CamR0, JointGroup::Knees, r0),
+        var(Parameter::CamSlope, JointGroup::Knees, m),
+    ];
+    let p = problem(robot, TRUE_STIFFNESS, variables)?;
+    let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
+    let settings = PsoSettings {
+        particles: a.particles,
+        iterations: a.iterations,
+        seed: a.seed,
+        ..PsoSettings::default()
+    };
+    let pb = bar((a.particles * a.iterations) as u64, "cam PSO");
+    let mut history = Vec::new();
+    let state = pso_run(
+        &settings,
+        &bounds,
+        None,
+        &|| p.scratch(),
+        &|s, x| p.evaluate(s, x).cost,
+        |st| {
+            pb.set_position(st.evaluations as u64);
+            history.push((st.iteration as f64, -st.global_best_value));
+            true
+        },
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    pb.finish_and_clear();
+    let best = state.best_design(&bounds);
+    let mut s = p.scratch();
+    let best_eval = p.evaluate(&mut s, &best);
+    // The best single pulley for comparison (thesis Fig. 6.15).
+    let pp = problem(
+        robot,
+        TRUE_STIFFNESS,
+        vec![var(Parameter::PulleyRadius, JointGroup::All, Bound::linear(0.01, 0.08))],
+    )?;
+    let radii: Vec<Vec<f64>> = grid_1d(&Bound::linear(0.01, 0.08), 71)
+        .into_iter()
+        .map(|r| vec![r])
+        .collect();
+    let pe = sweep(&pp, &radii, "pulley reference");
+    let best_pulley = pe
+        .iter()
+        .zip(&radii)
+        .filter(|(e, _)| e.lifted_off)
+        .max_by(|x, y| x.0.jump_height.total_cmp(&y.0.jump_height));
+    let improvement = best_pulley.map(|(e, _)| 100.0 * (best_eval.jump_height / e.jump_height - 1.0));
+    let plot = LinePlot::new(
+        "Cam particle swarm: best jump height per iteration",
+        "iteration",
+        "best jump height (m)",
+    )
+    .series(Series::new("best so far", history.clone()));
+    let csv = {
+        let mut t = String::from("iteration,best_jump_height_m\n");
+        for (i, h) in &history {
+            let _ = writeln!(t, "{i},{h}");
+        }
+        t
+    };
+    let summary = json!({
+        "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": state.evaluations,
+        "best": {"hip_r0_cm": best[0] * 100.0, "hip_slope_cm_per_rad": best[1] * 100.0, "knee_r0_cm": best[2] * 100.0,
+                 "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": best_eval.jump_height},
+        "best_pulley": best_pulley.map(|(e, r)| json!({"radius_cm": r[0] * 100.0, "jump_height_m": e.jump_height})),
+        "findings": [
+            {"finding": "optimal cams start small and grow with rotation (positive slope)", "thesis": "hip r0 0.0 cm, m 3.0 cm/rad; knee r0 1.3 cm, m 3.8 cm/rad (Table 6.1)",
+             "ours": {"hip": [best[0] * 100.0, best[1] * 100.0], "knee": [best[2] * 100.0, best[3] * 100.0]},
+             "verdict": verdict(best[1] > 0.0 && best[3] > 0.0 && best[0] < 0.02 && best[2] < 0.03)},
+            {"finding": "improvement of the cams over the best single pulley", "thesis_percent": 8.6, "ours_percent": improvement,
+             "verdict": verdict(improvement.is_some_and(|x| (x - 8.6).abs() <= 5.0))},
+        ],
+    });
+    finish(&dir, "cam", csv, plot.to_svg(), summary)
+}
