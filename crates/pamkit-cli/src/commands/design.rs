@@ -27,6 +27,10 @@ pub enum DesignCommand {
     Pulley(StudyArgs),
     /// Linear hip and knee cams by particle swarm (thesis §6.3.2, Table 6.1).
     Cam(PsoArgs),
+    /// Longer muscles (1×–5×), best pulley against best cams at each length (thesis Figs. 6.18–6.21).
+    MuscleLength(PsoArgs),
+    /// Stiffness, cams and activation timing together by particle swarm (thesis §6.3.3).
+    Combined(PsoArgs),
 }
 
 /// Options shared by the sweep studies.
@@ -68,6 +72,8 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
         DesignCommand::Timing(a) => timing(&robot, a),
         DesignCommand::Pulley(a) => pulley(&robot, a),
         DesignCommand::Cam(a) => cam(&robot, a),
+        DesignCommand::MuscleLength(a) => muscle_length(&robot, a),
+        DesignCommand::Combined(a) => combined(&robot, a),
     }
 }
 
@@ -250,15 +256,10 @@ fn stiffness(robot: &Robot, a: &StudyArgs) -> Result<()> {
 
 fn timing(robot: &Robot, a: &StudyArgs) -> Result<()> {
     let dir = out_dir(&a.out, "timing")?;
-    let offsets = grid_1d(&Bound::linear(-0.1, 0.1), a.points.max(2));
-    // Offset = hip opening − knee opening; whichever is first opens at 0, each stays open 150 ms.
-    let points: Vec<Vec<f64>> = offsets.iter().map(|&o| vec![o.max(0.0), (-o).max(0.0)]).collect();
-    let variables = |_: ()| {
-        vec![
-            var(Parameter::ValveOpen, JointGroup::Hips, Bound::linear(0.0, 0.1)),
-            var(Parameter::ValveOpen, JointGroup::Knees, Bound::linear(0.0, 0.1)),
-        ]
-    };
+    let offset = Bound::linear(-0.1, 0.1);
+    let offsets = grid_1d(&offset, a.points.max(2));
+    let points: Vec<Vec<f64>> = offsets.iter().map(|&o| vec![o]).collect();
+    let variables = |_: ()| vec![var(Parameter::HipOffset, JointGroup::All, offset)];
     let mut plot = LinePlot::new(
         "Jump height against hip activation offset (150 ms inflation)",
         "hip activation offset (ms; negative: hips first)",
@@ -361,41 +362,9 @@ fn pulley(robot: &Robot, a: &StudyArgs) -> Result<()> {
 
 fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "cam")?;
-    let r0 = Bound::linear(0.0, 0.08);
-    let m = Bound::linear(-0.08, 0.08);
-    let variables = vec![
-        var(Parameter::CamR0, JointGroup::Hips, r0),
-        var(Parameter::CamSlope, JointGroup::Hips, m),
-        var(Parameter::CamR0, JointGroup::Knees, r0),
-        var(Parameter::CamSlope, JointGroup::Knees, m),
-    ];
+    let variables = cam_variables();
     let p = problem(robot, TRUE_STIFFNESS, variables)?;
-    let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
-    let settings = PsoSettings {
-        particles: a.particles,
-        iterations: a.iterations,
-        seed: a.seed,
-        ..PsoSettings::default()
-    };
-    let pb = bar((a.particles * a.iterations) as u64, "cam PSO");
-    let mut history = Vec::new();
-    let state = pso_run(
-        &settings,
-        &bounds,
-        None,
-        &|| p.scratch(),
-        &|s, x| p.evaluate(s, x).cost,
-        |st| {
-            pb.set_position(st.evaluations as u64);
-            history.push((st.iteration as f64, -st.global_best_value));
-            true
-        },
-    )
-    .map_err(|e| anyhow!("{e}"))?;
-    pb.finish_and_clear();
-    let best = state.best_design(&bounds);
-    let mut s = p.scratch();
-    let best_eval = p.evaluate(&mut s, &best);
+    let (best, best_eval, history, evaluations) = swarm(&p, a, "cam PSO")?;
     // The best single pulley for comparison (thesis Fig. 6.15).
     let pp = problem(
         robot,
@@ -427,7 +396,7 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
         t
     };
     let summary = json!({
-        "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": state.evaluations,
+        "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
         "best": {"hip_r0_cm": best[0] * 100.0, "hip_slope_cm_per_rad": best[1] * 100.0, "knee_r0_cm": best[2] * 100.0,
                  "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": best_eval.jump_height},
         "best_pulley": best_pulley.map(|(e, r)| json!({"radius_cm": r[0] * 100.0, "jump_height_m": e.jump_height})),
@@ -440,4 +409,155 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
         ],
     });
     finish(&dir, "cam", csv, plot.to_svg(), summary)
+}
+
+/// Run the swarm with a progress bar; returns the best design, its evaluation and the
+/// best jump height after each iteration.
+fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<(Vec<f64>, Evaluation, Vec<(f64, f64)>, usize)> {
+    let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
+    let settings = PsoSettings {
+        particles: a.particles,
+        iterations: a.iterations,
+        seed: a.seed,
+        ..PsoSettings::default()
+    };
+    let pb = bar((a.particles * a.iterations) as u64, what);
+    let mut history = Vec::new();
+    let state = pso_run(
+        &settings,
+        &bounds,
+        None,
+        &|| p.scratch(),
+        &|s, x| p.evaluate(s, x).cost,
+        |st| {
+            pb.set_position(st.evaluations as u64);
+            history.push((st.iteration as f64, -st.global_best_value));
+            true
+        },
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    pb.finish_and_clear();
+    let best = state.best_design(&bounds);
+    let eval = p.evaluate(&mut p.scratch(), &best);
+    Ok((best, eval, history, state.evaluations))
+}
+
+fn cam_variables() -> Vec<DesignVariable> {
+    let r0 = Bound::linear(0.0, 0.08);
+    let m = Bound::linear(-0.08, 0.08);
+    vec![
+        var(Parameter::CamR0, JointGroup::Hips, r0),
+        var(Parameter::CamSlope, JointGroup::Hips, m),
+        var(Parameter::CamR0, JointGroup::Knees, r0),
+        var(Parameter::CamSlope, JointGroup::Knees, m),
+    ]
+}
+
+fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "muscle-length")?;
+    let scales = [1.0, 1.5, 2.0, 3.0, 4.0, 5.0];
+    let radius = Bound::linear(0.01, 0.15);
+    let mut rows = Vec::new();
+    let mut csv = String::from(
+        "length_scale,best_pulley_radius_m,pulley_jump_height_m,hip_r0_m,hip_slope_m_per_rad,knee_r0_m,knee_slope_m_per_rad,cam_jump_height_m,cam_gain_percent\n",
+    );
+    for &scale in &scales {
+        let base = problem(
+            robot,
+            TRUE_STIFFNESS,
+            vec![var(Parameter::LengthScale, JointGroup::All, Bound::linear(1.0, 5.0))],
+        )?;
+        let mut scaled = base.base.clone();
+        pamkit::design::apply_design(&base.base, &mut scaled, &base.variables, &[scale]).map_err(|e| anyhow!("{e}"))?;
+        let pulleys = DesignProblem {
+            base: scaled.clone(),
+            variables: vec![var(Parameter::PulleyRadius, JointGroup::All, radius)],
+            objective: Objective::JumpHeight,
+            constraints: Constraints::default(),
+        };
+        let radii: Vec<Vec<f64>> = grid_1d(&radius, 57).into_iter().map(|r| vec![r]).collect();
+        let pe = sweep(&pulleys, &radii, &format!("{scale}× pulleys"));
+        let (pr, ph) = pe
+            .iter()
+            .zip(&radii)
+            .filter(|(e, _)| e.lifted_off)
+            .max_by(|x, y| x.0.jump_height.total_cmp(&y.0.jump_height))
+            .map_or((f64::NAN, f64::NAN), |(e, r)| (r[0], e.jump_height));
+        let cams = DesignProblem {
+            base: scaled,
+            variables: cam_variables(),
+            objective: Objective::JumpHeight,
+            constraints: Constraints::default(),
+        };
+        let (best, eval, _, _) = swarm(&cams, a, &format!("{scale}× cams"))?;
+        let gain = 100.0 * (eval.jump_height / ph - 1.0);
+        let _ = writeln!(
+            csv,
+            "{scale},{pr},{ph},{},{},{},{},{},{gain}",
+            best[0], best[1], best[2], best[3], eval.jump_height
+        );
+        rows.push((scale, ph, eval.jump_height, gain));
+    }
+    let h1 = rows[0].2;
+    let ratio = |s: f64| rows.iter().find(|r| r.0 == s).map(|r| r.2 / h1);
+    let gain = |s: f64| rows.iter().find(|r| r.0 == s).map(|r| r.3);
+    let plot = LinePlot::new(
+        "Jump height against muscle length (82 N/cm tendons, 550 kPa)",
+        "muscle length (× nominal 21 cm)",
+        "jump height (m)",
+    )
+    .series(Series::new("best pulley", rows.iter().map(|r| (r.0, r.1)).collect()))
+    .series(Series::new("best cams", rows.iter().map(|r| (r.0, r.2)).collect()));
+    let best_scale = rows.iter().max_by(|x, y| x.2.total_cmp(&y.2)).map(|r| r.0);
+    let summary = json!({
+        "study": "muscle-length", "particles": a.particles, "iterations": a.iterations, "seed": a.seed,
+        "results": rows.iter().map(|r| json!({"length_scale": r.0, "pulley_jump_height_m": r.1, "cam_jump_height_m": r.2, "cam_gain_percent": r.3})).collect::<Vec<_>>(),
+        "findings": [
+            {"finding": "cam gain over pulleys at 1.5× and 2× length", "thesis_percent": [12.5, 14.7], "ours_percent": [gain(1.5), gain(2.0)],
+             "verdict": verdict(gain(1.5).zip(gain(2.0)).is_some_and(|(a, b)| (a - 12.5).abs() < 5.0 && (b - 14.7).abs() < 5.0))},
+            {"finding": "jump height relative to nominal muscles at 1.5× and 2× (cams)", "thesis": [1.8, 2.3], "ours": [ratio(1.5), ratio(2.0)],
+             "verdict": verdict(ratio(1.5).zip(ratio(2.0)).is_some_and(|(a, b)| (a - 1.8).abs() < 0.3 && (b - 2.3).abs() < 0.4))},
+            {"finding": "longer muscles help up to about 4–5× nominal length", "thesis": "marginal gains to 4–5×", "ours_best_scale": best_scale,
+             "verdict": verdict(best_scale.is_some_and(|s| s >= 3.0))},
+        ],
+    });
+    finish(&dir, "muscle_length", csv, plot.to_svg(), summary)
+}
+
+fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "combined")?;
+    let k = Bound::log(1e3, MAX_TENDON_STIFFNESS);
+    let mut variables = vec![
+        var(Parameter::TendonStiffness, JointGroup::Hips, k),
+        var(Parameter::TendonStiffness, JointGroup::Knees, k),
+    ];
+    variables.extend(cam_variables());
+    variables.push(var(Parameter::HipOffset, JointGroup::All, Bound::linear(-0.1, 0.1)));
+    let p = problem(robot, TRUE_STIFFNESS, variables)?;
+    let (best, eval, history, evaluations) = swarm(&p, a, "combined PSO")?;
+    let plot = LinePlot::new(
+        "Combined particle swarm: best jump height per iteration",
+        "iteration",
+        "best jump height (m)",
+    )
+    .series(Series::new("best so far", history.clone()));
+    let mut csv = String::from("iteration,best_jump_height_m\n");
+    for (i, h) in &history {
+        let _ = writeln!(csv, "{i},{h}");
+    }
+    let stiff = best[0] >= 0.5 * MAX_TENDON_STIFFNESS && best[1] >= 0.5 * MAX_TENDON_STIFFNESS;
+    let cams_grow = best[3] > 0.0 && best[5] > 0.0 && best[2] < 0.02 && best[4] < 0.03;
+    let offset_ms = best[6] * 1e3;
+    let summary = json!({
+        "study": "combined", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
+        "best": {"hip_stiffness_N_cm": best[0] / 100.0, "knee_stiffness_N_cm": best[1] / 100.0,
+                 "hip_cam_cm": [best[2] * 100.0, best[3] * 100.0], "knee_cam_cm": [best[4] * 100.0, best[5] * 100.0],
+                 "hip_offset_ms": offset_ms, "jump_height_m": eval.jump_height},
+        "findings": [
+            {"finding": "maximum series stiffness", "thesis": "maximum", "ours_N_cm": [best[0] / 100.0, best[1] / 100.0], "verdict": verdict(stiff)},
+            {"finding": "moment arm grows from a small initial radius", "thesis": "increasing, small r0", "ours_cm": [best[2] * 100.0, best[3] * 100.0, best[4] * 100.0, best[5] * 100.0], "verdict": verdict(cams_grow)},
+            {"finding": "minimal hip–knee activation offset", "thesis": "minimal offset", "ours_ms": offset_ms, "verdict": verdict(offset_ms.abs() <= 20.0)},
+        ],
+    });
+    finish(&dir, "combined", csv, plot.to_svg(), summary)
 }

@@ -60,6 +60,10 @@ pub enum Parameter {
     LengthScale,
     /// Source tank pressure, Pa absolute (group ignored).
     SourcePressure,
+    /// Hip activation offset, s: hip valve opening minus knee valve opening; whichever
+    /// group is first opens at 0 and each keeps its inflation duration (thesis Fig. 6.10;
+    /// group ignored).
+    HipOffset,
 }
 
 impl Parameter {
@@ -74,6 +78,7 @@ impl Parameter {
             Parameter::InflationDuration => "inflation_duration_s",
             Parameter::LengthScale => "length_scale",
             Parameter::SourcePressure => "source_pressure_Pa_abs",
+            Parameter::HipOffset => "hip_offset_s",
         }
     }
 }
@@ -92,7 +97,7 @@ pub struct DesignVariable {
 impl DesignVariable {
     /// Column name, e.g. `knee_tendon_stiffness_N_m`.
     pub fn column(&self) -> String {
-        if self.parameter == Parameter::SourcePressure {
+        if matches!(self.parameter, Parameter::SourcePressure | Parameter::HipOffset) {
             self.parameter.column().to_string()
         } else {
             format!("{}_{}", self.group.name(), self.parameter.column())
@@ -151,10 +156,16 @@ pub fn apply_design(
             _ => (0.0, 0.15, false),
         };
         for (v, &x) in variables.iter().zip(values) {
-            if v.parameter == Parameter::SourcePressure {
+            if v.parameter == Parameter::HipOffset {
+                open = if joint.starts_with("hip") {
+                    x.max(0.0)
+                } else {
+                    (-x).max(0.0)
+                };
+                window = true;
                 continue;
             }
-            if !v.group.contains(joint) {
+            if v.parameter == Parameter::SourcePressure || !v.group.contains(joint) {
                 continue;
             }
             match v.parameter {
@@ -179,7 +190,7 @@ pub fn apply_design(
                     window = true;
                 }
                 Parameter::LengthScale => a.muscle.length_scale = x,
-                Parameter::SourcePressure => {}
+                Parameter::SourcePressure | Parameter::HipOffset => {}
             }
         }
         if cam {
