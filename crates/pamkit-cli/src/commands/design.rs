@@ -364,7 +364,12 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "cam")?;
     let variables = cam_variables();
     let p = problem(robot, TRUE_STIFFNESS, variables)?;
-    let (best, best_eval, history, evaluations) = swarm(&p, a, "cam PSO")?;
+    let SwarmOutcome {
+        best,
+        eval: best_eval,
+        history,
+        evaluations,
+    } = swarm(&p, a, "cam PSO")?;
     // The best single pulley for comparison (thesis Fig. 6.15).
     let pp = problem(
         robot,
@@ -411,9 +416,20 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
     finish(&dir, "cam", csv, plot.to_svg(), summary)
 }
 
-/// Run the swarm with a progress bar; returns the best design, its evaluation and the
-/// best jump height after each iteration.
-fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<(Vec<f64>, Evaluation, Vec<(f64, f64)>, usize)> {
+/// What a swarm run found.
+struct SwarmOutcome {
+    /// Best design (SI values, one per variable).
+    best: Vec<f64>,
+    /// Its evaluation.
+    eval: Evaluation,
+    /// (iteration, best jump height so far).
+    history: Vec<(f64, f64)>,
+    /// Simulations run.
+    evaluations: usize,
+}
+
+/// Run the swarm with a progress bar.
+fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<SwarmOutcome> {
     let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
     let settings = PsoSettings {
         particles: a.particles,
@@ -439,7 +455,12 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<(Vec<f64>, Evalua
     pb.finish_and_clear();
     let best = state.best_design(&bounds);
     let eval = p.evaluate(&mut p.scratch(), &best);
-    Ok((best, eval, history, state.evaluations))
+    Ok(SwarmOutcome {
+        best,
+        eval,
+        history,
+        evaluations: state.evaluations,
+    })
 }
 
 fn cam_variables() -> Vec<DesignVariable> {
@@ -489,7 +510,7 @@ fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
             objective: Objective::JumpHeight,
             constraints: Constraints::default(),
         };
-        let (best, eval, _, _) = swarm(&cams, a, &format!("{scale}× cams"))?;
+        let SwarmOutcome { best, eval, .. } = swarm(&cams, a, &format!("{scale}× cams"))?;
         let gain = 100.0 * (eval.jump_height / ph - 1.0);
         let _ = writeln!(
             csv,
@@ -534,7 +555,12 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
     variables.extend(cam_variables());
     variables.push(var(Parameter::HipOffset, JointGroup::All, Bound::linear(-0.1, 0.1)));
     let p = problem(robot, TRUE_STIFFNESS, variables)?;
-    let (best, eval, history, evaluations) = swarm(&p, a, "combined PSO")?;
+    let SwarmOutcome {
+        best,
+        eval,
+        history,
+        evaluations,
+    } = swarm(&p, a, "combined PSO")?;
     let plot = LinePlot::new(
         "Combined particle swarm: best jump height per iteration",
         "iteration",
