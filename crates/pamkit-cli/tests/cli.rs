@@ -442,3 +442,90 @@ fn design_studies_write_their_evaluations_and_findings() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_resumed_swarm_ends_where_an_uninterrupted_one_does() {
+    let dir = temp_dir("resume");
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let ok = |args: &[&str]| assert!(pamkit(args).status.success(), "{args:?}");
+    ok(&[
+        "design",
+        "cam",
+        "--particles",
+        "8",
+        "--iterations",
+        "4",
+        "--seed",
+        "5",
+        "--out",
+        &d("full"),
+    ]);
+    ok(&[
+        "design",
+        "cam",
+        "--particles",
+        "8",
+        "--iterations",
+        "2",
+        "--seed",
+        "5",
+        "--checkpoint",
+        &d("ck.json"),
+        "--out",
+        &d("a"),
+    ]);
+    ok(&[
+        "design",
+        "cam",
+        "--particles",
+        "8",
+        "--iterations",
+        "4",
+        "--seed",
+        "5",
+        "--resume",
+        &d("ck.json"),
+        "--out",
+        &d("b"),
+    ]);
+    let best = |p: &str| -> Value {
+        serde_json::from_str::<Value>(&std::fs::read_to_string(dir.join(p)).unwrap()).unwrap()["best"].clone()
+    };
+    assert_eq!(best("full/summary.json"), best("b/summary.json"));
+    // A checkpoint of another study or seed is refused.
+    fails(
+        &[
+            "design",
+            "cam",
+            "--particles",
+            "8",
+            "--iterations",
+            "4",
+            "--seed",
+            "6",
+            "--resume",
+            &d("ck.json"),
+            "--out",
+            &d("c"),
+        ],
+        &["seed"],
+    );
+    fails(
+        &[
+            "design",
+            "combined",
+            "--particles",
+            "8",
+            "--iterations",
+            "4",
+            "--seed",
+            "5",
+            "--resume",
+            &d("ck.json"),
+            "--out",
+            &d("c"),
+        ],
+        &["cam"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

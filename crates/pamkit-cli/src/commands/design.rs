@@ -9,7 +9,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::design::{
     Bound, Constraints, DesignProblem, DesignVariable, Evaluation, JointGroup, MAX_TENDON_STIFFNESS, Objective,
-    Parameter, PsoSettings, evaluate_all, grid, grid_1d, pso_run, study_jump,
+    Parameter, PsoSettings, PsoState, evaluate_all, grid, grid_1d, pso_run, study_jump,
 };
 use pamkit::model::Robot;
 use serde_json::{Value, json};
@@ -59,6 +59,75 @@ pub struct PsoArgs {
     /// Output folder (default `pamkit-out/design/<study>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write the swarm's state here after every iteration (JSON), to resume later.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Resume from a checkpoint written by `--checkpoint` (same study and settings).
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+}
+
+/// Set by Ctrl-C: swarms stop after the current iteration and report the best design so far.
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Install the Ctrl-C handler once (a second Ctrl-C ends the program at once).
+fn catch_ctrl_c() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if STOP.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\nstopping after this iteration (Ctrl-C again to quit now)…");
+        });
+    });
+}
+
+/// The swarm state as JSON (non-finite values as null).
+fn state_json(study: &str, settings: &PsoSettings, st: &PsoState) -> Value {
+    let num = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+    json!({
+        "study": study, "particles": settings.particles, "iterations": settings.iterations, "seed": settings.seed,
+        "iteration": st.iteration, "evaluations": st.evaluations,
+        "positions": st.positions, "velocities": st.velocities, "best_positions": st.best_positions,
+        "best_values": st.best_values.iter().map(|&v| num(v)).collect::<Vec<_>>(),
+        "global_best": st.global_best, "global_best_value": num(st.global_best_value),
+    })
+}
+
+/// Read a checkpoint back, checking it belongs to this study and these settings.
+fn state_from_json(path: &Path, study: &str, settings: &PsoSettings) -> Result<PsoState> {
+    let text = std::fs::read_to_string(path).map_err(|e| anyhow!("--resume: cannot read {}: {e}", path.display()))?;
+    let v: Value =
+        serde_json::from_str(&text).map_err(|e| anyhow!("--resume: {} is not a checkpoint: {e}", path.display()))?;
+    let bad = |what: &str| anyhow!("--resume: {}: {what}", path.display());
+    if v["study"] != study {
+        return Err(bad(&format!("written by the {} study, not {study}", v["study"])));
+    }
+    for (key, want) in [("particles", settings.particles as u64), ("seed", settings.seed)] {
+        if v[key].as_u64() != Some(want) {
+            return Err(bad(&format!("{key} is {} but this run has {want}", v[key])));
+        }
+    }
+    let mat = |key: &str| -> Result<Vec<Vec<f64>>> {
+        serde_json::from_value(v[key].clone()).map_err(|_| bad(&format!("\"{key}\" is not a list of number lists")))
+    };
+    let vals = |x: &Value| x.as_f64().unwrap_or(f64::INFINITY);
+    Ok(PsoState {
+        iteration: v["iteration"].as_u64().ok_or_else(|| bad("no iteration"))? as usize,
+        positions: mat("positions")?,
+        velocities: mat("velocities")?,
+        best_positions: mat("best_positions")?,
+        best_values: v["best_values"]
+            .as_array()
+            .ok_or_else(|| bad("no best_values"))?
+            .iter()
+            .map(vals)
+            .collect(),
+        global_best: serde_json::from_value(v["global_best"].clone()).map_err(|_| bad("bad global_best"))?,
+        global_best_value: vals(&v["global_best_value"]),
+        evaluations: v["evaluations"].as_u64().unwrap_or(0) as usize,
+    })
 }
 
 /// The robot's tendon stiffness as built (8.2 kN/m, see models/jumping_robot.toml).
@@ -369,7 +438,8 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
         eval: best_eval,
         history,
         evaluations,
-    } = swarm(&p, a, "cam PSO")?;
+        stopped_early,
+    } = swarm(&p, a, "cam PSO", "cam")?;
     // The best single pulley for comparison (thesis Fig. 6.15).
     let pp = problem(
         robot,
@@ -402,6 +472,7 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
     };
     let summary = json!({
         "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
+        "stopped_early": stopped_early,
         "best": {"hip_r0_cm": best[0] * 100.0, "hip_slope_cm_per_rad": best[1] * 100.0, "knee_r0_cm": best[2] * 100.0,
                  "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": best_eval.jump_height},
         "best_pulley": best_pulley.map(|(e, r)| json!({"radius_cm": r[0] * 100.0, "jump_height_m": e.jump_height})),
@@ -426,10 +497,14 @@ struct SwarmOutcome {
     history: Vec<(f64, f64)>,
     /// Simulations run.
     evaluations: usize,
+    /// Stopped by Ctrl-C before the last iteration.
+    stopped_early: bool,
 }
 
-/// Run the swarm with a progress bar.
-fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<SwarmOutcome> {
+/// Run the swarm with a progress bar, checkpoints and Ctrl-C (which stops after the current
+/// iteration; the outcome is then the best design so far).
+fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<SwarmOutcome> {
+    catch_ctrl_c();
     let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
     let settings = PsoSettings {
         particles: a.particles,
@@ -437,22 +512,36 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<SwarmOutcome> {
         seed: a.seed,
         ..PsoSettings::default()
     };
+    let start = match &a.resume {
+        Some(path) => Some(state_from_json(path, study, &settings)?),
+        None => None,
+    };
     let pb = bar((a.particles * a.iterations) as u64, what);
     let mut history = Vec::new();
+    let mut checkpoint_error = None;
     let state = pso_run(
         &settings,
         &bounds,
-        None,
+        start,
         &|| p.scratch(),
         &|s, x| p.evaluate(s, x).cost,
         |st| {
             pb.set_position(st.evaluations as u64);
             history.push((st.iteration as f64, -st.global_best_value));
-            true
+            if let Some(path) = &a.checkpoint
+                && let Err(e) = write_json(path, &state_json(study, &settings, st))
+            {
+                checkpoint_error = Some(e);
+                return false;
+            }
+            !STOP.load(std::sync::atomic::Ordering::SeqCst)
         },
     )
     .map_err(|e| anyhow!("{e}"))?;
     pb.finish_and_clear();
+    if let Some(e) = checkpoint_error {
+        return Err(e.context("--checkpoint"));
+    }
     let best = state.best_design(&bounds);
     let eval = p.evaluate(&mut p.scratch(), &best);
     Ok(SwarmOutcome {
@@ -460,6 +549,7 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str) -> Result<SwarmOutcome> {
         eval,
         history,
         evaluations: state.evaluations,
+        stopped_early: state.iteration < a.iterations,
     })
 }
 
@@ -510,7 +600,7 @@ fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
             objective: Objective::JumpHeight,
             constraints: Constraints::default(),
         };
-        let SwarmOutcome { best, eval, .. } = swarm(&cams, a, &format!("{scale}× cams"))?;
+        let SwarmOutcome { best, eval, .. } = swarm(&cams, a, &format!("{scale}× cams"), "muscle-length")?;
         let gain = 100.0 * (eval.jump_height / ph - 1.0);
         let _ = writeln!(
             csv,
@@ -560,7 +650,8 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
         eval,
         history,
         evaluations,
-    } = swarm(&p, a, "combined PSO")?;
+        stopped_early,
+    } = swarm(&p, a, "combined PSO", "combined")?;
     let plot = LinePlot::new(
         "Combined particle swarm: best jump height per iteration",
         "iteration",
@@ -576,6 +667,7 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
     let offset_ms = best[6] * 1e3;
     let summary = json!({
         "study": "combined", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
+        "stopped_early": stopped_early,
         "best": {"hip_stiffness_N_cm": best[0] / 100.0, "knee_stiffness_N_cm": best[1] / 100.0,
                  "hip_cam_cm": [best[2] * 100.0, best[3] * 100.0], "knee_cam_cm": [best[4] * 100.0, best[5] * 100.0],
                  "hip_offset_ms": offset_ms, "jump_height_m": eval.jump_height},
