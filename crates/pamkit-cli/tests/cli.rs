@@ -529,3 +529,36 @@ fn a_resumed_swarm_ends_where_an_uninterrupted_one_does() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn sharded_sweeps_merge_into_the_unsharded_result() {
+    let dir = temp_dir("shards");
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let ok = |args: &[&str]| assert!(pamkit(args).status.success(), "{args:?}");
+    for i in 0..3 {
+        ok(&[
+            "design",
+            "pulley",
+            "--points",
+            "7",
+            "--shard",
+            &format!("{i}/3"),
+            "--out",
+            &d("parts"),
+        ]);
+    }
+    let parts: Vec<String> = (0..3).map(|i| d(&format!("parts/pulley.part-{i}-of-3.json"))).collect();
+    let merged = d("merged");
+    let mut args = vec!["design", "merge"];
+    args.extend(parts.iter().map(String::as_str));
+    args.extend(["--out", merged.as_str()]);
+    ok(&args);
+    ok(&["design", "pulley", "--points", "7", "--out", &d("direct")]);
+    let read = |p: &str| std::fs::read_to_string(dir.join(p)).unwrap();
+    assert_eq!(read("merged/pulley.csv"), read("direct/pulley.csv"));
+    assert_eq!(read("merged/summary.json"), read("direct/summary.json"));
+    fails(&["design", "merge", &parts[0], &parts[2]], &["missing"]);
+    fails(&["design", "pulley", "--shard", "3/3"], &["shard 3"]);
+    fails(&["design", "pulley", "--shard", "two"], &["i/n"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

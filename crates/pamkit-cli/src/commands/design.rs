@@ -9,7 +9,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::design::{
     Bound, Constraints, DesignProblem, DesignVariable, Evaluation, JointGroup, MAX_TENDON_STIFFNESS, Objective,
-    Parameter, PsoSettings, PsoState, evaluate_all, grid, grid_1d, pso_run, study_jump,
+    Parameter, PsoSettings, PsoState, evaluate_all, grid, grid_1d, pso_run, shard_range, study_jump,
 };
 use pamkit::model::Robot;
 use serde_json::{Value, json};
@@ -31,14 +31,40 @@ pub enum DesignCommand {
     MuscleLength(PsoArgs),
     /// Stiffness, cams and activation timing together by particle swarm (thesis §6.3.3).
     Combined(PsoArgs),
+    /// Combine the part files of a sharded sweep (`--shard i/n`) into the study's outputs.
+    Merge(MergeArgs),
+}
+
+/// `pamkit design merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Part files written by `--shard` (all shards of one study).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Output folder (default `pamkit-out/design/<study>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Where a sweep study's evaluations come from.
+enum Source {
+    /// Simulate every point here.
+    Compute,
+    /// Simulate shard i of n and write a part file.
+    Shard(usize, usize),
+    /// Evaluations merged from part files.
+    Merged(Vec<Evaluation>),
 }
 
 /// Options shared by the sweep studies.
-#[derive(Args)]
+#[derive(Args, Clone)]
 pub struct StudyArgs {
     /// Grid points per axis.
     #[arg(long, default_value_t = 21)]
     pub points: usize,
+    /// Evaluate only shard `i` of `n` (`i/n`, 0-based) and write a part file for `pamkit design merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
     /// Output folder (default `pamkit-out/design/<study>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -137,9 +163,10 @@ const TRUE_STIFFNESS: f64 = 8200.0;
 pub fn run(cmd: &DesignCommand) -> Result<()> {
     let robot = Robot::jumping_robot()?;
     match cmd {
-        DesignCommand::Stiffness(a) => stiffness(&robot, a),
-        DesignCommand::Timing(a) => timing(&robot, a),
-        DesignCommand::Pulley(a) => pulley(&robot, a),
+        DesignCommand::Stiffness(a) => stiffness(&robot, a, source(a)?),
+        DesignCommand::Timing(a) => timing(&robot, a, source(a)?),
+        DesignCommand::Pulley(a) => pulley(&robot, a, source(a)?),
+        DesignCommand::Merge(m) => merge(&robot, m),
         DesignCommand::Cam(a) => cam(&robot, a),
         DesignCommand::MuscleLength(a) => muscle_length(&robot, a),
         DesignCommand::Combined(a) => combined(&robot, a),
@@ -177,6 +204,177 @@ fn sweep(problem: &DesignProblem, points: &[Vec<f64>], what: &str) -> Vec<Evalua
     }
     pb.finish_and_clear();
     out
+}
+
+fn source(a: &StudyArgs) -> Result<Source> {
+    let Some(spec) = &a.shard else {
+        return Ok(Source::Compute);
+    };
+    let parsed = spec
+        .split_once('/')
+        .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+    let (i, n): (usize, usize) = parsed.ok_or_else(|| anyhow!("--shard: {spec:?} should be i/n, e.g. 0/4"))?;
+    shard_range(1, i.min(n.max(1) - 1), n).map_err(|e| anyhow!("--shard: {e}"))?;
+    if i >= n {
+        return Err(anyhow!(
+            "--shard: shard {i} does not exist among {n} (shards are numbered 0 to {})",
+            n.saturating_sub(1)
+        ));
+    }
+    Ok(Source::Shard(i, n))
+}
+
+fn eval_json(e: &Evaluation) -> Value {
+    let num = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+    json!([
+        e.cost,
+        e.feasible,
+        e.lifted_off,
+        num(e.jump_height),
+        num(e.com_rise),
+        num(e.liftoff_time),
+        num(e.air_used),
+        num(e.peak_pressure_gauge)
+    ])
+}
+
+fn eval_from_json(v: &Value) -> Option<Evaluation> {
+    let a = v.as_array().filter(|a| a.len() == 8)?;
+    let f = |i: usize| a[i].as_f64().unwrap_or(f64::NAN);
+    Some(Evaluation {
+        cost: a[0].as_f64()?,
+        feasible: a[1].as_bool()?,
+        lifted_off: a[2].as_bool()?,
+        jump_height: f(3),
+        com_rise: f(4),
+        liftoff_time: f(5),
+        air_used: f(6),
+        peak_pressure_gauge: f(7),
+    })
+}
+
+/// Evaluate a study's jobs (problem index, design) as the source says; `None` after writing
+/// a shard's part file (the study then stops: `design merge` reports it).
+fn run_jobs(
+    study: &str,
+    a: &StudyArgs,
+    problems: &[DesignProblem],
+    jobs: &[(usize, Vec<f64>)],
+    src: Source,
+    dir: &Path,
+) -> Result<Option<Vec<Evaluation>>> {
+    let eval_range = |range: std::ops::Range<usize>| -> Vec<Evaluation> {
+        let pb = bar(range.len() as u64, study);
+        let mut out = Vec::with_capacity(range.len());
+        for chunk in jobs[range].chunks(64) {
+            let pts: Vec<Vec<f64>> = chunk
+                .iter()
+                .map(|(k, x)| {
+                    let mut v = vec![*k as f64];
+                    v.extend_from_slice(x);
+                    v
+                })
+                .collect();
+            out.extend(evaluate_all(
+                &pts,
+                &|| problems.iter().map(DesignProblem::scratch).collect::<Vec<_>>(),
+                &|s, x| {
+                    let k = x[0] as usize;
+                    problems[k].evaluate(&mut s[k], &x[1..])
+                },
+            ));
+            pb.inc(chunk.len() as u64);
+        }
+        pb.finish_and_clear();
+        out
+    };
+    match src {
+        Source::Compute => Ok(Some(eval_range(0..jobs.len()))),
+        Source::Merged(e) if e.len() == jobs.len() => Ok(Some(e)),
+        Source::Merged(e) => Err(anyhow!(
+            "the parts hold {} evaluations but the study has {}",
+            e.len(),
+            jobs.len()
+        )),
+        Source::Shard(i, n) => {
+            let range = shard_range(jobs.len(), i, n).map_err(|e| anyhow!("--shard: {e}"))?;
+            let evals = eval_range(range.clone());
+            let part = json!({"study": study, "points": a.points, "shard": [i, n], "range": [range.start, range.end],
+                "total": jobs.len(), "evaluations": evals.iter().map(eval_json).collect::<Vec<_>>()});
+            let path = dir.join(format!("{study}.part-{i}-of-{n}.json"));
+            write_json(&path, &part)?;
+            println!(
+                "wrote {} ({} of {} evaluations); combine all parts with `pamkit design merge`",
+                path.display(),
+                range.len(),
+                jobs.len()
+            );
+            Ok(None)
+        }
+    }
+}
+
+fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
+    let mut parts = Vec::new();
+    for p in &m.parts {
+        let text = std::fs::read_to_string(p).map_err(|e| anyhow!("cannot read {}: {e}", p.display()))?;
+        let v: Value = serde_json::from_str(&text).map_err(|e| anyhow!("{} is not a part file: {e}", p.display()))?;
+        parts.push((p.display().to_string(), v));
+    }
+    let study = parts[0].1["study"].as_str().unwrap_or("").to_string();
+    let points = parts[0].1["points"].as_u64().unwrap_or(0) as usize;
+    let total = parts[0].1["total"].as_u64().unwrap_or(0) as usize;
+    let mut pieces = Vec::new();
+    for (name, v) in &parts {
+        if v["study"] != study.as_str()
+            || v["points"].as_u64() != Some(points as u64)
+            || v["total"].as_u64() != Some(total as u64)
+        {
+            return Err(anyhow!(
+                "{name}: not a part of the same {study} study (points {points}, {total} evaluations)"
+            ));
+        }
+        let start = v["range"][0].as_u64().ok_or_else(|| anyhow!("{name}: no range"))? as usize;
+        let evals: Option<Vec<Evaluation>> = v["evaluations"]
+            .as_array()
+            .map(|a| a.iter().map(eval_from_json).collect())
+            .unwrap_or(None);
+        pieces.push((
+            start,
+            evals.ok_or_else(|| anyhow!("{name}: malformed evaluations"))?,
+            name.clone(),
+        ));
+    }
+    pieces.sort_by_key(|p| p.0);
+    let mut all = Vec::with_capacity(total);
+    for (start, evals, name) in pieces {
+        if start != all.len() {
+            return Err(anyhow!(
+                "{name}: starts at evaluation {start} but the parts before end at {} — a shard is missing or repeated",
+                all.len()
+            ));
+        }
+        all.extend(evals);
+    }
+    if all.len() != total {
+        return Err(anyhow!(
+            "the parts cover {} of {total} evaluations — a shard is missing",
+            all.len()
+        ));
+    }
+    let a = StudyArgs {
+        points,
+        shard: None,
+        out: m.out.clone(),
+    };
+    match study.as_str() {
+        "stiffness" => stiffness(robot, &a, Source::Merged(all)),
+        "timing" => timing(robot, &a, Source::Merged(all)),
+        "pulley" => pulley(robot, &a, Source::Merged(all)),
+        other => Err(anyhow!(
+            "part files name the study {other:?}: expected stiffness, timing or pulley"
+        )),
+    }
 }
 
 fn evaluation_csv(problem: &DesignProblem, points: &[Vec<f64>], evals: &[Evaluation]) -> String {
@@ -249,7 +447,7 @@ fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> R
     Ok(())
 }
 
-fn stiffness(robot: &Robot, a: &StudyArgs) -> Result<()> {
+fn stiffness(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "stiffness")?;
     let b = Bound::log(1e3, MAX_TENDON_STIFFNESS);
     let variables = vec![
@@ -259,7 +457,10 @@ fn stiffness(robot: &Robot, a: &StudyArgs) -> Result<()> {
     let p = problem(robot, MAX_TENDON_STIFFNESS, variables)?;
     let axis = grid_1d(&b, a.points.max(2));
     let points = grid(&[axis.clone(), axis.clone()]);
-    let evals = sweep(&p, &points, "stiffness");
+    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
+    let Some(evals) = run_jobs("stiffness", a, std::slice::from_ref(&p), &jobs, src, &dir)? else {
+        return Ok(());
+    };
     let n = axis.len();
     // z[iy][ix]: x = hip stiffness, y = knee stiffness (the grid varies hip slowest).
     let z: Vec<Vec<f64>> = (0..n)
@@ -323,7 +524,7 @@ fn stiffness(robot: &Robot, a: &StudyArgs) -> Result<()> {
     )
 }
 
-fn timing(robot: &Robot, a: &StudyArgs) -> Result<()> {
+fn timing(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "timing")?;
     let offset = Bound::linear(-0.1, 0.1);
     let offsets = grid_1d(&offset, a.points.max(2));
@@ -336,13 +537,24 @@ fn timing(robot: &Robot, a: &StudyArgs) -> Result<()> {
     );
     let mut csv = String::new();
     let mut results = Vec::new();
-    for (label, k) in [
+    let cases = [
         ("10,000 N/cm tendons", MAX_TENDON_STIFFNESS),
         ("robot's 82 N/cm tendons", TRUE_STIFFNESS),
-    ] {
-        let p = problem(robot, k, variables(()))?;
-        let evals = sweep(&p, &points, label);
-        let series: Vec<(f64, f64)> = offsets.iter().zip(&evals).map(|(&o, e)| (o * 1e3, height(e))).collect();
+    ];
+    let problems: Vec<DesignProblem> = cases
+        .iter()
+        .map(|&(_, k)| problem(robot, k, variables(())))
+        .collect::<Result<_>>()?;
+    let jobs: Vec<(usize, Vec<f64>)> = (0..cases.len())
+        .flat_map(|c| points.iter().map(move |x| (c, x.clone())))
+        .collect();
+    let Some(all) = run_jobs("timing", a, &problems, &jobs, src, &dir)? else {
+        return Ok(());
+    };
+    for (c, &(label, k)) in cases.iter().enumerate() {
+        let p = &problems[c];
+        let evals = &all[c * points.len()..(c + 1) * points.len()];
+        let series: Vec<(f64, f64)> = offsets.iter().zip(evals).map(|(&o, e)| (o * 1e3, height(e))).collect();
         let best = series
             .iter()
             .copied()
@@ -358,7 +570,7 @@ fn timing(robot: &Robot, a: &StudyArgs) -> Result<()> {
             "within_2_percent_ms": [window.first(), window.last()]}),
         );
         let _ = writeln!(csv, "# {label}");
-        csv.push_str(&evaluation_csv(&p, &points, &evals));
+        csv.push_str(&evaluation_csv(p, &points, evals));
         plot = plot.series(Series::new(label, series));
     }
     let best_stiff = results[0]["best_offset_ms"].as_f64();
@@ -385,7 +597,7 @@ fn width(r: &Value) -> f64 {
     }
 }
 
-fn pulley(robot: &Robot, a: &StudyArgs) -> Result<()> {
+fn pulley(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "pulley")?;
     let b = Bound::linear(0.01, 0.08);
     let p = problem(
@@ -394,7 +606,10 @@ fn pulley(robot: &Robot, a: &StudyArgs) -> Result<()> {
         vec![var(Parameter::PulleyRadius, JointGroup::All, b)],
     )?;
     let points: Vec<Vec<f64>> = grid_1d(&b, a.points.max(2)).into_iter().map(|r| vec![r]).collect();
-    let evals = sweep(&p, &points, "pulley");
+    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
+    let Some(evals) = run_jobs("pulley", a, std::slice::from_ref(&p), &jobs, src, &dir)? else {
+        return Ok(());
+    };
     let series: Vec<(f64, f64)> = points
         .iter()
         .zip(&evals)
