@@ -562,3 +562,34 @@ fn sharded_sweeps_merge_into_the_unsharded_result() {
     fails(&["design", "pulley", "--shard", "two"], &["i/n"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_study_file_drives_the_general_swarm() {
+    let dir = temp_dir("psofile");
+    let study = include_str!("../../../models/example_study.toml")
+        .replace("particles = 200", "particles = 6")
+        .replace("iterations = 20", "iterations = 2");
+    let path = dir.join("study.toml");
+    std::fs::write(&path, &study).unwrap();
+    let out = dir.join("out");
+    let o = pamkit(&["design", "pso", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["evaluations"], 12);
+    let d = &s["best_design"];
+    let r = d["knee_pulley_radius_m"].as_f64().unwrap();
+    assert!((0.02..=0.08).contains(&r), "the design respects its bounds: {r}");
+    assert!(s["best"]["peak_pressure_kPa"].as_f64().unwrap() <= 450.0 || s["best"]["feasible"] == false);
+    let bad = |from: &str, to: &str, needle: &str| {
+        std::fs::write(&path, study.replace(from, to)).unwrap();
+        fails(
+            &["design", "pso", path.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            &[needle],
+        );
+    };
+    bad("\"pulley_radius\"", "\"gear_ratio\"", "variable[0].parameter");
+    bad("min = \"2 cm\"", "min = \"2 furlong\"", "furlong");
+    bad("joints = \"knees\"", "joints = \"elbows\"", "elbows");
+    bad("objective = \"jump_height\"", "objective = \"fun\"", "objective");
+    std::fs::remove_dir_all(&dir).ok();
+}

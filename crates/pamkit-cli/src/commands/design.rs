@@ -31,8 +31,20 @@ pub enum DesignCommand {
     MuscleLength(PsoArgs),
     /// Stiffness, cams and activation timing together by particle swarm (thesis §6.3.3).
     Combined(PsoArgs),
+    /// A particle swarm over any variables, bounds and objective from a study file (TOML).
+    Pso(PsoFileArgs),
     /// Combine the part files of a sharded sweep (`--shard i/n`) into the study's outputs.
     Merge(MergeArgs),
+}
+
+/// `pamkit design pso`.
+#[derive(Args)]
+pub struct PsoFileArgs {
+    /// Study file (TOML): variables, objective, constraints and swarm settings.
+    pub study: PathBuf,
+    /// Output folder (default `pamkit-out/design/<study name>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `pamkit design merge`.
@@ -167,6 +179,7 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
         DesignCommand::Timing(a) => timing(&robot, a, source(a)?),
         DesignCommand::Pulley(a) => pulley(&robot, a, source(a)?),
         DesignCommand::Merge(m) => merge(&robot, m),
+        DesignCommand::Pso(a) => pso_file(&robot, a),
         DesignCommand::Cam(a) => cam(&robot, a),
         DesignCommand::MuscleLength(a) => muscle_length(&robot, a),
         DesignCommand::Combined(a) => combined(&robot, a),
@@ -442,7 +455,12 @@ fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> R
     write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
     write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())?;
     write_json(&dir.join("summary.json"), &summary)?;
-    println!("{}", serde_json::to_string_pretty(&summary["findings"])?);
+    let shown = if summary["findings"].as_array().is_some_and(|f| !f.is_empty()) {
+        &summary["findings"]
+    } else {
+        &summary["best"]
+    };
+    println!("{}", serde_json::to_string_pretty(shown)?);
     println!("wrote {0}/{name}.csv, {name}.svg and summary.json", dir.display());
     Ok(())
 }
@@ -893,4 +911,189 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
         ],
     });
     finish(&dir, "combined", csv, plot.to_svg(), summary)
+}
+
+/// The general swarm: a study file names the variables, bounds, objective and constraints.
+fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
+    use pamkit::units::{self, Dimension};
+    let name = a.study.display().to_string();
+    let text = std::fs::read_to_string(&a.study).map_err(|e| anyhow!("cannot read {name}: {e}"))?;
+    let root: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| anyhow!("{name}: {}", e.to_string().trim().replace('\n', " ")))?;
+    let err = |key: &str, msg: String| anyhow!("{name}: {key}: {msg}");
+    for k in root.keys() {
+        if ![
+            "name",
+            "tendon_stiffness",
+            "objective",
+            "constraints",
+            "swarm",
+            "variable",
+        ]
+        .contains(&k.as_str())
+        {
+            return Err(err(
+                k,
+                "unknown key: expected name, tendon_stiffness, objective, constraints, swarm, variable".into(),
+            ));
+        }
+    }
+    let quantity = |v: &toml::Value, key: &str, dim: Dimension| -> Result<f64> {
+        match v {
+            toml::Value::String(s) => units::parse(s, dim).map_err(|e| err(key, e.to_string())),
+            toml::Value::Integer(i) => Ok(*i as f64),
+            toml::Value::Float(f) => Ok(*f),
+            _ => Err(err(
+                key,
+                format!("expected a {} such as \"4 cm\" or a bare SI number", dim.name()),
+            )),
+        }
+    };
+    let study = root.get("name").and_then(|v| v.as_str()).unwrap_or("pso").to_string();
+    let k = match root.get("tendon_stiffness") {
+        Some(v) => quantity(v, "tendon_stiffness", Dimension::Stiffness)?,
+        None => TRUE_STIFFNESS,
+    };
+    let objective = match root.get("objective").and_then(|v| v.as_str()).unwrap_or("jump_height") {
+        "jump_height" => Objective::JumpHeight,
+        "com_rise" => Objective::ComRise,
+        "liftoff_time" => Objective::LiftoffTime,
+        "air_used" => Objective::AirUsed,
+        other => {
+            return Err(err(
+                "objective",
+                format!("{other:?}: expected jump_height, com_rise, liftoff_time or air_used"),
+            ));
+        }
+    };
+    let mut constraints = Constraints::default();
+    if let Some(c) = root.get("constraints").and_then(|v| v.as_table()) {
+        for (key, v) in c {
+            match key.as_str() {
+                "max_pressure" => {
+                    let p = quantity(v, "constraints.max_pressure", Dimension::Pressure)?;
+                    constraints.max_pressure_gauge = Some(units::abs_to_gauge(p));
+                }
+                "no_slip" => {
+                    constraints.no_slip = v
+                        .as_bool()
+                        .ok_or_else(|| err("constraints.no_slip", "expected true or false".into()))?
+                }
+                other => {
+                    return Err(err(
+                        &format!("constraints.{other}"),
+                        "unknown key: expected max_pressure, no_slip".into(),
+                    ));
+                }
+            }
+        }
+    }
+    let swarm_t = root.get("swarm").and_then(|v| v.as_table());
+    let int = |key: &str, default: u64| -> Result<u64> {
+        match swarm_t.and_then(|t| t.get(key)) {
+            None => Ok(default),
+            Some(v) => v
+                .as_integer()
+                .filter(|&i| i > 0)
+                .map(|i| i as u64)
+                .ok_or_else(|| err(&format!("swarm.{key}"), "expected a positive whole number".into())),
+        }
+    };
+    let args = PsoArgs {
+        particles: int("particles", 5000)? as usize,
+        iterations: int("iterations", 50)? as usize,
+        seed: int("seed", 1)?,
+        out: a.out.clone(),
+        checkpoint: None,
+        resume: None,
+    };
+    let list = root
+        .get("variable")
+        .and_then(|v| v.as_array())
+        .ok_or_else(|| err("variable", "missing: expected [[variable]] entries".into()))?;
+    let mut variables = Vec::new();
+    for (i, v) in list.iter().enumerate() {
+        let key = format!("variable[{i}]");
+        let t = v.as_table().ok_or_else(|| err(&key, "expected a table".into()))?;
+        let (parameter, dim) = match t.get("parameter").and_then(|x| x.as_str()).unwrap_or("") {
+            "cam_r0" => (Parameter::CamR0, Dimension::Length),
+            "cam_slope" => (Parameter::CamSlope, Dimension::Slope),
+            "pulley_radius" => (Parameter::PulleyRadius, Dimension::Length),
+            "tendon_stiffness" => (Parameter::TendonStiffness, Dimension::Stiffness),
+            "valve_open" => (Parameter::ValveOpen, Dimension::Time),
+            "inflation_duration" => (Parameter::InflationDuration, Dimension::Time),
+            "hip_offset" => (Parameter::HipOffset, Dimension::Time),
+            "length_scale" => (Parameter::LengthScale, Dimension::Dimensionless),
+            "source_pressure" => (Parameter::SourcePressure, Dimension::Pressure),
+            other => {
+                return Err(err(
+                    &format!("{key}.parameter"),
+                    format!(
+                        "{other:?}: expected cam_r0, cam_slope, pulley_radius, tendon_stiffness, valve_open, inflation_duration, hip_offset, length_scale or source_pressure"
+                    ),
+                ));
+            }
+        };
+        let group = match t.get("joints").and_then(|x| x.as_str()).unwrap_or("all") {
+            "all" => JointGroup::All,
+            "hips" => JointGroup::Hips,
+            "knees" => JointGroup::Knees,
+            j if robot.actuation.actuators.iter().any(|x| x.joint == j) => JointGroup::Joint(j.to_string()),
+            other => {
+                return Err(err(
+                    &format!("{key}.joints"),
+                    format!("{other:?}: expected all, hips, knees or a muscle-driven joint"),
+                ));
+            }
+        };
+        let bound_of = |k: &str| {
+            t.get(k)
+                .ok_or_else(|| err(&format!("{key}.{k}"), "missing".into()))
+                .and_then(|x| quantity(x, &format!("{key}.{k}"), dim))
+        };
+        let (lo, hi) = (bound_of("min")?, bound_of("max")?);
+        let log = t.get("log").and_then(|x| x.as_bool()).unwrap_or(false);
+        let bound = if log { Bound::log(lo, hi) } else { Bound::linear(lo, hi) };
+        bound.validate(i).map_err(|e| err(&key, e.to_string()))?;
+        variables.push(var(parameter, group, bound));
+    }
+    let dir = out_dir(&a.out, &study)?;
+    let p = DesignProblem {
+        base: study_jump(robot, k)?,
+        variables,
+        objective,
+        constraints,
+    };
+    let SwarmOutcome {
+        best,
+        eval,
+        history,
+        evaluations,
+        stopped_early,
+    } = swarm(&p, &args, &format!("{study} PSO"), &study)?;
+    let plot = LinePlot::new(
+        &format!("{study}: best objective per iteration"),
+        "iteration",
+        "best −cost (the jump height in m, by default)",
+    )
+    .series(Series::new("best so far", history.clone()));
+    let mut csv = String::from("iteration,best_objective\n");
+    for (i, h) in &history {
+        let _ = writeln!(csv, "{i},{h}");
+    }
+    let design: serde_json::Map<String, Value> = p
+        .variables
+        .iter()
+        .zip(&best)
+        .map(|(v, x)| (v.column(), json!(x)))
+        .collect();
+    let summary = json!({
+        "study": study, "objective": objective.name(), "particles": args.particles, "iterations": args.iterations,
+        "seed": args.seed, "evaluations": evaluations, "stopped_early": stopped_early, "best_design": design,
+        "best": {"cost": eval.cost, "feasible": eval.feasible, "jump_height_m": eval.jump_height, "com_rise_m": eval.com_rise,
+                 "liftoff_time_s": eval.liftoff_time, "air_used_kg": eval.air_used, "peak_pressure_kPa": eval.peak_pressure_gauge * 1e-3},
+        "findings": [],
+    });
+    finish(&dir, &study, csv, plot.to_svg(), summary)
 }
