@@ -593,3 +593,19 @@ fn a_study_file_drives_the_general_swarm() {
     bad("objective = \"jump_height\"", "objective = \"fun\"", "objective");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn knee_exoskeleton_study_compares_pulley_and_levers() {
+    let dir = temp_dir("exo");
+    let o = pamkit(&["design", "knee-exo", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    // A pulley's torque is largest at 90° flexion; the 0° lever beats it over 20°–0° (thesis §6.1).
+    assert_eq!(s["findings"][0]["verdict"], "agrees");
+    let pulley = s["pulley"]["mean_torque_20_to_0_N_m"].as_f64().unwrap();
+    let best = s["best"]["mean_torque_20_to_0_N_m"].as_f64().unwrap();
+    assert!(best > pulley);
+    assert!(dir.join("knee_exo_by_angle.svg").exists() && dir.join("knee_exo.svg").exists());
+    fails(&["design", "knee-exo", "--pressure", "0 psi"], &["--pressure"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

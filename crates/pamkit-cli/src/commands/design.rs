@@ -3,7 +3,7 @@
 //! CSV of every evaluation, an SVG plot and a summary that sets the thesis' finding beside ours.
 
 use crate::output::{write_atomic, write_json};
-use crate::report::{ContourPlot, LinePlot, Marker, Scale, Series};
+use crate::report::{ContourPlot, LegendPos, LinePlot, Marker, Scale, Series};
 use anyhow::{Result, anyhow};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -31,10 +31,23 @@ pub enum DesignCommand {
     MuscleLength(PsoArgs),
     /// Stiffness, cams and activation timing together by particle swarm (thesis §6.3.3).
     Combined(PsoArgs),
+    /// The 1-DOF knee exoskeleton: assistance torque against flexion for a pulley and levers (thesis §6.1, Fig. 6.4).
+    KneeExo(KneeExoArgs),
     /// A particle swarm over any variables, bounds and objective from a study file (TOML).
     Pso(PsoFileArgs),
     /// Combine the part files of a sharded sweep (`--shard i/n`) into the study's outputs.
     Merge(MergeArgs),
+}
+
+/// `pamkit design knee-exo`.
+#[derive(Args)]
+pub struct KneeExoArgs {
+    /// Muscle pressure (gauge unless absolute); 150 kPa puts the thesis' 5 cm, 0° lever at 18 N·m.
+    #[arg(long, default_value = "150 kPa")]
+    pub pressure: String,
+    /// Output folder (default `pamkit-out/design/knee-exo`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `pamkit design pso`.
@@ -180,6 +193,7 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
         DesignCommand::Pulley(a) => pulley(&robot, a, source(a)?),
         DesignCommand::Merge(m) => merge(&robot, m),
         DesignCommand::Pso(a) => pso_file(&robot, a),
+        DesignCommand::KneeExo(a) => knee_exo(a),
         DesignCommand::Cam(a) => cam(&robot, a),
         DesignCommand::MuscleLength(a) => muscle_length(&robot, a),
         DesignCommand::Combined(a) => combined(&robot, a),
@@ -1096,4 +1110,89 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         "findings": [],
     });
     finish(&dir, &study, csv, plot.to_svg(), summary)
+}
+
+fn knee_exo(a: &KneeExoArgs) -> Result<()> {
+    use pamkit::design::{ExoCurve, knee_exo_study};
+    let dir = out_dir(&a.out, "knee-exo")?;
+    let p = pamkit::units::parse(&a.pressure, pamkit::units::Dimension::Pressure)
+        .map_err(|e| anyhow!("--pressure: {e}"))?;
+    let g = pamkit::units::abs_to_gauge(p);
+    if g <= 0.0 {
+        return Err(anyhow!("--pressure: {:?} must be above atmospheric", a.pressure));
+    }
+    let st = knee_exo_study(g).map_err(|e| anyhow!("{e}"))?;
+    let curve = |c: &ExoCurve| {
+        Series::new(
+            &c.label,
+            c.flexion_deg.iter().copied().zip(c.torque.iter().copied()).collect(),
+        )
+    };
+    let mut by_angle = LinePlot::new(
+        "Knee exoskeleton: 5 cm lever at several mounting angles",
+        "knee flexion (deg)",
+        "assistance torque (N·m)",
+    )
+    .legend(LegendPos::Best)
+    .series(curve(&st.pulley));
+    for c in &st.by_angle {
+        by_angle = by_angle.series(curve(c));
+    }
+    let mut by_length = LinePlot::new(
+        "Knee exoskeleton: levers of several lengths at 0° mounting",
+        "knee flexion (deg)",
+        "assistance torque (N·m)",
+    )
+    .legend(LegendPos::Best)
+    .series(curve(&st.pulley));
+    for c in &st.by_length {
+        by_length = by_length.series(curve(c));
+    }
+    let all: Vec<&ExoCurve> = std::iter::once(&st.pulley)
+        .chain(&st.by_angle)
+        .chain(&st.by_length)
+        .chain([&st.best])
+        .collect();
+    let mut csv = String::from("design,flexion_deg,torque_N_m\n");
+    for c in &all {
+        for (q, t) in c.flexion_deg.iter().zip(&c.torque) {
+            let _ = writeln!(csv, "\"{}\",{q},{t}", c.label);
+        }
+    }
+    let row = |c: &ExoCurve| {
+        json!({"design": c.label, "mean_torque_20_to_0_N_m": c.mean_torque_20_to_0, "peak_torque_N_m": c.peak_torque,
+        "peak_flexion_deg": c.peak_flexion_deg, "muscles_never_stretched": c.keeps_muscle_unstretched()})
+    };
+    let lever = |c: &ExoCurve| match c.transmission {
+        pamkit::design::ExoTransmission::Lever {
+            length, mounting_angle, ..
+        } => Some((length, mounting_angle)),
+        _ => None,
+    };
+    let lever0 = st
+        .by_angle
+        .iter()
+        .chain(&st.by_length)
+        .find(|c| lever(c).is_some_and(|(b, a)| (b - 0.05).abs() < 1e-9 && a.abs() < 1e-9));
+    let best_angle = st
+        .by_angle
+        .iter()
+        .filter(|c| c.keeps_muscle_unstretched())
+        .max_by(|x, y| x.mean_torque_20_to_0.total_cmp(&y.mean_torque_20_to_0));
+    let summary = json!({
+        "study": "knee-exo", "pressure_kPa_gauge": g * 1e-3,
+        "assumptions": "mesh muscles, two in series (one chain = length scale 2) and two chains in parallel, attached unpressurized at 90° flexion, inextensible, muscle anchor 0.3 m up the thigh",
+        "pulley": row(&st.pulley), "by_angle": st.by_angle.iter().map(row).collect::<Vec<_>>(), "by_length": st.by_length.iter().map(row).collect::<Vec<_>>(),
+        "best": row(&st.best), "best_if_muscles_may_stretch": row(&st.best_unconstrained),
+        "findings": [
+            {"finding": "with a pulley the torque follows the force–contraction curve, largest at 90°", "thesis": "largest at 90° (Fig. 6.4)",
+             "ours_peak_flexion_deg": st.pulley.peak_flexion_deg, "verdict": verdict(st.pulley.peak_flexion_deg >= 89.0)},
+            {"finding": "mounting angle that maximises the 20–0° mean for a 5 cm lever", "thesis": "0° (Fig. 6.4a)",
+             "ours": best_angle.map(|c| c.label.clone()), "verdict": verdict(best_angle.and_then(lever).is_some_and(|(_, a)| a.abs() < 1e-9))},
+            {"finding": "best lever length for the 20–0° mean at 0°", "thesis": "4–5 cm (Fig. 6.4b)", "ours": st.best.label,
+             "ours_5cm_0deg_mean_N_m": lever0.map(|c| c.mean_torque_20_to_0), "verdict": verdict(lever(&st.best).is_some_and(|(b, _)| (0.04..=0.05).contains(&b)))},
+        ],
+    });
+    write_atomic(&dir.join("knee_exo_by_angle.svg"), by_angle.to_svg().as_bytes())?;
+    finish(&dir, "knee_exo", csv, by_length.to_svg(), summary)
 }

@@ -2,6 +2,7 @@
 //! a prepared jump, objectives with an infeasibility penalty, a deterministic parallel
 //! particle swarm and parallel parameter sweeps.
 
+pub mod knee_exo;
 pub mod objective;
 pub mod problem;
 pub mod pso;
@@ -9,6 +10,7 @@ pub mod sweep;
 pub mod thesis_setup;
 pub mod variables;
 
+pub use knee_exo::*;
 pub use objective::*;
 pub use problem::*;
 pub use pso::*;
