@@ -47,6 +47,19 @@ fn default_jump_lifts_off_and_flies() {
     assert!(res.apex_time.unwrap() > lifts[0].time);
     // The pinned feet stay put: constraints on accelerations drift only by integration error.
     assert!(res.max_contact_drift < 1e-5, "feet drifted {} m", res.max_contact_drift);
+    // Peak centre-of-mass power (at accepted steps) against the 1 kHz trajectory's.
+    let rec = run(&job, true);
+    let mut rw = RobotWorkspace::new(&job.robot);
+    let sampled = rec
+        .samples
+        .iter()
+        .map(|s| observe(&job.robot, &mut rw, s).unwrap().com_power)
+        .fold(f64::MIN, f64::max);
+    assert!(
+        res.peak_com_power > 0.5 * sampled && res.peak_com_power < 1.05 * sampled,
+        "{} W vs {sampled} W",
+        res.peak_com_power
+    );
 }
 
 #[test]

@@ -973,11 +973,12 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         "jump_height" => Objective::JumpHeight,
         "com_rise" => Objective::ComRise,
         "liftoff_time" => Objective::LiftoffTime,
+        "peak_power" => Objective::PeakPower,
         "air_used" => Objective::AirUsed,
         other => {
             return Err(err(
                 "objective",
-                format!("{other:?}: expected jump_height, com_rise, liftoff_time or air_used"),
+                format!("{other:?}: expected jump_height, com_rise, liftoff_time, peak_power or air_used"),
             ));
         }
     };

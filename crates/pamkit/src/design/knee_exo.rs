@@ -736,46 +736,4 @@ mod tests {
         assert_eq!(ExoTransmission::lever(0.05, 0.0).label(), "lever b = 5.0 cm, α = 0.0°");
         assert_eq!(ExoTransmission::pulley(0.05).label(), "pulley r = 5.0 cm");
     }
-
-    #[test]
-    #[ignore = "prints the study numbers for the report"]
-    fn print_study() {
-        for p in [KNEE_EXO_DEFAULT_PRESSURE, 550e3] {
-            let s = knee_exo_study(p).unwrap();
-            println!("p = {} kPa", p * 1e-3);
-            let show = |c: &ExoCurve| {
-                println!(
-                    "  {:28} mean20-0 {:7.2} N·m  peak {:7.2} N·m at {:5.1}°  min c {:+.4} m",
-                    c.label, c.mean_torque_20_to_0, c.peak_torque, c.peak_flexion_deg, c.min_contraction
-                )
-            };
-            show(&s.pulley);
-            s.by_angle.iter().for_each(show);
-            s.by_length.iter().for_each(show);
-            print!("  best:");
-            show(&s.best);
-            print!("  best unconstrained:");
-            show(&s.best_unconstrained);
-        }
-        for p in [KNEE_EXO_DEFAULT_PRESSURE, 550e3] {
-            let (a, m) = (-400..=400)
-                .map(|a| {
-                    let a = a as f64 * 0.1;
-                    let c = exo_torque_curve(&ExoTransmission::lever(0.05, a.to_radians()), p, 181).unwrap();
-                    (a, c.mean_torque_20_to_0)
-                })
-                .fold((0.0, f64::MIN), |b, m| if m.1 > b.1 { m } else { b });
-            println!(
-                "5 cm lever, stretch allowed, {} kPa: best α = {a:.1}° mean {m:.2} N·m",
-                p * 1e-3
-            );
-        }
-        let d = ExoTransmission::lever(0.05, 0.0);
-        for target in [15.0, 17.5, 20.0] {
-            println!(
-                "p for {target} N·m: {:.1} kPa",
-                knee_exo_pressure_for_mean_torque(&d, target).unwrap() * 1e-3
-            );
-        }
-    }
 }

@@ -15,6 +15,8 @@ pub enum Objective {
     ComRise,
     /// Time of the first liftoff, minimised (earlier is better).
     LiftoffTime,
+    /// Peak centre-of-mass power, maximised.
+    PeakPower,
     /// Air taken from the tank, minimised.
     AirUsed,
 }
@@ -26,6 +28,7 @@ impl Objective {
             Objective::JumpHeight => "jump_height_m",
             Objective::ComRise => "com_rise_m",
             Objective::LiftoffTime => "liftoff_time_s",
+            Objective::PeakPower => "peak_com_power_W",
             Objective::AirUsed => "air_used_kg",
         }
     }
@@ -37,6 +40,7 @@ impl Objective {
             Objective::ComRise => r.com_rise,
             Objective::LiftoffTime => r.events.iter().find(|e| !e.touchdown).map_or(f64::INFINITY, |e| e.time),
             Objective::AirUsed => r.air_used,
+            Objective::PeakPower => r.peak_com_power,
         }
     }
 
@@ -48,7 +52,7 @@ impl Objective {
         }
         let v = self.value(r);
         let c = match self {
-            Objective::JumpHeight | Objective::ComRise => -v,
+            Objective::JumpHeight | Objective::ComRise | Objective::PeakPower => -v,
             Objective::LiftoffTime | Objective::AirUsed => v,
         };
         if c.is_finite() { c } else { INFEASIBLE_COST }

@@ -8,7 +8,8 @@ use super::scenario::{EndCondition, IntegratorChoice, Scenario, StartPose};
 use crate::actuation::{ActuatorOutput, Switching};
 use crate::model::{Robot, RobotWorkspace, StateLayout, robot_derivative};
 use crate::multibody::{
-    DynamicsError, Workspace, center_of_mass, forward_kinematics, ground_anchors, place_on_anchors, plastic_impact,
+    DynamicsError, Workspace, center_of_mass, com_acceleration, com_velocity, forward_acceleration, forward_kinematics,
+    ground_anchors, place_on_anchors, plastic_impact,
 };
 use crate::robots::jumping;
 
@@ -124,6 +125,8 @@ pub struct JumpResult {
     pub jump_height: f64,
     /// Rise of the centre of mass from the start to its highest point, m.
     pub com_rise: f64,
+    /// Largest centre-of-mass power m·a·v over the accepted steps, W (thesis Figs. 6.9, 6.13).
+    pub peak_com_power: f64,
     /// Per-muscle peaks (actuator order).
     pub peaks: Vec<MusclePeaks>,
     /// Air taken from the tank, kg.
@@ -365,6 +368,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
     let com0 = center_of_mass(model, &sw.rw.ws).z;
     let mut max_com = com0;
     let mut max_root = sw.y[2];
+    let mut peak_power = f64::NEG_INFINITY;
     // The root has fallen when it drops below 10 % of the standing height, or below half
     // its start height for a start that low (the thesis' ch. 6 crouch starts at 7 cm).
     let fall_height = (0.1 * robot.standing_height).min(0.5 * job.y0[2]);
@@ -539,6 +543,14 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         max_root = max_root.max(sw.y[2]);
         forward_kinematics(model, &mut sw.rw.ws, &sw.rw.config);
         max_com = max_com.max(center_of_mass(model, &sw.rw.ws).z);
+        {
+            // Centre-of-mass power from the last evaluation's accelerations (at this state).
+            let rw = &mut sw.rw;
+            let qdd = &sw.f0[layout.v()..layout.v() + layout.nv];
+            forward_acceleration(model, &mut rw.ws, &rw.config, &rw.v, qdd);
+            let power = model.total_mass() * com_acceleration(model, &rw.ws).dot(&com_velocity(model, &rw.ws));
+            peak_power = peak_power.max(power);
+        }
         // Mode switches.
         let mut stop = false;
         if let Some((g, _)) = crossing {
@@ -616,6 +628,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         max_root_height: max_root,
         jump_height: max_root - robot.standing_height,
         com_rise: max_com - com0,
+        peak_com_power: peak_power,
         peaks,
         air_used: job.y0[layout.tank()] - sw.y[layout.tank()],
         air_mass: (air0, air1),
