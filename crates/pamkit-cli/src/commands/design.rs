@@ -28,7 +28,7 @@ pub enum DesignCommand {
     /// Linear hip and knee cams by particle swarm (thesis §6.3.2, Table 6.1).
     Cam(PsoArgs),
     /// Longer muscles (1×–5×), best pulley against best cams at each length (thesis Figs. 6.18–6.21).
-    MuscleLength(PsoArgs),
+    MuscleLength(MuscleLengthArgs),
     /// Stiffness, cams and activation timing together by particle swarm (thesis §6.3.3).
     Combined(PsoArgs),
     /// The 1-DOF knee exoskeleton: assistance torque against flexion for a pulley and levers (thesis §6.1, Fig. 6.4).
@@ -37,6 +37,23 @@ pub enum DesignCommand {
     Pso(PsoFileArgs),
     /// Combine the part files of a sharded sweep (`--shard i/n`) into the study's outputs.
     Merge(MergeArgs),
+}
+
+/// `pamkit design muscle-length`: one swarm per length, so smaller swarms by default.
+#[derive(Args)]
+pub struct MuscleLengthArgs {
+    /// Particles per iteration of each length's cam swarm.
+    #[arg(long, default_value_t = 1000)]
+    pub particles: usize,
+    /// Iterations of each length's cam swarm.
+    #[arg(long, default_value_t = 20)]
+    pub iterations: usize,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder (default `pamkit-out/design/muscle-length`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `pamkit design knee-exo`.
@@ -195,7 +212,17 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
         DesignCommand::Pso(a) => pso_file(&robot, a),
         DesignCommand::KneeExo(a) => knee_exo(a),
         DesignCommand::Cam(a) => cam(&robot, a),
-        DesignCommand::MuscleLength(a) => muscle_length(&robot, a),
+        DesignCommand::MuscleLength(m) => muscle_length(
+            &robot,
+            &PsoArgs {
+                particles: m.particles,
+                iterations: m.iterations,
+                seed: m.seed,
+                out: m.out.clone(),
+                checkpoint: None,
+                resume: None,
+            },
+        ),
         DesignCommand::Combined(a) => combined(&robot, a),
     }
 }
