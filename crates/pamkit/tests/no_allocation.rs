@@ -25,8 +25,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: tests that measure it must not run at the same time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn dynamics_and_actuation_do_not_allocate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let model = jumping::model().unwrap();
     let mut ws = Workspace::new(&model);
     let config = jumping::crouch(&model, &mut ws, 0.8).unwrap();
@@ -70,4 +74,58 @@ fn dynamics_and_actuation_do_not_allocate() {
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(after - before, 0, "the dynamics allocated {} times", after - before);
+}
+
+#[test]
+fn a_design_evaluation_allocates_nothing_once_warm() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    use pamkit::design::*;
+    let robot = pamkit::model::Robot::jumping_robot().unwrap();
+    let p = DesignProblem {
+        base: study_jump(&robot, 8200.0).unwrap(),
+        variables: vec![
+            DesignVariable {
+                parameter: Parameter::CamR0,
+                group: JointGroup::Knees,
+                bound: Bound::linear(0.0, 0.08),
+            },
+            DesignVariable {
+                parameter: Parameter::CamSlope,
+                group: JointGroup::Knees,
+                bound: Bound::linear(-0.08, 0.08),
+            },
+            DesignVariable {
+                parameter: Parameter::TendonStiffness,
+                group: JointGroup::Hips,
+                bound: Bound::log(1e3, 1e6),
+            },
+            DesignVariable {
+                parameter: Parameter::HipOffset,
+                group: JointGroup::All,
+                bound: Bound::linear(-0.1, 0.1),
+            },
+        ],
+        objective: Objective::JumpHeight,
+        constraints: Constraints::default(),
+    };
+    let mut s = p.scratch();
+    let designs = [
+        [0.013, 0.038, 5e4, 0.01],
+        [0.02, 0.01, 1e6, -0.02],
+        [0.0, 0.05, 1e4, 0.0],
+    ];
+    for d in &designs {
+        p.evaluate(&mut s, d);
+    }
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for d in &designs {
+        std::hint::black_box(p.evaluate(&mut s, d));
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "a warm design evaluation allocated {} times",
+        after - before
+    );
 }

@@ -407,13 +407,13 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
         .events
         .iter()
         .filter(|e| !e.touchdown)
-        .map(|e| json!({"contact": e.contact, "time_s": e.time}))
+        .map(|e| json!({"contact": robot.model.contacts[e.contact].name, "time_s": e.time}))
         .collect();
     let touchdown: Vec<_> = res
         .events
         .iter()
         .filter(|e| e.touchdown)
-        .map(|e| json!({"contact": e.contact, "time_s": e.time}))
+        .map(|e| json!({"contact": robot.model.contacts[e.contact].name, "time_s": e.time}))
         .collect();
     let (integrator, setting) = match job.scenario.integrator {
         pamkit::sim::IntegratorChoice::Rk4 { step } => ("rk4", json!({"step_s": step})),
@@ -438,7 +438,7 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
         "air_used_kg": res.air_used,
         "air_mass_start_end_kg": [res.air_mass.0, res.air_mass.1],
         "muscles": muscles,
-        "slip_warnings": res.slips.iter().map(|s| json!({"contact": s.contact, "from_s": s.from, "to_s": s.to, "max_tangential_over_normal": s.max_ratio})).collect::<Vec<_>>(),
+        "slip_warnings": res.slips.iter().map(|s| json!({"contact": robot.model.contacts[s.contact].name, "from_s": s.from, "to_s": s.to, "max_tangential_over_normal": s.max_ratio})).collect::<Vec<_>>(),
         "friction_coefficient": job.scenario.friction,
         "integrator": {"method": integrator, "settings": setting, "steps": res.stats.steps, "rejected_steps": res.stats.rejected,
                        "evaluations": res.stats.evaluations, "event_iterations": res.stats.event_iterations,
@@ -464,7 +464,7 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
         let _ = writeln!(
             s,
             "  {} {} at {:.1} ms",
-            e.contact,
+            robot.model.contacts[e.contact].name,
             if e.touchdown { "touchdown" } else { "liftoff" },
             e.time * 1e3
         );
@@ -502,7 +502,7 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
         let _ = writeln!(
             s,
             "slip warning: {} needs |tangential|/normal up to {:.3e} from {:.1} to {:.1} ms",
-            w.contact,
+            robot.model.contacts[w.contact].name,
             w.max_ratio,
             w.from * 1e3,
             w.to * 1e3

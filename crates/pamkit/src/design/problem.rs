@@ -3,7 +3,7 @@
 
 use super::objective::{Constraints, INFEASIBLE_COST, Objective};
 use super::variables::{DesignVariable, apply_design};
-use crate::sim::{PreparedJump, SimWorkspace, simulate};
+use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate_into};
 
 /// Everything needed to score designs.
 #[derive(Debug, Clone)]
@@ -23,6 +23,7 @@ pub struct DesignProblem {
 pub struct EvalScratch {
     job: PreparedJump,
     sw: SimWorkspace,
+    result: JumpResult,
 }
 
 /// The outcome of one design.
@@ -67,6 +68,7 @@ impl DesignProblem {
         EvalScratch {
             job: self.base.clone(),
             sw: SimWorkspace::new(&self.base.robot),
+            result: JumpResult::empty(),
         }
     }
 
@@ -75,10 +77,11 @@ impl DesignProblem {
         if apply_design(&self.base, &mut s.job, &self.variables, x).is_err() {
             return Evaluation::infeasible();
         }
-        let Ok(r) = simulate(&s.job, &mut s.sw, false) else {
+        if simulate_into(&s.job, &mut s.sw, false, &mut s.result).is_err() {
             return Evaluation::infeasible();
-        };
-        let cost = self.objective.cost(&r, &self.constraints);
+        }
+        let r = &s.result;
+        let cost = self.objective.cost(r, &self.constraints);
         let liftoff = r.events.iter().find(|e| !e.touchdown).map_or(f64::NAN, |e| e.time);
         Evaluation {
             cost,

@@ -55,21 +55,21 @@ impl EndReason {
 }
 
 /// A contact event found during the run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactEvent {
     /// Time, s.
     pub time: f64,
-    /// Contact name (e.g. `foot_r`).
-    pub contact: String,
+    /// Index of the contact in the robot model (`model.contacts[i].name`, e.g. `foot_r`).
+    pub contact: usize,
     /// `true` for touchdown, `false` for liftoff.
     pub touchdown: bool,
 }
 
 /// Instants where a held foot's friction demand exceeded μ.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlipWarning {
-    /// Contact name.
-    pub contact: String,
+    /// Index of the contact in the robot model.
+    pub contact: usize,
     /// First and last time the friction limit was exceeded, s.
     pub from: f64,
     /// Last time, s.
@@ -311,6 +311,42 @@ fn guards(rw: &RobotWorkspace, held: &[usize], out: &mut [f64]) {
 
 /// Run a prepared jump. `record` keeps a state sample every output interval.
 pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Result<JumpResult, SimError> {
+    let mut out = JumpResult::empty();
+    simulate_into(job, sw, record, &mut out)?;
+    Ok(out)
+}
+
+impl JumpResult {
+    /// A result with nothing in it, to be filled by [`simulate_into`].
+    pub fn empty() -> Self {
+        Self {
+            end: EndReason::TimeLimit,
+            end_time: 0.0,
+            events: Vec::new(),
+            apex_time: None,
+            max_root_height: 0.0,
+            jump_height: 0.0,
+            com_rise: 0.0,
+            peak_com_power: 0.0,
+            peaks: Vec::new(),
+            air_used: 0.0,
+            air_mass: (0.0, 0.0),
+            slips: Vec::new(),
+            stats: IntegratorStats::default(),
+            max_contact_drift: 0.0,
+            samples: Vec::new(),
+        }
+    }
+}
+
+/// [`simulate`] into an existing result, reusing its storage: after the first run with a
+/// given `out`, a run without recording allocates nothing (design studies run this in a loop).
+pub fn simulate_into(
+    job: &PreparedJump,
+    sw: &mut SimWorkspace,
+    record: bool,
+    out: &mut JumpResult,
+) -> Result<(), SimError> {
     let robot = &job.robot;
     let sc = &job.scenario;
     let model = &robot.model;
@@ -347,10 +383,15 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
     sw.armed.fill(false);
     let mut had_flight = sw.held.is_empty();
     let mut t = 0.0;
-    let mut events = Vec::new();
-    let mut samples = Vec::new();
-    let mut slips: Vec<SlipWarning> = Vec::new();
-    let mut peaks = vec![MusclePeaks::default(); layout.na];
+    let mut events = std::mem::take(&mut out.events);
+    let mut samples = std::mem::take(&mut out.samples);
+    let mut slips = std::mem::take(&mut out.slips);
+    let mut peaks = std::mem::take(&mut out.peaks);
+    events.clear();
+    samples.clear();
+    slips.clear();
+    peaks.clear();
+    peaks.resize(layout.na, MusclePeaks::default());
     let air = |y: &[f64]| y[layout.muscles()..=layout.vented()].iter().sum::<f64>();
     let air0 = air(&sw.y);
     let err_at = |time: f64| move |source| SimError::Dynamics { time, source };
@@ -539,7 +580,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
             max_drift = max_drift.max((p - sw.anchor[c]).norm());
         }
         update_peaks(&sw.rw, &mut peaks);
-        check_slip(robot, &sw.rw, &sw.held, t, sc.friction, &mut slips);
+        check_slip(&sw.rw, &sw.held, t, sc.friction, &mut slips);
         max_root = max_root.max(sw.y[2]);
         forward_kinematics(model, &mut sw.rw.ws, &sw.rw.config);
         max_com = max_com.max(center_of_mass(model, &sw.rw.ws).z);
@@ -564,7 +605,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
                 if touchdown {
                     events.push(ContactEvent {
                         time: t,
-                        contact: model.contacts[g].name.clone(),
+                        contact: g,
                         touchdown: true,
                     });
                 }
@@ -594,7 +635,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
                         if before & (1 << c) != 0 && after & (1 << c) == 0 {
                             events.push(ContactEvent {
                                 time: t,
-                                contact: model.contacts[c].name.clone(),
+                                contact: c,
                                 touchdown: false,
                             });
                         }
@@ -620,7 +661,7 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         }
     }
     let air1 = air(&sw.y);
-    Ok(JumpResult {
+    *out = JumpResult {
         end,
         end_time: t,
         events,
@@ -636,7 +677,8 @@ pub fn simulate(job: &PreparedJump, sw: &mut SimWorkspace, record: bool) -> Resu
         stats,
         max_contact_drift: max_drift,
         samples,
-    })
+    };
+    Ok(())
 }
 
 /// Record where contacts are pinned: every held one at the start (`only` empty), else
@@ -722,19 +764,18 @@ fn update_peaks(rw: &RobotWorkspace, peaks: &mut [MusclePeaks]) {
     }
 }
 
-fn check_slip(robot: &Robot, rw: &RobotWorkspace, held: &[usize], t: f64, mu: f64, slips: &mut Vec<SlipWarning>) {
+fn check_slip(rw: &RobotWorkspace, held: &[usize], t: f64, mu: f64, slips: &mut Vec<SlipWarning>) {
     for &c in held {
         let f = rw.contact_force[c];
         let ratio = f.x.hypot(f.y) / f.z.max(1e-12);
         if ratio > mu {
-            let name = &robot.model.contacts[c].name;
-            match slips.iter_mut().find(|s| &s.contact == name && (t - s.to) < 0.01) {
+            match slips.iter_mut().find(|s| s.contact == c && (t - s.to) < 0.01) {
                 Some(s) => {
                     s.to = t;
                     s.max_ratio = s.max_ratio.max(ratio);
                 }
                 None => slips.push(SlipWarning {
-                    contact: name.clone(),
+                    contact: c,
                     from: t,
                     to: t,
                     max_ratio: ratio,
