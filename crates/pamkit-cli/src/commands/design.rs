@@ -533,9 +533,15 @@ fn stiffness(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
     let diag_monotone = diag
         .windows(2)
         .all(|w| w[1].is_nan() && w[0].is_nan() || w[1] >= w[0] - 1e-9 || w[0].is_nan());
+    // Jump height on the diagonal at stiffness k, interpolated in log k between grid points.
     let at = |k: f64| {
-        let i = axis.iter().position(|&x| (x - k).abs() < 1e-6 * k);
-        i.map(|i| height(&evals[i * n + i]))
+        let i = axis.iter().position(|&x| x >= k * (1.0 - 1e-9))?;
+        if i == 0 || (axis[i] - k).abs() < 1e-9 * k {
+            return Some(height(&evals[i * n + i]));
+        }
+        let (a, b) = (height(&evals[(i - 1) * n + i - 1]), height(&evals[i * n + i]));
+        let w = (k.ln() - axis[i - 1].ln()) / (axis[i].ln() - axis[i - 1].ln());
+        Some(a + w * (b - a))
     };
     let (h100, h10000) = (at(1e4), at(1e6));
     let ratio = match (h100, h10000) {
