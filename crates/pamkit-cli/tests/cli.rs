@@ -609,3 +609,40 @@ fn knee_exoskeleton_study_compares_pulley_and_levers() {
     fails(&["design", "knee-exo", "--pressure", "0 psi"], &["--pressure"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn swarm_restarts_split_into_shards_and_merge() {
+    let dir = temp_dir("swarmshards");
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let ok = |args: &[&str]| assert!(pamkit(args).status.success(), "{args:?}");
+    let common = ["--particles", "6", "--iterations", "2", "--restarts", "3"];
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let out = d("parts");
+        let mut args = vec!["design", "combined"];
+        args.extend(common);
+        args.extend(["--shard", shard.as_str(), "--out", out.as_str()]);
+        ok(&args);
+    }
+    let (p0, p1, merged) = (
+        d("parts/combined.swarm-part-0-of-2.json"),
+        d("parts/combined.swarm-part-1-of-2.json"),
+        d("merged"),
+    );
+    ok(&["design", "merge", &p0, &p1, "--out", &merged]);
+    let direct = d("direct");
+    let mut args = vec!["design", "combined"];
+    args.extend(common);
+    args.extend(["--out", direct.as_str()]);
+    ok(&args);
+    let best = |p: &str| -> Value {
+        serde_json::from_str::<Value>(&std::fs::read_to_string(dir.join(p)).unwrap()).unwrap()["best"].clone()
+    };
+    assert_eq!(best("merged/summary.json"), best("direct/summary.json"));
+    fails(&["design", "merge", &p0], &["missing"]);
+    fails(
+        &["design", "cam", "--restarts", "2", "--checkpoint", &d("ck.json")],
+        &["--restarts"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -133,6 +133,15 @@ pub struct PsoArgs {
     /// Resume from a checkpoint written by `--checkpoint` (same study and settings).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Independent swarms to run (seeds seed, seed+1, …); the best of them is the answer.
+    #[arg(long, default_value_t = 1)]
+    pub restarts: usize,
+    /// Run only shard `i` of `n` of the restarts (`i/n`) and write a part file for `pamkit design merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// The outcome merged from part files (set by `design merge`).
+    #[arg(skip)]
+    pub merged: Option<SwarmOutcome>,
 }
 
 /// Set by Ctrl-C: swarms stop after the current iteration and report the best design so far.
@@ -221,6 +230,9 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
                 out: m.out.clone(),
                 checkpoint: None,
                 resume: None,
+                restarts: 1,
+                shard: None,
+                merged: None,
             },
         ),
         DesignCommand::Combined(a) => combined(&robot, a),
@@ -376,6 +388,9 @@ fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
         parts.push((p.display().to_string(), v));
     }
     let study = parts[0].1["study"].as_str().unwrap_or("").to_string();
+    if parts[0].1["kind"] == "swarm" {
+        return merge_swarms(robot, m, &study, &parts);
+    }
     let points = parts[0].1["points"].as_u64().unwrap_or(0) as usize;
     let total = parts[0].1["total"].as_u64().unwrap_or(0) as usize;
     let mut pieces = Vec::new();
@@ -428,6 +443,100 @@ fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
         other => Err(anyhow!(
             "part files name the study {other:?}: expected stiffness, timing or pulley"
         )),
+    }
+}
+
+/// Combine swarm part files: every restart once; the best restart's design is re-scored and
+/// the study writes its outputs as if it had run them all.
+fn merge_swarms(robot: &Robot, m: &MergeArgs, study: &str, parts: &[(String, Value)]) -> Result<()> {
+    let head = &parts[0].1;
+    let get = |v: &Value, k: &str| v[k].as_u64().ok_or_else(|| anyhow!("part file without {k}"));
+    let (particles, iterations, seed, restarts) = (
+        get(head, "particles")?,
+        get(head, "iterations")?,
+        get(head, "seed")?,
+        get(head, "restarts")?,
+    );
+    let mut runs: Vec<(u64, SwarmOutcome)> = Vec::new();
+    for (name, v) in parts {
+        if v["study"] != study
+            || get(v, "particles")? != particles
+            || get(v, "seed")? != seed
+            || get(v, "restarts")? != restarts
+            || get(v, "iterations")? != iterations
+        {
+            return Err(anyhow!("{name}: not a part of the same {study} swarm"));
+        }
+        for r in v["runs"].as_array().ok_or_else(|| anyhow!("{name}: no runs"))? {
+            let restart = r["restart"].as_u64().ok_or_else(|| anyhow!("{name}: bad run"))?;
+            if runs.iter().any(|(x, _)| *x == restart) {
+                return Err(anyhow!("{name}: restart {restart} appears twice"));
+            }
+            let best: Vec<f64> =
+                serde_json::from_value(r["best"].clone()).map_err(|_| anyhow!("{name}: bad design"))?;
+            let history: Vec<(f64, f64)> = serde_json::from_value(r["history"].clone()).unwrap_or_default();
+            let placeholder = Evaluation {
+                cost: r["cost"].as_f64().unwrap_or(f64::INFINITY),
+                feasible: false,
+                lifted_off: false,
+                jump_height: f64::NAN,
+                com_rise: f64::NAN,
+                liftoff_time: f64::NAN,
+                air_used: f64::NAN,
+                peak_pressure_gauge: f64::NAN,
+            };
+            runs.push((
+                restart,
+                SwarmOutcome {
+                    best,
+                    eval: placeholder,
+                    history,
+                    evaluations: r["evaluations"].as_u64().unwrap_or(0) as usize,
+                    stopped_early: r["stopped_early"].as_bool().unwrap_or(false),
+                },
+            ));
+        }
+    }
+    if runs.len() as u64 != restarts {
+        return Err(anyhow!(
+            "the parts hold {} of {restarts} restarts — a shard is missing",
+            runs.len()
+        ));
+    }
+    let total: usize = runs.iter().map(|(_, o)| o.evaluations).sum();
+    let (_, mut best) = runs
+        .into_iter()
+        .min_by(|x, y| x.1.eval.cost.total_cmp(&y.1.eval.cost).then(x.0.cmp(&y.0)))
+        .ok_or_else(|| anyhow!("no runs"))?;
+    best.evaluations = total;
+    let a = PsoArgs {
+        particles: particles as usize,
+        iterations: iterations as usize,
+        seed,
+        out: m.out.clone(),
+        checkpoint: None,
+        resume: None,
+        restarts: restarts as usize,
+        shard: None,
+        merged: None,
+    };
+    let p = match study {
+        "cam" => problem(robot, TRUE_STIFFNESS, cam_variables())?,
+        "combined" => problem(robot, TRUE_STIFFNESS, combined_variables())?,
+        other => {
+            return Err(anyhow!(
+                "swarm part files name the study {other:?}: expected cam or combined"
+            ));
+        }
+    };
+    best.eval = p.evaluate(&mut p.scratch(), &best.best);
+    let a = PsoArgs {
+        merged: Some(best),
+        ..a
+    };
+    match study {
+        "cam" => cam(robot, &a),
+        _ => combined(robot, &a),
     }
 }
 
@@ -719,7 +828,10 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
         history,
         evaluations,
         stopped_early,
-    } = swarm(&p, a, "cam PSO", "cam")?;
+    } = match swarm(&p, a, "cam PSO", "cam")? {
+        Some(o) => o,
+        None => return Ok(()),
+    };
     // The best single pulley for comparison (thesis Fig. 6.15).
     let pp = problem(
         robot,
@@ -752,7 +864,7 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
     };
     let summary = json!({
         "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
-        "stopped_early": stopped_early,
+        "stopped_early": stopped_early, "restarts": a.restarts.max(1),
         "best": {"hip_r0_cm": best[0] * 100.0, "hip_slope_cm_per_rad": best[1] * 100.0, "knee_r0_cm": best[2] * 100.0,
                  "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": best_eval.jump_height},
         "best_pulley": best_pulley.map(|(e, r)| json!({"radius_cm": r[0] * 100.0, "jump_height_m": e.jump_height})),
@@ -768,7 +880,8 @@ fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
 }
 
 /// What a swarm run found.
-struct SwarmOutcome {
+#[derive(Clone, Debug)]
+pub struct SwarmOutcome {
     /// Best design (SI values, one per variable).
     best: Vec<f64>,
     /// Its evaluation.
@@ -781,9 +894,82 @@ struct SwarmOutcome {
     stopped_early: bool,
 }
 
-/// Run the swarm with a progress bar, checkpoints and Ctrl-C (which stops after the current
+/// Run the study's swarms: one, several independent restarts (the best wins), or one shard of
+/// the restarts (then `None` after writing a part file). A merged outcome short-cuts all that.
+fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Option<SwarmOutcome>> {
+    if let Some(m) = &a.merged {
+        return Ok(Some(m.clone()));
+    }
+    let restarts = a.restarts.max(1);
+    if restarts > 1 && (a.checkpoint.is_some() || a.resume.is_some()) {
+        return Err(anyhow!(
+            "--checkpoint and --resume work with one swarm: drop --restarts (or use --shard to split restarts)"
+        ));
+    }
+    let shard = match &a.shard {
+        None => None,
+        Some(spec) => {
+            let parsed = spec
+                .split_once('/')
+                .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+            let (i, n): (usize, usize) = parsed.ok_or_else(|| anyhow!("--shard: {spec:?} should be i/n, e.g. 0/4"))?;
+            if i >= n {
+                return Err(anyhow!("--shard: shard {i} does not exist among {n}"));
+            }
+            Some((i, n))
+        }
+    };
+    let range = match shard {
+        Some((i, n)) => shard_range(restarts, i, n).map_err(|e| anyhow!("--shard: {e}"))?,
+        None => 0..restarts,
+    };
+    let mut runs = Vec::new();
+    for r in range.clone() {
+        let seeded = PsoArgs {
+            seed: a.seed + r as u64,
+            merged: None,
+            shard: None,
+            restarts: 1,
+            checkpoint: a.checkpoint.clone(),
+            resume: a.resume.clone(),
+            out: None,
+            ..*a
+        };
+        let label = if restarts > 1 {
+            format!("{what} (restart {r})")
+        } else {
+            what.to_string()
+        };
+        runs.push((r, swarm_once(p, &seeded, &label, study)?));
+    }
+    if let Some((i, n)) = shard {
+        let dir = out_dir(&a.out, study)?;
+        let path = dir.join(format!("{study}.swarm-part-{i}-of-{n}.json"));
+        let part = json!({"study": study, "kind": "swarm", "particles": a.particles, "iterations": a.iterations, "seed": a.seed,
+            "restarts": restarts, "shard": [i, n], "range": [range.start, range.end],
+            "runs": runs.iter().map(|(r, o)| json!({"restart": r, "best": o.best, "cost": o.eval.cost, "history": o.history,
+                "evaluations": o.evaluations, "stopped_early": o.stopped_early})).collect::<Vec<_>>()});
+        write_json(&path, &part)?;
+        println!(
+            "wrote {} (restarts {}..{} of {restarts}); combine all parts with `pamkit design merge`",
+            path.display(),
+            range.start,
+            range.end
+        );
+        return Ok(None);
+    }
+    let total: usize = runs.iter().map(|(_, o)| o.evaluations).sum();
+    let (_, mut best) = runs
+        .into_iter()
+        .min_by(|x, y| x.1.eval.cost.total_cmp(&y.1.eval.cost).then(x.0.cmp(&y.0)))
+        .ok_or_else(|| anyhow!("no swarm ran"))?;
+    best.evaluations = total;
+    Ok(Some(best))
+}
+
+/// One swarm with a progress bar, checkpoints and Ctrl-C (which stops after the current
 /// iteration; the outcome is then the best design so far).
-fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<SwarmOutcome> {
+fn swarm_once(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<SwarmOutcome> {
     catch_ctrl_c();
     let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
     let settings = PsoSettings {
@@ -880,7 +1066,7 @@ fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
             objective: Objective::JumpHeight,
             constraints: Constraints::default(),
         };
-        let SwarmOutcome { best, eval, .. } = swarm(&cams, a, &format!("{scale}× cams"), "muscle-length")?;
+        let SwarmOutcome { best, eval, .. } = swarm_once(&cams, a, &format!("{scale}× cams"), "muscle-length")?;
         let gain = 100.0 * (eval.jump_height / ph - 1.0);
         let _ = writeln!(
             csv,
@@ -915,8 +1101,7 @@ fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
     finish(&dir, "muscle_length", csv, plot.to_svg(), summary)
 }
 
-fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
-    let dir = out_dir(&a.out, "combined")?;
+fn combined_variables() -> Vec<DesignVariable> {
     let k = Bound::log(1e3, MAX_TENDON_STIFFNESS);
     let mut variables = vec![
         var(Parameter::TendonStiffness, JointGroup::Hips, k),
@@ -924,14 +1109,22 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
     ];
     variables.extend(cam_variables());
     variables.push(var(Parameter::HipOffset, JointGroup::All, Bound::linear(-0.1, 0.1)));
-    let p = problem(robot, TRUE_STIFFNESS, variables)?;
+    variables
+}
+
+fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
+    let dir = out_dir(&a.out, "combined")?;
+    let p = problem(robot, TRUE_STIFFNESS, combined_variables())?;
     let SwarmOutcome {
         best,
         eval,
         history,
         evaluations,
         stopped_early,
-    } = swarm(&p, a, "combined PSO", "combined")?;
+    } = match swarm(&p, a, "combined PSO", "combined")? {
+        Some(o) => o,
+        None => return Ok(()),
+    };
     let plot = LinePlot::new(
         "Combined particle swarm: best jump height per iteration",
         "iteration",
@@ -947,7 +1140,7 @@ fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
     let offset_ms = best[6] * 1e3;
     let summary = json!({
         "study": "combined", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
-        "stopped_early": stopped_early,
+        "stopped_early": stopped_early, "restarts": a.restarts.max(1),
         "best": {"hip_stiffness_N_cm": best[0] / 100.0, "knee_stiffness_N_cm": best[1] / 100.0,
                  "hip_cam_cm": [best[2] * 100.0, best[3] * 100.0], "knee_cam_cm": [best[4] * 100.0, best[5] * 100.0],
                  "hip_offset_ms": offset_ms, "jump_height_m": eval.jump_height},
@@ -1055,6 +1248,9 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         out: a.out.clone(),
         checkpoint: None,
         resume: None,
+        restarts: 1,
+        shard: None,
+        merged: None,
     };
     let list = root
         .get("variable")
@@ -1119,7 +1315,7 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         history,
         evaluations,
         stopped_early,
-    } = swarm(&p, &args, &format!("{study} PSO"), &study)?;
+    } = swarm_once(&p, &args, &format!("{study} PSO"), &study)?;
     let plot = LinePlot::new(
         &format!("{study}: best objective per iteration"),
         "iteration",
