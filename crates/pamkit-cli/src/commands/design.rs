@@ -75,6 +75,12 @@ pub struct PsoFileArgs {
     /// Output folder (default `pamkit-out/design/<study name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write the swarm's state here after every iteration (JSON), to resume later.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Resume from a checkpoint written by `--checkpoint`.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
 }
 
 /// `pamkit design merge`.
@@ -1246,8 +1252,8 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         iterations: int("iterations", 50)? as usize,
         seed: int("seed", 1)?,
         out: a.out.clone(),
-        checkpoint: None,
-        resume: None,
+        checkpoint: a.checkpoint.clone(),
+        resume: a.resume.clone(),
         restarts: 1,
         shard: None,
         merged: None,
