@@ -278,22 +278,26 @@ fn sweep(problem: &DesignProblem, points: &[Vec<f64>], what: &str) -> Vec<Evalua
     out
 }
 
-fn source(a: &StudyArgs) -> Result<Source> {
-    let Some(spec) = &a.shard else {
-        return Ok(Source::Compute);
-    };
+/// `--shard i/n`: 0-based shard i of n.
+fn parse_shard(spec: &str) -> Result<(usize, usize)> {
     let parsed = spec
         .split_once('/')
         .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
     let (i, n): (usize, usize) = parsed.ok_or_else(|| anyhow!("--shard: {spec:?} should be i/n, e.g. 0/4"))?;
-    shard_range(1, i.min(n.max(1) - 1), n).map_err(|e| anyhow!("--shard: {e}"))?;
     if i >= n {
         return Err(anyhow!(
             "--shard: shard {i} does not exist among {n} (shards are numbered 0 to {})",
             n.saturating_sub(1)
         ));
     }
-    Ok(Source::Shard(i, n))
+    Ok((i, n))
+}
+
+fn source(a: &StudyArgs) -> Result<Source> {
+    match &a.shard {
+        None => Ok(Source::Compute),
+        Some(spec) => parse_shard(spec).map(|(i, n)| Source::Shard(i, n)),
+    }
 }
 
 fn eval_json(e: &Evaluation) -> Value {
@@ -912,19 +916,7 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
             "--checkpoint and --resume work with one swarm: drop --restarts (or use --shard to split restarts)"
         ));
     }
-    let shard = match &a.shard {
-        None => None,
-        Some(spec) => {
-            let parsed = spec
-                .split_once('/')
-                .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
-            let (i, n): (usize, usize) = parsed.ok_or_else(|| anyhow!("--shard: {spec:?} should be i/n, e.g. 0/4"))?;
-            if i >= n {
-                return Err(anyhow!("--shard: shard {i} does not exist among {n}"));
-            }
-            Some((i, n))
-        }
-    };
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let range = match shard {
         Some((i, n)) => shard_range(restarts, i, n).map_err(|e| anyhow!("--shard: {e}"))?,
         None => 0..restarts,
