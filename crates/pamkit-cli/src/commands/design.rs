@@ -35,7 +35,7 @@ pub enum DesignCommand {
     KneeExo(KneeExoArgs),
     /// A particle swarm over any variables, bounds and objective from a study file (TOML).
     Pso(PsoFileArgs),
-    /// Combine the part files of a sharded sweep (`--shard i/n`) into the study's outputs.
+    /// Combine the part files of sharded sweeps or swarm restarts (`--shard i/n`) into the study outputs.
     Merge(MergeArgs),
 }
 
