@@ -353,7 +353,6 @@ pub fn simulate_into(
     let nc = model.contacts.len();
     let layout = sw.rw.layout;
     let n = layout.len();
-    let switching = Switching::Hard;
     let weight = model.total_mass() * model.gravity.norm();
     let (rtol, max_step, fixed) = match sc.integrator {
         IntegratorChoice::Rk4 { step } => (0.0, step, true),
@@ -396,13 +395,8 @@ pub fn simulate_into(
     let air0 = air(&sw.y);
     let err_at = |time: f64| move |source| SimError::Dynamics { time, source };
 
-    let mut eval =
-        |rw: &mut RobotWorkspace, held: &[usize], vt: f64, y: &[f64], dy: &mut [f64], stats: &mut IntegratorStats| {
-            stats.evaluations += 1;
-            robot_derivative(robot, rw, vt, switching, y, held, dy)
-        };
     // Start: drop any foot the start pose would have to pull on.
-    settle_contacts(robot, sw, t, &mut stats, &mut eval)?;
+    settle_contacts(robot, sw, t, &mut stats)?;
     pin_anchors(robot, sw, &[]);
     let mut max_drift: f64 = 0.0;
     forward_kinematics(model, &mut sw.rw.ws, &sw.rw.config);
@@ -440,7 +434,7 @@ pub fn simulate_into(
         let mut hs = h.min(max_step).min(limit);
         // One accepted step from (t, y, f0) into y_new with f_new = f(y_new).
         loop {
-            step_from(sw, t, hs, fixed, &mut stats, &mut eval)?;
+            step_from(robot, sw, t, hs, fixed, &mut stats)?;
             if !fixed {
                 let e = error_norm(&sw.steps.err, &sw.y, &sw.y_new, &sw.atol, rtol);
                 if e > 1.0 && hs > 1e-9 {
@@ -457,7 +451,7 @@ pub fn simulate_into(
             let SimWorkspace {
                 rw, y_new, f_new, held, ..
             } = sw;
-            eval(rw, held, t, y_new, f_new, &mut stats).map_err(err_at(t + hs))?;
+            eval(robot, rw, held, t, y_new, f_new, &mut stats).map_err(err_at(t + hs))?;
         } else {
             // First same as last: the final stage was evaluated at y_new, so its derivative
             // and by-products (forces, guards) are those of y_new (normalising the
@@ -517,7 +511,7 @@ pub fn simulate_into(
                 } = sw;
                 hermite(y, f0, y_new, f_new, hs, trial / hs, y_try);
                 layout.normalize(y_try);
-                eval(rw, held, t, y_try, f_try, &mut stats).map_err(err_at(t + trial))?;
+                eval(robot, rw, held, t, y_try, f_try, &mut stats).map_err(err_at(t + trial))?;
                 guards(rw, held, guards_new);
                 let gt = guards_new[g];
                 if gt > 0.0 {
@@ -543,12 +537,12 @@ pub fn simulate_into(
             }
             // The real step to the event time.
             hs = hh;
-            step_from(sw, t, hs, fixed, &mut stats, &mut eval)?;
+            step_from(robot, sw, t, hs, fixed, &mut stats)?;
             layout.normalize(&mut sw.y_new);
             let SimWorkspace {
                 rw, y_new, f_new, held, ..
             } = sw;
-            eval(rw, held, t, y_new, f_new, &mut stats).map_err(err_at(t + hs))?;
+            eval(robot, rw, held, t, y_new, f_new, &mut stats).map_err(err_at(t + hs))?;
         }
         // Accept the step: record samples inside it, update extremes.
         stats.steps += 1;
@@ -629,7 +623,7 @@ pub fn simulate_into(
                         let forces = &sw.rw.contact_force;
                         sw.held.retain(|&c| c != g && forces[c].z > level);
                     }
-                    settle_contacts(robot, sw, t, &mut stats, &mut eval)?;
+                    settle_contacts(robot, sw, t, &mut stats)?;
                     let after = mask(&sw.held);
                     for c in 0..nc {
                         if before & (1 << c) != 0 && after & (1 << c) == 0 {
@@ -649,7 +643,7 @@ pub fn simulate_into(
         if !stop && t_switch <= t + 1e-15 {
             // A valve switched at the end of this step: re-evaluate with the new valve state.
             let SimWorkspace { rw, y, f0, held, .. } = sw;
-            eval(rw, held, t, y, f0, &mut stats).map_err(err_at(t))?;
+            eval(robot, rw, held, t, y, f0, &mut stats).map_err(err_at(t))?;
         }
         guards(&sw.rw, &sw.held, &mut sw.guards_old);
         if sw.y[2] < fall_height {
@@ -692,21 +686,28 @@ fn pin_anchors(robot: &Robot, sw: &mut SimWorkspace, only: &[usize]) {
     }
 }
 
+/// One counted evaluation of the robot's dynamics with hard-switched valves read at `vt`.
+fn eval(
+    robot: &Robot,
+    rw: &mut RobotWorkspace,
+    held: &[usize],
+    vt: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    stats: &mut IntegratorStats,
+) -> Result<(), DynamicsError> {
+    stats.evaluations += 1;
+    robot_derivative(robot, rw, vt, Switching::Hard, y, held, dy)
+}
+
 /// One step of size `hs` from (t, `sw.y`, `sw.f0`) into `sw.y_new` (valves held at `t`).
 fn step_from(
+    robot: &Robot,
     sw: &mut SimWorkspace,
     t: f64,
     hs: f64,
     fixed: bool,
     stats: &mut IntegratorStats,
-    eval: &mut impl FnMut(
-        &mut RobotWorkspace,
-        &[usize],
-        f64,
-        &[f64],
-        &mut [f64],
-        &mut IntegratorStats,
-    ) -> Result<(), DynamicsError>,
 ) -> Result<(), SimError> {
     let SimWorkspace {
         rw,
@@ -718,7 +719,7 @@ fn step_from(
         ..
     } = sw;
     steps.k[0].copy_from_slice(f0);
-    let mut f = |yy: &[f64], dy: &mut [f64]| eval(rw, held, t, yy, dy, stats);
+    let mut f = |yy: &[f64], dy: &mut [f64]| eval(robot, rw, held, t, yy, dy, stats);
     let r = if fixed {
         rk4_step(y, hs, steps, y_new, &mut f)
     } else {
@@ -729,24 +730,11 @@ fn step_from(
 
 /// After a mode change: re-evaluate, and release every held contact whose normal force
 /// is not positive (it would have to pull on the ground), until the set is consistent.
-fn settle_contacts(
-    robot: &Robot,
-    sw: &mut SimWorkspace,
-    t: f64,
-    stats: &mut IntegratorStats,
-    eval: &mut impl FnMut(
-        &mut RobotWorkspace,
-        &[usize],
-        f64,
-        &[f64],
-        &mut [f64],
-        &mut IntegratorStats,
-    ) -> Result<(), DynamicsError>,
-) -> Result<(), SimError> {
+fn settle_contacts(robot: &Robot, sw: &mut SimWorkspace, t: f64, stats: &mut IntegratorStats) -> Result<(), SimError> {
     let weight = robot.model.total_mass() * robot.model.gravity.norm();
     loop {
         let SimWorkspace { rw, y, f0, held, .. } = sw;
-        eval(rw, held, t, y, f0, stats).map_err(|source| SimError::Dynamics { time: t, source })?;
+        eval(robot, rw, held, t, y, f0, stats).map_err(|source| SimError::Dynamics { time: t, source })?;
         let before = held.len();
         held.retain(|&c| rw.contact_force[c].z > 1e-9 * weight);
         if held.len() == before {
