@@ -266,12 +266,31 @@ fn bar(len: u64, what: &str) -> ProgressBar {
 
 /// Evaluate `points` in parallel batches, ticking a progress bar.
 fn sweep(problem: &DesignProblem, points: &[Vec<f64>], what: &str) -> Vec<Evaluation> {
-    let pb = bar(points.len() as u64, what);
-    let mut out = Vec::with_capacity(points.len());
-    for chunk in points.chunks(64) {
-        out.extend(evaluate_all(chunk, &|| problem.scratch(), &|s, x| {
-            problem.evaluate(s, x)
-        }));
+    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
+    evaluate_jobs(std::slice::from_ref(problem), &jobs, what)
+}
+
+/// Evaluate (problem index, design) jobs in parallel batches, ticking a progress bar.
+fn evaluate_jobs(problems: &[DesignProblem], jobs: &[(usize, Vec<f64>)], what: &str) -> Vec<Evaluation> {
+    let pb = bar(jobs.len() as u64, what);
+    let mut out = Vec::with_capacity(jobs.len());
+    for chunk in jobs.chunks(64) {
+        let pts: Vec<Vec<f64>> = chunk
+            .iter()
+            .map(|(k, x)| {
+                let mut v = vec![*k as f64];
+                v.extend_from_slice(x);
+                v
+            })
+            .collect();
+        out.extend(evaluate_all(
+            &pts,
+            &|| problems.iter().map(DesignProblem::scratch).collect::<Vec<_>>(),
+            &|s, x| {
+                let k = x[0] as usize;
+                problems[k].evaluate(&mut s[k], &x[1..])
+            },
+        ));
         pb.inc(chunk.len() as u64);
     }
     pb.finish_and_clear();
@@ -339,31 +358,7 @@ fn run_jobs(
     src: Source,
     dir: &Path,
 ) -> Result<Option<Vec<Evaluation>>> {
-    let eval_range = |range: std::ops::Range<usize>| -> Vec<Evaluation> {
-        let pb = bar(range.len() as u64, study);
-        let mut out = Vec::with_capacity(range.len());
-        for chunk in jobs[range].chunks(64) {
-            let pts: Vec<Vec<f64>> = chunk
-                .iter()
-                .map(|(k, x)| {
-                    let mut v = vec![*k as f64];
-                    v.extend_from_slice(x);
-                    v
-                })
-                .collect();
-            out.extend(evaluate_all(
-                &pts,
-                &|| problems.iter().map(DesignProblem::scratch).collect::<Vec<_>>(),
-                &|s, x| {
-                    let k = x[0] as usize;
-                    problems[k].evaluate(&mut s[k], &x[1..])
-                },
-            ));
-            pb.inc(chunk.len() as u64);
-        }
-        pb.finish_and_clear();
-        out
-    };
+    let eval_range = |range: std::ops::Range<usize>| evaluate_jobs(problems, &jobs[range], study);
     match src {
         Source::Compute => Ok(Some(eval_range(0..jobs.len()))),
         Source::Merged(e) if e.len() == jobs.len() => Ok(Some(e)),
