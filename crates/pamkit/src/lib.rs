@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod actuation;
+pub mod calib;
 pub mod description;
 pub mod design;
 pub mod linalg;

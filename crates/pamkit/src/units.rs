@@ -41,6 +41,8 @@ pub enum Dimension {
     Viscosity,
     /// J/(kg·K) (specific gas constant)
     GasConstant,
+    /// V (sensor signal)
+    Voltage,
     /// plain number (or percent)
     Dimensionless,
 }
@@ -82,6 +84,7 @@ impl Dimension {
             D::Temperature => of!(D::Temperature),
             D::Viscosity => of!(D::Viscosity),
             D::GasConstant => of!(D::GasConstant),
+            D::Voltage => of!(D::Voltage),
             D::Dimensionless => of!(D::Dimensionless),
         }
     }
@@ -105,6 +108,7 @@ impl Dimension {
             D::Temperature => ("temperature", "K", r#""296.15 K" or "23 °C""#),
             D::Viscosity => ("viscosity", "Pa·s", r#""1.8377e-5 Pa·s" or "0.018 cP""#),
             D::GasConstant => ("specific gas constant", "J/(kg·K)", r#""287.055 J/(kg·K)""#),
+            D::Voltage => ("voltage", "V", r#""2.5 V" or "120 mV""#),
             D::Dimensionless => ("dimensionless", "1", r#""0.15" or "15 %""#),
         }
     }
@@ -264,6 +268,8 @@ const UNITS: &[(&str, Dimension, f64, Offset)] = &[
     ("cP", D::Viscosity, 1e-3, Offset::None),
     ("J/(kg·K)", D::GasConstant, 1.0, Offset::None),
     ("J/kg/K", D::GasConstant, 1.0, Offset::None),
+    ("V", D::Voltage, 1.0, Offset::None),
+    ("mV", D::Voltage, 1e-3, Offset::None),
     ("%", D::Dimensionless, 1e-2, Offset::None),
 ];
 
@@ -523,6 +529,52 @@ fn canonical(unit: &str) -> String {
     out
 }
 
+/// How a value written in `unit` becomes SI: `si = value·scale + offset` (pressure offsets
+/// make plain "kPa"/"psi" gauge values absolute Pa, as [`parse`] does).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitConversion {
+    /// What the unit measures.
+    pub dimension: Dimension,
+    /// SI per unit.
+    pub scale: f64,
+    /// Added after scaling (atmospheric pressure for gauge units, 273.15 K for °C), SI.
+    pub offset: f64,
+}
+
+impl UnitConversion {
+    /// `value` in this unit, in SI.
+    #[inline]
+    pub fn to_si(&self, value: f64) -> f64 {
+        value * self.scale + self.offset
+    }
+
+    /// An SI value in this unit.
+    #[inline]
+    pub fn from_si(&self, si: f64) -> f64 {
+        (si - self.offset) / self.scale
+    }
+}
+
+/// The conversion for a unit spelling ("kPa", "mm", "cm3", "V"), or `None` if unknown.
+///
+/// ```
+/// use pamkit::units::{unit_conversion, Dimension, ATMOSPHERIC_PRESSURE};
+/// let kpa = unit_conversion("kPa").unwrap();
+/// assert_eq!(kpa.dimension, Dimension::Pressure);
+/// assert_eq!(kpa.to_si(5.0), 5e3 + ATMOSPHERIC_PRESSURE);
+/// ```
+pub fn unit_conversion(unit: &str) -> Option<UnitConversion> {
+    lookup(unit.trim()).map(|&(_, dimension, scale, offset)| UnitConversion {
+        dimension,
+        scale,
+        offset: match offset {
+            Offset::None => 0.0,
+            Offset::Gauge => ATMOSPHERIC_PRESSURE,
+            Offset::Celsius => ZERO_CELSIUS,
+        },
+    })
+}
+
 /// Table entry for a unit: separators must match the table's or be omitted entirely
 /// ("N·m", "N m", "N*m", "Nm" all work; "m·s" does not turn into "ms").
 fn lookup(unit: &str) -> Option<&'static (&'static str, Dimension, f64, Offset)> {
@@ -540,7 +592,8 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    const ALL: [Dimension; 17] = [
+    const ALL: [Dimension; 18] = [
+        D::Voltage,
         D::Temperature,
         D::Viscosity,
         D::GasConstant,
