@@ -7,3 +7,6 @@ pub mod lsq;
 pub mod polynomial;
 pub mod quality;
 pub mod table;
+pub mod export;
+pub mod calibration;
+pub mod setpoint;
