@@ -40,6 +40,9 @@ enum Command {
     /// Muscle force models.
     #[command(subcommand)]
     Muscle(commands::muscle::MuscleCommand),
+    /// Calibration: fit force, volume and sensor models to bench data; the virtual bench.
+    #[command(subcommand)]
+    Calib(commands::calib::CalibCommand),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),
         Command::Cam(a) => commands::cam::run(&a),
+        Command::Calib(c) => commands::calib::run(&c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,6 +35,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         valves: None,
         schedule: None,
         source: None,
+        actuation: None,
         out: args.out.clone(),
     })?;
     println!(

@@ -1,5 +1,6 @@
 //! One module per top-level command.
 
+pub mod calib;
 pub mod cam;
 pub mod demo;
 pub mod design;

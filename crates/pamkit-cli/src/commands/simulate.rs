@@ -32,6 +32,9 @@ pub struct SimulateArgs {
     /// Source tank pressure (plain kPa/psi are gauge), overriding the scenario.
     #[arg(long, allow_hyphen_values = true)]
     pub source: Option<String>,
+    /// Actuation file (TOML), overriding the scenario's, e.g. one written by `pamkit calib fit-force`.
+    #[arg(long)]
+    pub actuation: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "pamkit-out/simulate")]
     pub out: PathBuf,
@@ -65,9 +68,10 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         FileRef::Builtin => parse_sdf(jumping::SDF, jumping::SDF_NAME)?,
         FileRef::Path(p) => load_robot_file(&resolve(p))?,
     };
-    let actuation = match &file.actuation {
-        FileRef::Builtin => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?,
-        FileRef::Path(p) => load_actuation_file(&resolve(p))?,
+    let actuation = match (&a.actuation, &file.actuation) {
+        (Some(p), _) => load_actuation_file(p)?,
+        (None, FileRef::Builtin) => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?,
+        (None, FileRef::Path(p)) => load_actuation_file(&resolve(p))?,
     };
     let robot = Robot::new(model, actuation)?;
     let mut keys = file.valves.clone();
@@ -544,6 +548,7 @@ mod tests {
             valves: None,
             schedule: None,
             source: None,
+            actuation: None,
             out: dir.clone(),
         })
         .unwrap();

@@ -1,0 +1,553 @@
+//! `pamkit calib`: fit muscle force, volume and sensor models to bench data (thesis ch. 2–3,
+//! Eqs. 4.15, 4.17), and generate bench data from the virtual test bench.
+
+use crate::output::{Csv, write_atomic, write_json};
+use crate::report::{LegendPos, LinePlot, LineStyle, Series};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Args, Subcommand};
+use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, write_calibration};
+use pamkit::calib::export::{MuscleExport, actuation_with_muscle, surface_terms_cm_kpa, volume_coefficients_cm};
+use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
+use pamkit::calib::polynomial::Terms;
+use pamkit::calib::quality::{FitQuality, FitWarning};
+use pamkit::calib::table::DataTable;
+use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
+use pamkit::units::Dimension;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Calibration commands.
+#[derive(Subcommand)]
+pub enum CalibCommand {
+    /// Fit a force–pressure–contraction surface to blocked-force data (thesis Eq. 4.17) and
+    /// write it into an actuation file for `pamkit simulate`.
+    FitForce(FitForceArgs),
+    /// Fit a volume–contraction polynomial to volume (water-fill) data (thesis Eq. 4.15) and
+    /// write it into an actuation file.
+    FitVolume(FitVolumeArgs),
+    /// Fit contraction and force surfaces of the two optical-sensor voltages (thesis §3.1.4,
+    /// Table 3.1), one data file per muscle, and write a calibration file.
+    FitSensor(FitSensorArgs),
+    /// Generate bench data from the virtual sensorized muscles and 2-DOF arm.
+    Synth(SynthArgs),
+}
+
+/// `pamkit calib fit-force`.
+#[derive(Args)]
+pub struct FitForceArgs {
+    /// Blocked-force CSV with columns pressure_<unit> (plain kPa/psi are gauge),
+    /// contraction_<unit> and force_<unit>.
+    pub data: PathBuf,
+    /// Terms in contraction c and gauge pressure p: "cubic" (all cⁱpʲ with i+j ≤ 3, the
+    /// reference implementation's form), "eq4.17" (thesis: 1, c, p, c², cp, c³, c²p),
+    /// "I,J" (degree I in c and J in p), "tensor I,J", or digit pairs "00 10 01 …".
+    #[arg(long, default_value = "cubic")]
+    pub terms: String,
+    /// Actuation file whose [muscle] table receives the fit (default: the built-in robot's).
+    #[arg(long)]
+    pub actuation: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/fit-force")]
+    pub out: PathBuf,
+}
+
+/// `pamkit calib fit-volume`.
+#[derive(Args)]
+pub struct FitVolumeArgs {
+    /// Volume CSV with columns contraction_<unit> and volume_<unit> (e.g. contraction_cm, volume_cm3).
+    pub data: PathBuf,
+    /// Polynomial degree (thesis Table 4.1: cubic).
+    #[arg(long, default_value_t = 3)]
+    pub degree: u32,
+    /// Actuation file whose [muscle] table receives the fit (default: the built-in robot's).
+    #[arg(long)]
+    pub actuation: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/fit-volume")]
+    pub out: PathBuf,
+}
+
+/// `pamkit calib fit-sensor`.
+#[derive(Args)]
+pub struct FitSensorArgs {
+    /// One CSV per muscle with columns length_sensor_V, pressure_sensor_V, contraction_<unit>
+    /// and force_<unit> (a blocked-force test with the sensors recorded).
+    #[arg(required = true)]
+    pub data: Vec<PathBuf>,
+    /// Muscle names, comma-separated, one per file (default: "muscleK…" files become "mK",
+    /// others the file name up to the first "_").
+    #[arg(long)]
+    pub names: Option<String>,
+    /// Surface terms in the two voltages (default: degree three in both, §3.1.4).
+    #[arg(long, default_value = "3,3")]
+    pub terms: String,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/fit-sensor")]
+    pub out: PathBuf,
+}
+
+/// `pamkit calib synth`.
+#[derive(Args)]
+pub struct SynthArgs {
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/bench-data")]
+    pub out: PathBuf,
+    /// Random seed (same seed, same data).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// Run a calibration command.
+pub fn run(cmd: &CalibCommand) -> Result<()> {
+    match cmd {
+        CalibCommand::FitForce(a) => fit_force(a),
+        CalibCommand::FitVolume(a) => fit_volume(a),
+        CalibCommand::FitSensor(a) => fit_sensor(a),
+        CalibCommand::Synth(a) => synth(a),
+    }
+}
+
+/// Read a data file into SI columns.
+pub fn read_table(path: &Path) -> Result<DataTable> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(DataTable::parse(&text, &path.display().to_string())?)
+}
+
+/// The base actuation file's text and name.
+fn base_actuation(path: &Option<PathBuf>) -> Result<(String, String)> {
+    match path {
+        Some(p) => Ok((
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+            p.display().to_string(),
+        )),
+        None => Ok((JUMPING_ROBOT_ACTUATION.to_string(), "models/jumping_robot.toml (built in)".into())),
+    }
+}
+
+/// How to show one input of a fit in messages: name, unit, SI → unit scale (and offset).
+struct Axis {
+    name: &'static str,
+    unit: &'static str,
+    scale: f64,
+}
+
+fn describe_warning(w: &FitWarning, axes: &[Axis], out: &Axis) -> String {
+    let region = |b: &[(f64, f64)]| {
+        b.iter()
+            .zip(axes)
+            .map(|((lo, hi), a)| format!("{} {:.3}–{:.3} {}", a.name, lo * a.scale, hi * a.scale, a.unit))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match w {
+        FitWarning::IllConditioned { condition } => format!(
+            "ill-conditioned design matrix (condition number {condition:.2e}): coefficients are unreliable; use fewer terms"
+        ),
+        FitWarning::FewPoints { points, parameters } => {
+            format!("only {points} points for {parameters} coefficients: the fit may follow the noise")
+        }
+        FitWarning::SparseRegion { bounds, count, typical } => format!(
+            "sparse data at {}: {count} points against a typical {typical}; estimates there rest on few measurements",
+            region(bounds)
+        ),
+        FitWarning::PoorRegion { bounds, rmse, overall } => format!(
+            "poor fit at {}: RMSE {:.3} {} against {:.3} overall",
+            region(bounds),
+            rmse * out.scale,
+            out.unit,
+            overall * out.scale
+        ),
+    }
+}
+
+fn metrics_json(q: &FitQuality, axes: &[Axis], out: &Axis) -> serde_json::Value {
+    json!({
+        "points": q.points,
+        "coefficients": q.parameters,
+        "r_squared": q.r_squared,
+        format!("rmse_{}", out.unit): q.rmse * out.scale,
+        format!("max_error_{}", out.unit): q.max_abs_error * out.scale,
+        "condition_number": q.condition,
+        "warnings": q.warnings.iter().map(|w| describe_warning(w, axes, out)).collect::<Vec<_>>(),
+    })
+}
+
+fn metrics_text(label: &str, q: &FitQuality, axes: &[Axis], out: &Axis) -> String {
+    let mut s = format!(
+        "{label}: R² = {:.5}, RMSE = {:.4} {u}, max error = {:.4} {u}, {} points, {} coefficients, condition {:.2e}\n",
+        q.r_squared,
+        q.rmse * out.scale,
+        q.max_abs_error * out.scale,
+        q.points,
+        q.parameters,
+        q.condition,
+        u = out.unit
+    );
+    for w in &q.warnings {
+        let _ = writeln!(s, "  warning: {}", describe_warning(w, axes, out));
+    }
+    s
+}
+
+/// At most `n` evenly spaced points of a scatter, so SVGs stay small.
+fn thin(points: Vec<(f64, f64)>, n: usize) -> Vec<(f64, f64)> {
+    if points.len() <= n {
+        return points;
+    }
+    let step = points.len() as f64 / n as f64;
+    (0..n).map(|k| points[(k as f64 * step) as usize]).collect()
+}
+
+/// Distinct levels of a stepped quantity (e.g. the test pressures), at most `max` of them.
+fn levels(values: &[f64], resolution: f64, max: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = values.iter().map(|x| (x / resolution).round() * resolution).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    if v.len() > max {
+        let step = (v.len() - 1) as f64 / (max - 1) as f64;
+        v = (0..max).map(|k| v[(k as f64 * step).round() as usize]).collect();
+    }
+    v
+}
+
+fn fit_force(a: &FitForceArgs) -> Result<()> {
+    let table = read_table(&a.data)?;
+    let c = table.values("contraction", Dimension::Length)?;
+    let p = table.gauge("pressure")?;
+    let f = table.values("force", Dimension::Force)?;
+    let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
+    let fit = fit_surface(c, &p, f, &terms).with_context(|| format!("fitting {}", a.data.display()))?;
+    let axes = [
+        Axis {
+            name: "contraction",
+            unit: "mm",
+            scale: 1e3,
+        },
+        Axis {
+            name: "pressure",
+            unit: "kPa",
+            scale: 1e-3,
+        },
+    ];
+    let out_axis = Axis {
+        name: "force",
+        unit: "N",
+        scale: 1.0,
+    };
+    let (base, base_name) = base_actuation(&a.actuation)?;
+    let q = &fit.quality;
+    let comment = format!(
+        "Force surface fitted by `pamkit calib fit-force` to {} ({} points): R² = {:.5}, RMSE = {:.3} N",
+        a.data.display(),
+        q.points,
+        q.r_squared,
+        q.rmse
+    );
+    let toml = actuation_with_muscle(
+        &base,
+        &base_name,
+        &MuscleExport {
+            force: Some(&fit.polynomial),
+            comment,
+            ..Default::default()
+        },
+    )?;
+    write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
+    let mut csv = Csv::new(&["pressure_kPa", "contraction_mm", "force_N", "fitted_force_N", "residual_N"]);
+    for i in 0..c.len() {
+        let model = fit.polynomial.eval(c[i], p[i]);
+        csv.push(vec![p[i] * 1e-3, c[i] * 1e3, f[i], model, f[i] - model]);
+    }
+    csv.write(&a.out.join("force_fit.csv"))?;
+    write_json(
+        &a.out.join("force_fit.json"),
+        &json!({
+            "data": a.data.display().to_string(),
+            "model": "F = Σ coefficient · cⁱ · pʲ, c contraction, p gauge pressure",
+            "terms": a.terms,
+            "coefficients_cm_kPa_N": surface_terms_cm_kpa(&fit.polynomial).iter().map(|t| json!([t.0, t.1, t.2])).collect::<Vec<_>>(),
+            "coefficients_SI": fit.polynomial.terms.iter().map(|t| json!([t.0, t.1, t.2])).collect::<Vec<_>>(),
+            "metrics": metrics_json(q, &axes, &out_axis),
+        }),
+    )?;
+    write_atomic(&a.out.join("force_fit.svg"), force_plot(&fit, c, &p, f).as_bytes())?;
+    write_atomic(
+        &a.out.join("force_residuals.svg"),
+        residual_plot("Force fit residuals", "contraction (mm)", "residual (N)", c, 1e3, &fit_residuals(&fit, c, &p, f))
+            .as_bytes(),
+    )?;
+    print!("{}", metrics_text("force surface", q, &axes, &out_axis));
+    println!(
+        "wrote {}: actuation.toml (use with `pamkit simulate` via a scenario's actuation key or --actuation), force_fit.json, force_fit.csv, force_fit.svg, force_residuals.svg",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn fit_residuals(fit: &SurfaceFit, x: &[f64], y: &[f64], z: &[f64]) -> Vec<f64> {
+    (0..x.len()).map(|i| z[i] - fit.polynomial.eval(x[i], y[i])).collect()
+}
+
+fn residual_plot(title: &str, x_label: &str, y_label: &str, x: &[f64], x_scale: f64, r: &[f64]) -> String {
+    let pts: Vec<(f64, f64)> = x.iter().zip(r).map(|(a, b)| (a * x_scale, *b)).collect();
+    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.0), h.max(p.0)));
+    LinePlot::new(title, x_label, y_label)
+        .series(Series::new("residual", thin(pts, 3000)).style(LineStyle::Markers))
+        .series(Series::new("", vec![(lo, 0.0), (hi, 0.0)]).style(LineStyle::Dashed))
+        .legend(LegendPos::Best)
+        .to_svg()
+}
+
+fn force_plot(fit: &SurfaceFit, c: &[f64], p: &[f64], f: &[f64]) -> String {
+    let lv = levels(p, 1e3, 8);
+    let mut plot = LinePlot::new("Blocked force: data and fitted surface", "contraction (mm)", "force (N)")
+        .legend(LegendPos::OutsideRight);
+    let c_max = c.iter().fold(0.0f64, |m, &x| m.max(x));
+    for &level in &lv {
+        let near: Vec<usize> = (0..c.len()).filter(|&i| (p[i] - level).abs() <= 0.5e3).collect();
+        let data: Vec<(f64, f64)> = near.iter().map(|&i| (c[i] * 1e3, f[i])).collect();
+        let top = near.iter().fold(0.0f64, |m, &i| m.max(c[i])).max(0.05 * c_max);
+        let curve: Vec<(f64, f64)> = (0..=80)
+            .map(|k| {
+                let cc = top * k as f64 / 80.0;
+                (cc * 1e3, fit.polynomial.eval(cc, level))
+            })
+            .collect();
+        plot = plot
+            .series(Series::new("", thin(data, 400)).style(LineStyle::Markers))
+            .series(Series::new(&format!("{:.0} kPa", level * 1e-3), curve));
+    }
+    plot.to_svg()
+}
+
+fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
+    let table = read_table(&a.data)?;
+    let c = table.values("contraction", Dimension::Length)?;
+    let v = table.values("volume", Dimension::Volume)?;
+    let fit = fit_curve(c, v, a.degree).with_context(|| format!("fitting {}", a.data.display()))?;
+    let axes = [Axis {
+        name: "contraction",
+        unit: "cm",
+        scale: 100.0,
+    }];
+    let out_axis = Axis {
+        name: "volume",
+        unit: "cm³",
+        scale: 1e6,
+    };
+    let valid_to = c.iter().fold(0.0f64, |m, &x| m.max(x));
+    let (base, base_name) = base_actuation(&a.actuation)?;
+    let q = &fit.quality;
+    let comment = format!(
+        "Volume curve fitted by `pamkit calib fit-volume` to {} ({} points): R² = {:.5}, RMSE = {:.3} cm³",
+        a.data.display(),
+        q.points,
+        q.r_squared,
+        q.rmse * 1e6
+    );
+    let toml = actuation_with_muscle(
+        &base,
+        &base_name,
+        &MuscleExport {
+            volume: Some((&fit.polynomial, valid_to)),
+            comment,
+            ..Default::default()
+        },
+    )?;
+    write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
+    let residual: Vec<f64> = c.iter().zip(v).map(|(&x, &y)| (y - fit.polynomial.eval(x)) * 1e6).collect();
+    let mut csv = Csv::new(&["contraction_cm", "volume_cm3", "fitted_volume_cm3", "residual_cm3"]);
+    for i in 0..c.len() {
+        csv.push(vec![c[i] * 100.0, v[i] * 1e6, fit.polynomial.eval(c[i]) * 1e6, residual[i]]);
+    }
+    csv.write(&a.out.join("volume_fit.csv"))?;
+    write_json(
+        &a.out.join("volume_fit.json"),
+        &json!({
+            "data": a.data.display().to_string(),
+            "model": "V = Σ coefficient · cᵏ (thesis Eq. 4.15)",
+            "degree": a.degree,
+            "coefficients_cm3_per_cm_k": volume_coefficients_cm(&fit.polynomial),
+            "coefficients_SI": fit.polynomial.coefficients,
+            "valid_to_cm": valid_to * 100.0,
+            "metrics": metrics_json(q, &axes, &out_axis),
+        }),
+    )?;
+    let data: Vec<(f64, f64)> = c.iter().zip(v).map(|(x, y)| (x * 100.0, y * 1e6)).collect();
+    let curve: Vec<(f64, f64)> = (0..=100)
+        .map(|k| {
+            let x = valid_to * k as f64 / 100.0;
+            (x * 100.0, fit.polynomial.eval(x) * 1e6)
+        })
+        .collect();
+    let svg = LinePlot::new("Muscle volume: data and fitted polynomial", "contraction (cm)", "volume (cm³)")
+        .series(Series::new("data", thin(data, 3000)).style(LineStyle::Markers))
+        .series(Series::new(&format!("degree-{} fit", a.degree), curve))
+        .legend(LegendPos::Best)
+        .to_svg();
+    write_atomic(&a.out.join("volume_fit.svg"), svg.as_bytes())?;
+    write_atomic(
+        &a.out.join("volume_residuals.svg"),
+        residual_plot("Volume fit residuals", "contraction (cm)", "residual (cm³)", c, 100.0, &residual).as_bytes(),
+    )?;
+    print!("{}", metrics_text("volume curve", q, &axes, &out_axis));
+    println!(
+        "wrote {}: actuation.toml, volume_fit.json, volume_fit.csv, volume_fit.svg, volume_residuals.svg",
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// "muscle3_blocked_force" → "m3"; "left_biceps.csv" → "left".
+fn default_muscle_name(path: &Path) -> String {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let first = stem.split('_').next().unwrap_or(&stem).to_string();
+    match first.strip_prefix("muscle") {
+        Some(k) if !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()) => format!("m{k}"),
+        _ => first,
+    }
+}
+
+fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
+    let names: Vec<String> = match &a.names {
+        Some(s) => s.split(',').map(|x| x.trim().to_string()).collect(),
+        None => a.data.iter().map(|p| default_muscle_name(p)).collect(),
+    };
+    if names.len() != a.data.len() {
+        bail!("--names: {} names for {} data files", names.len(), a.data.len());
+    }
+    if let Some(n) = names.iter().enumerate().find_map(|(i, n)| names[..i].contains(n).then_some(n)) {
+        bail!("muscle name \"{n}\" is used twice: give distinct names with --names");
+    }
+    let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
+    let axes = [
+        Axis {
+            name: "length sensor",
+            unit: "V",
+            scale: 1.0,
+        },
+        Axis {
+            name: "pressure sensor",
+            unit: "V",
+            scale: 1.0,
+        },
+    ];
+    let (len_axis, force_axis) = (
+        Axis {
+            name: "contraction",
+            unit: "mm",
+            scale: 1e3,
+        },
+        Axis {
+            name: "force",
+            unit: "N",
+            scale: 1.0,
+        },
+    );
+    let mut entries = Vec::new();
+    let mut report = String::from("Table 3.1 — surface fit metrics\nmuscle   length R²   RMSE (mm)   force R²   RMSE (N)\n");
+    let mut warnings = String::new();
+    let mut json_muscles = Vec::new();
+    let (mut parity_c, mut parity_f) = (
+        LinePlot::new("Contraction from the optical sensors", "measured contraction (mm)", "fitted (mm)"),
+        LinePlot::new("Force from the optical sensors", "measured force (N)", "fitted (N)"),
+    );
+    let (mut cmax, mut fmax) = (0.0f64, 0.0f64);
+    for (path, name) in a.data.iter().zip(&names) {
+        let t = read_table(path)?;
+        let lv = t.values("length_sensor", Dimension::Voltage)?;
+        let pv = t.values("pressure_sensor", Dimension::Voltage)?;
+        let c = t.values("contraction", Dimension::Length)?;
+        let f = t.values("force", Dimension::Force)?;
+        let cfit = fit_surface(lv, pv, c, &terms).with_context(|| format!("fitting contraction in {}", path.display()))?;
+        let ffit = fit_surface(lv, pv, f, &terms).with_context(|| format!("fitting force in {}", path.display()))?;
+        let (qc, qf) = (&cfit.quality, &ffit.quality);
+        let _ = writeln!(
+            report,
+            "{name:<8} {:>9.4} {:>11.3} {:>10.4} {:>10.3}",
+            qc.r_squared,
+            qc.rmse * 1e3,
+            qf.r_squared,
+            qf.rmse
+        );
+        for (label, q, out) in [("contraction", qc, &len_axis), ("force", qf, &force_axis)] {
+            for w in &q.warnings {
+                let _ = writeln!(warnings, "  warning ({name}, {label}): {}", describe_warning(w, &axes, out));
+            }
+        }
+        json_muscles.push(json!({
+            "name": name,
+            "data": path.display().to_string(),
+            "contraction": metrics_json(qc, &axes, &len_axis),
+            "force": metrics_json(qf, &axes, &force_axis),
+        }));
+        let pc: Vec<(f64, f64)> = (0..c.len()).map(|i| (c[i] * 1e3, cfit.polynomial.eval(lv[i], pv[i]) * 1e3)).collect();
+        let pf: Vec<(f64, f64)> = (0..f.len()).map(|i| (f[i], ffit.polynomial.eval(lv[i], pv[i]))).collect();
+        cmax = c.iter().fold(cmax, |m, &x| m.max(x * 1e3));
+        fmax = f.iter().fold(fmax, |m, &x| m.max(x));
+        parity_c = parity_c.series(Series::new(name, thin(pc, 1500)).style(LineStyle::Markers));
+        parity_f = parity_f.series(Series::new(name, thin(pf, 1500)).style(LineStyle::Markers));
+        let metrics = [
+            ModelMetrics {
+                r_squared: qc.r_squared,
+                rmse: qc.rmse,
+            },
+            ModelMetrics {
+                r_squared: qf.r_squared,
+                rmse: qf.rmse,
+            },
+        ];
+        entries.push((
+            MuscleCalibration {
+                name: name.clone(),
+                contraction: cfit.polynomial,
+                force: ffit.polynomial,
+            },
+            Some(metrics),
+            path.display().to_string(),
+        ));
+    }
+    parity_c = parity_c
+        .series(Series::new("y = x", vec![(0.0, 0.0), (cmax, cmax)]).style(LineStyle::Dashed))
+        .legend(LegendPos::TopLeft);
+    parity_f = parity_f
+        .series(Series::new("y = x", vec![(0.0, 0.0), (fmax, fmax)]).style(LineStyle::Dashed))
+        .legend(LegendPos::TopLeft);
+    write_atomic(&a.out.join("calibration.toml"), write_calibration(&entries).as_bytes())?;
+    write_json(&a.out.join("sensor_fit.json"), &json!({ "terms": a.terms, "muscles": json_muscles }))?;
+    write_atomic(&a.out.join("fit_metrics.txt"), report.as_bytes())?;
+    write_atomic(&a.out.join("contraction_parity.svg"), parity_c.to_svg().as_bytes())?;
+    write_atomic(&a.out.join("force_parity.svg"), parity_f.to_svg().as_bytes())?;
+    print!("{report}{warnings}");
+    println!(
+        "wrote {}: calibration.toml (for `pamkit estimate arm --calibration`), sensor_fit.json, fit_metrics.txt, contraction_parity.svg, force_parity.svg",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn synth(_a: &SynthArgs) -> Result<()> {
+    bail!("the virtual bench is not part of this build")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn muscle_names_from_file_names() {
+        assert_eq!(default_muscle_name(Path::new("data/muscle3_blocked_force.csv")), "m3");
+        assert_eq!(default_muscle_name(Path::new("left_biceps.csv")), "left");
+        assert_eq!(default_muscle_name(Path::new("muscle.csv")), "muscle");
+    }
+
+    #[test]
+    fn levels_are_distinct_and_capped() {
+        let v: Vec<f64> = (0..100).map(|k| (k % 11) as f64 * 5e3 + 1.0).collect();
+        let l = levels(&v, 1e3, 8);
+        assert_eq!(l.len(), 8);
+        assert_eq!(l[0], 0.0);
+        assert_eq!(*l.last().unwrap(), 50e3);
+    }
+}
