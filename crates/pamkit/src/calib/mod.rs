@@ -2,11 +2,13 @@
 //! to bench data, sensor-based estimation of muscle length and force and of a 2-DOF arm's
 //! joint angles, torques and end-effector forces, offline filters and error statistics.
 
+pub mod calibration;
+pub mod export;
+pub mod filter;
 pub mod fit;
 pub mod lsq;
 pub mod polynomial;
 pub mod quality;
-pub mod table;
-pub mod export;
-pub mod calibration;
 pub mod setpoint;
+pub mod stats;
+pub mod table;
