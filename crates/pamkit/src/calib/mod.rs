@@ -1,3 +1,6 @@
 //! Calibration and estimation (thesis ch. 2–3): polynomial fits of muscle and sensor models
 //! to bench data, sensor-based estimation of muscle length and force and of a 2-DOF arm's
 //! joint angles, torques and end-effector forces, offline filters and error statistics.
+
+pub mod arm;
+pub mod arm_file;
