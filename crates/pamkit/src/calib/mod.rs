@@ -2,6 +2,8 @@
 //! to bench data, sensor-based estimation of muscle length and force and of a 2-DOF arm's
 //! joint angles, torques and end-effector forces, offline filters and error statistics.
 
+pub mod arm;
+pub mod arm_file;
 pub mod calibration;
 pub mod export;
 pub mod filter;
