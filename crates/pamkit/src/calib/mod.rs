@@ -5,6 +5,7 @@
 pub mod arm;
 pub mod arm_file;
 pub mod calibration;
+pub mod estimate;
 pub mod export;
 pub mod filter;
 pub mod fit;

@@ -2,6 +2,8 @@
 //! trusting a fit — an ill-conditioned design matrix, too few points, and parts of the data
 //! domain that are sparse or fitted poorly (the thesis' slack-muscle region, §3.2.2).
 
+use super::stats::r_squared;
+
 /// Condition number (of the equilibrated design matrix) above which a fit is flagged.
 pub const ILL_CONDITIONED: f64 = 1e8;
 
@@ -72,16 +74,7 @@ impl FitQuality {
         let n = observed.len();
         let residual: Vec<f64> = observed.iter().zip(fitted).map(|(o, f)| o - f).collect();
         let ss_res: f64 = residual.iter().map(|r| r * r).sum();
-        let mean = observed.iter().sum::<f64>() / n.max(1) as f64;
-        let ss_tot: f64 = observed.iter().map(|o| (o - mean) * (o - mean)).sum();
-        let r_squared = if ss_tot > 0.0 {
-            1.0 - ss_res / ss_tot
-        } else if ss_res <= (1e-12 * mean).powi(2) * n as f64 {
-            // A constant output reproduced to rounding.
-            1.0
-        } else {
-            0.0
-        };
+        let r_squared = r_squared(observed, fitted);
         let rmse = (ss_res / n.max(1) as f64).sqrt();
         let max_abs_error = residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
         let mut warnings = Vec::new();

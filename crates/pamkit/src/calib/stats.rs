@@ -107,8 +107,8 @@ pub fn of_magnitudes(e: impl IntoIterator<Item = f64>) -> Result<ErrorStats, Sta
 
 /// Coefficient of determination R² = 1 − SS_res/SS_tot (standard definition).
 ///
-/// Constant observations (SS_tot = 0) give 1 for a perfect prediction and 0 otherwise, as
-/// nothing is left to explain. Empty or unequal-length inputs give NaN (R² is undefined).
+/// Constant observations (SS_tot = 0) give 1 for a prediction exact to rounding (relative
+/// 1e-12) and 0 otherwise, as nothing is left to explain. Empty or unequal-length inputs give NaN (R² is undefined).
 pub fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
     if observed.is_empty() || observed.len() != predicted.len() {
         return f64::NAN;
@@ -117,7 +117,7 @@ pub fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
     let ss_tot: f64 = observed.iter().map(|y| (y - mean).powi(2)).sum();
     let ss_res: f64 = observed.iter().zip(predicted).map(|(y, p)| (y - p).powi(2)).sum();
     if ss_tot == 0.0 {
-        if ss_res == 0.0 { 1.0 } else { 0.0 }
+        if ss_res <= (1e-12 * mean).powi(2) * observed.len() as f64 { 1.0 } else { 0.0 }
     } else {
         1.0 - ss_res / ss_tot
     }
