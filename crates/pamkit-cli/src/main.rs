@@ -43,6 +43,9 @@ enum Command {
     /// Calibration: fit force, volume and sensor models to bench data; the virtual bench.
     #[command(subcommand)]
     Calib(commands::calib::CalibCommand),
+    /// Estimation from muscle sensors: the 2-DOF arm's angles, torques and forces.
+    #[command(subcommand)]
+    Estimate(commands::estimate::EstimateCommand),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Muscle(c) => commands::muscle::run(&c),
         Command::Cam(a) => commands::cam::run(&a),
         Command::Calib(c) => commands::calib::run(&c),
+        Command::Estimate(c) => commands::estimate::run(&c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,7 @@ pub mod cam;
 pub mod demo;
 pub mod design;
 pub mod dynamics;
+pub mod estimate;
 pub mod flow;
 pub mod inflate;
 pub mod model;
