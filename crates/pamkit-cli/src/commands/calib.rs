@@ -10,9 +10,10 @@ use pamkit::calib::export::{MuscleExport, actuation_with_muscle, surface_terms_c
 use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
 use pamkit::calib::polynomial::Terms;
 use pamkit::calib::quality::{FitQuality, FitWarning};
+use pamkit::calib::setpoint::pressure_for_tension;
 use pamkit::calib::table::DataTable;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
-use pamkit::units::Dimension;
+use pamkit::units::{self, Dimension};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -29,8 +30,30 @@ pub enum CalibCommand {
     /// Fit contraction and force surfaces of the two optical-sensor voltages (thesis §3.1.4,
     /// Table 3.1), one data file per muscle, and write a calibration file.
     FitSensor(FitSensorArgs),
+    /// Open-loop pressure set-points from blocked-force data: the pressure that gives a
+    /// target tension at each contraction (thesis §3.2, the 7.5 N length–pressure curves).
+    Setpoints(SetpointsArgs),
     /// Generate bench data from the virtual sensorized muscles and 2-DOF arm.
     Synth(SynthArgs),
+}
+
+/// `pamkit calib setpoints`.
+#[derive(Args)]
+pub struct SetpointsArgs {
+    /// Blocked-force CSV (pressure_<unit>, contraction_<unit>, force_<unit>).
+    pub data: PathBuf,
+    /// Tension the muscle should pull.
+    #[arg(long, default_value = "7.5 N")]
+    pub tension: String,
+    /// Contractions, comma-separated (default: 0 to the largest tested contraction in 1 mm steps).
+    #[arg(long)]
+    pub contractions: Option<String>,
+    /// Surface terms, as for fit-force (thesis §3.2: a third-order regression).
+    #[arg(long, default_value = "cubic")]
+    pub terms: String,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/setpoints")]
+    pub out: PathBuf,
 }
 
 /// `pamkit calib fit-force`.
@@ -104,6 +127,7 @@ pub fn run(cmd: &CalibCommand) -> Result<()> {
         CalibCommand::FitForce(a) => fit_force(a),
         CalibCommand::FitVolume(a) => fit_volume(a),
         CalibCommand::FitSensor(a) => fit_sensor(a),
+        CalibCommand::Setpoints(a) => setpoints(a),
         CalibCommand::Synth(a) => synth(a),
     }
 }
@@ -527,6 +551,64 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
     Ok(())
 }
 
+fn setpoints(a: &SetpointsArgs) -> Result<()> {
+    let table = read_table(&a.data)?;
+    let c = table.values("contraction", Dimension::Length)?;
+    let p = table.gauge("pressure")?;
+    let f = table.values("force", Dimension::Force)?;
+    let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
+    let fit = fit_surface(c, &p, f, &terms).with_context(|| format!("fitting {}", a.data.display()))?;
+    let tension = units::parse(&a.tension, Dimension::Force).map_err(|e| anyhow!("--tension: {e}"))?;
+    if tension <= 0.0 {
+        bail!("--tension: {:?} must be positive", a.tension);
+    }
+    let p_max = p.iter().fold(0.0f64, |m, &x| m.max(x));
+    let c_max = c.iter().fold(0.0f64, |m, &x| m.max(x));
+    let targets: Vec<f64> = match &a.contractions {
+        Some(list) => list
+            .split(',')
+            .map(|s| units::parse(s.trim(), Dimension::Length).map_err(|e| anyhow!("--contractions: {e}")))
+            .collect::<Result<_>>()?,
+        None => (0..=(c_max * 1e3).floor() as usize).map(|k| k as f64 * 1e-3).collect(),
+    };
+    let mut csv = Csv::new(&["contraction_mm", "pressure_kPa"]);
+    let mut curve = Vec::new();
+    let mut text = format!(
+        "pressure for {tension:.2} N (fit of {} within the tested 0–{:.1} kPa)\ncontraction (mm)  pressure (kPa gauge)\n",
+        a.data.display(),
+        p_max * 1e-3
+    );
+    for &cc in &targets {
+        match pressure_for_tension(&fit.polynomial, cc, tension, p_max) {
+            Ok(pp) => {
+                csv.push(vec![cc * 1e3, pp * 1e-3]);
+                curve.push((cc * 1e3, pp * 1e-3));
+                let _ = writeln!(text, "{:>16.2}  {:>20.2}", cc * 1e3, pp * 1e-3);
+            }
+            Err(e) => {
+                csv.push(vec![cc * 1e3, f64::NAN]);
+                let _ = writeln!(text, "{:>16.2}  none: {e}", cc * 1e3);
+            }
+        }
+    }
+    if curve.is_empty() {
+        bail!("no contraction in the list can pull {tension:.2} N within the tested pressures (0–{:.1} kPa)", p_max * 1e-3);
+    }
+    csv.write(&a.out.join("setpoints.csv"))?;
+    let svg = LinePlot::new(
+        &format!("Pressure for {tension:.2} N tension"),
+        "contraction (mm)",
+        "pressure (kPa gauge)",
+    )
+    .series(Series::new("set-point", curve).style(LineStyle::LineAndMarkers))
+    .legend(LegendPos::Best)
+    .to_svg();
+    write_atomic(&a.out.join("setpoints.svg"), svg.as_bytes())?;
+    print!("{text}");
+    println!("wrote {}: setpoints.csv, setpoints.svg", a.out.display());
+    Ok(())
+}
+
 fn synth(_a: &SynthArgs) -> Result<()> {
     bail!("the virtual bench is not part of this build")
 }
@@ -534,6 +616,106 @@ fn synth(_a: &SynthArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("pamkit-calib-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn fit_volume_writes_an_actuation_file_the_simulator_loads() {
+        let dir = temp_dir("volume");
+        let mut text = String::from("contraction_cm,volume_cm3\n");
+        for k in 0..=35 {
+            let c = k as f64 * 0.2;
+            text += &format!("{c},{}\n", 42.43 + 31.41 * c - 3.25 * c * c + 0.13 * c * c * c);
+        }
+        std::fs::write(dir.join("v.csv"), text).unwrap();
+        fit_volume(&FitVolumeArgs {
+            data: dir.join("v.csv"),
+            degree: 3,
+            actuation: None,
+            out: dir.join("out"),
+        })
+        .unwrap();
+        let a = pamkit::description::actuation::load_actuation_file(&dir.join("out/actuation.toml")).unwrap();
+        let reference = pamkit::muscle::MuscleVolume::mesh_table_4_1();
+        for c in [0.0, 0.013, 0.05, 0.07] {
+            let got = a.actuators[0].muscle.volume.volume(c).0;
+            assert!((got / reference.volume(c).0 - 1.0).abs() < 1e-9, "{c}: {got}");
+        }
+        for f in ["volume_fit.json", "volume_fit.csv", "volume_fit.svg", "volume_residuals.svg"] {
+            assert!(dir.join("out").join(f).exists(), "{f}");
+        }
+    }
+
+    #[test]
+    fn fit_force_and_setpoints_reproduce_an_exact_surface() {
+        let dir = temp_dir("force");
+        // F = 2.2 N/kPa·p − 10 N/mm·c·(1 + p/100 kPa)/2 (within the cubic term set).
+        let law = |p: f64, c: f64| 2.2 * p - 5.0 * c * (1.0 + p / 100.0);
+        let mut text = String::from("pressure_kPa,contraction_mm,force_N\n");
+        for p in (5..=55).step_by(5) {
+            for c in 0..=30 {
+                text += &format!("{p},{c},{}\n", law(p as f64, c as f64));
+            }
+        }
+        std::fs::write(dir.join("bf.csv"), text).unwrap();
+        fit_force(&FitForceArgs {
+            data: dir.join("bf.csv"),
+            terms: "cubic".into(),
+            actuation: None,
+            out: dir.join("out"),
+        })
+        .unwrap();
+        let a = pamkit::description::actuation::load_actuation_file(&dir.join("out/actuation.toml")).unwrap();
+        use pamkit::muscle::ForceModel;
+        let m = &a.actuators[2].muscle.force;
+        for (p, c) in [(10.0, 3.0), (40.0, 12.0), (55.0, 10.0)] {
+            let got = m.eval(p * 1e3, c * 1e-3).force;
+            assert!((got / law(p, c) - 1.0).abs() < 1e-9, "{p} kPa {c} mm: {got}");
+        }
+        setpoints(&SetpointsArgs {
+            data: dir.join("bf.csv"),
+            tension: "7.5 N".into(),
+            contractions: Some("5 mm, 17.5 mm".into()),
+            terms: "cubic".into(),
+            out: dir.join("sp"),
+        })
+        .unwrap();
+        let sp = std::fs::read_to_string(dir.join("sp/setpoints.csv")).unwrap();
+        let rows: Vec<Vec<f64>> =
+            sp.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        // 7.5 = 2.2p − 25(1 + p/100) → p = 32.5/1.95 kPa; at 17.5 mm it would need 71.7 kPa,
+        // beyond the tested 55 kPa, so there is no set-point.
+        assert!((rows[0][1] - 32.5 / 1.95).abs() < 1e-6, "{sp}");
+        assert!(rows[1][1].is_nan(), "{sp}");
+    }
+
+    #[test]
+    fn malformed_data_fails_with_line_and_column() {
+        let dir = temp_dir("bad");
+        let cases = [
+            ("pressure_kPa,force_N\n5,1\n", "missing column \"contraction_<unit>\""),
+            ("pressure_kPa,contraction_mm,force_N\n5,1,2\n5,x,2\n", ":3:2:"),
+            ("pressure_kPa,contraction_furlong,force_N\n5,1,2\n", ":1:2:"),
+        ];
+        for (k, (text, want)) in cases.iter().enumerate() {
+            let f = dir.join(format!("bad{k}.csv"));
+            std::fs::write(&f, text).unwrap();
+            let e = fit_force(&FitForceArgs {
+                data: f.clone(),
+                terms: "cubic".into(),
+                actuation: None,
+                out: dir.join("out"),
+            })
+            .unwrap_err();
+            let msg = format!("{e:#}");
+            assert!(msg.contains(want) && msg.contains(&f.display().to_string()), "{msg}");
+        }
+    }
 
     #[test]
     fn muscle_names_from_file_names() {
