@@ -145,7 +145,10 @@ fn base_actuation(path: &Option<PathBuf>) -> Result<(String, String)> {
             std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
             p.display().to_string(),
         )),
-        None => Ok((JUMPING_ROBOT_ACTUATION.to_string(), "models/jumping_robot.toml (built in)".into())),
+        None => Ok((
+            JUMPING_ROBOT_ACTUATION.to_string(),
+            "models/jumping_robot.toml (built in)".into(),
+        )),
     }
 }
 
@@ -278,7 +281,13 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
         },
     )?;
     write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
-    let mut csv = Csv::new(&["pressure_kPa", "contraction_mm", "force_N", "fitted_force_N", "residual_N"]);
+    let mut csv = Csv::new(&[
+        "pressure_kPa",
+        "contraction_mm",
+        "force_N",
+        "fitted_force_N",
+        "residual_N",
+    ]);
     for i in 0..c.len() {
         let model = fit.polynomial.eval(c[i], p[i]);
         csv.push(vec![p[i] * 1e-3, c[i] * 1e3, f[i], model, f[i] - model]);
@@ -298,8 +307,15 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
     write_atomic(&a.out.join("force_fit.svg"), force_plot(&fit, c, &p, f).as_bytes())?;
     write_atomic(
         &a.out.join("force_residuals.svg"),
-        residual_plot("Force fit residuals", "contraction (mm)", "residual (N)", c, 1e3, &fit_residuals(&fit, c, &p, f))
-            .as_bytes(),
+        residual_plot(
+            "Force fit residuals",
+            "contraction (mm)",
+            "residual (N)",
+            c,
+            1e3,
+            &fit_residuals(&fit, c, &p, f),
+        )
+        .as_bytes(),
     )?;
     print!("{}", metrics_text("force surface", q, &axes, &out_axis));
     println!(
@@ -315,7 +331,9 @@ fn fit_residuals(fit: &SurfaceFit, x: &[f64], y: &[f64], z: &[f64]) -> Vec<f64> 
 
 fn residual_plot(title: &str, x_label: &str, y_label: &str, x: &[f64], x_scale: f64, r: &[f64]) -> String {
     let pts: Vec<(f64, f64)> = x.iter().zip(r).map(|(a, b)| (a * x_scale, *b)).collect();
-    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.0), h.max(p.0)));
+    let (lo, hi) = pts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.0), h.max(p.0)));
     LinePlot::new(title, x_label, y_label)
         .series(Series::new("residual", thin(pts, 3000)).style(LineStyle::Markers))
         .series(Series::new("", vec![(lo, 0.0), (hi, 0.0)]).style(LineStyle::Dashed))
@@ -325,8 +343,12 @@ fn residual_plot(title: &str, x_label: &str, y_label: &str, x: &[f64], x_scale: 
 
 fn force_plot(fit: &SurfaceFit, c: &[f64], p: &[f64], f: &[f64]) -> String {
     let lv = levels(p, 1e3, 8);
-    let mut plot = LinePlot::new("Blocked force: data and fitted surface", "contraction (mm)", "force (N)")
-        .legend(LegendPos::OutsideRight);
+    let mut plot = LinePlot::new(
+        "Blocked force: data and fitted surface",
+        "contraction (mm)",
+        "force (N)",
+    )
+    .legend(LegendPos::OutsideRight);
     let c_max = c.iter().fold(0.0f64, |m, &x| m.max(x));
     for &level in &lv {
         let near: Vec<usize> = (0..c.len()).filter(|&i| (p[i] - level).abs() <= 0.5e3).collect();
@@ -380,10 +402,19 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
         },
     )?;
     write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
-    let residual: Vec<f64> = c.iter().zip(v).map(|(&x, &y)| (y - fit.polynomial.eval(x)) * 1e6).collect();
+    let residual: Vec<f64> = c
+        .iter()
+        .zip(v)
+        .map(|(&x, &y)| (y - fit.polynomial.eval(x)) * 1e6)
+        .collect();
     let mut csv = Csv::new(&["contraction_cm", "volume_cm3", "fitted_volume_cm3", "residual_cm3"]);
     for i in 0..c.len() {
-        csv.push(vec![c[i] * 100.0, v[i] * 1e6, fit.polynomial.eval(c[i]) * 1e6, residual[i]]);
+        csv.push(vec![
+            c[i] * 100.0,
+            v[i] * 1e6,
+            fit.polynomial.eval(c[i]) * 1e6,
+            residual[i],
+        ]);
     }
     csv.write(&a.out.join("volume_fit.csv"))?;
     write_json(
@@ -405,15 +436,27 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
             (x * 100.0, fit.polynomial.eval(x) * 1e6)
         })
         .collect();
-    let svg = LinePlot::new("Muscle volume: data and fitted polynomial", "contraction (cm)", "volume (cm³)")
-        .series(Series::new("data", thin(data, 3000)).style(LineStyle::Markers))
-        .series(Series::new(&format!("degree-{} fit", a.degree), curve))
-        .legend(LegendPos::Best)
-        .to_svg();
+    let svg = LinePlot::new(
+        "Muscle volume: data and fitted polynomial",
+        "contraction (cm)",
+        "volume (cm³)",
+    )
+    .series(Series::new("data", thin(data, 3000)).style(LineStyle::Markers))
+    .series(Series::new(&format!("degree-{} fit", a.degree), curve))
+    .legend(LegendPos::Best)
+    .to_svg();
     write_atomic(&a.out.join("volume_fit.svg"), svg.as_bytes())?;
     write_atomic(
         &a.out.join("volume_residuals.svg"),
-        residual_plot("Volume fit residuals", "contraction (cm)", "residual (cm³)", c, 100.0, &residual).as_bytes(),
+        residual_plot(
+            "Volume fit residuals",
+            "contraction (cm)",
+            "residual (cm³)",
+            c,
+            100.0,
+            &residual,
+        )
+        .as_bytes(),
     )?;
     print!("{}", metrics_text("volume curve", q, &axes, &out_axis));
     println!(
@@ -425,7 +468,10 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
 
 /// "muscle3_blocked_force" → "m3"; "left_biceps.csv" → "left".
 fn default_muscle_name(path: &Path) -> String {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let first = stem.split('_').next().unwrap_or(&stem).to_string();
     match first.strip_prefix("muscle") {
         Some(k) if !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()) => format!("m{k}"),
@@ -441,7 +487,11 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
     if names.len() != a.data.len() {
         bail!("--names: {} names for {} data files", names.len(), a.data.len());
     }
-    if let Some(n) = names.iter().enumerate().find_map(|(i, n)| names[..i].contains(n).then_some(n)) {
+    if let Some(n) = names
+        .iter()
+        .enumerate()
+        .find_map(|(i, n)| names[..i].contains(n).then_some(n))
+    {
         bail!("muscle name \"{n}\" is used twice: give distinct names with --names");
     }
     let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
@@ -470,11 +520,16 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         },
     );
     let mut entries = Vec::new();
-    let mut report = String::from("Table 3.1 — surface fit metrics\nmuscle   length R²   RMSE (mm)   force R²   RMSE (N)\n");
+    let mut report =
+        String::from("Table 3.1 — surface fit metrics\nmuscle   length R²   RMSE (mm)   force R²   RMSE (N)\n");
     let mut warnings = String::new();
     let mut json_muscles = Vec::new();
     let (mut parity_c, mut parity_f) = (
-        LinePlot::new("Contraction from the optical sensors", "measured contraction (mm)", "fitted (mm)"),
+        LinePlot::new(
+            "Contraction from the optical sensors",
+            "measured contraction (mm)",
+            "fitted (mm)",
+        ),
         LinePlot::new("Force from the optical sensors", "measured force (N)", "fitted (N)"),
     );
     let (mut cmax, mut fmax) = (0.0f64, 0.0f64);
@@ -484,7 +539,8 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         let pv = t.values("pressure_sensor", Dimension::Voltage)?;
         let c = t.values("contraction", Dimension::Length)?;
         let f = t.values("force", Dimension::Force)?;
-        let cfit = fit_surface(lv, pv, c, &terms).with_context(|| format!("fitting contraction in {}", path.display()))?;
+        let cfit =
+            fit_surface(lv, pv, c, &terms).with_context(|| format!("fitting contraction in {}", path.display()))?;
         let ffit = fit_surface(lv, pv, f, &terms).with_context(|| format!("fitting force in {}", path.display()))?;
         let (qc, qf) = (&cfit.quality, &ffit.quality);
         let _ = writeln!(
@@ -497,7 +553,11 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         );
         for (label, q, out) in [("contraction", qc, &len_axis), ("force", qf, &force_axis)] {
             for w in &q.warnings {
-                let _ = writeln!(warnings, "  warning ({name}, {label}): {}", describe_warning(w, &axes, out));
+                let _ = writeln!(
+                    warnings,
+                    "  warning ({name}, {label}): {}",
+                    describe_warning(w, &axes, out)
+                );
             }
         }
         json_muscles.push(json!({
@@ -506,8 +566,12 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
             "contraction": metrics_json(qc, &axes, &len_axis),
             "force": metrics_json(qf, &axes, &force_axis),
         }));
-        let pc: Vec<(f64, f64)> = (0..c.len()).map(|i| (c[i] * 1e3, cfit.polynomial.eval(lv[i], pv[i]) * 1e3)).collect();
-        let pf: Vec<(f64, f64)> = (0..f.len()).map(|i| (f[i], ffit.polynomial.eval(lv[i], pv[i]))).collect();
+        let pc: Vec<(f64, f64)> = (0..c.len())
+            .map(|i| (c[i] * 1e3, cfit.polynomial.eval(lv[i], pv[i]) * 1e3))
+            .collect();
+        let pf: Vec<(f64, f64)> = (0..f.len())
+            .map(|i| (f[i], ffit.polynomial.eval(lv[i], pv[i])))
+            .collect();
         cmax = c.iter().fold(cmax, |m, &x| m.max(x * 1e3));
         fmax = f.iter().fold(fmax, |m, &x| m.max(x));
         parity_c = parity_c.series(Series::new(name, thin(pc, 1500)).style(LineStyle::Markers));
@@ -539,7 +603,10 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         .series(Series::new("y = x", vec![(0.0, 0.0), (fmax, fmax)]).style(LineStyle::Dashed))
         .legend(LegendPos::TopLeft);
     write_atomic(&a.out.join("calibration.toml"), write_calibration(&entries).as_bytes())?;
-    write_json(&a.out.join("sensor_fit.json"), &json!({ "terms": a.terms, "muscles": json_muscles }))?;
+    write_json(
+        &a.out.join("sensor_fit.json"),
+        &json!({ "terms": a.terms, "muscles": json_muscles }),
+    )?;
     write_atomic(&a.out.join("fit_metrics.txt"), report.as_bytes())?;
     write_atomic(&a.out.join("contraction_parity.svg"), parity_c.to_svg().as_bytes())?;
     write_atomic(&a.out.join("force_parity.svg"), parity_f.to_svg().as_bytes())?;
@@ -592,7 +659,10 @@ fn setpoints(a: &SetpointsArgs) -> Result<()> {
         }
     }
     if curve.is_empty() {
-        bail!("no contraction in the list can pull {tension:.2} N within the tested pressures (0–{:.1} kPa)", p_max * 1e-3);
+        bail!(
+            "no contraction in the list can pull {tension:.2} N within the tested pressures (0–{:.1} kPa)",
+            p_max * 1e-3
+        );
     }
     csv.write(&a.out.join("setpoints.csv"))?;
     let svg = LinePlot::new(
@@ -646,7 +716,12 @@ mod tests {
             let got = a.actuators[0].muscle.volume.volume(c).0;
             assert!((got / reference.volume(c).0 - 1.0).abs() < 1e-9, "{c}: {got}");
         }
-        for f in ["volume_fit.json", "volume_fit.csv", "volume_fit.svg", "volume_residuals.svg"] {
+        for f in [
+            "volume_fit.json",
+            "volume_fit.csv",
+            "volume_fit.svg",
+            "volume_residuals.svg",
+        ] {
             assert!(dir.join("out").join(f).exists(), "{f}");
         }
     }
@@ -686,8 +761,11 @@ mod tests {
         })
         .unwrap();
         let sp = std::fs::read_to_string(dir.join("sp/setpoints.csv")).unwrap();
-        let rows: Vec<Vec<f64>> =
-            sp.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        let rows: Vec<Vec<f64>> = sp
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
         // 7.5 = 2.2p − 25(1 + p/100) → p = 32.5/1.95 kPa; at 17.5 mm it would need 71.7 kPa,
         // beyond the tested 55 kPa, so there is no set-point.
         assert!((rows[0][1] - 32.5 / 1.95).abs() < 1e-6, "{sp}");

@@ -90,7 +90,8 @@ fn arm(a: &ArmArgs) -> Result<()> {
     let mut force_table = String::from(
         "Table 3.3 — torque (N·m) and force (N) error\nlog                          τ1 max  τ1 avg  τ2 max  τ2 avg  fx max  fx avg  fy max  fy avg\n",
     );
-    let mut angle_table = String::from("Joint angle error (deg)\nlog                          q1 max  q1 avg  q2 max  q2 avg\n");
+    let mut angle_table =
+        String::from("Joint angle error (deg)\nlog                          q1 max  q1 avg  q2 max  q2 avg\n");
     let mut any_force = false;
     let mut summary = Vec::new();
     for path in &a.logs {
@@ -98,7 +99,10 @@ fn arm(a: &ArmArgs) -> Result<()> {
         let log = ArmLog::from_table(&table, &arm)?;
         let est = estimate_arm(&arm, &cals, &log, &opt).with_context(|| format!("estimating {}", path.display()))?;
         let errs = error_statistics(&est, &log);
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "log".into());
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "log".into());
         write_outputs(a, &stem, &log, &est)?;
         if !est.singular_samples.is_empty() {
             eprintln!(
@@ -108,7 +112,9 @@ fn arm(a: &ArmArgs) -> Result<()> {
             );
         }
         let cell = |s: &Option<ErrorStats>, scale: f64| -> (String, String) {
-            s.map_or(("—".into(), "—".into()), |s| (format!("{:.3}", s.max * scale), format!("{:.3}", s.mean * scale)))
+            s.map_or(("—".into(), "—".into()), |s| {
+                (format!("{:.3}", s.max * scale), format!("{:.3}", s.mean * scale))
+            })
         };
         if let Some(p) = errs.position {
             let _ = writeln!(
@@ -125,8 +131,10 @@ fn arm(a: &ArmArgs) -> Result<()> {
         }
         if est.true_force.is_some() && has_contact(&log) {
             any_force = true;
-            let c: Vec<(String, String)> =
-                [&errs.torque[0], &errs.torque[1], &errs.force[0], &errs.force[1]].iter().map(|s| cell(s, 1.0)).collect();
+            let c: Vec<(String, String)> = [&errs.torque[0], &errs.torque[1], &errs.force[0], &errs.force[1]]
+                .iter()
+                .map(|s| cell(s, 1.0))
+                .collect();
             let _ = writeln!(
                 force_table,
                 "{stem:<28} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
@@ -141,10 +149,17 @@ fn arm(a: &ArmArgs) -> Result<()> {
     if any_force {
         text.push('\n');
         text.push_str(&force_table);
-        let _ = writeln!(text, "(torques and forces smoothed by a ±{}-sample moving average, as thesis §3.2.2)", a.smooth);
+        let _ = writeln!(
+            text,
+            "(torques and forces smoothed by a ±{}-sample moving average, as thesis §3.2.2)",
+            a.smooth
+        );
     }
     write_atomic(&a.out.join("errors.txt"), text.as_bytes())?;
-    write_json(&a.out.join("errors.json"), &json!({ "calibration": a.calibration.display().to_string(), "logs": summary }))?;
+    write_json(
+        &a.out.join("errors.json"),
+        &json!({ "calibration": a.calibration.display().to_string(), "logs": summary }),
+    )?;
     print!("{text}");
     println!(
         "wrote {}: errors.txt, errors.json and per log <log>_estimates.csv, <log>_path.svg, <log>_angles.svg (+ <log>_forces.svg with F/T data)",
@@ -155,12 +170,16 @@ fn arm(a: &ArmArgs) -> Result<()> {
 
 /// Whether the F/T sensor ever reads a force (a log without contact has no force truth to compare).
 fn has_contact(log: &ArmLog) -> bool {
-    log.force.as_ref().is_some_and(|f| f[0].iter().chain(&f[1]).any(|v| v.abs() > 0.05))
+    log.force
+        .as_ref()
+        .is_some_and(|f| f[0].iter().chain(&f[1]).any(|v| v.abs() > 0.05))
 }
 
 fn stats_json(s: &Option<ErrorStats>, scale: f64) -> serde_json::Value {
     match s {
-        Some(s) => json!({"max": s.max * scale, "mean": s.mean * scale, "std_dev": s.std_dev * scale, "rmse": s.rmse * scale}),
+        Some(s) => {
+            json!({"max": s.max * scale, "mean": s.mean * scale, "std_dev": s.std_dev * scale, "rmse": s.rmse * scale})
+        }
         None => serde_json::Value::Null,
     }
 }
@@ -246,13 +265,20 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
     }
     csv.write(&a.out.join(format!("{stem}_estimates.csv")))?;
     let idx = every(log.len(), 4000);
-    let xy = |v: &[[f64; 2]]| idx.iter().map(|&i| (v[i][0] * 100.0, v[i][1] * 100.0)).collect::<Vec<_>>();
+    let xy = |v: &[[f64; 2]]| {
+        idx.iter()
+            .map(|&i| (v[i][0] * 100.0, v[i][1] * 100.0))
+            .collect::<Vec<_>>()
+    };
     let mut path = LinePlot::new(&format!("End-effector position — {stem}"), "x (cm)", "y (cm)")
         .series(Series::new("estimated", xy(&est.position)).style(LineStyle::Markers));
     if let Some(t) = &est.true_position {
         path = path.series(Series::new("true (encoders)", xy(t)).style(LineStyle::Markers));
     }
-    write_atomic(&a.out.join(format!("{stem}_path.svg")), path.legend(LegendPos::Best).to_svg().as_bytes())?;
+    write_atomic(
+        &a.out.join(format!("{stem}_path.svg")),
+        path.legend(LegendPos::Best).to_svg().as_bytes(),
+    )?;
     // Time series: the trials laid end to end on a sample-time axis.
     let t0 = log.time.first().copied().unwrap_or(0.0);
     let mut clock = Vec::with_capacity(log.len());
@@ -260,7 +286,11 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
     for i in 0..log.len() {
         if i > 0 {
             let dt = log.time[i] - log.time[i - 1];
-            acc += if log.trial[i] == log.trial[i - 1] && dt > 0.0 { dt } else { 0.01 };
+            acc += if log.trial[i] == log.trial[i - 1] && dt > 0.0 {
+                dt
+            } else {
+                0.01
+            };
         }
         clock.push(acc + t0);
     }
@@ -275,7 +305,10 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
             .series(series(t, 0, deg, "q1 encoder", LineStyle::Dashed))
             .series(series(t, 1, deg, "q2 encoder", LineStyle::Dashed));
     }
-    write_atomic(&a.out.join(format!("{stem}_angles.svg")), angles.legend(LegendPos::OutsideRight).to_svg().as_bytes())?;
+    write_atomic(
+        &a.out.join(format!("{stem}_angles.svg")),
+        angles.legend(LegendPos::OutsideRight).to_svg().as_bytes(),
+    )?;
     if let (Some(tf), true) = (&est.true_force, has_contact(log)) {
         let forces = LinePlot::new(&format!("End-effector force — {stem}"), "time (s)", "force (N)")
             .series(series(&est.force, 0, 1.0, "fx estimated", LineStyle::Solid))
