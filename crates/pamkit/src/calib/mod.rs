@@ -4,3 +4,4 @@
 
 pub mod arm;
 pub mod arm_file;
+pub mod bench;
