@@ -71,6 +71,7 @@ pub fn ellipse_trial(arm: &Arm2Dof, speed: f64, laps: usize) -> Vec<Step> {
             setpoints: command(x),
             contact: false,
             point: 0,
+            logged: true,
         });
     }
     let n_table = 20_000;
@@ -86,6 +87,7 @@ pub fn ellipse_trial(arm: &Arm2Dof, speed: f64, laps: usize) -> Vec<Step> {
             setpoints: command(ellipse_point(theta)),
             contact: false,
             point: 0,
+            logged: true,
         });
     }
     steps

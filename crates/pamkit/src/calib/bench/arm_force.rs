@@ -169,6 +169,7 @@ pub fn force_trial(arm: &Arm2Dof, loc: &ForceLocation, experiment: ForceExperime
             setpoints: pressures_for_pose(arm, q),
             contact: false,
             point: 0,
+            logged: true,
         });
     }
     steps.extend(hold(contact, FORCE_SETTLE_S, false, 0));
@@ -188,6 +189,7 @@ pub fn force_trial(arm: &Arm2Dof, loc: &ForceLocation, experiment: ForceExperime
             setpoints,
             contact: true,
             point: 0,
+            logged: true,
         });
     }
     steps

@@ -1,5 +1,7 @@
 //! Static position experiment (thesis §3.2.1): 16 end-effector points across the workspace,
-//! 10 trials, each point commanded open loop, given 5 s to settle, then held.
+//! 10 trials, each point commanded open loop, given 5 s to settle, then held. As for the
+//! nominal window (thesis §3.2 "Arm initialization": settle 5 s, then record 5 s), only the
+//! holds are logged; `time_s` keeps the true trial time, so it jumps over each settle.
 
 use super::arm_log::ArmLog;
 use super::arm_trial::{Step, hold, run_trials};
@@ -14,8 +16,8 @@ use rand_chacha::ChaCha8Rng;
 pub const STATIC_TRIALS: usize = 10;
 /// Settling time per point, s (thesis §3.2.1).
 pub const STATIC_SETTLE_S: f64 = 5.0;
-/// Hold after settling, s (chosen: the measurement window; the arm is static by then).
-pub const STATIC_HOLD_S: f64 = 1.0;
+/// Logged hold after settling, s (chosen: the measurement window; the arm is static by then).
+pub const STATIC_HOLD_S: f64 = 2.0;
 /// Joint offsets from nominal of the 4 × 4 grid of points, deg (chosen: the centres of four
 /// equal bins across the ±45° range, so the points spread over the workspace).
 pub const STATIC_GRID_DEG: [f64; 4] = [-33.75, -11.25, 11.25, 33.75];
@@ -37,16 +39,14 @@ pub fn static_targets(arm: &Arm2Dof) -> Vec<[f64; 2]> {
 }
 
 /// Virtual bench: one trial's script: the nominal window (point 0), then each point's
-/// setpoints held for settle + hold (points 1–16).
+/// setpoints held for the settle (unlogged) and the hold (logged, points 1–16).
 pub fn static_trial(arm: &Arm2Dof) -> Vec<Step> {
     let mut steps = hold(pressures_for_pose(arm, arm.nominal_angles), BASELINE_WINDOW_S, false, 0);
     for (i, q) in static_targets(arm).iter().enumerate() {
-        steps.extend(hold(
-            pressures_for_pose(arm, *q),
-            STATIC_SETTLE_S + STATIC_HOLD_S,
-            false,
-            i + 1,
-        ));
+        let p = pressures_for_pose(arm, *q);
+        let settle = hold(p, STATIC_SETTLE_S, false, i + 1);
+        steps.extend(settle.into_iter().map(|s| Step { logged: false, ..s }));
+        steps.extend(hold(p, STATIC_HOLD_S, false, i + 1));
     }
     steps
 }
@@ -64,7 +64,8 @@ pub fn arm_static_points(noise: &Noise, rng: &mut ChaCha8Rng) -> Dataset {
             "Virtual 2-DOF arm (thesis §3.2.1 static position experiment): {STATIC_TRIALS} trials; each starts with a \
              {BASELINE_WINDOW_S}-s window at the nominal pose (point 0), then 16 joint-grid points (offsets \
              {STATIC_GRID_DEG:?} deg per joint) commanded open loop (nominal-model pressures for 7.5 N), each \
-             {STATIC_SETTLE_S} s settle + {STATIC_HOLD_S} s hold. 100 Hz; encoders are ground truth; fx/fy zero (no contact)."
+             {STATIC_SETTLE_S} s settle (not logged; time_s jumps over it) then {STATIC_HOLD_S} s hold (logged). 100 Hz; \
+             encoders are ground truth; fx/fy zero (no contact)."
         ),
         noise.logger_decimals,
     )

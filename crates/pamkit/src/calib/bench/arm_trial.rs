@@ -17,6 +17,8 @@ pub struct Step {
     pub contact: bool,
     /// Static-point index (0 in the nominal window).
     pub point: usize,
+    /// Whether the sample is written to the log (the rig runs either way).
+    pub logged: bool,
 }
 
 /// Linear interpolation between setpoint sets, `s` in [0, 1].
@@ -30,7 +32,7 @@ pub(crate) fn smoothstep(s: f64) -> f64 {
     s * s * (3.0 - 2.0 * s)
 }
 
-/// `n` samples holding `setpoints`.
+/// Logged samples holding `setpoints` for `duration_s`.
 pub(crate) fn hold(setpoints: [f64; 4], duration_s: f64, contact: bool, point: usize) -> Vec<Step> {
     let n = (duration_s * SAMPLE_HZ).round() as usize;
     vec![
@@ -38,13 +40,14 @@ pub(crate) fn hold(setpoints: [f64; 4], duration_s: f64, contact: bool, point: u
             setpoints,
             contact,
             point,
+            logged: true,
         };
         n
     ]
 }
 
-/// Play `trials` on a fresh rig (one campaign), logging every sample; `observe` sees each
-/// sample's truth and reading.
+/// Play `trials` on a fresh rig (one campaign), logging the logged samples at their trial
+/// time; `observe` sees each logged sample's truth and reading.
 pub(crate) fn run_trials(
     noise: &Noise,
     rng: &mut ChaCha8Rng,
@@ -61,9 +64,11 @@ pub(crate) fn run_trials(
             held = if step.contact { held.or(Some(rig.q())) } else { None };
             let mechanics = held.map_or(Mechanics::Free, Mechanics::Fixed);
             let truth = rig.step(step.setpoints, mechanics, rng);
-            let reading = rig.read(&truth, rng);
-            log.push(k as f64 / SAMPLE_HZ, i + 1, step.point, &reading);
-            observe(&truth, &reading);
+            if step.logged {
+                let reading = rig.read(&truth, rng);
+                log.push(k as f64 / SAMPLE_HZ, i + 1, step.point, &reading);
+                observe(&truth, &reading);
+            }
         }
     }
     log

@@ -1,6 +1,7 @@
 //! Whole-bench checks: determinism, shapes, sizes.
 
 use super::*;
+use crate::calib::arm::Arm2Dof;
 
 #[test]
 fn datasets_have_their_contract_columns() {
@@ -171,4 +172,249 @@ fn arm_estimates_land_in_the_thesis_range() {
             assert!(force > 0.02 && force < 1.0, "{}: force error {force} N", d.file_stem);
         }
     }
+}
+
+#[test]
+fn same_seed_same_data_other_seed_other_data() {
+    let (a, b, c) = (synthesize_all(5), synthesize_all(5), synthesize_all(6));
+    assert_eq!(a, b);
+    assert_eq!(a.len(), c.len());
+    for (x, y) in a.iter().zip(&c) {
+        assert_eq!(x.file_stem, y.file_stem);
+        assert_ne!(x.columns, y.columns, "{} ignores the seed", x.file_stem);
+    }
+}
+
+#[test]
+fn file_sizes_stay_modest() {
+    // CSV bytes as a plain writer would print the logged (rounded) values.
+    let mut total = 0usize;
+    for d in synthesize_all(1) {
+        let mut bytes = d.columns.iter().map(|c| c.header.len() + 1).sum::<usize>();
+        for r in 0..d.rows() {
+            bytes += d
+                .columns
+                .iter()
+                .map(|c| c.values[r].to_string().len() + 1)
+                .sum::<usize>();
+        }
+        println!("{}: {} rows, {:.2} MB", d.file_stem, d.rows(), bytes as f64 / 1e6);
+        total += bytes;
+    }
+    println!("total {:.1} MB", total as f64 / 1e6);
+    assert!(total < 30_000_000);
+}
+
+/// Every sample of a noise-free run: the encoders equal the independently solved joint
+/// equilibrium (free motion) and the Nano17 equals (Jᵀ)⁻¹τ with τ from the true muscles.
+fn check_noise_free(observe_run: impl FnOnce(&mut dyn FnMut(&rig::Truth, &rig::Reading))) -> (usize, usize) {
+    let arm = arm();
+    let muscles = muscle::BenchMuscle::four();
+    let (mut free, mut contact) = (0, 0);
+    observe_run(&mut |t, r| {
+        assert_eq!(r.encoder, t.q, "unquantised encoders are the true angles");
+        let inflated: Vec<muscle::Inflated> = (0..4).map(|m| muscles[m].inflated(t.p_gauge[m])).collect();
+        let tau: [f64; 2] = std::array::from_fn(|j| {
+            let c = arm.muscle_contractions(j, t.q[j]).unwrap();
+            Arm2Dof::joint_torque(
+                inflated[2 * j].force(c[0]),
+                inflated[2 * j + 1].force(c[1]),
+                arm.pulley_radius[j],
+            )
+        });
+        match t.f_ee {
+            None => {
+                free += 1;
+                assert_eq!(r.force, [0.0; 2]);
+                for j in 0..2 {
+                    assert!(
+                        tau[j].abs() < 1e-9,
+                        "free joint {} out of balance by {} N·m",
+                        j + 1,
+                        tau[j]
+                    );
+                    let q = equilibrium::joint_equilibrium(&arm, j, [&inflated[2 * j], &inflated[2 * j + 1]], 0.0, 0.0);
+                    let (g, dg) =
+                        equilibrium::torque_residual(&arm, j, [&inflated[2 * j], &inflated[2 * j + 1]], 0.0, q);
+                    // Two roots of a monotone residual agree to within |g|/|g'|.
+                    assert!(g.abs() < 1e-9 && (q - t.q[j]).abs() < 1e-9 + 1e-9 / dg.abs().max(1e-12));
+                }
+            }
+            Some(f) => {
+                contact += 1;
+                let expect = arm.end_effector_force(t.q, tau).unwrap();
+                assert!((f[0] - expect[0]).abs() < 1e-12 && (f[1] - expect[1]).abs() < 1e-12);
+                assert_eq!(r.force, f);
+                let j = arm.jacobian(t.q);
+                for k in 0..2 {
+                    assert!((j[0][k] * f[0] + j[1][k] * f[1] - tau[k]).abs() < 1e-12);
+                }
+            }
+        }
+    });
+    (free, contact)
+}
+
+#[test]
+fn noise_free_static_points_sit_at_the_equilibrium() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (free, contact) = check_noise_free(|obs| {
+        arm_static::run(&Noise::none(), &mut rng, obs);
+    });
+    assert_eq!((free, contact), (arm_static::STATIC_TRIALS * (500 + 16 * 200), 0));
+}
+
+#[test]
+fn noise_free_force_tests_read_the_true_end_effector_force() {
+    for exp in [ForceExperiment::CommandedDisplacement, ForceExperiment::FixedAntagonist] {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (free, contact) = check_noise_free(|obs| {
+            arm_force::run(exp, &Noise::none(), &mut rng, obs);
+        });
+        assert_eq!(contact, 12 * 2000);
+        assert_eq!(free, 12 * 800);
+    }
+}
+
+#[test]
+fn noise_free_ellipse_follows_the_equilibrium() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (free, contact) = check_noise_free(|obs| {
+        arm_ellipse::run(EllipseSpeed::Fast, &Noise::none(), &mut rng, obs);
+    });
+    assert!(free > 10_000 && contact == 0);
+}
+
+#[test]
+fn antagonists_go_slack_only_under_commanded_displacement() {
+    // Thesis §3.2.2: experiment 1 lets the antagonist go slack; experiment 2 keeps it taut.
+    for (exp, expect_slack) in [
+        (ForceExperiment::CommandedDisplacement, true),
+        (ForceExperiment::FixedAntagonist, false),
+    ] {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let (mut slack, mut min_taut) = (0usize, f64::MAX);
+        arm_force::run(exp, &Noise::none(), &mut rng, &mut |t, _| {
+            if t.f_ee.is_some() {
+                slack += t.tension.iter().filter(|f| **f == 0.0).count();
+                min_taut = min_taut.min(t.tension.iter().cloned().fold(f64::MAX, f64::min));
+            }
+        });
+        assert_eq!(slack > 0, expect_slack, "{exp:?}: {slack} slack samples");
+        if !expect_slack {
+            assert!(min_taut > 1.0, "{exp:?}: a tension fell to {min_taut} N");
+        }
+    }
+}
+
+#[test]
+fn blocked_force_protocol_follows_the_thesis() {
+    let noise = Noise::thesis();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let d = blocked_force::blocked_force(
+        0,
+        &muscle::BenchMuscle::four()[0],
+        &sensor::SensorPair::four()[0],
+        &noise,
+        &mut rng,
+    );
+    let (p, c, f) = (
+        d.column("pressure_kPa").unwrap(),
+        d.column("contraction_mm").unwrap(),
+        d.column("force_N").unwrap(),
+    );
+    // Tests start at zero contraction; within a test the crosshead advances 80 mm/min × 0.1 s.
+    let starts: Vec<usize> = (0..d.rows()).filter(|&i| c[i] <= 0.134).collect();
+    assert_eq!(starts.len(), 11);
+    for (t, &s) in starts.iter().enumerate() {
+        let end = starts.get(t + 1).copied().unwrap_or(d.rows());
+        let set = 5.0 * (t + 1) as f64;
+        assert!(
+            p[s..end].iter().all(|x| (x - set).abs() < 2.0),
+            "test {t} pressure off {set} kPa"
+        );
+        for i in s + 1..end {
+            assert!(
+                (c[i] - c[i - 1] - 80.0 / 600.0).abs() < 2e-3,
+                "step {} mm",
+                c[i] - c[i - 1]
+            );
+        }
+        // Stops at the first force below 1 N.
+        assert!(f[end - 1] < 1.0 && f[s..end - 1].iter().all(|x| *x >= 1.0));
+    }
+    // The largest force is the 120 N of thesis §3.1.4 (within noise).
+    let fmax = f.iter().cloned().fold(f64::MIN, f64::max);
+    assert!((fmax - 120.0).abs() < 4.0, "max force {fmax} N");
+}
+
+#[test]
+fn characterization_shows_the_first_cycle_and_the_loop() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let d = characterization::characterization(
+        &muscle::BenchMuscle::four()[0],
+        &sensor::SensorPair::four()[0],
+        &Noise::none(),
+        &mut rng,
+    );
+    let (cycle, p, v, c) = (
+        d.column("cycle").unwrap(),
+        d.column("pressure_kPa").unwrap(),
+        d.column("pressure_sensor_V").unwrap(),
+        d.column("contraction_mm").unwrap(),
+    );
+    let n = (characterization::CYCLE_S * SAMPLE_HZ) as usize;
+    assert_eq!(d.rows(), 10 * n);
+    assert!(cycle[..n].iter().all(|x| *x == 1.0) && cycle[9 * n..].iter().all(|x| *x == 10.0));
+    // Free contraction at 55 kPa: 3.8 cm (thesis §3.1.3).
+    let cmax = c.iter().cloned().fold(f64::MIN, f64::max);
+    assert!((cmax - 38.0).abs() < 0.5, "max contraction {cmax} mm");
+    // Sample a quarter of the way through a cycle (inflating) and three quarters (deflating).
+    let (up, down) = (n / 4, 3 * n / 4);
+    let at = |k: usize, i: usize| (p[k * n + i], v[k * n + i]);
+    let ((p1, v1), (p2, v2), (p2d, v2d)) = (at(0, up), at(1, up), at(1, down));
+    assert!((p1 - p2).abs() < 1e-9, "cycles repeat their pressures");
+    assert!(v1 > v2 + 0.005, "first cycle reads higher: {v1} vs {v2}");
+    assert!(
+        v2 > v2d + 0.05,
+        "inflation above deflation at ~{p2} / {p2d} kPa: {v2} vs {v2d}"
+    );
+    for k in 2..10 {
+        assert_eq!(at(k, up).1, v2, "cycles 2–10 repeat");
+    }
+}
+
+#[test]
+fn mesh_data_without_noise_are_the_models() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let d = mesh::mesh_blocked_force(&Noise::none(), &mut rng);
+    let model = crate::muscle::MeshSmooth::new(true);
+    let (g, x, f) = (
+        d.column("pressure_kPa").unwrap(),
+        d.column("contraction_cm").unwrap(),
+        d.column("force_N").unwrap(),
+    );
+    for i in 0..d.rows() {
+        assert_eq!(f[i], model.eval_kpa_cm(g[i], x[i]).0);
+        assert!(x[i] <= model.max_contraction_cm(g[i]).0 || g[i] == 0.0);
+    }
+    assert_eq!(g.iter().cloned().fold(f64::MIN, f64::max), 620.0);
+    let v = mesh::mesh_volume(&Noise::none(), &mut rng);
+    let table = crate::muscle::MuscleVolume::mesh_table_4_1();
+    for (c, vol) in v
+        .column("contraction_cm")
+        .unwrap()
+        .iter()
+        .zip(v.column("volume_cm3").unwrap())
+    {
+        assert_eq!(*vol, table.volume(c * 1e-2).0 * 1e6);
+        let poly = 42.43 + 31.41 * c - 3.25 * c * c + 0.13 * c * c * c;
+        assert!((vol - poly).abs() < 1e-9);
+    }
+    // With noise: σ ≈ 1.5 % of the largest force.
+    let noisy = mesh::mesh_blocked_force(&Noise::thesis(), &mut rng);
+    let fmax = f.iter().cloned().fold(f64::MIN, f64::max);
+    let nf = noisy.column("force_N").unwrap();
+    let rms = (f.iter().zip(nf).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / f.len() as f64).sqrt();
+    assert!((rms / fmax - 0.015).abs() < 0.002, "noise {rms} N of {fmax} N");
 }
