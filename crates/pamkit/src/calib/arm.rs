@@ -97,15 +97,14 @@ impl Arm2Dof {
         }
     }
 
-    /// Forward kinematics: end-effector position (m) in the base frame.
-    /// Planar two-link forward kinematics (standard; thesis §3.2 frames).
+    /// Thesis §3.2 arm, standard two-link forward kinematics: end-effector position (m), base frame.
     pub fn end_effector(&self, q: [f64; 2]) -> [f64; 2] {
         let [l1, l2] = self.link_lengths;
         let q12 = q[0] + q[1];
         [l1 * q[0].cos() + l2 * q12.cos(), l1 * q[0].sin() + l2 * q12.sin()]
     }
 
-    /// Geometric Jacobian (position rows) `J[row][joint]`, m/rad; the J of thesis Eq. 3.2.
+    /// Thesis Eq. 3.2's geometric Jacobian (position rows) `J[row][joint]`, m/rad.
     pub fn jacobian(&self, q: [f64; 2]) -> [[f64; 2]; 2] {
         let [l1, l2] = self.link_lengths;
         let q12 = q[0] + q[1];
@@ -114,7 +113,9 @@ impl Arm2Dof {
         [[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]]
     }
 
-    /// Inverse kinematics (standard two-link closed form). `elbow_up` selects the branch
+    /// Thesis §3.2 arm, standard two-link closed-form inverse kinematics (rad).
+    ///
+    /// `elbow_up` selects the branch
     /// with q2 ≤ 0 (the elbow above the base-to-target line when reaching along +x);
     /// the thesis' nominal pose (q2 = +45°) is on the other branch, `elbow_up = false`.
     pub fn inverse_kinematics(&self, p: [f64; 2], elbow_up: bool) -> Result<[f64; 2], ArmError> {

@@ -1,7 +1,8 @@
 //! Sensor calibration data (thesis §3.1.4): blocked-force tests of each muscle on the Instron
 //! frame. At each fixed pressure (5 to 55 kPa in 5-kPa steps) the crosshead lets the muscle
 //! contract at 80 mm/min from zero contraction, force sampled at 10 Hz, until the force falls
-//! below 1 N. Virtual bench.
+//! below 1 N. The 1-N preload only takes up slack in the setup: zero contraction is the
+//! preloaded length, and the recorded force is the muscle's. Virtual bench.
 
 use super::acquisition;
 use super::muscle::{BenchMuscle, P_GAUGE_FULL};
