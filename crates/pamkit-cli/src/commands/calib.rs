@@ -174,6 +174,10 @@ fn describe_warning(w: &FitWarning, axes: &[Axis], out: &Axis) -> String {
         FitWarning::FewPoints { points, parameters } => {
             format!("only {points} points for {parameters} coefficients: the fit may follow the noise")
         }
+        FitWarning::SparseRegion { bounds, count, typical } if *count <= 2 => format!(
+            "isolated data at {}: {count} point(s) where regions typically hold {typical} (an outlier or sensor spike, or a corner the tests barely reach)",
+            region(bounds)
+        ),
         FitWarning::SparseRegion { bounds, count, typical } => format!(
             "sparse data at {}: {count} points against a typical {typical}; estimates there rest on few measurements",
             region(bounds)
@@ -679,8 +683,40 @@ fn setpoints(a: &SetpointsArgs) -> Result<()> {
     Ok(())
 }
 
-fn synth(_a: &SynthArgs) -> Result<()> {
-    bail!("the virtual bench is not part of this build")
+fn synth(a: &SynthArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let sets = pamkit::calib::bench::synthesize_all(a.seed);
+    let mut manifest = Vec::new();
+    let mut listing = String::new();
+    for d in &sets {
+        let header: Vec<&str> = d.columns.iter().map(|c| c.header.as_str()).collect();
+        let mut csv = Csv::new(&header);
+        for i in 0..d.rows() {
+            csv.push(d.columns.iter().map(|c| c.values[i]).collect());
+        }
+        let name = format!("{}.csv", d.file_stem);
+        csv.write(&a.out.join(&name))?;
+        let _ = writeln!(listing, "  {name:<34} {:>7} rows  {}", d.rows(), header.join(", "));
+        manifest.push(json!({ "file": name, "rows": d.rows(), "columns": header, "description": d.description }));
+    }
+    write_json(
+        &a.out.join("datasets.json"),
+        &json!({
+            "seed": a.seed,
+            "source": "pamkit virtual test bench (no lab data): see pamkit::calib::bench for every modelled effect",
+            "datasets": manifest,
+        }),
+    )?;
+    print!("{listing}");
+    println!(
+        "wrote {} datasets to {} in {:.1} s (seed {}); datasets.json describes each. Next:\n  pamkit calib fit-sensor {d}/muscle1_blocked_force.csv {d}/muscle2_blocked_force.csv {d}/muscle3_blocked_force.csv {d}/muscle4_blocked_force.csv\n  pamkit estimate arm {d}/arm_*.csv --calibration pamkit-out/fit-sensor/calibration.toml",
+        sets.len(),
+        a.out.display(),
+        start.elapsed().as_secs_f64(),
+        a.seed,
+        d = a.out.display()
+    );
+    Ok(())
 }
 
 #[cfg(test)]

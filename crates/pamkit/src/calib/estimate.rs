@@ -63,7 +63,9 @@ impl ArmLog {
             (Some(a), Some(b)) => Some([a, b]),
             (None, None) => None,
             _ => {
-                return Err(t.error("only one encoder column: expected both encoder1_<unit> and encoder2_<unit>".into()));
+                return Err(
+                    t.error("only one encoder column: expected both encoder1_<unit> and encoder2_<unit>".into())
+                );
             }
         };
         let force = match (get("fx", Dimension::Force)?, get("fy", Dimension::Force)?) {
