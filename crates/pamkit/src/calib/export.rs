@@ -118,7 +118,11 @@ pub fn actuation_with_muscle(base_text: &str, base_name: &str, muscle: &MuscleEx
 /// `text` with the top-level table `[name]` (header to the next header) replaced by `section`,
 /// or with `section` appended when there is none.
 fn replace_table(text: &str, name: &str, section: &str) -> String {
-    let header = |l: &str| l.trim_start().starts_with('[');
+    // A table header is a whole line "[name]" or "[[name]]" (an array row "[0, 1, 2.5]," is not).
+    let header = |l: &str| {
+        let t = l.split('#').next().unwrap_or("").trim();
+        t.starts_with('[') && t.ends_with(']') && !t.contains(',')
+    };
     let is_ours = |l: &str| {
         let t = l.trim();
         t.strip_prefix('[')
@@ -236,6 +240,22 @@ mod tests {
             // Keys not replaced are kept: the dead volume is still the tube's.
             assert_relative_eq!(act.muscle.dead_volume, act.tube.volume(), max_relative = 1e-12);
         }
+        // Exporting again onto the result (a volume after a force fit) keeps the force fit.
+        let volume2 = Polynomial1 {
+            coefficients: vec![4.0e-5, 3.0e-3],
+        };
+        let again = actuation_with_muscle(
+            &text,
+            "out.toml",
+            &MuscleExport {
+                volume: Some((&volume2, 0.07)),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let b = parse_actuation(&again, "again.toml").unwrap();
+        assert_eq!(b.actuators[0].muscle.force, a.actuators[0].muscle.force);
+        assert_relative_eq!(b.actuators[0].muscle.volume.volume(0.01).0, volume2.eval(0.01), max_relative = 1e-12);
     }
 
     #[test]

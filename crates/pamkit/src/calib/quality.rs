@@ -27,8 +27,8 @@ pub enum FitWarning {
         /// Coefficients.
         parameters: usize,
     },
-    /// A region holding data, but far fewer points than is typical: the fit there leans on
-    /// its neighbours.
+    /// A region holding data, but under a quarter of the typical count (checked when regions
+    /// typically hold 8 or more points): the fit there leans on its neighbours.
     SparseRegion {
         /// (low, high) of each input over the region, SI.
         bounds: Vec<(f64, f64)>,
@@ -84,7 +84,7 @@ impl FitQuality {
         if n < 3 * parameters {
             warnings.push(FitWarning::FewPoints { points: n, parameters });
         }
-        warnings.extend(coverage_warnings(&residual, inputs, rmse, parameters));
+        warnings.extend(coverage_warnings(&residual, inputs, rmse));
         Self {
             points: n,
             parameters,
@@ -98,7 +98,7 @@ impl FitQuality {
 }
 
 /// Sparse and poorly fitted cells of a regular grid over the inputs' bounding box.
-fn coverage_warnings(residual: &[f64], inputs: &[&[f64]], overall: f64, parameters: usize) -> Vec<FitWarning> {
+fn coverage_warnings(residual: &[f64], inputs: &[&[f64]], overall: f64) -> Vec<FitWarning> {
     let dims = inputs.len();
     if dims == 0 || dims > 2 || residual.is_empty() {
         return Vec::new();
@@ -155,7 +155,7 @@ fn coverage_warnings(residual: &[f64], inputs: &[&[f64]], overall: f64, paramete
         if c == 0 {
             continue;
         }
-        if (c as f64) < (0.2 * typical as f64).max(parameters.min(typical) as f64) {
+        if typical >= 8 && (c as f64) < 0.25 * typical as f64 {
             out.push(FitWarning::SparseRegion {
                 bounds: bounds(cell),
                 count: c,
