@@ -255,7 +255,11 @@ mod tests {
         .unwrap();
         let b = parse_actuation(&again, "again.toml").unwrap();
         assert_eq!(b.actuators[0].muscle.force, a.actuators[0].muscle.force);
-        assert_relative_eq!(b.actuators[0].muscle.volume.volume(0.01).0, volume2.eval(0.01), max_relative = 1e-12);
+        assert_relative_eq!(
+            b.actuators[0].muscle.volume.volume(0.01).0,
+            volume2.eval(0.01),
+            max_relative = 1e-12
+        );
     }
 
     #[test]

@@ -93,7 +93,7 @@ impl Scaling {
                 half_range: lo.abs().max(hi.abs()),
             }
         };
-        if !(s.half_range > 0.0) || hi - lo <= 1e-12 * hi.abs().max(lo.abs()) {
+        if s.half_range <= 0.0 || hi - lo <= 1e-12 * hi.abs().max(lo.abs()) {
             return Err(FitError::NoVariation { input, value: lo });
         }
         Ok(s)

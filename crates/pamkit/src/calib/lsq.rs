@@ -60,7 +60,7 @@ pub fn least_squares(a: &DMatrix<f64>, b: &[f64]) -> Result<LsqSolution, LsqErro
         .iter()
         .fold((0.0f64, f64::INFINITY), |(hi, lo), &s| (hi.max(s), lo.min(s)));
     let condition = if smin > 0.0 { smax / smin } else { f64::INFINITY };
-    if !(condition < RANK_DEFICIENT_CONDITION) {
+    if condition.is_nan() || condition >= RANK_DEFICIENT_CONDITION {
         return Err(LsqError::RankDeficient { condition });
     }
     let qtb = qr.q().transpose() * DVector::from_column_slice(b);
