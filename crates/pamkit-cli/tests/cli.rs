@@ -646,3 +646,45 @@ fn swarm_restarts_split_into_shards_and_merge() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn calibration_pipeline_runs_end_to_end_and_bad_data_fails_cleanly() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-calib-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = |p: &str| dir.join(p).display().to_string();
+    assert!(pamkit(&["calib", "synth", "--out", &d("bench")]).status.success());
+    let muscles: Vec<String> = (1..=4)
+        .map(|k| d(&format!("bench/muscle{k}_blocked_force.csv")))
+        .collect();
+    let fit_dir = d("fit");
+    let mut args = vec!["calib", "fit-sensor", "--out", &fit_dir];
+    args.extend(muscles.iter().map(String::as_str));
+    let out = pamkit(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cal = d("fit/calibration.toml");
+    let log = d("bench/arm_ellipse_8cms.csv");
+    let out = pamkit(&["estimate", "arm", &log, "--calibration", &cal, "--out", &d("est")]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("est/errors.json")).unwrap()).unwrap();
+    let mean_cm = v["logs"][0]["position_error_cm"]["mean"].as_f64().unwrap();
+    assert!(mean_cm > 0.1 && mean_cm < 2.5, "mean position error {mean_cm} cm");
+
+    std::fs::write(dir.join("bad.csv"), "time_s,trial,m1_length_V\n0,1,abc\n").unwrap();
+    fails(
+        &["estimate", "arm", &d("bad.csv"), "--calibration", &cal],
+        &["bad.csv:2:3:", "\"abc\"", "m1_length_V"],
+    );
+    std::fs::write(dir.join("short.csv"), "time_s,trial,m1_length_V\n0,1,1\n").unwrap();
+    fails(
+        &["estimate", "arm", &d("short.csv"), "--calibration", &cal],
+        &["short.csv", "m1_pressure_<unit>"],
+    );
+    fails(
+        &["estimate", "arm", &log, "--calibration", &d("bench/mesh_volume.csv")],
+        &["mesh_volume.csv"],
+    );
+    fails(
+        &["calib", "fit-force", &d("bench/mesh_volume.csv")],
+        &["missing column \"pressure_<unit>\""],
+    );
+}
