@@ -242,13 +242,28 @@ fn levels(values: &[f64], resolution: f64, max: usize) -> Vec<f64> {
     v
 }
 
-fn fit_force(a: &FitForceArgs) -> Result<()> {
-    let table = read_table(&a.data)?;
-    let c = table.values("contraction", Dimension::Length)?;
+/// A blocked-force test (SI, gauge pressure) and its fitted surface F(c, p).
+struct BlockedForceFit {
+    c: Vec<f64>,
+    p: Vec<f64>,
+    f: Vec<f64>,
+    fit: SurfaceFit,
+}
+
+/// Read a blocked-force CSV and fit F(c, p_gauge) over `terms`.
+fn fit_blocked_force(data: &Path, terms: &str) -> Result<BlockedForceFit> {
+    let table = read_table(data)?;
+    let c = table.values("contraction", Dimension::Length)?.to_vec();
     let p = table.gauge("pressure")?;
-    let f = table.values("force", Dimension::Force)?;
-    let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
-    let fit = fit_surface(c, &p, f, &terms).with_context(|| format!("fitting {}", a.data.display()))?;
+    let f = table.values("force", Dimension::Force)?.to_vec();
+    let terms = Terms::parse(terms).map_err(|e| anyhow!("--terms: {e}"))?;
+    let fit = fit_surface(&c, &p, &f, &terms).with_context(|| format!("fitting {}", data.display()))?;
+    Ok(BlockedForceFit { c, p, f, fit })
+}
+
+fn fit_force(a: &FitForceArgs) -> Result<()> {
+    let BlockedForceFit { c, p, f, fit } = fit_blocked_force(&a.data, &a.terms)?;
+    let (c, f) = (&c[..], &f[..]);
     let axes = [
         Axis {
             name: "contraction",
@@ -623,12 +638,7 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
 }
 
 fn setpoints(a: &SetpointsArgs) -> Result<()> {
-    let table = read_table(&a.data)?;
-    let c = table.values("contraction", Dimension::Length)?;
-    let p = table.gauge("pressure")?;
-    let f = table.values("force", Dimension::Force)?;
-    let terms = Terms::parse(&a.terms).map_err(|e| anyhow!("--terms: {e}"))?;
-    let fit = fit_surface(c, &p, f, &terms).with_context(|| format!("fitting {}", a.data.display()))?;
+    let BlockedForceFit { c, p, fit, .. } = fit_blocked_force(&a.data, &a.terms)?;
     let tension = units::parse(&a.tension, Dimension::Force).map_err(|e| anyhow!("--tension: {e}"))?;
     if tension <= 0.0 {
         bail!("--tension: {:?} must be positive", a.tension);
