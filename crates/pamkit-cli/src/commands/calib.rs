@@ -11,7 +11,7 @@ use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
 use pamkit::calib::polynomial::Terms;
 use pamkit::calib::quality::{FitQuality, FitWarning};
 use pamkit::calib::setpoint::pressure_for_tension;
-use pamkit::calib::table::DataTable;
+use pamkit::calib::table::{DataTable, TableColumn};
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::units::{self, Dimension};
 use serde_json::json;
@@ -30,11 +30,33 @@ pub enum CalibCommand {
     /// Fit contraction and force surfaces of the two optical-sensor voltages (thesis §3.1.4,
     /// Table 3.1), one data file per muscle, and write a calibration file.
     FitSensor(FitSensorArgs),
+    /// Fit any column against another with a polynomial (thesis Fig. 2.7: cubic sensor
+    /// curves such as contraction against axial-sensor voltage).
+    FitCurve(FitCurveArgs),
     /// Open-loop pressure set-points from blocked-force data: the pressure that gives a
     /// target tension at each contraction (thesis §3.2, the 7.5 N length–pressure curves).
     Setpoints(SetpointsArgs),
     /// Generate bench data from the virtual sensorized muscles and 2-DOF arm.
     Synth(SynthArgs),
+}
+
+/// `pamkit calib fit-curve`.
+#[derive(Args)]
+pub struct FitCurveArgs {
+    /// CSV with both columns (units in the headers).
+    pub data: PathBuf,
+    /// The input column's name without its unit, e.g. axial_sensor (for axial_sensor_V).
+    #[arg(long)]
+    pub x: String,
+    /// The output column's name without its unit, e.g. contraction (for contraction_mm).
+    #[arg(long)]
+    pub y: String,
+    /// Polynomial degree (thesis Fig. 2.7: cubic).
+    #[arg(long, default_value_t = 3)]
+    pub degree: u32,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/fit-curve")]
+    pub out: PathBuf,
 }
 
 /// `pamkit calib setpoints`.
@@ -127,6 +149,7 @@ pub fn run(cmd: &CalibCommand) -> Result<()> {
         CalibCommand::FitForce(a) => fit_force(a),
         CalibCommand::FitVolume(a) => fit_volume(a),
         CalibCommand::FitSensor(a) => fit_sensor(a),
+        CalibCommand::FitCurve(a) => fit_curve_command(a),
         CalibCommand::Setpoints(a) => setpoints(a),
         CalibCommand::Synth(a) => synth(a),
     }
@@ -637,6 +660,106 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
     Ok(())
 }
 
+/// A column by name (any dimension), with its header for messages.
+fn named_column<'t>(t: &'t DataTable, name: &str, flag: &str) -> Result<&'t TableColumn> {
+    t.columns.iter().find(|c| c.name == name).ok_or_else(|| {
+        anyhow!(
+            "{flag}: {}: no column named \"{name}\" (the file has: {})",
+            t.source_name,
+            t.headers().join(", ")
+        )
+    })
+}
+
+fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
+    let t = read_table(&a.data)?;
+    let (xc, yc) = (named_column(&t, &a.x, "--x")?, named_column(&t, &a.y, "--y")?);
+    let fit = fit_curve(&xc.values, &yc.values, a.degree).with_context(|| format!("fitting {}", a.data.display()))?;
+    // Report in the file's units: x_file = (x_SI − offset)/scale.
+    let unit_of = |c: &TableColumn| {
+        (
+            c.conversion.map_or(1.0, |u| u.scale),
+            c.conversion.map_or(0.0, |u| u.offset),
+        )
+    };
+    let ((sx, ox), (sy, oy)) = (unit_of(xc), unit_of(yc));
+    let axes = [Axis {
+        name: "input",
+        unit: "SI",
+        scale: 1.0,
+    }];
+    let out_axis = Axis {
+        name: "output",
+        unit: "SI",
+        scale: 1.0,
+    };
+    let q = &fit.quality;
+    let mut csv = Csv::new(&[
+        &xc.header,
+        &yc.header,
+        &format!("fitted_{}", yc.header),
+        &format!("residual_{}", yc.header),
+    ]);
+    for (x, y) in xc.values.iter().zip(&yc.values) {
+        let m = fit.polynomial.eval(*x);
+        csv.push(vec![(x - ox) / sx, (y - oy) / sy, (m - oy) / sy, (y - m) / sy]);
+    }
+    csv.write(&a.out.join("curve_fit.csv"))?;
+    write_json(
+        &a.out.join("curve_fit.json"),
+        &json!({
+            "data": a.data.display().to_string(),
+            "model": format!("{} = Σ coefficient · {}ᵏ, in SI units ({} and {})", a.y, a.x,
+                yc.dimension().si_unit(), xc.dimension().si_unit()),
+            "degree": a.degree,
+            "coefficients_SI": fit.polynomial.coefficients,
+            "metrics": metrics_json(q, &axes, &out_axis),
+        }),
+    )?;
+    let (lo, hi) = xc
+        .values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+    let data: Vec<(f64, f64)> = xc
+        .values
+        .iter()
+        .zip(&yc.values)
+        .map(|(x, y)| ((x - ox) / sx, (y - oy) / sy))
+        .collect();
+    let curve: Vec<(f64, f64)> = (0..=100)
+        .map(|k| {
+            let x = lo + (hi - lo) * k as f64 / 100.0;
+            ((x - ox) / sx, (fit.polynomial.eval(x) - oy) / sy)
+        })
+        .collect();
+    let svg = LinePlot::new(&format!("{} against {}", a.y, a.x), &xc.header, &yc.header)
+        .series(Series::new("data", thin(data, 3000)).style(LineStyle::Markers))
+        .series(Series::new(&format!("degree-{} fit", a.degree), curve))
+        .legend(LegendPos::Best)
+        .to_svg();
+    write_atomic(&a.out.join("curve_fit.svg"), svg.as_bytes())?;
+    println!(
+        "{} against {}: R² = {:.5}, RMSE = {:.4} {u}, max error = {:.4} {u}, {} points",
+        yc.header,
+        xc.header,
+        q.r_squared,
+        q.rmse / sy,
+        q.max_abs_error / sy,
+        q.points,
+        u = if yc.unit.is_empty() { "" } else { yc.unit.as_str() }
+    );
+    for w in &q.warnings {
+        if let FitWarning::IllConditioned { .. } | FitWarning::FewPoints { .. } = w {
+            println!("  warning: {}", describe_warning(w, &axes, &out_axis));
+        }
+    }
+    println!(
+        "wrote {}: curve_fit.json (SI coefficients), curve_fit.csv, curve_fit.svg",
+        a.out.display()
+    );
+    Ok(())
+}
+
 fn setpoints(a: &SetpointsArgs) -> Result<()> {
     let BlockedForceFit { c, p, fit, .. } = fit_blocked_force(&a.data, &a.terms)?;
     let tension = units::parse(&a.tension, Dimension::Force).map_err(|e| anyhow!("--tension: {e}"))?;
@@ -816,6 +939,45 @@ mod tests {
         // beyond the tested 55 kPa, so there is no set-point.
         assert!((rows[0][1] - 32.5 / 1.95).abs() < 1e-6, "{sp}");
         assert!(rows[1][1].is_nan(), "{sp}");
+    }
+
+    #[test]
+    fn fit_curve_recovers_a_cubic_sensor_curve_in_file_units() {
+        let dir = temp_dir("curve");
+        let mut text = String::from("axial_sensor_V,contraction_mm\n");
+        for k in 0..40 {
+            let v = 0.5 + k as f64 * 0.05;
+            text += &format!("{v},{}\n", 1.0 + 2.0 * v - 0.5 * v * v + 0.25 * v * v * v);
+        }
+        std::fs::write(dir.join("c.csv"), text).unwrap();
+        fit_curve_command(&FitCurveArgs {
+            data: dir.join("c.csv"),
+            x: "axial_sensor".into(),
+            y: "contraction".into(),
+            degree: 3,
+            out: dir.join("out"),
+        })
+        .unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("out/curve_fit.json")).unwrap()).unwrap();
+        let got: Vec<f64> = v["coefficients_SI"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        for (g, want) in got.iter().zip([1e-3, 2e-3, -0.5e-3, 0.25e-3]) {
+            assert!((g - want).abs() < 1e-12, "{got:?}");
+        }
+        let e = fit_curve_command(&FitCurveArgs {
+            data: dir.join("c.csv"),
+            x: "radial".into(),
+            y: "contraction".into(),
+            degree: 3,
+            out: dir.join("out"),
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("axial_sensor_V"), "{e}");
     }
 
     #[test]
