@@ -10,7 +10,10 @@ use clap::{Args, Subcommand};
 use pamkit::calib::arm::Arm2Dof;
 use pamkit::calib::arm_file::ARM_2DOF_TOML;
 use pamkit::calib::calibration::parse_calibration;
-use pamkit::calib::estimate::{ArmErrors, ArmEstimate, ArmLog, EstimateOptions, error_statistics, estimate_arm};
+use pamkit::calib::estimate::{
+    ArmErrors, ArmEstimate, ArmLog, EstimateOptions, Smoothing, error_statistics, estimate_arm,
+};
+use pamkit::calib::filter::FirLowPass;
 use pamkit::calib::stats::ErrorStats;
 use pamkit::units::{self, Dimension};
 use serde_json::json;
@@ -41,9 +44,16 @@ pub struct ArmArgs {
     /// Nominal-pose window at the start of each trial, used for baselining.
     #[arg(long, default_value = "5 s")]
     pub baseline: String,
-    /// Moving-average half width for torques and forces, in samples (thesis: ±100).
+    /// Moving-average half width for torques and forces, in samples (thesis: ±100; 0 = none).
     #[arg(long, default_value_t = 100)]
     pub smooth: usize,
+    /// Smooth with a zero-delay FIR low-pass at this cut-off instead (thesis §3.1.2: 20th
+    /// order, 10 Hz at 100 Hz sampling), e.g. "10 Hz" or 10.
+    #[arg(long)]
+    pub lowpass: Option<String>,
+    /// FIR order for --lowpass (even).
+    #[arg(long, default_value_t = 20)]
+    pub fir_order: usize,
     /// Do not offset force estimates to the pre-tension in the nominal window.
     #[arg(long)]
     pub no_force_baseline: bool,
@@ -79,9 +89,24 @@ fn arm(a: &ArmArgs) -> Result<()> {
     if baseline <= 0.0 {
         bail!("--baseline: {:?} must be positive", a.baseline);
     }
+    let smoothing = match &a.lowpass {
+        None => Smoothing::MovingAverage(a.smooth),
+        Some(text) => {
+            let cutoff: f64 = text
+                .trim()
+                .trim_end_matches("Hz")
+                .trim()
+                .parse()
+                .map_err(|_| anyhow::anyhow!("--lowpass: {text:?} is not a frequency: expected e.g. \"10 Hz\""))?;
+            let sample_hz = sample_rate(&a.logs)?;
+            Smoothing::LowPass(
+                FirLowPass::design(a.fir_order, cutoff, sample_hz).map_err(|e| anyhow::anyhow!("--lowpass: {e}"))?,
+            )
+        }
+    };
     let opt = EstimateOptions {
         baseline,
-        smooth_half_width: a.smooth,
+        smoothing: smoothing.clone(),
         baseline_forces: !a.no_force_baseline,
     };
     let mut position_table = String::from(
@@ -149,11 +174,12 @@ fn arm(a: &ArmArgs) -> Result<()> {
     if any_force {
         text.push('\n');
         text.push_str(&force_table);
-        let _ = writeln!(
-            text,
-            "(torques and forces smoothed by a ±{}-sample moving average, as thesis §3.2.2)",
-            a.smooth
-        );
+        let how = match &smoothing {
+            Smoothing::LowPass(f) => format!("a zero-delay order-{} FIR low-pass", f.order()),
+            Smoothing::MovingAverage(0) | Smoothing::None => "nothing".to_string(),
+            Smoothing::MovingAverage(n) => format!("a ±{n}-sample moving average, as thesis §3.2.2"),
+        };
+        let _ = writeln!(text, "(torques and forces smoothed by {how})");
     }
     write_atomic(&a.out.join("errors.txt"), text.as_bytes())?;
     write_json(
@@ -166,6 +192,21 @@ fn arm(a: &ArmArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The sampling rate of the first log, Hz (median time step), for designing the FIR.
+fn sample_rate(logs: &[PathBuf]) -> Result<f64> {
+    let t = read_table(&logs[0])?;
+    let time = t.values("time", Dimension::Time)?;
+    let mut dt: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+    if dt.is_empty() {
+        bail!(
+            "{}: cannot tell the sampling rate: time_s never increases",
+            t.source_name
+        );
+    }
+    dt.sort_by(f64::total_cmp);
+    Ok(1.0 / dt[dt.len() / 2])
 }
 
 /// Whether the F/T sensor ever reads a force (a log without contact has no force truth to compare).

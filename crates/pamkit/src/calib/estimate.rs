@@ -10,7 +10,7 @@
 
 use super::arm::{Arm2Dof, ArmError};
 use super::calibration::MuscleCalibration;
-use super::filter::moving_average;
+use super::filter::{FirLowPass, moving_average};
 use super::stats::{ErrorStats, of_planar_errors, of_scalar_errors};
 use super::table::{DataTable, TableError};
 use crate::units::Dimension;
@@ -118,13 +118,24 @@ pub fn muscle_order(arm: &Arm2Dof) -> [&str; 4] {
     .map(String::as_str)
 }
 
+/// Offline smoothing of torque and force estimates, applied within each trial.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Smoothing {
+    /// None.
+    None,
+    /// Centred moving average over ±N samples (thesis §3.2.2: ±100; dynamic test: 20 points).
+    MovingAverage(usize),
+    /// A zero-delay linear-phase FIR low-pass (thesis §3.1.2: 20th order, 10 Hz at 100 Hz).
+    LowPass(FirLowPass),
+}
+
 /// Settings of the estimator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EstimateOptions {
     /// Length of the nominal-pose window at the start of each trial, s (thesis: 5 s).
     pub baseline: f64,
-    /// Moving-average half width for torques and forces, samples (thesis: ±100, §3.2.2).
-    pub smooth_half_width: usize,
+    /// How torques and forces are smoothed (thesis: a ±100-sample moving average, §3.2.2).
+    pub smoothing: Smoothing,
     /// Offset force estimates to the pre-tension in the nominal window (thesis §3.3.1).
     pub baseline_forces: bool,
 }
@@ -133,7 +144,7 @@ impl Default for EstimateOptions {
     fn default() -> Self {
         Self {
             baseline: 5.0,
-            smooth_half_width: 100,
+            smoothing: Smoothing::MovingAverage(100),
             baseline_forces: true,
         }
     }
@@ -268,7 +279,7 @@ pub fn estimate_arm(
         .map(|q| q.iter().map(|&q| arm.end_effector(q)).collect());
     // Eq. 3.2 with the encoder angles where there are encoders (thesis §3.3.1).
     let jac_q = true_angles.as_ref().unwrap_or(&angles);
-    let torque = smooth(log, &raw_torque, opt.smooth_half_width);
+    let torque = smooth(log, &raw_torque, &opt.smoothing);
     let mut force = vec![[f64::NAN; 2]; n];
     let mut singular_samples = Vec::new();
     for i in 0..n {
@@ -289,8 +300,8 @@ pub fn estimate_arm(
                 })
                 .collect();
             (
-                Some(smooth(log, &tau, opt.smooth_half_width)),
-                Some(smooth(log, &measured, opt.smooth_half_width)),
+                Some(smooth(log, &tau, &opt.smoothing)),
+                Some(smooth(log, &measured, &opt.smoothing)),
             )
         }
         None => (None, None),
@@ -360,15 +371,20 @@ pub fn error_statistics(est: &ArmEstimate, log: &ArmLog) -> ArmErrors {
 }
 
 /// Moving average of both components within each trial.
-fn smooth(log: &ArmLog, v: &[[f64; 2]], half_width: usize) -> Vec<[f64; 2]> {
+fn smooth(log: &ArmLog, v: &[[f64; 2]], how: &Smoothing) -> Vec<[f64; 2]> {
     let mut out = v.to_vec();
-    if half_width == 0 {
+    if matches!(how, Smoothing::None | Smoothing::MovingAverage(0)) {
         return out;
     }
     for range in log.trials() {
         for d in 0..2 {
             let x: Vec<f64> = range.clone().map(|i| v[i][d]).collect();
-            for (k, y) in moving_average(&x, half_width).into_iter().enumerate() {
+            let y = match how {
+                Smoothing::MovingAverage(n) => moving_average(&x, *n),
+                Smoothing::LowPass(f) => f.filter(&x),
+                Smoothing::None => x,
+            };
+            for (k, y) in y.into_iter().enumerate() {
                 out[range.start + k][d] = y;
             }
         }
@@ -454,7 +470,7 @@ mod tests {
         let arm = Arm2Dof::thesis();
         let l = log(&arm, |t, k| 7.5 + (k as f64 + 1.0) * (t * 0.3).sin().abs());
         let opt = EstimateOptions {
-            smooth_half_width: 0,
+            smoothing: Smoothing::None,
             ..Default::default()
         };
         let e = estimate_arm(&arm, &cals(), &l, &opt).unwrap();
@@ -485,7 +501,7 @@ mod tests {
             c.force.terms.push((0, 0, 3.0));
         }
         let opt = EstimateOptions {
-            smooth_half_width: 0,
+            smoothing: Smoothing::None,
             ..Default::default()
         };
         let e = estimate_arm(&arm, &shifted, &l, &opt).unwrap();
