@@ -4,7 +4,7 @@
 //!
 //! Layers (each imports only from those above it in this list): [`units`],
 //! [`spatial`] and [`linalg`] (math); [`multibody`] (physics); [`description`]
-//! (robot files); [`robots`] (built-in robots).
+//! (robot files); [`robots`] (built-in robots); [`plan`] (factor-graph planning, ch. 5).
 
 // Dense kernels index several arrays with one counter; iterators would obscure the maths.
 #![allow(clippy::needless_range_loop)]
@@ -17,6 +17,7 @@ pub mod linalg;
 pub mod model;
 pub mod multibody;
 pub mod muscle;
+pub mod plan;
 pub mod pneumatics;
 pub mod robots;
 pub mod sim;
