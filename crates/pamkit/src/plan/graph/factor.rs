@@ -16,7 +16,7 @@
 use num_dual::{Dual64, DualSVec64};
 
 use super::error::GraphError;
-use super::lie::PoseT;
+use super::lie::{PoseT, mat_mul, mat_vec, skew};
 use super::noise::Noise;
 use super::scalar::{AdScalar, c};
 use super::variables::{Key, PoseKey, ScalarKey, Values, VectorKey};
@@ -137,15 +137,27 @@ impl<'a, T: AdScalar> Inputs<'a, T> {
     }
 
     /// A pose variable, `T · exp([δ])` (right perturbation, δ = (ω, v)).
+    ///
+    /// While differentiating, δ is a pure dual number (zero real part, so δᵢδⱼ = 0 exactly in
+    /// first-order dual arithmetic) and `exp([δ]) = (I + [ω], v)` holds exactly: the pose is
+    /// lifted as `(R + R[ω], p + R v)` without evaluating the full exponential.
     pub fn pose(&self, key: PoseKey) -> Result<PoseT<T>, GraphError> {
         let off = self.offset(key.into())?;
         let base = PoseT::from_pose(&self.values.pose(key)?);
-        if self.active(off, 6) {
-            let delta: [T; 6] = std::array::from_fn(|j| (self.seed)(0.0, off + j, self.seeding));
-            Ok(base.retract(&delta))
-        } else {
-            Ok(base)
+        if !self.active(off, 6) {
+            return Ok(base);
         }
+        let d: [T; 6] = std::array::from_fn(|j| (self.seed)(0.0, off + j, self.seeding));
+        let rw = mat_mul(&base.rot, &skew(&[d[0], d[1], d[2]]));
+        let rv = mat_vec(&base.rot, &[d[3], d[4], d[5]]);
+        let mut out = base;
+        for i in 0..3 {
+            for j in 0..3 {
+                out.rot[i][j] += rw[i][j];
+            }
+            out.trans[i] += rv[i];
+        }
+        Ok(out)
     }
 }
 
@@ -225,7 +237,7 @@ fn jacobian_by_columns<F: Factor>(f: &F, values: &Values, r: &mut [f64], jac: &m
     };
     f.residual(&plain, r)?;
     let m = r.len();
-    let k = if m == 0 { 0 } else { jac.len() / m };
+    let k = jac.len().checked_div(m).unwrap_or(0);
     let zero = Dual64::from_re(0.0);
     let mut stack = [zero; 4 * STACK_RESIDUALS];
     let mut heap = Vec::new();

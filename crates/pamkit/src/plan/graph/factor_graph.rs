@@ -114,6 +114,7 @@ mod tests {
     use crate::plan::graph::Noise;
     use crate::plan::graph::factors::{BetweenScalar, PriorScalar};
 
+    /// Graph error is ½Σ‖r/σ‖².
     #[test]
     fn error_is_half_the_whitened_sum_of_squares() {
         let mut v = Values::new();
@@ -128,6 +129,7 @@ mod tests {
         assert_eq!(g.len(), 2);
     }
 
+    /// Validation reports duplicate and unknown keys by name.
     #[test]
     fn validation_names_the_bad_key() {
         let mut v = Values::new();

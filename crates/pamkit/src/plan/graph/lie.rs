@@ -262,6 +262,7 @@ mod tests {
     use nalgebra::{Vector3, Vector6};
     use num_dual::Dual64;
 
+    /// Test poses: identity, generic, near π (both branches) and a tiny rotation.
     fn poses() -> Vec<Pose> {
         vec![
             Pose::identity(),
@@ -277,6 +278,7 @@ mod tests {
         ]
     }
 
+    /// The f64 instantiation agrees with `crate::spatial` on exp, log and inverse.
     #[test]
     fn f64_instantiation_matches_spatial() {
         for t in poses() {
@@ -295,6 +297,7 @@ mod tests {
         }
     }
 
+    /// d/dt log(exp(t eₖ)) = eₖ at t = 0, with no NaN from sqrt(0).
     #[test]
     fn derivative_of_log_at_identity_is_finite_and_unit() {
         // d/dt log(exp(t e_k)) = e_k at t = 0: the small-angle branch must not hit sqrt(0).
@@ -313,6 +316,7 @@ mod tests {
         }
     }
 
+    /// Dual-number derivatives of `log(T·exp(δ))` match central differences.
     #[test]
     fn dual_derivatives_of_log_match_finite_differences() {
         for t in poses() {

@@ -27,7 +27,6 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use super::error::GraphError;
-use super::factor::Linearize;
 use super::factor_graph::Graph;
 use super::report::{KindSummary, SolveReport, StepRecord, Termination};
 use super::sparse::{FactorSlot, Layout, NormalEquations, build};
@@ -190,11 +189,17 @@ impl LmSolver {
 
     /// Linearize every factor at `values` into its slot; first error in factor order.
     fn linearize_all(&mut self, graph: &Graph, values: &Values) -> Result<(), GraphError> {
-        let work = |(s, f): (&mut FactorSlot, &Box<dyn Linearize>)| s.linearize(f.as_ref(), values);
+        let factors = graph.factors();
         if self.parallel() {
-            self.slots.par_iter_mut().zip(graph.factors().par_iter()).for_each(work);
+            self.slots
+                .par_iter_mut()
+                .zip(factors.par_iter())
+                .for_each(|(s, f)| s.linearize(f.as_ref(), values));
         } else {
-            self.slots.iter_mut().zip(graph.factors().iter()).for_each(work);
+            self.slots
+                .iter_mut()
+                .zip(factors)
+                .for_each(|(s, f)| s.linearize(f.as_ref(), values));
         }
         first_failure(&mut self.slots)
     }
@@ -203,11 +208,17 @@ impl LmSolver {
     fn evaluate_trial(&mut self, graph: &Graph) -> Result<f64, GraphError> {
         let parallel = self.parallel();
         let trial = &self.trial;
-        let work = |(s, f): (&mut FactorSlot, &Box<dyn Linearize>)| s.evaluate_trial(f.as_ref(), trial);
+        let factors = graph.factors();
         if parallel {
-            self.slots.par_iter_mut().zip(graph.factors().par_iter()).for_each(work);
+            self.slots
+                .par_iter_mut()
+                .zip(factors.par_iter())
+                .for_each(|(s, f)| s.evaluate_trial(f.as_ref(), trial));
         } else {
-            self.slots.iter_mut().zip(graph.factors().iter()).for_each(work);
+            self.slots
+                .iter_mut()
+                .zip(factors)
+                .for_each(|(s, f)| s.evaluate_trial(f.as_ref(), trial));
         }
         first_failure(&mut self.slots)?;
         Ok(self.slots.iter().map(|s| s.trial_error).sum())

@@ -111,6 +111,7 @@ impl Noise {
 mod tests {
     use super::*;
 
+    /// Whitening divides by σ, including the 1e-6 constraint σ.
     #[test]
     fn whitening_divides_by_sigma() {
         let n = Noise::diagonal(&[0.5, 2.0]).unwrap();
@@ -125,6 +126,7 @@ mod tests {
         assert_eq!(c.dim(), 1);
     }
 
+    /// Non-positive or NaN σ are refused, naming their position.
     #[test]
     fn bad_sigmas_are_refused_with_their_position() {
         assert!(matches!(

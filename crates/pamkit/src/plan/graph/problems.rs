@@ -67,8 +67,8 @@ pub fn smoothing_chain(n: usize, seed: u64) -> Result<Problem<ScalarKey, f64>, G
 /// A pose-graph loop: `n ≥ 3` poses on a circle of radius 2 m in the xy plane (heading along
 /// the circle), odometry between consecutive poses and a loop closure from the last back to
 /// the first (σ = 0.01 rad, 0.02 m, noise in all six directions), and a tight prior on the
-/// first. Initial values are dead reckoning with an extra drift of 0.1 rad heading and 0.1 m
-/// sideways per step, so the loop starts far from closing.
+/// first. Initial values are dead reckoning with an extra drift of 0.8 rad heading and 0.8 m
+/// sideways spread over the loop, so it starts far from closing.
 pub fn pose_loop(n: usize, seed: u64) -> Result<Problem<PoseKey, Pose>, GraphError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let radius = 2.0;
@@ -95,7 +95,8 @@ pub fn pose_loop(n: usize, seed: u64) -> Result<Problem<PoseKey, Pose>, GraphErr
         let xi = Twist::from_fn(|k, _| sigmas[k] * gaussian(&mut rng));
         measurements.push(exact.compose(&se3_exp(&xi)));
     }
-    let drift = se3_exp(&Twist::new(0.0, 0.0, 0.1, 0.0, 0.1, 0.0));
+    let per_step = 0.8 / n.max(1) as f64;
+    let drift = se3_exp(&Twist::new(0.0, 0.0, per_step, 0.0, per_step, 0.0));
     for z in &measurements {
         keys.push(values.add_pose(guess));
         guess = guess.compose(z).compose(&drift);

@@ -18,15 +18,19 @@ struct Rosenbrock {
 }
 
 impl FactorBase for Rosenbrock {
+    /// Kind name for reports.
     fn kind(&self) -> &'static str {
         "rosenbrock"
     }
+    /// The factor's keys.
     fn keys(&self) -> &[Key] {
         &self.keys
     }
+    /// Residual length.
     fn residual_dim(&self) -> usize {
         2
     }
+    /// The noise model.
     fn noise(&self) -> &Noise {
         &self.noise
     }
@@ -34,6 +38,7 @@ impl FactorBase for Rosenbrock {
 
 impl Factor for Rosenbrock {
     const TANGENT_DIM: usize = 2;
+    /// Rosenbrock residuals `[10(y − x²), 1 − x]`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let (a, b) = (x.scalar(self.x)?, x.scalar(self.y)?);
         r[0] = (b - a * a) * 10.0;
@@ -50,25 +55,31 @@ struct ExpMinusTwo {
 }
 
 impl FactorBase for ExpMinusTwo {
+    /// Kind name for reports.
     fn kind(&self) -> &'static str {
         "exp_minus_two"
     }
+    /// The factor's keys.
     fn keys(&self) -> &[Key] {
         &self.keys
     }
+    /// Residual length.
     fn residual_dim(&self) -> usize {
         1
     }
+    /// The noise model.
     fn noise(&self) -> &Noise {
         &self.noise
     }
 }
 
 impl Linearize for ExpMinusTwo {
+    /// Residual at `values`.
     fn evaluate(&self, values: &Values, r: &mut [f64]) -> Result<(), GraphError> {
         r[0] = values.scalar(self.x)?.exp() - 2.0;
         Ok(())
     }
+    /// Residual and its hand-written Jacobian.
     fn linearize(&self, values: &Values, r: &mut [f64], jac: &mut [f64]) -> Result<(), GraphError> {
         let e = values.scalar(self.x)?.exp();
         r[0] = e - 2.0;
@@ -85,15 +96,19 @@ struct Sqrt {
 }
 
 impl FactorBase for Sqrt {
+    /// Kind name for reports.
     fn kind(&self) -> &'static str {
         "sqrt"
     }
+    /// The factor's keys.
     fn keys(&self) -> &[Key] {
         &self.keys
     }
+    /// Residual length.
     fn residual_dim(&self) -> usize {
         1
     }
+    /// The noise model.
     fn noise(&self) -> &Noise {
         &self.noise
     }
@@ -101,6 +116,7 @@ impl FactorBase for Sqrt {
 
 impl Factor for Sqrt {
     const TANGENT_DIM: usize = 1;
+    /// `r = √x`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         r[0] = x.scalar(self.x)?.sqrt();
         Ok(())
@@ -115,15 +131,19 @@ struct Misdeclared {
 }
 
 impl FactorBase for Misdeclared {
+    /// Kind name for reports.
     fn kind(&self) -> &'static str {
         "misdeclared"
     }
+    /// The factor's keys.
     fn keys(&self) -> &[Key] {
         &self.keys
     }
+    /// Residual length.
     fn residual_dim(&self) -> usize {
         1
     }
+    /// The noise model.
     fn noise(&self) -> &Noise {
         &self.noise
     }
@@ -131,12 +151,14 @@ impl FactorBase for Misdeclared {
 
 impl Factor for Misdeclared {
     const TANGENT_DIM: usize = 3;
+    /// `r = x` (declaring the wrong tangent dimension).
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         r[0] = x.scalar(self.x)?;
         Ok(())
     }
 }
 
+/// A weighted linear least-squares problem is solved exactly by one undamped step (closed form `(AᵀWA)⁻¹AᵀWb`).
 #[test]
 fn linear_least_squares_is_solved_in_one_gauss_newton_step() {
     // Five unknowns, eight weighted linear equations (dynamic-size `linear` factors and priors).
@@ -193,6 +215,7 @@ fn linear_least_squares_is_solved_in_one_gauss_newton_step() {
     }
 }
 
+/// Rosenbrock as residuals reaches (1, 1) with either damping.
 #[test]
 fn rosenbrock_reaches_its_minimum() {
     let mut values = Values::new();
@@ -206,14 +229,29 @@ fn rosenbrock_reaches_its_minimum() {
     assert_jacobians_match_fd(&f, &values, 1e-7);
     let mut graph = Graph::new();
     graph.add(f);
-    let report = optimize(&graph, &mut values, LmParams::default()).unwrap();
-    assert!(report.converged(), "{report}");
-    assert!((values.scalar(x).unwrap() - 1.0).abs() < 1e-8);
-    assert!((values.scalar(y).unwrap() - 1.0).abs() < 1e-8);
-    assert!(report.final_error < 1e-20, "{report}");
-    assert!(report.initial_error > 1.0);
+    let start = values.clone();
+    for damping in [
+        Damping::Identity,
+        Damping::Marquardt {
+            min_diagonal: 1e-6,
+            max_diagonal: 1e32,
+        },
+    ] {
+        let mut values = start.clone();
+        let params = LmParams {
+            damping,
+            ..LmParams::default()
+        };
+        let report = optimize(&graph, &mut values, params).unwrap();
+        assert!(report.converged(), "{damping:?}: {report}");
+        assert!((values.scalar(x).unwrap() - 1.0).abs() < 1e-8);
+        assert!((values.scalar(y).unwrap() - 1.0).abs() < 1e-8);
+        assert!(report.final_error < 1e-20, "{report}");
+        assert!(report.initial_error > 1.0);
+    }
 }
 
+/// An 8-pose SE(3) loop converges to the truth, its error falling by orders of magnitude to the χ² floor.
 #[test]
 fn pose_graph_loop_closes() {
     let problem = pose_loop(8, 7).unwrap();
@@ -221,8 +259,19 @@ fn pose_graph_loop_closes() {
     for f in graph.factors() {
         assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
     }
+    // Marquardt's scale-invariant damping reaches the same minimum.
+    let mut marquardt = values.clone();
+    let params = LmParams {
+        damping: Damping::Marquardt {
+            min_diagonal: 1e-6,
+            max_diagonal: 1e32,
+        },
+        ..LmParams::default()
+    };
+    let report_m = optimize(&graph, &mut marquardt, params).unwrap();
     let report = optimize(&graph, &mut values, LmParams::default()).unwrap();
-    assert!(report.converged(), "{report}");
+    assert!(report.converged() && report_m.converged(), "{report}\n{report_m}");
+    assert!((report.final_error - report_m.final_error).abs() < 1e-6 * report.final_error);
     assert!(report.final_error < 1e-3 * report.initial_error, "{report}");
     assert!(report.initial_error > 1e3, "{report}");
     // The solution is the truth up to measurement noise (σ 1–2 cm / 0.01 rad over 8 steps).
@@ -234,6 +283,7 @@ fn pose_graph_loop_closes() {
     assert!(report.final_error < 15.0, "{report}");
 }
 
+/// σ = 1e-6 constraints (linear and a circle) hold to 1e-6 at the constrained optimum.
 #[test]
 fn constraints_with_tiny_sigma_hold_to_1e_6() {
     // Linear: priors want (0, 3), the constraint says x1 − x0 = 1 ⇒ (1, 2).
@@ -268,6 +318,7 @@ fn constraints_with_tiny_sigma_hold_to_1e_6() {
     assert!((q[0] - 2.0 / n).abs() < 1e-5 && (q[1] - 0.5 / n).abs() < 1e-5, "{q:?}");
 }
 
+/// Bound and ordering penalties hold scalars at the bound and apart by the gap.
 #[test]
 fn bounds_and_ordering_hold_valve_times_in_place() {
     // A prior pulls t to 5 s; bounds [0, 1] (σ = 1e-6) hold it at the upper bound.
@@ -302,6 +353,7 @@ fn bounds_and_ordering_hold_valve_times_in_place() {
     );
 }
 
+/// The same solve on 1- and 2-thread rayon pools gives bit-identical values and traces.
 #[test]
 fn results_are_bit_identical_on_one_and_two_threads() {
     let solve = |threads: usize| {
@@ -329,6 +381,7 @@ fn results_are_bit_identical_on_one_and_two_threads() {
     assert_eq!(r1.steps, r2.steps);
 }
 
+/// The 2000-variable chain converges to its χ² floor near the truth.
 #[test]
 fn smoothing_chain_converges_near_the_truth() {
     let problem = smoothing_chain(2000, 11).unwrap();
@@ -353,6 +406,7 @@ fn smoothing_chain_converges_near_the_truth() {
     assert!(rms < 0.05, "rms error {rms}");
 }
 
+/// One symbolic analysis serves all iterations and later solves; a changed graph is refused.
 #[test]
 fn symbolic_analysis_is_done_once_and_reused() {
     let problem = pose_loop(10, 2).unwrap();
@@ -388,6 +442,7 @@ fn symbolic_analysis_is_done_once_and_reused() {
     assert!(matches!(err, GraphError::StructureMismatch { .. }), "{err}");
 }
 
+/// A singular system raises λ and retries, or ends with a clear termination when retries are exhausted.
 #[test]
 fn not_positive_definite_systems_raise_lambda_or_fail_clearly() {
     // `u` only has a bound it satisfies, so its column of J is zero: with λ = 0 the system is
@@ -427,6 +482,7 @@ fn not_positive_definite_systems_raise_lambda_or_fail_clearly() {
     assert!(report.to_string().contains("not positive definite"), "{report}");
 }
 
+/// With one wrong loop closure, the report names its kind and the factor itself as worst.
 #[test]
 fn a_failed_fit_names_the_factor_kind_to_blame() {
     // One loop closure is wrong by a metre: the between factors carry the error and the
@@ -457,6 +513,7 @@ fn a_failed_fit_names_the_factor_kind_to_blame() {
     assert!(text.contains("between_pose") && text.contains("prior_pose"), "{text}");
 }
 
+/// A factor with a hand-written Jacobian passes the FD check and solves.
 #[test]
 fn analytic_factors_solve_alongside_automatic_ones() {
     let mut values = Values::new();
@@ -475,6 +532,7 @@ fn analytic_factors_solve_alongside_automatic_ones() {
     assert!((values.scalar(x).unwrap() - 2f64.ln()).abs() < 1e-9);
 }
 
+/// Non-finite factors, foreign keys, misdeclared dimensions and empty graphs neither panic nor mislead.
 #[test]
 fn bad_inputs_are_typed_errors_or_reported_terminations() {
     // Non-finite residual at the start: a termination naming the factor.

@@ -389,6 +389,7 @@ mod tests {
     use crate::spatial::Pose;
     use nalgebra::DMatrix;
 
+    /// The sparse assembly equals the dense `JᵀJ` and `Jᵀr` of the stacked Jacobian.
     #[test]
     fn assembled_normal_equations_equal_dense_jtj() {
         let mut v = Values::new();

@@ -71,7 +71,7 @@ pub fn check_jacobians<L: Linearize + ?Sized>(
                 let fd = (rp[i] - rm[i]) / (2.0 * step);
                 let lin = jac[i * k + col];
                 let err = (lin - fd).abs() / fd.abs().max(1.0);
-                if !(err <= out.max_error) {
+                if err.is_nan() || err > out.max_error {
                     out = JacobianCheck {
                         max_error: err,
                         row: i,
@@ -134,26 +134,32 @@ mod tests {
     }
 
     impl FactorBase for Square {
+        /// Kind name for reports.
         fn kind(&self) -> &'static str {
             "square"
         }
+        /// The factor's keys.
         fn keys(&self) -> &[Key] {
             &self.keys
         }
+        /// Residual length.
         fn residual_dim(&self) -> usize {
             1
         }
+        /// The noise model.
         fn noise(&self) -> &Noise {
             &self.noise
         }
     }
 
     impl Linearize for Square {
+        /// Residual at `values`.
         fn evaluate(&self, values: &Values, r: &mut [f64]) -> Result<(), GraphError> {
             let x = values.scalar(self.key)?;
             r[0] = x * x;
             Ok(())
         }
+        /// Residual and its hand-written Jacobian.
         fn linearize(&self, values: &Values, r: &mut [f64], jac: &mut [f64]) -> Result<(), GraphError> {
             let x = values.scalar(self.key)?;
             r[0] = x * x;
@@ -162,6 +168,7 @@ mod tests {
         }
     }
 
+    /// The FD check passes a right analytic Jacobian and catches a 10 % wrong one.
     #[test]
     fn analytic_jacobians_are_checked_and_wrong_ones_caught() {
         let mut v = Values::new();

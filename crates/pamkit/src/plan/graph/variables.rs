@@ -405,6 +405,7 @@ mod tests {
     use crate::spatial::se3_log;
     use nalgebra::{Vector3, Vector6};
 
+    /// Typed keys find their values; unknown keys and kind mismatches are typed errors.
     #[test]
     fn keys_carry_kind_and_lookups_check_it() {
         let mut v = Values::new();
@@ -441,6 +442,7 @@ mod tests {
         assert!(err.to_string().contains("p0"), "{err}");
     }
 
+    /// Retraction: `T⁻¹(T ⊞ δ) = exp(δ)` for poses, `x + δ` for vectors, checked lengths.
     #[test]
     fn retraction_is_additive_or_right_multiplicative() {
         let t = Pose::from_xyz_rpy(Vector3::new(0.3, -0.2, 1.0), Vector3::new(0.1, 0.4, -0.7));

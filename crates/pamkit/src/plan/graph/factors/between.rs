@@ -127,6 +127,7 @@ mod tests {
     use crate::spatial::se3_exp;
     use nalgebra::{Vector3, Vector6};
 
+    /// Between-pose (generic and at zero residual) and between-scalar pass the FD check.
     #[test]
     fn between_jacobians_match_finite_differences() {
         let mut v = Values::new();

@@ -141,6 +141,7 @@ mod tests {
     use crate::plan::graph::testing::assert_jacobians_match_fd;
     use crate::plan::graph::variables::Values;
 
+    /// Bounds and ordering pass the FD check below, inside and above, with the right hinge value.
     #[test]
     fn inequality_jacobians_match_finite_differences_on_each_side() {
         for x in [-0.5, 0.3, 1.7] {
@@ -170,6 +171,7 @@ mod tests {
         }
     }
 
+    /// Inverted bounds and negative gaps are typed errors.
     #[test]
     fn invalid_inequalities_are_refused() {
         let mut v = Values::new();

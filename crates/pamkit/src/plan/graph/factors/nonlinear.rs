@@ -205,6 +205,7 @@ mod tests {
     use crate::plan::graph::testing::assert_jacobians_match_fd;
     use crate::plan::graph::variables::Values;
 
+    /// Polynomial, range (one-pass and per-column) and linear factors pass the FD check.
     #[test]
     fn nonlinear_jacobians_match_finite_differences() {
         let mut v = Values::new();
@@ -221,12 +222,19 @@ mod tests {
         let b = v.add_vector([1.0, -0.5, 0.4]);
         let range = Range::new(a, b, 1.0, Noise::unit(1)).unwrap();
         assert_jacobians_match_fd(&range, &v, 1e-7);
+        // 2 × 7 = 14 tangent directions: above MAX_STATIC_TANGENT, so one Dual64 pass per column.
+        let a7 = v.add_vector([0.1, 0.2, -0.3, 0.4, 0.0, 1.0, -1.0]);
+        let b7 = v.add_vector([1.0, -0.5, 0.4, 0.2, 0.3, -0.2, 0.5]);
+        let range7 = Range::new(a7, b7, 2.0, Noise::unit(1)).unwrap();
+        assert!(range7.tangent_dim() > crate::plan::graph::MAX_STATIC_TANGENT);
+        assert_jacobians_match_fd(&range7, &v, 1e-7);
 
         let lin = LinearScalar::new(&[s, t], &[2.0, -3.0], 1.0, Noise::unit(1)).unwrap();
         assert_jacobians_match_fd(&lin, &v, 1e-8);
         assert!(LinearScalar::new(&[s, t], &[1.0], 0.0, Noise::unit(1)).is_err());
     }
 
+    /// Range between coincident points gives a finite residual and Jacobian.
     #[test]
     fn range_at_coincident_points_is_finite() {
         let mut v = Values::new();

@@ -172,6 +172,7 @@ mod tests {
     use crate::plan::graph::{Linearize, Noise};
     use nalgebra::Vector3;
 
+    /// Scalar, vector and pose priors pass the FD Jacobian check.
     #[test]
     fn prior_jacobians_match_finite_differences() {
         let mut v = Values::new();
@@ -193,6 +194,7 @@ mod tests {
         assert!(r.iter().any(|x| x.abs() > 0.05));
     }
 
+    /// A prior with a noise model of the wrong size is a typed error naming the factor.
     #[test]
     fn prior_with_wrong_noise_dimension_is_refused() {
         let mut v = Values::new();
