@@ -30,6 +30,9 @@ fn bench(c: &mut Criterion) {
             black_box(seq_solver.solve(&chain.graph, &mut v).expect("solve"));
         })
     });
+    let mut values = chain.values.clone();
+    let report = seq_solver.solve(&chain.graph, &mut values).expect("solve");
+    eprintln!("smoothing chain, one warm sequential solve:\n{report}");
     c.bench_function("lm_chain_2000_build_and_solve", |b| {
         b.iter(|| {
             let mut v = chain.values.clone();

@@ -32,6 +32,9 @@ use super::report::{KindSummary, SolveReport, StepRecord, Termination};
 use super::sparse::{FactorSlot, Layout, NormalEquations, build};
 use super::variables::{Values, VarKind};
 
+/// Fewest factors per rayon task, so tiny factors are not split into one task each.
+const PARALLEL_CHUNK: usize = 32;
+
 /// λ used when a zero damping must be increased (multiplicative updates cannot leave 0).
 const LAMBDA_RESTART: f64 = 1e-9;
 
@@ -173,9 +176,12 @@ impl LmSolver {
             }
         }
         for (i, (f, s)) in graph.factors().iter().zip(&self.slots).enumerate() {
-            if f.keys() != s.keys.as_slice() || f.residual_dim() != s.m {
+            if f.keys() != s.keys.as_slice() || f.residual_dim() != s.m || f.noise().dim() != s.m {
                 return Err(GraphError::StructureMismatch {
-                    reason: format!("factor #{i} (`{}`) changed its keys or residual size", f.kind()),
+                    reason: format!(
+                        "factor #{i} (`{}`) changed its keys, residual size or noise size",
+                        f.kind()
+                    ),
                 });
             }
         }
@@ -194,6 +200,7 @@ impl LmSolver {
             self.slots
                 .par_iter_mut()
                 .zip(factors.par_iter())
+                .with_min_len(PARALLEL_CHUNK)
                 .for_each(|(s, f)| s.linearize(f.as_ref(), values));
         } else {
             self.slots
@@ -213,6 +220,7 @@ impl LmSolver {
             self.slots
                 .par_iter_mut()
                 .zip(factors.par_iter())
+                .with_min_len(PARALLEL_CHUNK)
                 .for_each(|(s, f)| s.evaluate_trial(f.as_ref(), trial));
         } else {
             self.slots
