@@ -1,0 +1,317 @@
+//! The rigid sub-graph against pamkit's simulator: on states from its kinematics and
+//! dynamics every residual vanishes, and every factor's Jacobian matches finite differences.
+
+use super::*;
+use crate::multibody::{
+    Configuration, Model, Workspace, constrained_forward_dynamics, contact_jacobian, forward_dynamics, forward_velocity,
+};
+use crate::plan::graph::{CONSTRAINT_SIGMA, Graph, Linearize, Noise, Values, assert_jacobians_match_fd};
+use crate::robots::jumping;
+use crate::spatial::{Pose, so3_exp};
+use nalgebra::{DMatrix, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A random crouch-like configuration: joint angles and base pitch perturbed, base moved.
+fn random_config(model: &Model, ws: &mut Workspace, rng: &mut ChaCha8Rng) -> Configuration {
+    let mut config = jumping::crouch(model, ws, rng.random_range(0.2..0.9)).unwrap();
+    for q in config.q.iter_mut() {
+        *q += rng.random_range(-0.4..0.4);
+    }
+    let pitch = so3_exp(&(Vector3::y() * rng.random_range(-0.3..0.3)));
+    config.base = Pose::new(
+        pitch * config.base.rot,
+        config.base.trans + Vector3::new(rng.random_range(-0.2..0.2), 0.0, rng.random_range(-0.1..0.3)),
+    );
+    config
+}
+
+/// A random velocity that keeps the `pinned` contacts still (null space of their Jacobian).
+fn random_velocity(
+    model: &Model,
+    ws: &mut Workspace,
+    config: &Configuration,
+    pinned: &[usize],
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let nv = model.nv;
+    let raw: Vec<f64> = (0..nv).map(|_| rng.random_range(-1.5..1.5)).collect();
+    if pinned.is_empty() {
+        return raw;
+    }
+    let zero = vec![0.0; nv];
+    forward_velocity(model, ws, config, &zero);
+    contact_jacobian(model, ws, &zero, pinned);
+    let j: DMatrix<f64> = ws.contact_jac.rows(0, ws.contact_rows).into_owned();
+    let eig = (j.transpose() * &j).symmetric_eigen();
+    let tol = 1e-9 * eig.eigenvalues.amax();
+    let mut v = nalgebra::DVector::zeros(nv);
+    for (k, &lam) in eig.eigenvalues.iter().enumerate() {
+        if lam < tol {
+            v += eig.eigenvectors.column(k) * raw[k];
+        }
+    }
+    assert!((&j * &v).amax() < 1e-10);
+    v.as_slice().to_vec()
+}
+
+/// Simulate one random state with `pinned` contacts held; returns the filled knot and τ applied.
+fn simulate(model: &Model, pinned: &[usize], seed: u64) -> (KnotState, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut ws = Workspace::new(model);
+    let config = random_config(model, &mut ws, &mut rng);
+    let v = random_velocity(model, &mut ws, &config, pinned, &mut rng);
+    let mut tau = vec![0.0; model.nv];
+    for t in tau.iter_mut().skip(6) {
+        *t = rng.random_range(-80.0..80.0);
+    }
+    let a = if pinned.is_empty() {
+        forward_dynamics(model, &mut ws, &config, &v, &tau)
+            .unwrap()
+            .as_slice()
+            .to_vec()
+    } else {
+        constrained_forward_dynamics(model, &mut ws, &config, &v, &tau, pinned)
+            .unwrap()
+            .as_slice()
+            .to_vec()
+    };
+    let lambda = ws.contact_force.as_slice()[..model.contact_rows(pinned)].to_vec();
+    let state = fill_knot(model, &mut ws, &config, &v, &a, pinned, &lambda).unwrap();
+    (state, tau)
+}
+
+/// The knot's graph with `pinned` contacts held and the others aerial.
+fn knot_graph(model: &Model, state: &KnotState, pinned: &[usize]) -> (Graph, Values, KnotKeys) {
+    let mut values = Values::new();
+    let keys = KnotKeys::insert(model, state, &mut values).unwrap();
+    let modes: Vec<ContactMode> = (0..model.contacts.len())
+        .map(|c| {
+            if pinned.contains(&c) {
+                ContactMode::Pinned(PinnedFoot::at(model, c, state).unwrap())
+            } else {
+                ContactMode::Aerial
+            }
+        })
+        .collect();
+    let mut graph = Graph::new();
+    let n = add_knot_factors(&mut graph, model, &keys, &modes, CONSTRAINT_SIGMA).unwrap();
+    assert_eq!(n, graph.len());
+    (graph, values, keys)
+}
+
+/// Largest |r| over the graph, with the kind of the worst factor.
+fn worst_residual(graph: &Graph, values: &Values) -> (f64, &'static str) {
+    let mut worst = (0.0, "");
+    for f in graph.factors() {
+        let mut r = vec![0.0; f.residual_dim()];
+        f.evaluate(values, &mut r).unwrap();
+        let m = r.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        if m > worst.0 || m.is_nan() {
+            worst = (m, f.kind());
+        }
+    }
+    worst
+}
+
+fn check_consistency(pinned: &[usize], seeds: std::ops::Range<u64>) -> f64 {
+    let model = jumping::model().unwrap();
+    let mut overall = 0.0f64;
+    for seed in seeds {
+        let (state, tau) = simulate(&model, pinned, seed);
+        let (graph, values, _) = knot_graph(&model, &state, pinned);
+        let (worst, kind) = worst_residual(&graph, &values);
+        assert!(
+            worst < 1e-9,
+            "seed {seed}, pinned {pinned:?}: `{kind}` residual {worst:e}"
+        );
+        // The torques RNEA recovers are the ones the simulator applied, and the floating root
+        // is balanced with no wrench through its (virtual) joint.
+        for (i, j) in model.joints.iter().enumerate() {
+            if let Some(k) = model.q_index[i] {
+                assert!((state.tau[k] - tau[model.v_index[i]]).abs() < 1e-9, "{}", j.name);
+            }
+        }
+        assert!(state.wrench[0].amax() < 1e-9, "root wrench {}", state.wrench[0]);
+        overall = overall.max(worst);
+    }
+    overall
+}
+
+#[test]
+fn residuals_vanish_with_both_feet_pinned() {
+    let model = jumping::model().unwrap();
+    let feet = jumping::feet(&model).unwrap();
+    let worst = check_consistency(&feet, 0..8);
+    eprintln!("double support: worst residual {worst:e}");
+}
+
+#[test]
+fn residuals_vanish_in_flight() {
+    let worst = check_consistency(&[], 10..18);
+    eprintln!("flight: worst residual {worst:e}");
+}
+
+#[test]
+fn residuals_vanish_in_single_support() {
+    let model = jumping::model().unwrap();
+    let [r, l] = jumping::feet(&model).unwrap();
+    let worst = check_consistency(&[r], 20..26).max(check_consistency(&[l], 30..36));
+    eprintln!("single support: worst residual {worst:e}");
+}
+
+#[test]
+fn perturbed_states_are_seen() {
+    // The residuals are not trivially zero: perturbing a joint rate, a contact force or a
+    // torque shows up in the factors that involve it.
+    let model = jumping::model().unwrap();
+    let feet = jumping::feet(&model).unwrap();
+    let (state, _) = simulate(&model, &feet, 3);
+    for perturb in 0..3 {
+        let mut s = state.clone();
+        match perturb {
+            0 => s.qd[1] += 1e-3,
+            1 => s.contact_wrench[feet[0]][5] += 1e-3,
+            _ => s.tau[2] += 1e-3,
+        }
+        let (graph, mut values, keys) = knot_graph(&model, &state, &feet);
+        keys.assign(&model, &s, &mut values).unwrap();
+        let (worst, _) = worst_residual(&graph, &values);
+        assert!(worst > 1e-4, "perturbation {perturb} unseen: {worst:e}");
+    }
+}
+
+#[test]
+fn every_knot_factor_matches_finite_differences() {
+    let model = jumping::model().unwrap();
+    let feet = jumping::feet(&model).unwrap();
+    for (pinned, seed) in [(&feet[..], 40), (&feet[..1], 41), (&[][..], 42)] {
+        let (mut state, _) = simulate(&model, pinned, seed);
+        // Away from the consistent state too, so that no residual sits at a special point.
+        for w in state.contact_wrench.iter_mut().chain(state.wrench.iter_mut()) {
+            w[1] += 3.0;
+            w[4] -= 2.0;
+        }
+        for x in state.qd.iter_mut() {
+            *x += 0.3;
+        }
+        let (graph, values, keys) = knot_graph(&model, &state, pinned);
+        for f in graph.factors() {
+            assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
+        }
+        // The guards, on the first foot.
+        let c = feet[0];
+        let link = model.contacts[c].link;
+        let lift = LiftoffGuard::new(keys.pose[link], keys.contact_wrench[c], Noise::unit(1)).unwrap();
+        assert_jacobians_match_fd(&lift, &values, 1e-6);
+        let touch = TouchdownGuard::new(&model, c, keys.pose[link], 0.0, Noise::unit(1)).unwrap();
+        assert_jacobians_match_fd(&touch, &values, 1e-6);
+    }
+}
+
+#[test]
+fn guards_measure_normal_force_and_foot_height() {
+    let model = jumping::model().unwrap();
+    let feet = jumping::feet(&model).unwrap();
+    let mut ws = Workspace::new(&model);
+    let config = jumping::crouch(&model, &mut ws, 0.6).unwrap();
+    let v = vec![0.0; model.nv];
+    let tau = vec![0.0; model.nv];
+    let a = constrained_forward_dynamics(&model, &mut ws, &config, &v, &tau, &feet)
+        .unwrap()
+        .as_slice()
+        .to_vec();
+    let lambda = ws.contact_force.as_slice()[..10].to_vec();
+    let state = fill_knot(&model, &mut ws, &config, &v, &a, &feet, &lambda).unwrap();
+    let mut values = Values::new();
+    let keys = KnotKeys::insert(&model, &state, &mut values).unwrap();
+    let mut weight = 0.0;
+    for (i, &c) in feet.iter().enumerate() {
+        let link = model.contacts[c].link;
+        let lift = LiftoffGuard::new(keys.pose[link], keys.contact_wrench[c], Noise::unit(1)).unwrap();
+        let mut r = [0.0];
+        lift.evaluate(&values, &mut r).unwrap();
+        assert!(
+            (r[0] - lambda[5 * i + 2]).abs() < 1e-9,
+            "{} vs {}",
+            r[0],
+            lambda[5 * i + 2]
+        );
+        weight += r[0];
+        let touch = TouchdownGuard::new(&model, c, keys.pose[link], 0.0, Noise::unit(1)).unwrap();
+        touch.evaluate(&values, &mut r).unwrap();
+        assert!(r[0].abs() < 1e-12, "crouched foot height {}", r[0]);
+        let raised = TouchdownGuard::new(&model, c, keys.pose[link], -0.1, Noise::unit(1)).unwrap();
+        raised.evaluate(&values, &mut r).unwrap();
+        assert!((r[0] - 0.1).abs() < 1e-12);
+    }
+    // Unpowered, the robot sags: the feet carry less than its weight, but push up.
+    let mg = model.total_mass() * 9.81;
+    assert!(weight > 0.0 && weight < mg, "{weight} vs {mg}");
+}
+
+#[test]
+fn bad_inputs_give_typed_errors() {
+    let model = jumping::model().unwrap();
+    let (state, _) = simulate(&model, &[], 50);
+    let mut values = Values::new();
+    let keys = KnotKeys::insert(&model, &state, &mut values).unwrap();
+    let n = |d| Noise::unit(d);
+    assert!(matches!(
+        JointPose::for_knot(&model, 7, &keys, n(6)),
+        Err(RigidError::JointOutOfRange { index: 7, len: 5 })
+    ));
+    assert!(matches!(
+        JointTwist::for_knot(&model, 0, &keys, n(6)),
+        Err(RigidError::UnsupportedJoint { .. })
+    ));
+    assert!(matches!(
+        JointAcceleration::for_knot(&model, 1, &keys, n(5)),
+        Err(RigidError::Graph(_))
+    ));
+    assert!(matches!(
+        LinkWrench::for_knot(&model, 9, &keys, n(6)),
+        Err(RigidError::LinkOutOfRange { index: 9, .. })
+    ));
+    assert!(matches!(
+        PinnedFoot::at(&model, 4, &state),
+        Err(RigidError::ContactOutOfRange { index: 4, len: 2 })
+    ));
+    let mut short = keys.clone();
+    short.tau.pop();
+    assert!(matches!(
+        JointTorque::for_knot(&model, 4, &short, n(1)),
+        Err(RigidError::MissingKey { .. })
+    ));
+    let mut ws = Workspace::new(&model);
+    let config = model.neutral();
+    let v = vec![0.0; model.nv];
+    assert!(matches!(
+        fill_knot(&model, &mut ws, &config, &v[1..], &v, &[], &[]),
+        Err(RigidError::Dimension { .. })
+    ));
+    assert!(matches!(
+        fill_knot(&model, &mut ws, &config, &v, &v, &[0], &[0.0; 3]),
+        Err(RigidError::Dimension { expected: 5, .. })
+    ));
+    assert!(matches!(
+        fill_knot(&model, &mut ws, &config, &v, &v, &[0, 0], &[0.0; 10]),
+        Err(RigidError::DuplicateContact(0))
+    ));
+    assert!(matches!(
+        fill_knot(&model, &mut ws, &config, &v, &v, &[3], &[0.0; 10]),
+        Err(RigidError::ContactOutOfRange { index: 3, .. })
+    ));
+    let mut nan = v.clone();
+    nan[2] = f64::NAN;
+    assert!(matches!(
+        fill_knot(&model, &mut ws, &config, &nan, &v, &[], &[]),
+        Err(RigidError::NotFinite(_))
+    ));
+    let mut graph = Graph::new();
+    assert!(matches!(
+        add_knot_factors(&mut graph, &model, &keys, &[ContactMode::Aerial], 1e-6),
+        Err(RigidError::Dimension { .. })
+    ));
+    assert!(add_knot_factors(&mut graph, &model, &keys, &[ContactMode::Aerial; 2], -1.0).is_err());
+}

@@ -1,0 +1,107 @@
+//! Joint acceleration factor, thesis Eq. 5.8.
+
+use super::joint::JointModel;
+use super::knot::KnotKeys;
+use super::spatial::{ad_twist, add6, inv_act_twist, scale6, sub6};
+use super::{RigidError, check_noise, key_at};
+use crate::multibody::Model;
+use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
+
+/// Eq. 5.8, `V̇_i = [Ad_{T_{i,i−1}}] V̇_{i−1} + [ad_{V_i}] A_i θ̇_i + A_i θ̈_i`, with true body
+/// accelerations (no gravity; pamkit's [`crate::multibody::forward_acceleration`]):
+/// `r = V̇_i − [Ad_{T_{λ,i}(θ)⁻¹}] V̇_λ − [ad_{V_i}] A θ̇ − A θ̈` (6).
+///
+/// Keys: parent acceleration (absent for a root joint), child acceleration, child twist, θ, θ̇, θ̈.
+#[derive(Debug, Clone)]
+pub struct JointAcceleration {
+    joint: JointModel,
+    parent_accel: Option<VectorKey<6>>,
+    accel: VectorKey<6>,
+    twist: VectorKey<6>,
+    theta: [ScalarKey; 3],
+    keys: Vec<Key>,
+    noise: Noise,
+}
+
+impl JointAcceleration {
+    /// The factor for a joint with explicit keys: `theta` = [θ, θ̇, θ̈].
+    pub fn new(
+        joint: JointModel,
+        parent_accel: Option<VectorKey<6>>,
+        [accel, twist]: [VectorKey<6>; 2],
+        theta: [ScalarKey; 3],
+        noise: Noise,
+    ) -> Result<Self, RigidError> {
+        check_noise("joint_acceleration", &noise, 6)?;
+        let mut keys: Vec<Key> = parent_accel.map(Key::from).into_iter().collect();
+        keys.extend([Key::from(accel), Key::from(twist)]);
+        keys.extend(theta.iter().map(|&k| Key::from(k)));
+        Ok(Self {
+            joint,
+            parent_accel,
+            accel,
+            twist,
+            theta,
+            keys,
+            noise,
+        })
+    }
+
+    /// The factor for joint `joint` of `model` on the variables of one knot.
+    pub fn for_knot(model: &Model, joint: usize, knot: &KnotKeys, noise: Noise) -> Result<Self, RigidError> {
+        let j = JointModel::from_model(model, joint)?;
+        let parent = match j.parent {
+            Some(p) => Some(key_at(&knot.accel, p, "knot accelerations")?),
+            None => None,
+        };
+        let accel = key_at(&knot.accel, joint, "knot accelerations")?;
+        let twist = key_at(&knot.twist, joint, "knot twists")?;
+        let k = j.q_index;
+        let theta = [
+            key_at(&knot.q, k, "knot joint angles")?,
+            key_at(&knot.qd, k, "knot joint rates")?,
+            key_at(&knot.qdd, k, "knot joint accelerations")?,
+        ];
+        Self::new(j, parent, [accel, twist], theta, noise)
+    }
+}
+
+impl FactorBase for JointAcceleration {
+    /// Kind name for reports.
+    fn kind(&self) -> &'static str {
+        "joint_acceleration"
+    }
+    /// Parent acceleration (if any), child acceleration, child twist, θ, θ̇, θ̈.
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// Six residuals (ω̇, v̇).
+    fn residual_dim(&self) -> usize {
+        6
+    }
+    /// The factor's noise.
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+}
+
+impl Factor for JointAcceleration {
+    const TANGENT_DIM: usize = 0;
+    /// `r = V̇_i − Ad_{T_{λ,i}⁻¹} V̇_λ − ad_{V_i} A θ̇ − A θ̈`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let [th, thd, thdd] = [
+            x.scalar(self.theta[0])?,
+            x.scalar(self.theta[1])?,
+            x.scalar(self.theta[2])?,
+        ];
+        let a = self.joint.screw_t::<T>();
+        let vi = x.vector(self.twist)?;
+        let mut predicted = add6(&scale6(&ad_twist(&vi, &a), thd), &scale6(&a, thdd));
+        if let Some(p) = self.parent_accel {
+            let tj = self.joint.transform(th);
+            predicted = add6(&predicted, &inv_act_twist(&tj, &x.vector(p)?));
+        }
+        r.copy_from_slice(&sub6(&x.vector(self.accel)?, &predicted));
+        Ok(())
+    }
+}

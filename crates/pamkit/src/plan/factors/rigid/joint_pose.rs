@@ -1,0 +1,91 @@
+//! Joint pose factor, thesis Eq. 5.6.
+
+use super::joint::JointModel;
+use super::knot::KnotKeys;
+use super::{RigidError, check_noise, key_at};
+use crate::multibody::Model;
+use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey};
+
+/// Eq. 5.6, `T_{i,i−1}(θ_i) = e^{−[A_i]θ_i} M_{i,i−1}`, in pamkit's form
+/// `T_{0,i} = T_{0,λ} · M_{λ,i} e^{[A_i]θ_i}`:
+/// `r = log((T_{0,λ} · T_{λ,i}(θ))⁻¹ · T_{0,i})` (6, body-frame (ω, v) of link i).
+///
+/// Keys: parent pose (absent when the joint attaches the root to the world), child pose, θ.
+#[derive(Debug, Clone)]
+pub struct JointPose {
+    joint: JointModel,
+    parent: Option<PoseKey>,
+    child: PoseKey,
+    theta: ScalarKey,
+    keys: Vec<Key>,
+    noise: Noise,
+}
+
+impl JointPose {
+    /// The factor for joint `joint` with explicit keys (`parent` is `None` for a root joint).
+    pub fn new(
+        joint: JointModel,
+        parent: Option<PoseKey>,
+        child: PoseKey,
+        theta: ScalarKey,
+        noise: Noise,
+    ) -> Result<Self, RigidError> {
+        check_noise("joint_pose", &noise, 6)?;
+        let mut keys: Vec<Key> = parent.map(Key::from).into_iter().collect();
+        keys.extend([Key::from(child), Key::from(theta)]);
+        Ok(Self {
+            joint,
+            parent,
+            child,
+            theta,
+            keys,
+            noise,
+        })
+    }
+
+    /// The factor for joint `joint` of `model` on the variables of one knot.
+    pub fn for_knot(model: &Model, joint: usize, knot: &KnotKeys, noise: Noise) -> Result<Self, RigidError> {
+        let j = JointModel::from_model(model, joint)?;
+        let parent = match j.parent {
+            Some(p) => Some(key_at(&knot.pose, p, "knot poses")?),
+            None => None,
+        };
+        let child = key_at(&knot.pose, joint, "knot poses")?;
+        let theta = key_at(&knot.q, j.q_index, "knot joint angles")?;
+        Self::new(j, parent, child, theta, noise)
+    }
+}
+
+impl FactorBase for JointPose {
+    /// Kind name for reports.
+    fn kind(&self) -> &'static str {
+        "joint_pose"
+    }
+    /// Parent pose (if any), child pose, θ.
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// Six residuals (ω, v).
+    fn residual_dim(&self) -> usize {
+        6
+    }
+    /// The factor's noise.
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+}
+
+impl Factor for JointPose {
+    const TANGENT_DIM: usize = 0;
+    /// `r = log((T_{0,λ} T_{λ,i}(θ))⁻¹ T_{0,i})`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let parent = match self.parent {
+            Some(k) => x.pose(k)?,
+            None => PoseT::identity(),
+        };
+        let child = x.pose(self.child)?;
+        let predicted = parent.compose(&self.joint.transform(x.scalar(self.theta)?));
+        r.copy_from_slice(&predicted.inverse().compose(&child).log());
+        Ok(())
+    }
+}

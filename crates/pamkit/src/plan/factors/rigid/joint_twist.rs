@@ -1,0 +1,95 @@
+//! Joint twist factor, thesis Eq. 5.7.
+
+use super::joint::JointModel;
+use super::knot::KnotKeys;
+use super::spatial::{add6, inv_act_twist, scale6, sub6};
+use super::{RigidError, check_noise, key_at};
+use crate::multibody::Model;
+use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
+
+/// Eq. 5.7, `V_i = [Ad_{T_{i,i−1}}] V_{i−1} + A_i θ̇_i`, with body twists (ω, v) and
+/// `T_{i,i−1} = T_{λ,i}(θ)⁻¹`: `r = V_i − [Ad_{T_{λ,i}(θ)⁻¹}] V_λ − A_i θ̇` (6).
+///
+/// Keys: parent twist (absent for a root joint: the world is still), child twist, θ, θ̇.
+#[derive(Debug, Clone)]
+pub struct JointTwist {
+    joint: JointModel,
+    parent: Option<VectorKey<6>>,
+    child: VectorKey<6>,
+    theta: ScalarKey,
+    theta_dot: ScalarKey,
+    keys: Vec<Key>,
+    noise: Noise,
+}
+
+impl JointTwist {
+    /// The factor for a joint with explicit keys (`parent` is `None` for a root joint).
+    pub fn new(
+        joint: JointModel,
+        parent: Option<VectorKey<6>>,
+        child: VectorKey<6>,
+        [theta, theta_dot]: [ScalarKey; 2],
+        noise: Noise,
+    ) -> Result<Self, RigidError> {
+        check_noise("joint_twist", &noise, 6)?;
+        let mut keys: Vec<Key> = parent.map(Key::from).into_iter().collect();
+        keys.extend([Key::from(child), Key::from(theta), Key::from(theta_dot)]);
+        Ok(Self {
+            joint,
+            parent,
+            child,
+            theta,
+            theta_dot,
+            keys,
+            noise,
+        })
+    }
+
+    /// The factor for joint `joint` of `model` on the variables of one knot.
+    pub fn for_knot(model: &Model, joint: usize, knot: &KnotKeys, noise: Noise) -> Result<Self, RigidError> {
+        let j = JointModel::from_model(model, joint)?;
+        let parent = match j.parent {
+            Some(p) => Some(key_at(&knot.twist, p, "knot twists")?),
+            None => None,
+        };
+        let child = key_at(&knot.twist, joint, "knot twists")?;
+        let th = key_at(&knot.q, j.q_index, "knot joint angles")?;
+        let thd = key_at(&knot.qd, j.q_index, "knot joint rates")?;
+        Self::new(j, parent, child, [th, thd], noise)
+    }
+}
+
+impl FactorBase for JointTwist {
+    /// Kind name for reports.
+    fn kind(&self) -> &'static str {
+        "joint_twist"
+    }
+    /// Parent twist (if any), child twist, θ, θ̇.
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// Six residuals (ω, v).
+    fn residual_dim(&self) -> usize {
+        6
+    }
+    /// The factor's noise.
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+}
+
+impl Factor for JointTwist {
+    const TANGENT_DIM: usize = 0;
+    /// `r = V_i − Ad_{T_{λ,i}⁻¹} V_λ − A θ̇`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let vi = x.vector(self.child)?;
+        let tj = self.joint.transform(x.scalar(self.theta)?);
+        let a = self.joint.screw_t::<T>();
+        let mut predicted = scale6(&a, x.scalar(self.theta_dot)?);
+        if let Some(p) = self.parent {
+            predicted = add6(&predicted, &inv_act_twist(&tj, &x.vector(p)?));
+        }
+        r.copy_from_slice(&sub6(&vi, &predicted));
+        Ok(())
+    }
+}
