@@ -315,3 +315,102 @@ fn bad_inputs_give_typed_errors() {
     ));
     assert!(add_knot_factors(&mut graph, &model, &keys, &[ContactMode::Aerial; 2], -1.0).is_err());
 }
+
+/// A fixed-base 3-D chain the jumping robot does not exercise: a revolute root joint to the
+/// world (no parent variables), a prismatic joint, skewed axes with off-origin pivots, and a
+/// point contact at the tip.
+fn arm_model() -> Model {
+    use crate::multibody::{ContactKind, ContactSpec, Joint, JointKind, Link, LinkSpec};
+    use crate::spatial::SpatialInertia;
+    let link = |name: &str, m: f64, com: Vector3<f64>| Link {
+        name: name.into(),
+        inertia: SpatialInertia::new(
+            m,
+            com,
+            nalgebra::Matrix3::new(0.02, 0.001, 0.0, 0.001, 0.03, 0.002, 0.0, 0.002, 0.025),
+        ),
+    };
+    let joint = |name: &str, kind, axis: Vector3<f64>, origin, home| Joint {
+        name: name.into(),
+        kind,
+        axis: axis.normalize(),
+        origin,
+        home,
+        limits: None,
+    };
+    let specs = vec![
+        LinkSpec {
+            link: link("base", 1.2, Vector3::new(0.1, 0.0, 0.2)),
+            parent: None,
+            joint: joint(
+                "j0",
+                JointKind::Revolute,
+                Vector3::new(0.1, 0.2, 1.0),
+                Vector3::new(0.05, -0.02, 0.0),
+                Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, 0.3), Vector3::new(0.1, 0.0, 0.0)),
+            ),
+        },
+        LinkSpec {
+            link: link("slider", 0.8, Vector3::new(0.0, 0.05, 0.1)),
+            parent: Some("base".into()),
+            joint: joint(
+                "j1",
+                JointKind::Prismatic,
+                Vector3::new(1.0, 0.3, -0.2),
+                Vector3::zeros(),
+                Pose::from_xyz_rpy(Vector3::new(0.2, 0.0, 0.4), Vector3::new(0.0, 0.3, -0.2)),
+            ),
+        },
+        LinkSpec {
+            link: link("tip", 0.5, Vector3::new(0.0, 0.0, -0.15)),
+            parent: Some("slider".into()),
+            joint: joint(
+                "j2",
+                JointKind::Revolute,
+                Vector3::new(0.0, 1.0, 0.2),
+                Vector3::new(0.0, 0.03, 0.1),
+                Pose::from_xyz_rpy(Vector3::new(0.0, 0.1, 0.3), Vector3::new(0.2, 0.0, 0.5)),
+            ),
+        },
+    ];
+    let contacts = vec![ContactSpec {
+        name: "tip_point".into(),
+        link: "tip".into(),
+        point: Vector3::new(0.02, 0.0, -0.3),
+        kind: ContactKind::Point,
+    }];
+    Model::new("arm", specs, contacts).unwrap()
+}
+
+#[test]
+fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
+    let model = arm_model();
+    assert!(!model.is_floating());
+    for (seed, active) in [(60u64, vec![]), (61, vec![0]), (62, vec![]), (63, vec![0])] {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut ws = Workspace::new(&model);
+        let mut config = model.neutral();
+        for q in config.q.iter_mut() {
+            *q = rng.random_range(-1.0..1.0);
+        }
+        let v = random_velocity(&model, &mut ws, &config, &active, &mut rng);
+        let tau: Vec<f64> = (0..model.nv).map(|_| rng.random_range(-5.0..5.0)).collect();
+        let a = constrained_forward_dynamics(&model, &mut ws, &config, &v, &tau, &active)
+            .unwrap()
+            .as_slice()
+            .to_vec();
+        let lambda = ws.contact_force.as_slice()[..model.contact_rows(&active)].to_vec();
+        let state = fill_knot(&model, &mut ws, &config, &v, &a, &active, &lambda).unwrap();
+        for k in 0..model.nq {
+            assert!((state.tau[k] - tau[k]).abs() < 1e-9);
+        }
+        let (graph, values, keys) = knot_graph(&model, &state, &active);
+        // Root joint factors have no parent keys; the root's wrench is a variable here.
+        assert!(keys.wrench[0].is_some());
+        let (worst, kind) = worst_residual(&graph, &values);
+        assert!(worst < 1e-9, "seed {seed}: `{kind}` residual {worst:e}");
+        for f in graph.factors() {
+            assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
+        }
+    }
+}
