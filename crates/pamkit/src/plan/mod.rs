@@ -7,4 +7,5 @@
 //! (scalars, small vectors, SE(3) poses), Gaussian noise models, factors with automatic
 //! Jacobians from dual numbers, and a sparse Levenberg–Marquardt solver.
 
+pub mod factors;
 pub mod graph;

@@ -1,0 +1,319 @@
+//! Trapezoidal collocation between consecutive knots of a phase (thesis §5.1.2): each phase p
+//! lasts Δt_p (a decision variable) split into n_p equal steps.
+//!
+//! - [`Trapezoid`]: `x_{k+1} = x_k + ½(ẋ_k + ẋ_{k+1})·Δt_p/n_p` for any scalar state
+//!   (Eq. 5.5; Eq. 5.16 for a muscle's air mass with ẋ = its net inflow).
+//! - [`TankCollocation`]: the source tank loses the sum of all muscles' inflows (Eq. 5.14).
+//! - [`KnotTime`]: `t_{k+1} = t_k + Δt_p/n_p`, the knot times the valve sigmoids read.
+//!
+//! Residuals are divided by a `scale` in the state's unit (1 by default; e.g. 1e-6 for air
+//! masses in kg, so that the residual is in mg).
+
+use super::require_positive;
+use crate::plan::graph::factors::check_noise;
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};
+
+/// Check a step count.
+fn check_steps(factor: &'static str, steps: usize) -> Result<f64, GraphError> {
+    if steps == 0 {
+        Err(GraphError::InvalidParameter {
+            factor,
+            reason: "a phase needs at least one step (n_p ≥ 1)".into(),
+        })
+    } else {
+        Ok(steps as f64)
+    }
+}
+
+/// Trapezoidal collocation of one scalar state (thesis Eqs. 5.5, 5.16): keys
+/// `(x_k, x_{k+1}, ẋ_k, ẋ_{k+1}, Δt_p)`.
+///
+/// `r = (x_{k+1} − x_k − ½(ẋ_k + ẋ_{k+1})·Δt_p/n_p) / scale`.
+#[derive(Debug, Clone)]
+pub struct Trapezoid {
+    keys: [Key; 5],
+    x: [ScalarKey; 2],
+    rate: [ScalarKey; 2],
+    duration: ScalarKey,
+    steps: f64,
+    scale: f64,
+    noise: Noise,
+}
+
+impl Trapezoid {
+    /// Collocation of `x` between knots k and k+1 with rates `rate` and phase duration
+    /// `duration` split into `steps` (≥ 1) steps; residual in the state's unit; 1-D noise.
+    pub fn new(
+        x: [ScalarKey; 2],
+        rate: [ScalarKey; 2],
+        duration: ScalarKey,
+        steps: usize,
+        noise: Noise,
+    ) -> Result<Self, GraphError> {
+        check_noise("trapezoid", &noise, 1)?;
+        let steps = check_steps("trapezoid", steps)?;
+        Ok(Self {
+            keys: [
+                x[0].into(),
+                x[1].into(),
+                rate[0].into(),
+                rate[1].into(),
+                duration.into(),
+            ],
+            x,
+            rate,
+            duration,
+            steps,
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residual by `scale` (finite, > 0; in the state's unit).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("trapezoid", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(Trapezoid, "trapezoid", 1);
+
+impl Factor for Trapezoid {
+    const TANGENT_DIM: usize = 5;
+    /// `(x_{k+1} − x_k − ½(ẋ_k + ẋ_{k+1})·Δt_p/n_p) / scale`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let (x0, x1) = (x.scalar(self.x[0])?, x.scalar(self.x[1])?);
+        let (d0, d1) = (x.scalar(self.rate[0])?, x.scalar(self.rate[1])?);
+        let h = x.scalar(self.duration)? / self.steps;
+        r[0] = (x1 - x0 - (d0 + d1) * h * 0.5) / self.scale;
+        Ok(())
+    }
+}
+
+/// Source-tank collocation (thesis Eq. 5.14): keys `(m_{s,k}, m_{s,k+1}, Δt_p, ṁ_{1,k}, ṁ_{1,k+1},
+/// …, ṁ_{n,k}, ṁ_{n,k+1})` with ṁᵢ the flow from the tank into muscle i (kg/s).
+///
+/// `r = (m_{s,k+1} − m_{s,k} + Σᵢ ½(ṁ_{i,k} + ṁ_{i,k+1})·Δt_p/n_p) / scale`.
+#[derive(Debug, Clone)]
+pub struct TankCollocation {
+    keys: Vec<Key>,
+    mass: [ScalarKey; 2],
+    duration: ScalarKey,
+    flows: Vec<[ScalarKey; 2]>,
+    steps: f64,
+    scale: f64,
+    noise: Noise,
+}
+
+impl TankCollocation {
+    /// Tank masses at knots k, k+1, the phase duration split into `steps` (≥ 1), and each
+    /// muscle's inflow at the two knots (at least one muscle); 1-D noise.
+    pub fn new(
+        mass: [ScalarKey; 2],
+        duration: ScalarKey,
+        flows: &[[ScalarKey; 2]],
+        steps: usize,
+        noise: Noise,
+    ) -> Result<Self, GraphError> {
+        check_noise("tank_collocation", &noise, 1)?;
+        let steps = check_steps("tank_collocation", steps)?;
+        if flows.is_empty() {
+            return Err(GraphError::InvalidParameter {
+                factor: "tank_collocation",
+                reason: "needs the inflow of at least one muscle".into(),
+            });
+        }
+        let mut keys: Vec<Key> = vec![mass[0].into(), mass[1].into(), duration.into()];
+        for f in flows {
+            keys.push(f[0].into());
+            keys.push(f[1].into());
+        }
+        Ok(Self {
+            keys,
+            mass,
+            duration,
+            flows: flows.to_vec(),
+            steps,
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residual by `scale` (kg, finite, > 0; e.g. 1e-6 for mg).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("tank_collocation", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(TankCollocation, "tank_collocation", 1);
+
+impl Factor for TankCollocation {
+    const TANGENT_DIM: usize = 0;
+    /// `(m_{s,k+1} − m_{s,k} + Σᵢ ½(ṁ_{i,k} + ṁ_{i,k+1})·Δt_p/n_p) / scale`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let (m0, m1) = (x.scalar(self.mass[0])?, x.scalar(self.mass[1])?);
+        let h = x.scalar(self.duration)? / self.steps;
+        let mut out = m1 - m0;
+        for f in &self.flows {
+            out += (x.scalar(f[0])? + x.scalar(f[1])?) * h * 0.5;
+        }
+        r[0] = out / self.scale;
+        Ok(())
+    }
+}
+
+/// Knot times of a phase: keys `(t_k, t_{k+1}, Δt_p)`; `r = (t_{k+1} − t_k − Δt_p/n_p) / scale`
+/// (scale in s, default 1).
+#[derive(Debug, Clone)]
+pub struct KnotTime {
+    keys: [Key; 3],
+    t: [ScalarKey; 2],
+    duration: ScalarKey,
+    steps: f64,
+    scale: f64,
+    noise: Noise,
+}
+
+impl KnotTime {
+    /// Consecutive knot times of a phase of duration `duration` split into `steps` (≥ 1); 1-D noise.
+    pub fn new(t: [ScalarKey; 2], duration: ScalarKey, steps: usize, noise: Noise) -> Result<Self, GraphError> {
+        check_noise("knot_time", &noise, 1)?;
+        let steps = check_steps("knot_time", steps)?;
+        Ok(Self {
+            keys: [t[0].into(), t[1].into(), duration.into()],
+            t,
+            duration,
+            steps,
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residual by `scale` (s, finite, > 0; e.g. 1e-3 for ms).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("knot_time", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(KnotTime, "knot_time", 1);
+
+impl Factor for KnotTime {
+    const TANGENT_DIM: usize = 3;
+    /// `(t_{k+1} − t_k − Δt_p/n_p) / scale`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let (t0, t1) = (x.scalar(self.t[0])?, x.scalar(self.t[1])?);
+        r[0] = (t1 - t0 - x.scalar(self.duration)? / self.steps) / self.scale;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuation::{ActuatorOutput, Switching, actuation_update};
+    use crate::plan::factors::test_util::{Lcg, robot};
+    use crate::plan::graph::{Linearize, Values, assert_jacobians_match_fd};
+    use crate::pneumatics::ValveSchedule;
+
+    /// Trapezoid-integrate the simulator over one phase; the factors must then hold exactly.
+    #[test]
+    fn trapezoidal_integration_of_the_simulator_satisfies_every_factor() {
+        let mut act = robot();
+        for a in &mut act.actuators {
+            a.valve = ValveSchedule::window(0.005, 0.08).unwrap();
+        }
+        let n = act.actuators.len();
+        let (duration, steps) = (0.12, 60);
+        let h = duration / steps as f64;
+        let q = vec![0.0; n];
+        let mut out = vec![ActuatorOutput::default(); n];
+        // Knot k state and rates.
+        let mut tank = act.initial_tank_mass();
+        let mut m: Vec<f64> = (0..n).map(|i| act.initial_muscle_mass(i)).collect();
+        let mut t = 0.0;
+        actuation_update(&act, t, Switching::Sigmoid, tank, &m, &q, &q, &mut out);
+        let mut prev: Vec<ActuatorOutput> = out.clone();
+        let mut max_r: f64 = 0.0;
+        for _ in 0..steps {
+            // Heun's predictor, then a fixed-point corrector to make the trapezoid rule exact.
+            let (t1, mut tank1, mut m1) = (t + h, tank, m.clone());
+            for _ in 0..60 {
+                actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &mut out);
+                let into: Vec<f64> = (0..n).map(|i| prev[i].flow_from_tank + out[i].flow_from_tank).collect();
+                tank1 = tank - 0.5 * h * into.iter().sum::<f64>();
+                for i in 0..n {
+                    m1[i] = m[i] + 0.5 * h * (prev[i].mass_rate + out[i].mass_rate);
+                }
+            }
+            actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &mut out);
+            let mut v = Values::new();
+            let dur = v.add_scalar(duration);
+            let tk = [v.add_scalar(t), v.add_scalar(t1)];
+            let tanks = [v.add_scalar(tank), v.add_scalar(tank1)];
+            let mut flows = Vec::new();
+            let mut factors: Vec<Box<dyn Linearize>> = Vec::new();
+            for i in 0..n {
+                let fl = [
+                    v.add_scalar(prev[i].flow_from_tank),
+                    v.add_scalar(out[i].flow_from_tank),
+                ];
+                let mk = [v.add_scalar(m[i]), v.add_scalar(m1[i])];
+                let rate = [v.add_scalar(prev[i].mass_rate), v.add_scalar(out[i].mass_rate)];
+                flows.push(fl);
+                let f = Trapezoid::new(mk, rate, dur, steps, Noise::constraint(1)).unwrap();
+                factors.push(Box::new(f.with_scale(1e-6).unwrap()));
+            }
+            let tc = TankCollocation::new(tanks, dur, &flows, steps, Noise::constraint(1)).unwrap();
+            factors.push(Box::new(tc.with_scale(1e-6).unwrap()));
+            factors.push(Box::new(KnotTime::new(tk, dur, steps, Noise::constraint(1)).unwrap()));
+            for f in &factors {
+                let mut r = [0.0];
+                f.evaluate(&v, &mut r).unwrap();
+                max_r = max_r.max(r[0].abs());
+                assert_jacobians_match_fd(f.as_ref(), &v, 1e-6);
+            }
+            (t, tank, m) = (t1, tank1, m1);
+            prev.clone_from(&out);
+        }
+        // Residuals in mg (masses ~0.1–4 g) and s: round-off only.
+        assert!(max_r < 1e-9, "largest residual {max_r}");
+        assert!(m[0] > 2.0 * act.initial_muscle_mass(0), "the muscles inflated");
+    }
+
+    #[test]
+    fn random_points_and_bad_construction() {
+        let mut rng = Lcg::new(21);
+        for _ in 0..20 {
+            let mut v = Values::new();
+            let k: Vec<ScalarKey> = (0..9).map(|_| v.add_scalar(rng.range(-2.0, 2.0))).collect();
+            let tr = Trapezoid::new([k[0], k[1]], [k[2], k[3]], k[4], 7, Noise::unit(1)).unwrap();
+            let tc =
+                TankCollocation::new([k[0], k[1]], k[4], &[[k[5], k[6]], [k[7], k[8]]], 3, Noise::unit(1)).unwrap();
+            let kt = KnotTime::new([k[5], k[6]], k[4], 4, Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&tr, &v, 1e-8);
+            assert_jacobians_match_fd(&tc, &v, 1e-8);
+            assert_jacobians_match_fd(&kt, &v, 1e-8);
+        }
+        let mut v = Values::new();
+        let k: Vec<ScalarKey> = (0..5).map(|_| v.add_scalar(0.0)).collect();
+        assert!(matches!(
+            Trapezoid::new([k[0], k[1]], [k[2], k[3]], k[4], 0, Noise::unit(1)),
+            Err(GraphError::InvalidParameter {
+                factor: "trapezoid",
+                ..
+            })
+        ));
+        assert!(matches!(
+            KnotTime::new([k[0], k[1]], k[4], 2, Noise::unit(2)),
+            Err(GraphError::DimensionMismatch { .. })
+        ));
+        assert!(TankCollocation::new([k[0], k[1]], k[4], &[], 2, Noise::unit(1)).is_err());
+        let tr = Trapezoid::new([k[0], k[1]], [k[2], k[3]], k[4], 1, Noise::unit(1)).unwrap();
+        assert!(tr.with_scale(0.0).is_err());
+    }
+}
