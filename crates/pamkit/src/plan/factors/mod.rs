@@ -55,7 +55,7 @@ pub mod ideal_gas;
 //pub mod muscle_force;
 //pub mod muscle_volume;
 //pub mod tendon;
-//pub mod tube_flow;
+pub mod tube_flow;
 pub mod valve;
 
 #[cfg(test)]
@@ -67,7 +67,7 @@ pub use ideal_gas::{IdealGas, TankGas};
 //pub use muscle_force::{MuscleForceFactor, muscle_force};
 //pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
 //pub use tendon::TendonFactor;
-//pub use tube_flow::{TubeFlow, VentFlow, flow_residual};
+pub use tube_flow::{TubeFlow, VentFlow};
 pub use valve::{ValveFlow, VentValve, sigmoid};
 
 use crate::plan::graph::GraphError;

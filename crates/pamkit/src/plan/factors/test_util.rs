@@ -87,3 +87,17 @@ pub(crate) fn sim_point(act: &Actuation, rng: &mut Lcg) -> SimPoint {
         act,
     }
 }
+
+/// Assert the factor's Jacobian matches central differences with step `step` to `tol`
+/// (for variables far from unit scale, e.g. mass flows of ~1e-3 kg/s).
+#[track_caller]
+pub(crate) fn assert_jacobians_with_step<L: crate::plan::graph::Linearize + ?Sized>(
+    factor: &L,
+    values: &crate::plan::graph::Values,
+    step: f64,
+    tol: f64,
+) {
+    let c = crate::plan::graph::check_jacobians(factor, values, step).unwrap();
+    assert!(c.residual_mismatch <= 1e-12, "{}: {c:?}", factor.kind());
+    assert!(c.max_error <= tol, "{}: {c:?}", factor.kind());
+}
