@@ -24,7 +24,10 @@ impl MuscleCalibration {
     /// Thesis Figs. 3.7–3.8: contraction (m) and force (N) from the two sensor voltages.
     #[inline]
     pub fn estimate(&self, length_v: f64, pressure_v: f64) -> (f64, f64) {
-        (self.contraction.eval(length_v, pressure_v), self.force.eval(length_v, pressure_v))
+        (
+            self.contraction.eval(length_v, pressure_v),
+            self.force.eval(length_v, pressure_v),
+        )
     }
 }
 
@@ -88,9 +91,14 @@ pub fn parse_calibration(text: &str, source_name: &str) -> Result<Vec<MuscleCali
         key: key.to_string(),
         message,
     };
-    let root: toml::Table = text.parse().map_err(|e: toml::de::Error| err("(file)", e.message().to_string()))?;
+    let root: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| err("(file)", e.message().to_string()))?;
     if let Some(k) = root.keys().find(|k| k.as_str() != "muscle") {
-        return Err(err(k, "unknown key: a calibration file holds only [[muscle]] entries".into()));
+        return Err(err(
+            k,
+            "unknown key: a calibration file holds only [[muscle]] entries".into(),
+        ));
     }
     let list = root
         .get("muscle")
@@ -111,31 +119,49 @@ pub fn parse_calibration(text: &str, source_name: &str) -> Result<Vec<MuscleCali
             "force_rmse",
         ];
         if let Some(k) = t.keys().find(|k| !KNOWN.contains(&k.as_str())) {
-            return Err(err(&format!("{path}.{k}"), format!("unknown key: expected one of {}", KNOWN.join(", "))));
+            return Err(err(
+                &format!("{path}.{k}"),
+                format!("unknown key: expected one of {}", KNOWN.join(", ")),
+            ));
         }
         let name = t
             .get("name")
             .and_then(Value::as_str)
             .filter(|s| !s.trim().is_empty())
-            .ok_or_else(|| err(&format!("{path}.name"), "missing: expected the muscle's name, e.g. \"m1\"".into()))?;
+            .ok_or_else(|| {
+                err(
+                    &format!("{path}.name"),
+                    "missing: expected the muscle's name, e.g. \"m1\"".into(),
+                )
+            })?;
         if out.iter().any(|c| c.name == name) {
             return Err(err(&format!("{path}.name"), format!("\"{name}\" is calibrated twice")));
         }
         let terms = |key: &str| -> Result<Polynomial2, CalibrationError> {
             let k = format!("{path}.{key}");
             let a = t.get(key).and_then(Value::as_array).ok_or_else(|| {
-                err(&k, "missing: expected [[i, j, coefficient], ...] in powers of the length and pressure sensor voltages".into())
+                err(
+                    &k,
+                    "missing: expected [[i, j, coefficient], ...] in powers of the length and pressure sensor voltages"
+                        .into(),
+                )
             })?;
             let mut terms = Vec::with_capacity(a.len());
             for (q, term) in a.iter().enumerate() {
                 let parsed = term.as_array().filter(|v| v.len() == 3).and_then(|v| {
                     let i = v[0].as_integer().filter(|&x| (0..=MAX_POWER as i64).contains(&x))?;
                     let j = v[1].as_integer().filter(|&x| (0..=MAX_POWER as i64).contains(&x))?;
-                    let c = v[2].as_float().or_else(|| v[2].as_integer().map(|x| x as f64)).filter(|c| c.is_finite())?;
+                    let c = v[2]
+                        .as_float()
+                        .or_else(|| v[2].as_integer().map(|x| x as f64))
+                        .filter(|c| c.is_finite())?;
                     Some((i as u32, j as u32, c))
                 });
                 terms.push(parsed.ok_or_else(|| {
-                    err(&format!("{k}[{}]", q + 1), format!("expected [i, j, coefficient] with powers 0–{MAX_POWER}"))
+                    err(
+                        &format!("{k}[{}]", q + 1),
+                        format!("expected [i, j, coefficient] with powers 0–{MAX_POWER}"),
+                    )
                 })?);
             }
             if terms.is_empty() {
@@ -189,7 +215,8 @@ mod tests {
 
     #[test]
     fn errors_name_the_key() {
-        let e = parse_calibration("[[muscle]]\nname = \"m1\"\ncontraction_m = [[0, 0, 1.0]]\n", "cal.toml").unwrap_err();
+        let e =
+            parse_calibration("[[muscle]]\nname = \"m1\"\ncontraction_m = [[0, 0, 1.0]]\n", "cal.toml").unwrap_err();
         assert_eq!(e.key, "muscle[1].force_N");
         let e = parse_calibration(
             "[[muscle]]\nname = \"m1\"\ncontraction_m = [[0, 0, 1.0]]\nforce_N = [[0, 12, 1.0]]\n",

@@ -41,7 +41,11 @@ impl ArmLog {
     pub fn from_table(t: &DataTable, arm: &Arm2Dof) -> Result<Self, TableError> {
         let n = t.rows();
         let get = |name: &str, dim: Dimension| -> Result<Option<Vec<f64>>, TableError> {
-            if t.has(name) { Ok(Some(t.values(name, dim)?.to_vec())) } else { Ok(None) }
+            if t.has(name) {
+                Ok(Some(t.values(name, dim)?.to_vec()))
+            } else {
+                Ok(None)
+            }
         };
         let time = match get("time", Dimension::Time)? {
             Some(v) => v,
@@ -58,7 +62,11 @@ impl ArmLog {
         let encoders = match (get("encoder1", Dimension::Angle)?, get("encoder2", Dimension::Angle)?) {
             (Some(a), Some(b)) => Some([a, b]),
             (None, None) => None,
-            _ => return Err(t.error("only one encoder column: expected both encoder1_<unit> and encoder2_<unit>".into())),
+            _ => {
+                return Err(
+                    t.error("only one encoder column: expected both encoder1_<unit> and encoder2_<unit>".into())
+                );
+            }
         };
         let force = match (get("fx", Dimension::Force)?, get("fy", Dimension::Force)?) {
             (Some(a), Some(b)) => Some([a, b]),
@@ -101,7 +109,13 @@ impl ArmLog {
 
 /// The arm's muscles as joint 1 left, joint 1 right, joint 2 left, joint 2 right.
 pub fn muscle_order(arm: &Arm2Dof) -> [&str; 4] {
-    [&arm.muscles[0][0], &arm.muscles[0][1], &arm.muscles[1][0], &arm.muscles[1][1]].map(String::as_str)
+    [
+        &arm.muscles[0][0],
+        &arm.muscles[0][1],
+        &arm.muscles[1][0],
+        &arm.muscles[1][1],
+    ]
+    .map(String::as_str)
 }
 
 /// Settings of the estimator.
@@ -200,7 +214,10 @@ pub fn estimate_arm(
             muscle_force[i][k] = f;
         }
     }
-    let true_angles: Option<Vec<[f64; 2]>> = log.encoders.as_ref().map(|e| (0..n).map(|i| [e[0][i], e[1][i]]).collect());
+    let true_angles: Option<Vec<[f64; 2]>> = log
+        .encoders
+        .as_ref()
+        .map(|e| (0..n).map(|i| [e[0][i], e[1][i]]).collect());
     let mut in_baseline = vec![false; n];
     let mut angles = vec![[0.0; 2]; n];
     let mut raw_torque = vec![[0.0; 2]; n];
@@ -220,7 +237,11 @@ pub fn estimate_arm(
             None => arm.nominal_angles,
         };
         let offset: [f64; 4] = std::array::from_fn(|k| {
-            if opt.baseline_forces { arm.pretension - mean(&|i| muscle_force[i][k]) } else { 0.0 }
+            if opt.baseline_forces {
+                arm.pretension - mean(&|i| muscle_force[i][k])
+            } else {
+                0.0
+            }
         });
         for &i in &window {
             in_baseline[i] = true;
@@ -237,13 +258,14 @@ pub fn estimate_arm(
                     [c0[l], c0[r]],
                     q0[j],
                 )?;
-                raw_torque[i][j] =
-                    Arm2Dof::joint_torque(muscle_force[i][l], muscle_force[i][r], arm.pulley_radius[j]);
+                raw_torque[i][j] = Arm2Dof::joint_torque(muscle_force[i][l], muscle_force[i][r], arm.pulley_radius[j]);
             }
         }
     }
     let position: Vec<[f64; 2]> = angles.iter().map(|&q| arm.end_effector(q)).collect();
-    let true_position = true_angles.as_ref().map(|q| q.iter().map(|&q| arm.end_effector(q)).collect());
+    let true_position = true_angles
+        .as_ref()
+        .map(|q| q.iter().map(|&q| arm.end_effector(q)).collect());
     // Eq. 3.2 with the encoder angles where there are encoders (thesis §3.3.1).
     let jac_q = true_angles.as_ref().unwrap_or(&angles);
     let torque = smooth(log, &raw_torque, opt.smooth_half_width);
@@ -314,8 +336,11 @@ pub fn error_statistics(est: &ArmEstimate, log: &ArmLog) -> ArmErrors {
     let pick2 = |v: &[[f64; 2]], d: usize| keep.iter().map(|&i| v[i][d]).collect::<Vec<f64>>();
     let scalar = |e: &[[f64; 2]], t: &Option<Vec<[f64; 2]>>, d: usize| {
         t.as_ref().and_then(|t| {
-            let pairs: Vec<(f64, f64)> =
-                pick2(e, d).into_iter().zip(pick2(t, d)).filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
+            let pairs: Vec<(f64, f64)> = pick2(e, d)
+                .into_iter()
+                .zip(pick2(t, d))
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .collect();
             let (a, b): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
             of_scalar_errors(&a, &b).ok()
         })

@@ -71,7 +71,11 @@ pub fn actuation_with_muscle(base_text: &str, base_name: &str, muscle: &MuscleEx
     };
     let replaced: &[&str] = &[
         if muscle.force.is_some() { "force_model" } else { "" },
-        if muscle.force.is_some() { "surface_terms_cm_kPa" } else { "" },
+        if muscle.force.is_some() {
+            "surface_terms_cm_kPa"
+        } else {
+            ""
+        },
         if muscle.volume.is_some() { "volume_cm3" } else { "" },
         if muscle.volume.is_some() { "volume_valid_to" } else { "" },
     ];
@@ -81,7 +85,9 @@ pub fn actuation_with_muscle(base_text: &str, base_name: &str, muscle: &MuscleEx
     }
     section.push_str("[muscle]\n");
     if let Some(f) = muscle.force {
-        section.push_str("force_model = \"surface\"              # fitted: F = Σ coef·cⁱ·pʲ (c in cm, p in kPa gauge, F in N)\n");
+        section.push_str(
+            "force_model = \"surface\"              # fitted: F = Σ coef·cⁱ·pʲ (c in cm, p in kPa gauge, F in N)\n",
+        );
         section.push_str("surface_terms_cm_kPa = [\n");
         for (i, j, a) in surface_terms_cm_kpa(f) {
             section.push_str(&format!("    [{i}, {j}, {a:e}],\n"));
@@ -94,7 +100,10 @@ pub fn actuation_with_muscle(base_text: &str, base_name: &str, muscle: &MuscleEx
             "volume_cm3 = [{}]   # fitted: V(c) in cm³, c in cm\n",
             coeffs.join(", ")
         ));
-        section.push_str(&format!("volume_valid_to = \"{} cm\"   # last measured contraction\n", valid_to * 100.0));
+        section.push_str(&format!(
+            "volume_valid_to = \"{} cm\"   # last measured contraction\n",
+            valid_to * 100.0
+        ));
     }
     for (k, v) in &old {
         if !replaced.contains(&k.as_str()) {
@@ -120,7 +129,10 @@ fn replace_table(text: &str, name: &str, section: &str) -> String {
     let Some(start) = lines.iter().position(|l| is_ours(l)) else {
         return format!("{}\n\n{section}", text.trim_end());
     };
-    let end = lines[start + 1..].iter().position(|l| header(l)).map_or(lines.len(), |k| start + 1 + k);
+    let end = lines[start + 1..]
+        .iter()
+        .position(|l| header(l))
+        .map_or(lines.len(), |k| start + 1 + k);
     // Keep comment lines that introduce the next table with it.
     let mut cut = end;
     while cut > start + 1 && (lines[cut - 1].trim().starts_with('#') || lines[cut - 1].trim().is_empty()) {
@@ -158,7 +170,10 @@ fn toml_value(v: &Value) -> String {
         Value::Array(a) => format!("[{}]", a.iter().map(toml_value).collect::<Vec<_>>().join(", ")),
         Value::Table(t) => format!(
             "{{ {} }}",
-            t.iter().map(|(k, v)| format!("{} = {}", toml_key(k), toml_value(v))).collect::<Vec<_>>().join(", ")
+            t.iter()
+                .map(|(k, v)| format!("{} = {}", toml_key(k), toml_value(v)))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
@@ -173,7 +188,14 @@ mod tests {
     #[test]
     fn exported_surface_and_volume_load_and_reproduce_the_fit() {
         let force = Polynomial2 {
-            terms: vec![(0, 0, -17.39), (1, 0, 111.0), (0, 1, 2.22e-3), (2, 0, -9486.0), (1, 1, -0.04481), (2, 1, 1.601)],
+            terms: vec![
+                (0, 0, -17.39),
+                (1, 0, 111.0),
+                (0, 1, 2.22e-3),
+                (2, 0, -9486.0),
+                (1, 1, -0.04481),
+                (2, 1, 1.601),
+            ],
         };
         let volume = Polynomial1 {
             coefficients: vec![4.243e-5, 3.141e-3, -3.25e-2, 0.13],
@@ -194,7 +216,9 @@ mod tests {
         assert!(text.contains("# Each muscle pulls its joint toward extension"));
         let a = parse_actuation(&text, "out.toml").unwrap();
         for act in &a.actuators {
-            let MuscleForce::Surface(s) = &act.muscle.force else { panic!("not a surface") };
+            let MuscleForce::Surface(s) = &act.muscle.force else {
+                panic!("not a surface")
+            };
             for (c, p) in [(0.0, 100e3), (0.01, 300e3), (0.03, 550e3)] {
                 let fit = force.eval(c, p);
                 if fit > 0.0 {
@@ -204,7 +228,11 @@ mod tests {
             for c in [0.0, 0.02, 0.05, 0.065] {
                 assert_relative_eq!(act.muscle.volume.volume(c).0, volume.eval(c), max_relative = 1e-12);
             }
-            assert_relative_eq!(act.muscle.volume.volume(0.07).0, volume.eval(0.065), max_relative = 1e-12);
+            assert_relative_eq!(
+                act.muscle.volume.volume(0.07).0,
+                volume.eval(0.065),
+                max_relative = 1e-12
+            );
             // Keys not replaced are kept: the dead volume is still the tube's.
             assert_relative_eq!(act.muscle.dead_volume, act.tube.volume(), max_relative = 1e-12);
         }
@@ -225,8 +253,14 @@ mod tests {
             },
         )
         .unwrap();
-        assert!(out.contains("length_scale = 1.5") && out.contains("force_model = \"mesh_smooth\""), "{out}");
-        assert_eq!(replace_table("[a]\nx = 1\n", "muscle", "[muscle]\ny = 2\n"), "[a]\nx = 1\n\n[muscle]\ny = 2\n");
+        assert!(
+            out.contains("length_scale = 1.5") && out.contains("force_model = \"mesh_smooth\""),
+            "{out}"
+        );
+        assert_eq!(
+            replace_table("[a]\nx = 1\n", "muscle", "[muscle]\ny = 2\n"),
+            "[a]\nx = 1\n\n[muscle]\ny = 2\n"
+        );
     }
 
     #[test]

@@ -79,7 +79,9 @@ struct Scaling {
 impl Scaling {
     fn of(v: &[f64], input: &'static str, centred: bool) -> Result<Self, FitError> {
         check_finite(input, v)?;
-        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
         let s = if centred {
             Self {
                 center: 0.5 * (lo + hi),
@@ -126,7 +128,11 @@ fn check_finite(input: &'static str, v: &[f64]) -> Result<(), FitError> {
 }
 
 fn check_len(what: &'static str, a: usize, b: usize) -> Result<(), FitError> {
-    if a == b { Ok(()) } else { Err(FitError::LengthMismatch { what, a, b }) }
+    if a == b {
+        Ok(())
+    } else {
+        Err(FitError::LengthMismatch { what, a, b })
+    }
 }
 
 /// Least-squares polynomial y(x) of `degree`, by QR on the scaled Vandermonde matrix.
@@ -207,7 +213,10 @@ mod tests {
         // Thesis Table 4.1 in SI: V = 42.43 + 31.41c − 3.25c² + 0.13c³ (cm³, c in cm).
         let truth = [42.43e-6, 31.41e-4, -3.25e-2, 0.13];
         let x: Vec<f64> = (0..=70).map(|k| k as f64 * 1e-3).collect();
-        let y: Vec<f64> = x.iter().map(|&c| truth.iter().rev().fold(0.0, |a, b| a * c + b)).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|&c| truth.iter().rev().fold(0.0, |a, b| a * c + b))
+            .collect();
         let f = fit_curve(&x, &y, 3).unwrap();
         for (a, b) in f.polynomial.coefficients.iter().zip(truth) {
             assert_relative_eq!(*a, b, max_relative = 1e-9);
@@ -219,7 +228,12 @@ mod tests {
     fn eq_4_17_surface_is_recovered_from_noise_free_data() {
         let beta = [-5.0, 2.0e3, 4.0e-4, -6.0e4, -0.01, 3.0e5, 0.05];
         let truth = Polynomial2 {
-            terms: Terms::eq_4_17().0.iter().zip(beta).map(|(&(i, j), b)| (i, j, b)).collect(),
+            terms: Terms::eq_4_17()
+                .0
+                .iter()
+                .zip(beta)
+                .map(|(&(i, j), b)| (i, j, b))
+                .collect(),
         };
         let (mut c, mut p, mut f) = (vec![], vec![], vec![]);
         for a in 0..15 {
@@ -271,19 +285,53 @@ mod tests {
             z.push(120.0 * v - 2000.0 * u * 0.04 + sigma * gaussian(&mut rng));
         }
         let fit = fit_surface(&x, &y, &z, &Terms::per_dimension(3, 3)).unwrap();
-        assert!((fit.quality.rmse / sigma - 1.0).abs() < 0.1, "rmse {}", fit.quality.rmse);
-        let curve = fit_curve(&y, &z.iter().zip(&x).map(|(f, c)| f + 2000.0 * c).collect::<Vec<_>>(), 1).unwrap();
-        assert!((curve.quality.rmse / sigma - 1.0).abs() < 0.1, "rmse {}", curve.quality.rmse);
+        assert!(
+            (fit.quality.rmse / sigma - 1.0).abs() < 0.1,
+            "rmse {}",
+            fit.quality.rmse
+        );
+        let curve = fit_curve(
+            &y,
+            &z.iter().zip(&x).map(|(f, c)| f + 2000.0 * c).collect::<Vec<_>>(),
+            1,
+        )
+        .unwrap();
+        assert!(
+            (curve.quality.rmse / sigma - 1.0).abs() < 0.1,
+            "rmse {}",
+            curve.quality.rmse
+        );
     }
 
     #[test]
     fn bad_inputs_are_errors() {
-        assert!(matches!(fit_curve(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0], 1), Err(FitError::NoVariation { .. })));
-        assert!(matches!(fit_curve(&[1.0, 2.0], &[1.0], 1), Err(FitError::LengthMismatch { .. })));
-        assert!(matches!(fit_curve(&[1.0, f64::NAN], &[1.0, 2.0], 1), Err(FitError::NonFinite { index: 1, .. })));
-        assert!(matches!(fit_curve(&[1.0, 2.0], &[1.0, 2.0], 3), Err(FitError::Lsq(LsqError::TooFewPoints { .. }))));
-        assert!(matches!(fit_curve(&[1.0, 2.0], &[1.0, 2.0], 12), Err(FitError::Degree(12))));
-        let e = fit_surface(&[0.0, 1.0, 2.0, 3.0], &[1.0; 4], &[0.0, 1.0, 2.0, 3.0], &Terms::eq_4_17()).unwrap_err();
+        assert!(matches!(
+            fit_curve(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0], 1),
+            Err(FitError::NoVariation { .. })
+        ));
+        assert!(matches!(
+            fit_curve(&[1.0, 2.0], &[1.0], 1),
+            Err(FitError::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            fit_curve(&[1.0, f64::NAN], &[1.0, 2.0], 1),
+            Err(FitError::NonFinite { index: 1, .. })
+        ));
+        assert!(matches!(
+            fit_curve(&[1.0, 2.0], &[1.0, 2.0], 3),
+            Err(FitError::Lsq(LsqError::TooFewPoints { .. }))
+        ));
+        assert!(matches!(
+            fit_curve(&[1.0, 2.0], &[1.0, 2.0], 12),
+            Err(FitError::Degree(12))
+        ));
+        let e = fit_surface(
+            &[0.0, 1.0, 2.0, 3.0],
+            &[1.0; 4],
+            &[0.0, 1.0, 2.0, 3.0],
+            &Terms::eq_4_17(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("second input does not vary"), "{e}");
     }
 

@@ -56,13 +56,17 @@ pub fn least_squares(a: &DMatrix<f64>, b: &[f64]) -> Result<LsqSolution, LsqErro
     let qr = scaled.qr();
     let r = qr.r();
     let sv = r.singular_values();
-    let (smax, smin) = sv.iter().fold((0.0f64, f64::INFINITY), |(hi, lo), &s| (hi.max(s), lo.min(s)));
+    let (smax, smin) = sv
+        .iter()
+        .fold((0.0f64, f64::INFINITY), |(hi, lo), &s| (hi.max(s), lo.min(s)));
     let condition = if smin > 0.0 { smax / smin } else { f64::INFINITY };
     if !(condition < RANK_DEFICIENT_CONDITION) {
         return Err(LsqError::RankDeficient { condition });
     }
     let qtb = qr.q().transpose() * DVector::from_column_slice(b);
-    let y = r.solve_upper_triangular(&qtb).ok_or(LsqError::RankDeficient { condition })?;
+    let y = r
+        .solve_upper_triangular(&qtb)
+        .ok_or(LsqError::RankDeficient { condition })?;
     Ok(LsqSolution {
         x: y.iter().zip(&col_scale).map(|(v, s)| v * s).collect(),
         condition,
@@ -84,7 +88,9 @@ mod tests {
 
     #[test]
     fn overdetermined_solution_satisfies_normal_equations() {
-        let a = DMatrix::from_fn(7, 3, |i, j| ((i + 1) as f64).powi(j as i32) * if j == 2 { 1e3 } else { 1.0 });
+        let a = DMatrix::from_fn(7, 3, |i, j| {
+            ((i + 1) as f64).powi(j as i32) * if j == 2 { 1e3 } else { 1.0 }
+        });
         let b: Vec<f64> = (0..7).map(|i| (i as f64 * 1.3).sin()).collect();
         let s = least_squares(&a, &b).unwrap();
         let r = &a * DVector::from_vec(s.x.clone()) - DVector::from_vec(b);
@@ -96,8 +102,14 @@ mod tests {
     #[test]
     fn dependent_columns_and_too_few_rows_are_errors() {
         let a = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, 2.0, 4.0, 3.0, 6.0]);
-        assert!(matches!(least_squares(&a, &[1.0, 2.0, 3.0]), Err(LsqError::RankDeficient { .. })));
+        assert!(matches!(
+            least_squares(&a, &[1.0, 2.0, 3.0]),
+            Err(LsqError::RankDeficient { .. })
+        ));
         let a = DMatrix::from_row_slice(1, 2, &[1.0, 2.0]);
-        assert!(matches!(least_squares(&a, &[1.0]), Err(LsqError::TooFewPoints { rows: 1, unknowns: 2 })));
+        assert!(matches!(
+            least_squares(&a, &[1.0]),
+            Err(LsqError::TooFewPoints { rows: 1, unknowns: 2 })
+        ));
     }
 }

@@ -137,7 +137,10 @@ impl Polynomial2 {
     /// Value at (x, y).
     #[inline]
     pub fn eval(&self, x: f64, y: f64) -> f64 {
-        self.terms.iter().map(|&(i, j, a)| a * x.powi(i as i32) * y.powi(j as i32)).sum()
+        self.terms
+            .iter()
+            .map(|&(i, j, a)| a * x.powi(i as i32) * y.powi(j as i32))
+            .sum()
     }
 
     /// Value and partial derivatives (∂/∂x, ∂/∂y) at (x, y).
@@ -174,7 +177,12 @@ mod tests {
         assert_eq!(Terms::per_dimension(3, 1).0.len(), 7);
         assert_eq!(Terms::tensor(3, 3).0.len(), 16);
         assert_eq!(Terms::eq_4_17().0.len(), 7);
-        for t in [Terms::per_dimension(3, 3), Terms::per_dimension(2, 4), Terms::tensor(2, 3), Terms::eq_4_17()] {
+        for t in [
+            Terms::per_dimension(3, 3),
+            Terms::per_dimension(2, 4),
+            Terms::tensor(2, 3),
+            Terms::eq_4_17(),
+        ] {
             assert!(t.is_downward_closed(), "{t:?}");
         }
         assert!(!Terms(vec![(0, 0), (2, 0)]).is_downward_closed());
@@ -187,7 +195,10 @@ mod tests {
     fn parsing_term_sets() {
         assert_eq!(Terms::parse("eq4.17").unwrap(), Terms::eq_4_17());
         assert_eq!(Terms::parse("3, 2").unwrap(), Terms::per_dimension(3, 2));
-        assert_eq!(Terms::parse("tensor 1,1").unwrap(), Terms(vec![(0, 0), (0, 1), (1, 0), (1, 1)]));
+        assert_eq!(
+            Terms::parse("tensor 1,1").unwrap(),
+            Terms(vec![(0, 0), (0, 1), (1, 0), (1, 1)])
+        );
         assert_eq!(Terms::parse("00 10 21").unwrap(), Terms(vec![(0, 0), (1, 0), (2, 1)]));
         assert!(Terms::parse("00 1").unwrap_err().contains("\"1\""));
         assert!(Terms::parse("00 00").unwrap_err().contains("twice"));
@@ -202,8 +213,16 @@ mod tests {
         };
         let (x, y, h) = (0.7, -1.3, 1e-6);
         let (_, dx, dy) = p.eval_with_gradient(x, y);
-        assert_relative_eq!(dx, (p.eval(x + h, y) - p.eval(x - h, y)) / (2.0 * h), max_relative = 1e-8);
-        assert_relative_eq!(dy, (p.eval(x, y + h) - p.eval(x, y - h)) / (2.0 * h), max_relative = 1e-8);
+        assert_relative_eq!(
+            dx,
+            (p.eval(x + h, y) - p.eval(x - h, y)) / (2.0 * h),
+            max_relative = 1e-8
+        );
+        assert_relative_eq!(
+            dy,
+            (p.eval(x, y + h) - p.eval(x, y - h)) / (2.0 * h),
+            max_relative = 1e-8
+        );
         let q = Polynomial1 {
             coefficients: vec![1.0, -3.0, 0.5, 2.0],
         };

@@ -106,11 +106,19 @@ fn coverage_warnings(residual: &[f64], inputs: &[&[f64]], overall: f64, paramete
     let cells = if dims == 1 { CELLS_1D } else { CELLS_2D };
     let ranges: Vec<(f64, f64)> = inputs
         .iter()
-        .map(|v| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x))))
+        .map(|v| {
+            v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            })
+        })
         .collect();
     let index = |d: usize, x: f64| {
         let (lo, hi) = ranges[d];
-        if hi > lo { (((x - lo) / (hi - lo) * cells as f64) as usize).min(cells - 1) } else { 0 }
+        if hi > lo {
+            (((x - lo) / (hi - lo) * cells as f64) as usize).min(cells - 1)
+        } else {
+            0
+        }
     };
     let total = cells.pow(dims as u32);
     let mut count = vec![0usize; total];
@@ -173,12 +181,24 @@ mod tests {
 
     #[test]
     fn metrics_match_hand_computation() {
-        let q = FitQuality::assess(&[1.0, 2.0, 3.0, 4.0], &[1.5, 2.0, 3.0, 3.5], &[&[0.0, 1.0, 2.0, 3.0]], 2, 1.0);
+        let q = FitQuality::assess(
+            &[1.0, 2.0, 3.0, 4.0],
+            &[1.5, 2.0, 3.0, 3.5],
+            &[&[0.0, 1.0, 2.0, 3.0]],
+            2,
+            1.0,
+        );
         // SS_res = 0.5, SS_tot = 5.
         assert_relative_eq!(q.r_squared, 0.9, epsilon = 1e-15);
         assert_relative_eq!(q.rmse, (0.5f64 / 4.0).sqrt(), epsilon = 1e-15);
         assert_relative_eq!(q.max_abs_error, 0.5);
-        assert!(q.warnings.iter().any(|w| matches!(w, FitWarning::FewPoints { points: 4, parameters: 2 })));
+        assert!(q.warnings.iter().any(|w| matches!(
+            w,
+            FitWarning::FewPoints {
+                points: 4,
+                parameters: 2
+            }
+        )));
     }
 
     #[test]
@@ -193,17 +213,29 @@ mod tests {
                 }
                 x.push(a);
                 y.push(b);
-                r.push(if a < 0.25 && b < 0.25 { if (i + j) % 2 == 0 { 1.0 } else { -1.0 } } else { 0.01 });
+                r.push(if a < 0.25 && b < 0.25 {
+                    if (i + j) % 2 == 0 { 1.0 } else { -1.0 }
+                } else {
+                    0.01
+                });
             }
         }
         let zeros = vec![0.0; r.len()];
         let q = FitQuality::assess(&r, &zeros, &[&x, &y], 10, 10.0);
-        let sparse: Vec<_> = q.warnings.iter().filter(|w| matches!(w, FitWarning::SparseRegion { .. })).collect();
+        let sparse: Vec<_> = q
+            .warnings
+            .iter()
+            .filter(|w| matches!(w, FitWarning::SparseRegion { .. }))
+            .collect();
         assert_eq!(sparse.len(), 1, "{:?}", q.warnings);
         if let FitWarning::SparseRegion { bounds, .. } = sparse[0] {
             assert!(bounds[0].0 >= 0.74 && bounds[1].0 >= 0.74);
         }
-        let poor: Vec<_> = q.warnings.iter().filter(|w| matches!(w, FitWarning::PoorRegion { .. })).collect();
+        let poor: Vec<_> = q
+            .warnings
+            .iter()
+            .filter(|w| matches!(w, FitWarning::PoorRegion { .. }))
+            .collect();
         assert_eq!(poor.len(), 1, "{:?}", q.warnings);
         if let FitWarning::PoorRegion { bounds, .. } = poor[0] {
             assert!(bounds[0].1 <= 0.26 && bounds[1].1 <= 0.26);

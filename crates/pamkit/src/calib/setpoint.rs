@@ -49,8 +49,17 @@ const SCAN_STEPS: usize = 200;
 
 /// The lowest gauge pressure in [0, `p_max`] (Pa) at which `force` — x = contraction (m),
 /// y = gauge pressure (Pa), value N — equals `tension` (N) at `contraction` (m).
-pub fn pressure_for_tension(force: &Polynomial2, contraction: f64, tension: f64, p_max: f64) -> Result<f64, SetpointError> {
-    for (what, value) in [("contraction", contraction), ("tension", tension), ("maximum pressure", p_max)] {
+pub fn pressure_for_tension(
+    force: &Polynomial2,
+    contraction: f64,
+    tension: f64,
+    p_max: f64,
+) -> Result<f64, SetpointError> {
+    for (what, value) in [
+        ("contraction", contraction),
+        ("tension", tension),
+        ("maximum pressure", p_max),
+    ] {
         if !value.is_finite() || value < 0.0 {
             return Err(SetpointError::BadInput { what, value });
         }
@@ -74,7 +83,11 @@ pub fn pressure_for_tension(force: &Polynomial2, contraction: f64, tension: f64,
             let (mut a, mut b) = (lo, hi);
             for _ in 0..200 {
                 let m = 0.5 * (a + b);
-                if g(m) >= 0.0 { b = m } else { a = m }
+                if g(m) >= 0.0 {
+                    b = m
+                } else {
+                    a = m
+                }
                 if b - a <= 1e-12 * p_max.max(1.0) {
                     break;
                 }
@@ -123,12 +136,18 @@ mod tests {
     #[test]
     fn unreachable_and_negative_setpoints_are_explained() {
         let e = pressure_for_tension(&linear(), 0.0, 200.0, 55e3).unwrap_err();
-        assert!(matches!(e, SetpointError::Unreachable { .. }) && e.to_string().contains("at most 120.000 N"), "{e}");
+        assert!(
+            matches!(e, SetpointError::Unreachable { .. }) && e.to_string().contains("at most 120.000 N"),
+            "{e}"
+        );
         let f = Polynomial2 {
             terms: vec![(0, 0, 10.0), (0, 1, 1e-3)],
         };
         let e = pressure_for_tension(&f, 0.0, 5.0, 55e3).unwrap_err();
         assert!(matches!(e, SetpointError::BelowAtmosphere { .. }), "{e}");
-        assert!(matches!(pressure_for_tension(&f, f64::NAN, 5.0, 55e3), Err(SetpointError::BadInput { .. })));
+        assert!(matches!(
+            pressure_for_tension(&f, f64::NAN, 5.0, 55e3),
+            Err(SetpointError::BadInput { .. })
+        ));
     }
 }

@@ -117,7 +117,11 @@ pub fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
     let ss_tot: f64 = observed.iter().map(|y| (y - mean).powi(2)).sum();
     let ss_res: f64 = observed.iter().zip(predicted).map(|(y, p)| (y - p).powi(2)).sum();
     if ss_tot == 0.0 {
-        if ss_res <= (1e-12 * mean).powi(2) * observed.len() as f64 { 1.0 } else { 0.0 }
+        if ss_res <= (1e-12 * mean).powi(2) * observed.len() as f64 {
+            1.0
+        } else {
+            0.0
+        }
     } else {
         1.0 - ss_res / ss_tot
     }

@@ -85,19 +85,28 @@ impl DataTable {
             .clone();
         let header_line = headers.position().map_or(1, |p| p.line());
         if headers.is_empty() || headers.iter().all(str::is_empty) {
-            return Err(err(None, None, "empty file: expected a header line such as \"pressure_kPa,contraction_mm,force_N\"".into()));
+            return Err(err(
+                None,
+                None,
+                "empty file: expected a header line such as \"pressure_kPa,contraction_mm,force_N\"".into(),
+            ));
         }
         let mut columns = Vec::with_capacity(headers.len());
         for (k, h) in headers.iter().enumerate() {
             let col = parse_header(h).map_err(|m| err(Some(header_line), Some(k + 1), m))?;
             if columns.iter().any(|c: &TableColumn| c.name == col.name) {
-                return Err(err(Some(header_line), Some(k + 1), format!("column \"{h}\" repeats the quantity \"{}\"", col.name)));
+                return Err(err(
+                    Some(header_line),
+                    Some(k + 1),
+                    format!("column \"{h}\" repeats the quantity \"{}\"", col.name),
+                ));
             }
             columns.push(col);
         }
         let mut lines = Vec::new();
         for record in reader.records() {
-            let record = record.map_err(|e| err(e.position().map(|p| p.line()), None, format!("unreadable row: {e}")))?;
+            let record =
+                record.map_err(|e| err(e.position().map(|p| p.line()), None, format!("unreadable row: {e}")))?;
             let line = record.position().map_or(0, |p| p.line());
             if record.len() == 1 && record.get(0) == Some("") {
                 continue;
@@ -107,14 +116,26 @@ impl DataTable {
                 return Err(err(
                     Some(line),
                     Some(col),
-                    format!("{} fields, expected {} (one per header column)", record.len(), columns.len()),
+                    format!(
+                        "{} fields, expected {} (one per header column)",
+                        record.len(),
+                        columns.len()
+                    ),
                 ));
             }
             for (k, field) in record.iter().enumerate() {
                 let c = &mut columns[k];
                 let value: f64 = field.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                    let what = if field.is_empty() { "empty field".to_string() } else { format!("\"{field}\"") };
-                    err(Some(line), Some(k + 1), format!("{what} in column \"{}\" is not a finite number", c.header))
+                    let what = if field.is_empty() {
+                        "empty field".to_string()
+                    } else {
+                        format!("\"{field}\"")
+                    };
+                    err(
+                        Some(line),
+                        Some(k + 1),
+                        format!("{what} in column \"{}\" is not a finite number", c.header),
+                    )
                 })?;
                 c.values.push(c.conversion.map_or(value, |u| u.to_si(value)));
             }
@@ -163,7 +184,11 @@ impl DataTable {
 
     /// A pressure column as **gauge** Pa (the file's plain "kPa" values, in Pa).
     pub fn gauge(&self, name: &str) -> Result<Vec<f64>, TableError> {
-        Ok(self.values(name, Dimension::Pressure)?.iter().map(|p| p - ATMOSPHERIC_PRESSURE).collect())
+        Ok(self
+            .values(name, Dimension::Pressure)?
+            .iter()
+            .map(|p| p - ATMOSPHERIC_PRESSURE)
+            .collect())
     }
 
     /// Whether a column named `name` exists.
@@ -242,10 +267,17 @@ mod tests {
 
     #[test]
     fn units_in_headers_become_si_and_gauge_is_explicit() {
-        let t = DataTable::parse("# blocked force\npressure_kPa, contraction_mm, force_N, trial\n5, 2.5, 10, 1\n55,0,120,1\n", "bf.csv").unwrap();
+        let t = DataTable::parse(
+            "# blocked force\npressure_kPa, contraction_mm, force_N, trial\n5, 2.5, 10, 1\n55,0,120,1\n",
+            "bf.csv",
+        )
+        .unwrap();
         assert_eq!(t.rows(), 2);
         assert_relative_eq!(t.values("contraction", Dimension::Length).unwrap()[0], 2.5e-3);
-        assert_relative_eq!(t.values("pressure", Dimension::Pressure).unwrap()[1], 55e3 + ATMOSPHERIC_PRESSURE);
+        assert_relative_eq!(
+            t.values("pressure", Dimension::Pressure).unwrap()[1],
+            55e3 + ATMOSPHERIC_PRESSURE
+        );
         assert_relative_eq!(t.gauge("pressure").unwrap()[1], 55e3, max_relative = 1e-12);
         assert_eq!(t.values("trial", Dimension::Dimensionless).unwrap(), &[1.0, 1.0]);
         assert_eq!(t.lines, vec![3, 4]);
@@ -254,8 +286,16 @@ mod tests {
     #[test]
     fn psi_and_cm3_convert() {
         let t = DataTable::parse("p_psia,v_cm3\n14.7,42.43\n", "x.csv").unwrap();
-        assert_relative_eq!(t.values("p", Dimension::Pressure).unwrap()[0], 14.7 * 6894.757293168, max_relative = 1e-9);
-        assert_relative_eq!(t.values("v", Dimension::Volume).unwrap()[0], 42.43e-6, max_relative = 1e-12);
+        assert_relative_eq!(
+            t.values("p", Dimension::Pressure).unwrap()[0],
+            14.7 * 6894.757293168,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            t.values("v", Dimension::Volume).unwrap()[0],
+            42.43e-6,
+            max_relative = 1e-12
+        );
     }
 
     #[test]
@@ -263,7 +303,10 @@ mod tests {
         let e = DataTable::parse("pressure_kPa,force_N\n5,10\n10,abc\n", "bf.csv").unwrap_err();
         assert_eq!((e.line, e.column), (Some(3), Some(2)));
         let s = e.to_string();
-        assert!(s.starts_with("bf.csv:3:2:") && s.contains("\"abc\"") && s.contains("force_N"), "{s}");
+        assert!(
+            s.starts_with("bf.csv:3:2:") && s.contains("\"abc\"") && s.contains("force_N"),
+            "{s}"
+        );
         let e = DataTable::parse("pressure_kPa,force_N\n5,nan\n", "bf.csv").unwrap_err();
         assert_eq!((e.line, e.column), (Some(2), Some(2)));
         let e = DataTable::parse("pressure_kPa,force_N\n5,\n", "bf.csv").unwrap_err();
@@ -288,7 +331,10 @@ mod tests {
     fn missing_and_wrong_dimension_columns_are_explained() {
         let t = DataTable::parse("pressure_kPa,force_mm\n1,2\n", "f.csv").unwrap();
         let e = t.column("contraction", Dimension::Length).unwrap_err().to_string();
-        assert!(e.contains("missing column \"contraction_<unit>\"") && e.contains("pressure_kPa, force_mm"), "{e}");
+        assert!(
+            e.contains("missing column \"contraction_<unit>\"") && e.contains("pressure_kPa, force_mm"),
+            "{e}"
+        );
         let e = t.column("force", Dimension::Force).unwrap_err().to_string();
         assert!(e.contains("force_mm") && e.contains("expected a force"), "{e}");
     }
@@ -296,7 +342,17 @@ mod tests {
     #[test]
     fn empty_inputs_are_errors_not_panics() {
         assert!(DataTable::parse("", "e.csv").is_err());
-        assert!(DataTable::parse("force_N\n", "e.csv").unwrap_err().to_string().contains("no data rows"));
-        assert!(DataTable::parse("force_N,force_kN\n1,2\n", "e.csv").unwrap_err().to_string().contains("repeats"));
+        assert!(
+            DataTable::parse("force_N\n", "e.csv")
+                .unwrap_err()
+                .to_string()
+                .contains("no data rows")
+        );
+        assert!(
+            DataTable::parse("force_N,force_kN\n1,2\n", "e.csv")
+                .unwrap_err()
+                .to_string()
+                .contains("repeats")
+        );
     }
 }

@@ -16,11 +16,11 @@
 use super::force::{ForceEval, ForceModel};
 
 /// x0(g) coefficients, cm per kPaⁱ.
-const X0: [f64; 5] = [3.05583930, 7.58361626e-2, -4.91579771e-4, 1.42792618e-6, -1.54817477e-9];
+pub(crate) const X0: [f64; 5] = [3.05583930, 7.58361626e-2, -4.91579771e-4, 1.42792618e-6, -1.54817477e-9];
 /// f0 = F0·g, N per kPa.
-const F0: f64 = 1.966409;
+pub(crate) const F0: f64 = 1.966409;
 /// k = K·g, N/cm per kPa.
-const K: f64 = 0.35541599;
+pub(crate) const K: f64 = 0.35541599;
 
 /// Smooth mesh-muscle force model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +54,12 @@ impl MeshSmooth {
             hold_x0_beyond_peak,
             peak_kpa: 0.5 * (lo + hi),
         }
+    }
+
+    /// Gauge pressure of the x0 quartic's peak, kPa (above it x0 is held when
+    /// `hold_x0_beyond_peak`).
+    pub fn peak_kpa(&self) -> f64 {
+        self.peak_kpa
     }
 
     /// The quartic and its derivative, cm and cm/kPa.
