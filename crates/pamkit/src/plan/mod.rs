@@ -9,3 +9,4 @@
 
 pub mod factors;
 pub mod graph;
+pub mod jump;

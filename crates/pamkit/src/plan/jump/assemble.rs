@@ -1,0 +1,339 @@
+//! Building the jump's trajectory graph (thesis Fig. 5.2): variables for every knot, the
+//! rigid-body and joint-torque sub-graphs per knot, collocation between knots, phase
+//! durations, valve times, start priors and apex goals.
+
+use super::PlanError;
+use super::goal::{TorsoHeight, VerticalVelocity};
+use super::initial::{KnotInit, Phase};
+use crate::model::Robot;
+use crate::pneumatics::tube_mass_flow;
+use crate::plan::factors::collocation::{KnotTime, TankCollocation, Trapezoid};
+use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
+use crate::plan::factors::muscle_force::MuscleForceFactor;
+use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
+use crate::plan::factors::rigid::collocation::{PoseTrapezoid, VectorTrapezoid};
+use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
+use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, add_knot_factors};
+use crate::plan::factors::tube_flow::TubeFlow;
+use crate::plan::factors::valve::ValveFlow;
+use crate::plan::graph::factors::{Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
+use crate::plan::graph::{Graph, Noise, ScalarKey, Values};
+
+/// Settings of a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSettings {
+    /// Jump height asked for: apex torso height minus the standing height, m.
+    pub target_height: f64,
+    /// Collocation steps per phase.
+    pub steps_per_phase: usize,
+    /// One valve window per joint group (left = right), for vertical jumps.
+    pub symmetric: bool,
+    /// Sigmoid time constant of the valves in the graph, s (thesis Eq. 5.13 c_o, c_c).
+    pub valve_time_constant: f64,
+    /// Latest valve close time, s.
+    pub horizon: f64,
+    /// σ of the physics constraints (in each factor's own units).
+    pub constraint_sigma: f64,
+    /// σ of the weak prior pulling each valve opening toward 0 s (the tie-break), s.
+    pub open_prior_sigma: f64,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        Self {
+            target_height: 0.3,
+            steps_per_phase: 12,
+            symmetric: true,
+            valve_time_constant: 5e-3,
+            horizon: 0.4,
+            constraint_sigma: 1e-4,
+            open_prior_sigma: 0.05,
+        }
+    }
+}
+
+/// One muscle's variables at one knot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MuscleKeys {
+    /// Air mass, kg.
+    pub mass: ScalarKey,
+    /// Absolute pressure, Pa.
+    pub pressure: ScalarKey,
+    /// Air volume (with dead volume), m³.
+    pub volume: ScalarKey,
+    /// Net mass flow into the muscle, kg/s.
+    pub flow: ScalarKey,
+    /// Flow the open valve would pass, kg/s.
+    pub open_flow: ScalarKey,
+    /// Contraction, m.
+    pub contraction: ScalarKey,
+    /// Tension, N.
+    pub force: ScalarKey,
+}
+
+/// All variables of one knot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KnotVars {
+    /// Rigid-body variables.
+    pub rigid: KnotKeys,
+    /// Knot time, s.
+    pub time: ScalarKey,
+    /// Tank air mass, kg.
+    pub tank_mass: ScalarKey,
+    /// Tank pressure, Pa absolute.
+    pub tank_pressure: ScalarKey,
+    /// Per actuator.
+    pub muscles: Vec<MuscleKeys>,
+    /// Phase the knot's dynamics belong to.
+    pub phase: usize,
+}
+
+/// The assembled graph with its variables.
+pub struct TrajectoryGraph {
+    /// Factors.
+    pub graph: Graph,
+    /// Variables, initialized from the simulated jump.
+    pub values: Values,
+    /// Knots in time order.
+    pub knots: Vec<KnotVars>,
+    /// Phase durations, s.
+    pub durations: Vec<ScalarKey>,
+    /// Valve (open, close) time keys per actuator (shared within a group when symmetric).
+    pub valves: Vec<(ScalarKey, ScalarKey)>,
+    /// The phases.
+    pub phases: Vec<Phase>,
+}
+
+/// The valve group of an actuator: its joint name without a `_l`/`_r` side suffix when
+/// symmetric, else the joint name.
+pub fn valve_group(joint: &str, symmetric: bool) -> String {
+    if symmetric {
+        for s in ["_l", "_r", "_left", "_right"] {
+            if let Some(stem) = joint.strip_suffix(s) {
+                return stem.to_string();
+            }
+        }
+    }
+    joint.to_string()
+}
+
+fn err<E: std::fmt::Display>(e: E) -> PlanError {
+    PlanError::Build(e.to_string())
+}
+
+/// Build the graph for `robot` from the initial phases and knots, valves starting at `windows`
+/// (per actuator, (open, close) s).
+pub fn assemble(
+    robot: &Robot,
+    phases: &[Phase],
+    init: &[KnotInit],
+    windows: &[(f64, f64)],
+    standing_height: f64,
+    s: &PlanSettings,
+) -> Result<TrajectoryGraph, PlanError> {
+    let model = &robot.model;
+    let act = &robot.actuation;
+    let na = act.actuators.len();
+    let mut values = Values::new();
+    let mut graph = Graph::new();
+    let c = s.constraint_sigma;
+    let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
+
+    // Decision variables: phase durations and valve times.
+    let durations: Vec<ScalarKey> = phases.iter().map(|p| values.add_scalar(p.span.1 - p.span.0)).collect();
+    for &d in &durations {
+        graph.add(Bounds::new(d, 1e-3, 2.0, Noise::constraint(1)).map_err(err)?);
+    }
+    let mut groups: Vec<(String, (ScalarKey, ScalarKey))> = Vec::new();
+    let mut valves = Vec::with_capacity(na);
+    for (i, a) in act.actuators.iter().enumerate() {
+        let g = valve_group(&a.joint, s.symmetric);
+        let keys = match groups.iter().find(|(n, _)| *n == g) {
+            Some((_, k)) => *k,
+            None => {
+                let (o, cl) = windows[i];
+                let k = (values.add_scalar(o), values.add_scalar(cl));
+                graph.add(Bounds::new(k.0, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
+                graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
+                graph.add(Ordering::new(k.0, k.1, 2e-3, Noise::constraint(1)).map_err(err)?);
+                graph.add(PriorScalar::new(k.0, 0.0, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?).map_err(err)?);
+                groups.push((g, k));
+                k
+            }
+        };
+        valves.push(keys);
+    }
+
+    // Knot variables.
+    let mut knots = Vec::with_capacity(init.len());
+    for k in init {
+        let rigid = KnotKeys::insert(model, &k.rigid, &mut values).map_err(err)?;
+        let muscles = k
+            .actuators
+            .iter()
+            .enumerate()
+            .map(|(i, o)| MuscleKeys {
+                mass: values.add_scalar(k.y[robot_layout_muscles(robot) + i]),
+                pressure: values.add_scalar(o.balance.pressure),
+                volume: values.add_scalar(o.balance.volume),
+                flow: values.add_scalar(o.mass_rate),
+                open_flow: values.add_scalar(
+                    tube_mass_flow(&act.actuators[i].tube, &act.gas, k.tank_pressure, o.balance.pressure, 0.0).mass_flow,
+                ),
+                contraction: values.add_scalar(o.balance.contraction),
+                force: values.add_scalar(o.balance.force),
+            })
+            .collect();
+        knots.push(KnotVars {
+            rigid,
+            time: values.add_scalar(k.time),
+            tank_mass: values.add_scalar(k.tank_mass),
+            tank_pressure: values.add_scalar(k.tank_pressure),
+            muscles,
+            phase: k.phase,
+        });
+    }
+
+    // Feet pinned where they stand at the start.
+    let feet: Vec<PinnedFoot> = (0..model.contacts.len())
+        .map(|c| PinnedFoot::at(model, c, &init[0].rigid))
+        .collect::<Result<_, _>>()
+        .map_err(err)?;
+
+    // Per knot: rigid-body and joint-torque sub-graphs.
+    for (n, k) in knots.iter().enumerate() {
+        let held = &phases[k.phase].held;
+        let modes: Vec<ContactMode> = (0..model.contacts.len())
+            .map(|c| if held.contains(&c) { ContactMode::Pinned(feet[c]) } else { ContactMode::Aerial })
+            .collect();
+        add_knot_factors(&mut graph, model, &k.rigid, &modes, c).map_err(err)?;
+        // Boundary knot: the contacts that lift off there have zero normal force (guard).
+        if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
+            for &cidx in held {
+                if !phases[k.phase + 1].held.contains(&cidx) {
+                    let link = model.contacts[cidx].link;
+                    graph.add(LiftoffGuard::new(k.rigid.pose[link], k.rigid.contact_wrench[cidx], noise(1)?).map_err(err)?);
+                }
+            }
+        }
+        graph.add(TankGas::new(k.tank_pressure, k.tank_mass, &act.tank, &act.gas, noise(1)?).map_err(err)?);
+        let mut driven = vec![false; model.nq];
+        for (i, a) in act.actuators.iter().enumerate() {
+            let m = &k.muscles[i];
+            let j = robot.actuator_q[i];
+            driven[j] = true;
+            graph.add(IdealGas::new(m.pressure, m.mass, m.volume, &act.gas, a.muscle.volume.volume(0.0).0, noise(1)?).map_err(err)?);
+            graph.add(TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?);
+            graph.add(
+                ValveFlow::new(m.flow, m.open_flow, k.time, valves[i].0, valves[i].1, s.valve_time_constant, noise(1)?)
+                    .map_err(err)?,
+            );
+            graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
+            graph.add(MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?);
+        }
+        for (j, d) in driven.iter().enumerate() {
+            if !d {
+                graph.add(PriorScalar::new(k.rigid.tau[j], 0.0, Noise::constraint(1)).map_err(err)?);
+            }
+        }
+    }
+
+    // Collocation between consecutive knots of a phase (the boundary knot ends one phase and
+    // starts the next).
+    for n in 0..knots.len().saturating_sub(1) {
+        let (a, b) = (&knots[n], &knots[n + 1]);
+        // The step ending at knot n + 1 belongs to that knot's phase.
+        let p = b.phase;
+        let steps = phases[p].steps;
+        let dt = durations[p];
+        let frac = 1.0 / steps as f64;
+        graph.add(KnotTime::new([a.time, b.time], dt, steps, noise(1)?).map_err(err)?);
+        for j in 0..model.nq {
+            graph.add(
+                crate::plan::factors::rigid::collocation::ScalarTrapezoid::new(
+                    [a.rigid.q[j], b.rigid.q[j]],
+                    [a.rigid.qd[j], b.rigid.qd[j]],
+                    dt,
+                    frac,
+                    noise(1)?,
+                )
+                .map_err(err)?,
+            );
+            graph.add(
+                crate::plan::factors::rigid::collocation::ScalarTrapezoid::new(
+                    [a.rigid.qd[j], b.rigid.qd[j]],
+                    [a.rigid.qdd[j], b.rigid.qdd[j]],
+                    dt,
+                    frac,
+                    noise(1)?,
+                )
+                .map_err(err)?,
+            );
+        }
+        if model.is_floating() {
+            graph.add(
+                PoseTrapezoid::new([a.rigid.pose[0], b.rigid.pose[0]], [a.rigid.twist[0], b.rigid.twist[0]], dt, frac, noise(6)?)
+                    .map_err(err)?,
+            );
+            graph.add(
+                VectorTrapezoid::<6>::new(
+                    [a.rigid.twist[0], b.rigid.twist[0]],
+                    [a.rigid.accel[0], b.rigid.accel[0]],
+                    dt,
+                    frac,
+                    noise(6)?,
+                )
+                .map_err(err)?,
+            );
+        }
+        let mut flows = Vec::with_capacity(na);
+        for i in 0..na {
+            let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
+            graph.add(Trapezoid::new([ma.mass, mb.mass], [ma.flow, mb.flow], dt, steps, noise(1)?).map_err(err)?);
+            flows.push([ma.flow, mb.flow]);
+        }
+        graph.add(TankCollocation::new([a.tank_mass, b.tank_mass], dt, &flows, steps, noise(1)?).map_err(err)?);
+    }
+
+    // Start: the initial state as simulated (pose, rest, air masses, t = 0).
+    let k0 = &knots[0];
+    let s0 = &init[0];
+    graph.add(PriorScalar::new(k0.time, 0.0, Noise::constraint(1)).map_err(err)?);
+    if model.is_floating() {
+        graph.add(PriorPose::new(k0.rigid.pose[0], s0.rigid.pose[0], Noise::constraint(6)).map_err(err)?);
+        graph.add(PriorVector::new(k0.rigid.twist[0], [0.0; 6], Noise::constraint(6)).map_err(err)?);
+    }
+    for j in 0..model.nq {
+        graph.add(PriorScalar::new(k0.rigid.q[j], s0.rigid.q[j], Noise::constraint(1)).map_err(err)?);
+        graph.add(PriorScalar::new(k0.rigid.qd[j], 0.0, Noise::constraint(1)).map_err(err)?);
+    }
+    for i in 0..na {
+        graph.add(PriorScalar::new(k0.muscles[i].mass, s0.y[robot_layout_muscles(robot) + i], Noise::constraint(1)).map_err(err)?);
+    }
+    graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::constraint(1)).map_err(err)?);
+
+    // Goal: the apex at the target height.
+    let last = knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
+    graph.add(
+        TorsoHeight::new(last.rigid.pose[0], standing_height + s.target_height, Noise::isotropic(1, 1e-4).map_err(err)?)
+            .map_err(err)?,
+    );
+    graph.add(VerticalVelocity::new(last.rigid.pose[0], last.rigid.twist[0], Noise::isotropic(1, 1e-4).map_err(err)?).map_err(err)?);
+    Ok(TrajectoryGraph {
+        graph,
+        values,
+        knots,
+        durations,
+        valves,
+        phases: phases.to_vec(),
+    })
+}
+
+/// Whether knot `n` is the last of its phase (the next knot belongs to a later phase).
+fn is_last_of_phase(knots: &[KnotVars], n: usize) -> bool {
+    n + 1 < knots.len() && knots[n + 1].phase != knots[n].phase
+}
+
+fn robot_layout_muscles(robot: &Robot) -> usize {
+    crate::model::StateLayout::new(&robot.model, robot.actuation.actuators.len()).muscles()
+}

@@ -1,0 +1,145 @@
+//! Goal factors of a jump plan (thesis §5.2): the torso at a height, with no vertical velocity
+//! (the apex).
+
+use crate::plan::graph::lie::mat_vec;
+use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, VectorKey};
+
+/// Torso height: `r = z − target`, z the world height of the link frame's origin (m).
+#[derive(Debug, Clone)]
+pub struct TorsoHeight {
+    pose: PoseKey,
+    target: f64,
+    keys: [Key; 1],
+    noise: Noise,
+}
+
+impl TorsoHeight {
+    /// The torso (pose `pose`) at `target` m above the ground.
+    pub fn new(pose: PoseKey, target: f64, noise: Noise) -> Result<Self, GraphError> {
+        if noise.dim() != 1 || !target.is_finite() {
+            return Err(GraphError::InvalidParameter {
+                factor: "torso_height",
+                reason: format!("target {target} m with a {}-D noise: expected a finite height and 1-D noise", noise.dim()),
+            });
+        }
+        Ok(Self {
+            pose,
+            target,
+            keys: [pose.into()],
+            noise,
+        })
+    }
+}
+
+impl FactorBase for TorsoHeight {
+    /// Kind name for reports.
+    fn kind(&self) -> &'static str {
+        "goal_torso_height"
+    }
+    /// The torso pose.
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// One residual.
+    fn residual_dim(&self) -> usize {
+        1
+    }
+    /// Its noise.
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+}
+
+impl Factor for TorsoHeight {
+    const TANGENT_DIM: usize = 6;
+    /// Thesis §5.2 goal: `r = z − target`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        r[0] = x.pose(self.pose)?.trans[2] - self.target;
+        Ok(())
+    }
+}
+
+/// Vertical velocity of the torso origin: `r = (R v)_z` with the body twist (ω, v) (m/s).
+#[derive(Debug, Clone)]
+pub struct VerticalVelocity {
+    pose: PoseKey,
+    twist: VectorKey<6>,
+    keys: [Key; 2],
+    noise: Noise,
+}
+
+impl VerticalVelocity {
+    /// Zero vertical velocity of the link with pose `pose` and body twist `twist`.
+    pub fn new(pose: PoseKey, twist: VectorKey<6>, noise: Noise) -> Result<Self, GraphError> {
+        if noise.dim() != 1 {
+            return Err(GraphError::InvalidParameter {
+                factor: "goal_vertical_velocity",
+                reason: format!("a {}-D noise: expected 1-D", noise.dim()),
+            });
+        }
+        Ok(Self {
+            pose,
+            twist,
+            keys: [pose.into(), twist.into()],
+            noise,
+        })
+    }
+}
+
+impl FactorBase for VerticalVelocity {
+    /// Kind name for reports.
+    fn kind(&self) -> &'static str {
+        "goal_vertical_velocity"
+    }
+    /// Pose, then twist.
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// One residual.
+    fn residual_dim(&self) -> usize {
+        1
+    }
+    /// Its noise.
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+}
+
+impl Factor for VerticalVelocity {
+    const TANGENT_DIM: usize = 12;
+    /// Thesis §5.2 apex: `r = (R v)_z`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let t = x.pose(self.pose)?;
+        let tw = x.vector(self.twist)?;
+        r[0] = mat_vec(&t.rot, &[tw[3], tw[4], tw[5]])[2];
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::graph::{Values, assert_jacobians_match_fd};
+    use crate::spatial::{Pose, Twist, se3_exp};
+
+    #[test]
+    fn goal_factors_match_finite_differences_and_their_closed_forms() {
+        let mut v = Values::new();
+        let pose = se3_exp(&Twist::new(0.2, -0.3, 0.1, 0.05, 0.4, 1.1));
+        let p = v.add_pose(pose);
+        let tw = v.add_vector([0.3, -0.2, 0.5, 0.7, -0.4, 1.3]);
+        let h = TorsoHeight::new(p, 1.2, Noise::unit(1)).unwrap();
+        let z = VerticalVelocity::new(p, tw, Noise::unit(1)).unwrap();
+        assert_jacobians_match_fd(&h, &v, 1e-6);
+        assert_jacobians_match_fd(&z, &v, 1e-6);
+        let mut r = [0.0];
+        crate::plan::graph::Linearize::evaluate(&h, &v, &mut r).unwrap();
+        assert!((r[0] - (pose.trans.z - 1.2)).abs() < 1e-12);
+        crate::plan::graph::Linearize::evaluate(&z, &v, &mut r).unwrap();
+        let world = pose.rot * nalgebra::Vector3::new(0.7, -0.4, 1.3);
+        assert!((r[0] - world.z).abs() < 1e-12);
+        let _ = Pose::identity();
+        assert!(TorsoHeight::new(p, f64::NAN, Noise::unit(1)).is_err());
+        assert!(VerticalVelocity::new(p, tw, Noise::unit(2)).is_err());
+    }
+}
