@@ -189,6 +189,11 @@ impl LinearCam {
         self.beta_attach
     }
 
+    /// Free muscle length at the attach pose θ = 0, m (the displacement's reference).
+    pub(crate) fn attach_length(&self) -> f64 {
+        self.attach_length
+    }
+
     /// Cam radius at profile parameter φ (rad), m, never negative. Thesis Eq. 6.1.
     pub fn radius(&self, phi: f64) -> f64 {
         let r = self.r0 + self.slope * phi;

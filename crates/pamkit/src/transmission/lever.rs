@@ -104,6 +104,11 @@ impl Lever {
         self.attach_flexion
     }
 
+    /// Free muscle length at the attach pose θ = 0, m (the displacement's reference).
+    pub(crate) fn attach_length(&self) -> f64 {
+        self.attach_length
+    }
+
     /// Lever tip at θ (rad, from the attach pose) in the joint frame of the module doc, m.
     pub fn tip(&self, theta: f64) -> Vector2<f64> {
         let (s, c) = (self.mounting_angle - self.attach_flexion - theta).sin_cos();

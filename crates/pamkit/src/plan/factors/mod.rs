@@ -50,11 +50,11 @@ macro_rules! factor_base {
 
 pub mod collocation;
 pub mod ideal_gas;
-//pub mod joint_torque;
-//mod kinematics;
+pub mod joint_torque;
+mod kinematics;
 pub mod muscle_force;
 pub mod muscle_volume;
-//pub mod tendon;
+pub mod tendon;
 pub mod tube_flow;
 pub mod valve;
 
@@ -63,10 +63,10 @@ pub(crate) mod test_util;
 
 pub use collocation::{KnotTime, TankCollocation, Trapezoid};
 pub use ideal_gas::{IdealGas, TankGas};
-//pub use joint_torque::JointTorque;
+pub use joint_torque::JointTorque;
 pub use muscle_force::{MuscleForceFactor, muscle_force};
 pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
-//pub use tendon::TendonFactor;
+pub use tendon::TendonFactor;
 pub use tube_flow::{TubeFlow, VentFlow};
 pub use valve::{ValveFlow, VentValve, sigmoid};
 

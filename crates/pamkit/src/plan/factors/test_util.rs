@@ -3,6 +3,7 @@
 use crate::actuation::{Actuation, ActuatorOutput, Switching, actuation_update};
 use crate::description::actuation::{JUMPING_ROBOT_ACTUATION, parse_actuation};
 use crate::pneumatics::ValveSchedule;
+use crate::transmission::{Lever, LinearCam, Pulley, Transmission};
 
 /// A small deterministic generator (SplitMix64).
 pub(crate) struct Lcg(u64);
@@ -40,7 +41,6 @@ pub(crate) struct SimPoint {
     pub t_close: f64,
     pub tank_mass: f64,
     pub tank_pressure: f64,
-    pub tank_rate: f64,
     pub muscle_mass: Vec<f64>,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
@@ -72,14 +72,13 @@ pub(crate) fn sim_point(act: &Actuation, rng: &mut Lcg) -> SimPoint {
         qd.push(rng.range(-12.0, 12.0));
     }
     let mut out = vec![ActuatorOutput::default(); n];
-    let tank_rate = actuation_update(&act, t, Switching::Sigmoid, tank_mass, &muscle_mass, &q, &qd, &mut out);
+    actuation_update(&act, t, Switching::Sigmoid, tank_mass, &muscle_mass, &q, &qd, &mut out);
     SimPoint {
         t,
         t_open,
         t_close,
         tank_mass,
         tank_pressure: act.tank.pressure(&act.gas, tank_mass),
-        tank_rate,
         muscle_mass,
         q,
         qd,
@@ -100,4 +99,16 @@ pub(crate) fn assert_jacobians_with_step<L: crate::plan::graph::Linearize + ?Siz
     let c = crate::plan::graph::check_jacobians(factor, values, step).unwrap();
     assert!(c.residual_mismatch <= 1e-12, "{}: {c:?}", factor.kind());
     assert!(c.max_error <= tol, "{}: {c:?}", factor.kind());
+}
+
+/// Pulleys, cams (growing, shrinking, constant radius) and levers.
+pub(crate) fn transmissions() -> Vec<Transmission> {
+    vec![
+        Pulley::new(0.04).unwrap().into(),
+        LinearCam::new(0.013, 0.038, 0.55).unwrap().into(),
+        LinearCam::new(0.05, -0.012, 0.3).unwrap().into(),
+        LinearCam::new(0.03, 0.0, 0.4).unwrap().into(),
+        Lever::knee_exoskeleton().into(),
+        Lever::new(0.06, 0.3, 0.25, 0.4).unwrap().into(),
+    ]
 }
