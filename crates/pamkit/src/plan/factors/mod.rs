@@ -59,6 +59,8 @@ pub mod tube_flow;
 pub mod valve;
 
 #[cfg(test)]
+mod subgraph_tests;
+#[cfg(test)]
 pub(crate) mod test_util;
 
 pub use collocation::{KnotTime, TankCollocation, Trapezoid};
