@@ -11,11 +11,13 @@
 //!   with body twists (pamkit's [`integrate_configuration`](crate::multibody::integrate_configuration)
 //!   with the mean twist); exact for a constant twist, second-order accurate otherwise.
 
+use super::knot::KnotKeys;
 use super::spatial::{add6, scale6};
-use super::{RigidError, check_noise};
+use super::{RigidError, check_noise, key_at};
+use crate::multibody::Model;
 use crate::plan::graph::scalar::c;
 use crate::plan::graph::{
-    AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey, VectorKey,
+    AdScalar, Factor, FactorBase, Graph, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey, VectorKey,
 };
 
 /// Check the knot spacing `fraction = 1/n_p`.
@@ -232,6 +234,53 @@ impl Factor for PoseTrapezoid {
         r.copy_from_slice(&e);
         Ok(())
     }
+}
+
+/// Collocate two consecutive knots `k0 → k1` of a phase (Eq. 5.5) with step `Δt·fraction`:
+/// per 1-DOF joint θ by θ̇ and θ̇ by θ̈ ([`ScalarTrapezoid`]); for a floating root its pose by its
+/// twist ([`PoseTrapezoid`]) and its twist by its acceleration ([`VectorTrapezoid`]). The other
+/// links' poses, twists and accelerations follow from the joint factors of each knot, so they
+/// are not collocated again. Isotropic noise `sigma`; returns the number of factors added.
+pub fn add_knot_collocation(
+    graph: &mut Graph,
+    model: &Model,
+    [k0, k1]: [&KnotKeys; 2],
+    dt: ScalarKey,
+    fraction: f64,
+    sigma: f64,
+) -> Result<usize, RigidError> {
+    let noise = |d: usize| Noise::isotropic(d, sigma).map_err(RigidError::from);
+    let before = graph.len();
+    for k in 0..model.nq {
+        let q = [
+            key_at(&k0.q, k, "knot joint angles")?,
+            key_at(&k1.q, k, "knot joint angles")?,
+        ];
+        let qd = [
+            key_at(&k0.qd, k, "knot joint rates")?,
+            key_at(&k1.qd, k, "knot joint rates")?,
+        ];
+        let qdd = [
+            key_at(&k0.qdd, k, "knot joint accelerations")?,
+            key_at(&k1.qdd, k, "knot joint accelerations")?,
+        ];
+        graph.add(ScalarTrapezoid::new(q, qd, dt, fraction, noise(1)?)?);
+        graph.add(ScalarTrapezoid::new(qd, qdd, dt, fraction, noise(1)?)?);
+    }
+    if model.is_floating() {
+        let pose = [key_at(&k0.pose, 0, "knot poses")?, key_at(&k1.pose, 0, "knot poses")?];
+        let twist = [
+            key_at(&k0.twist, 0, "knot twists")?,
+            key_at(&k1.twist, 0, "knot twists")?,
+        ];
+        let accel = [
+            key_at(&k0.accel, 0, "knot accelerations")?,
+            key_at(&k1.accel, 0, "knot accelerations")?,
+        ];
+        graph.add(PoseTrapezoid::new(pose, twist, dt, fraction, noise(6)?)?);
+        graph.add(VectorTrapezoid::new(twist, accel, dt, fraction, noise(6)?)?);
+    }
+    Ok(graph.len() - before)
 }
 
 #[cfg(test)]

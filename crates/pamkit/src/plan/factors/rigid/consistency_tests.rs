@@ -414,3 +414,63 @@ fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
         }
     }
 }
+
+/// One explicit-midpoint step of the free (flight) dynamics with zero torque.
+fn midpoint_step(model: &Model, ws: &mut Workspace, config: &mut Configuration, v: &mut [f64], d: f64) {
+    use crate::multibody::integrate_configuration;
+    let tau = vec![0.0; model.nv];
+    let a0 = forward_dynamics(model, ws, config, v, &tau).unwrap().clone();
+    let vm: Vec<f64> = v.iter().zip(a0.iter()).map(|(x, y)| x + 0.5 * d * y).collect();
+    let mut cm = config.clone();
+    integrate_configuration(model, &mut cm, v, 0.5 * d);
+    let am = forward_dynamics(model, ws, &cm, &vm, &tau).unwrap().clone();
+    integrate_configuration(model, config, &vm, d);
+    for (x, y) in v.iter_mut().zip(am.iter()) {
+        *x += d * y;
+    }
+}
+
+#[test]
+fn collocation_between_simulated_knots_is_second_order() {
+    // A tumbling flight of the jumping robot, integrated finely; knots at t = 0 and t = h.
+    let model = jumping::model().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(70);
+    let mut ws = Workspace::new(&model);
+    let config0 = random_config(&model, &mut ws, &mut rng);
+    let v0 = random_velocity(&model, &mut ws, &config0, &[], &mut rng);
+    let zero = vec![0.0; model.nv];
+    let knot = |ws: &mut Workspace, c: &Configuration, v: &[f64]| {
+        let a = forward_dynamics(&model, ws, c, v, &zero).unwrap().as_slice().to_vec();
+        fill_knot(&model, ws, c, v, &a, &[], &[]).unwrap()
+    };
+    let s0 = knot(&mut ws, &config0, &v0);
+    let mut prev: Option<f64> = None;
+    for h in [0.04, 0.02, 0.01] {
+        let (mut c, mut v) = (config0.clone(), v0.clone());
+        let m = 4000;
+        for _ in 0..m {
+            midpoint_step(&model, &mut ws, &mut c, &mut v, h / m as f64);
+        }
+        let s1 = knot(&mut ws, &c, &v);
+        let mut values = Values::new();
+        let k0 = KnotKeys::insert(&model, &s0, &mut values).unwrap();
+        let k1 = KnotKeys::insert(&model, &s1, &mut values).unwrap();
+        // The phase lasts 2h and is split in two steps.
+        let dt = values.add_scalar(2.0 * h);
+        let mut graph = Graph::new();
+        let n = add_knot_collocation(&mut graph, &model, [&k0, &k1], dt, 0.5, 1.0).unwrap();
+        assert_eq!(n, 2 * model.nq + 2);
+        for f in graph.factors() {
+            assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
+        }
+        let (worst, kind) = worst_residual(&graph, &values);
+        if let Some(p) = prev {
+            let ratio = p / worst;
+            assert!(
+                ratio > 6.0 && ratio < 10.0,
+                "h = {h}: `{kind}` {worst:e}, ratio {ratio}"
+            );
+        }
+        prev = Some(worst);
+    }
+}

@@ -25,7 +25,8 @@
 //! - [`contact`]: a pinned foot's pose/twist/acceleration and zero pin moment; an aerial foot's
 //!   zero wrench; the liftoff and touchdown guards.
 //! - [`collocation`]: trapezoidal collocation (5.5) of scalar pairs, vectors and poses.
-//! - [`add_knot_factors`]: every factor of one knot for a given contact mode.
+//! - [`add_knot_factors`]: every factor of one knot for a given contact mode;
+//!   [`add_knot_collocation`]: the collocation factors between two knots.
 //!
 //! # Thesis ↔ pamkit
 //!
@@ -59,7 +60,7 @@ pub mod spatial;
 #[cfg(test)]
 mod consistency_tests;
 
-pub use collocation::{PoseTrapezoid, ScalarTrapezoid, VectorTrapezoid};
+pub use collocation::{PoseTrapezoid, ScalarTrapezoid, VectorTrapezoid, add_knot_collocation};
 pub use contact::{Aerial, FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot, TouchdownGuard};
 pub use joint::JointModel;
 pub use joint_acceleration::JointAcceleration;
