@@ -474,3 +474,59 @@ fn collocation_between_simulated_knots_is_second_order() {
         prev = Some(worst);
     }
 }
+
+#[test]
+fn solving_the_knot_graph_reproduces_forward_dynamics() {
+    // Fix the state (q, q̇, base pose and twist) and the torques by priors, start every
+    // acceleration and wrench at zero and the child poses off: Levenberg–Marquardt on the knot
+    // graph must land on pamkit's (constrained) forward dynamics.
+    use crate::plan::graph::factors::{PriorPose, PriorScalar, PriorVector};
+    use crate::plan::graph::{LmParams, optimize};
+    use crate::spatial::se3_exp;
+    let model = jumping::model().unwrap();
+    let [foot_r, _] = jumping::feet(&model).unwrap();
+    for (pinned, seed) in [(vec![], 80u64), (vec![foot_r], 81)] {
+        let (state, _) = simulate(&model, &pinned, seed);
+        let (mut graph, mut values, keys) = knot_graph(&model, &state, &pinned);
+        let c = Noise::constraint;
+        for k in 0..model.nq {
+            graph.add(PriorScalar::new(keys.q[k], state.q[k], c(1)).unwrap());
+            graph.add(PriorScalar::new(keys.qd[k], state.qd[k], c(1)).unwrap());
+            graph.add(PriorScalar::new(keys.tau[k], state.tau[k], c(1)).unwrap());
+        }
+        graph.add(PriorPose::new(keys.pose[0], state.pose[0], c(6)).unwrap());
+        let v0: [f64; 6] = std::array::from_fn(|i| state.twist[0][i]);
+        graph.add(PriorVector::new(keys.twist[0], v0, c(6)).unwrap());
+
+        let mut init = state.clone();
+        let nudge = se3_exp(&nalgebra::Vector6::new(0.02, -0.03, 0.01, 0.01, 0.02, -0.01));
+        for i in 0..model.n_links() {
+            init.accel[i].fill(0.0);
+            init.wrench[i].fill(0.0);
+            if i > 0 {
+                init.pose[i] = init.pose[i].compose(&nudge);
+            }
+        }
+        init.qdd.fill(0.0);
+        for w in init.contact_wrench.iter_mut() {
+            w.fill(0.0);
+        }
+        keys.assign(&model, &init, &mut values).unwrap();
+        let report = optimize(&graph, &mut values, LmParams::default()).unwrap();
+        assert!(report.converged(), "{report}");
+        for k in 0..model.nq {
+            let got = values.scalar(keys.qdd[k]).unwrap();
+            assert!(
+                (got - state.qdd[k]).abs() < 1e-6 * (1.0 + state.qdd[k].abs()),
+                "pinned {pinned:?}: q̈[{k}] = {got} vs {}",
+                state.qdd[k]
+            );
+        }
+        let acc = values.vector(keys.accel[0]).unwrap();
+        for d in 0..6 {
+            assert!((acc[d] - state.accel[0][d]).abs() < 1e-6 * (1.0 + state.accel[0][d].abs()));
+        }
+        let (worst, kind) = worst_residual(&graph, &values);
+        assert!(worst < 1e-8, "`{kind}` residual {worst:e} after solving");
+    }
+}
