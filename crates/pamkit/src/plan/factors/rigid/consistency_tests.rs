@@ -314,12 +314,39 @@ fn bad_inputs_give_typed_errors() {
         Err(RigidError::Dimension { .. })
     ));
     assert!(add_knot_factors(&mut graph, &model, &keys, &[ContactMode::Aerial; 2], -1.0).is_err());
+
+    // θ keys must be given exactly for joints that have a θ; fixed joints have no torque.
+    let arm = arm_model(true);
+    let fixed = JointModel::from_model(&arm, 0).unwrap();
+    let (p, th) = (keys.pose[0], keys.q[0]);
+    assert!(matches!(
+        JointPose::new(fixed.clone(), None, p, Some(th), n(6)),
+        Err(RigidError::Graph(_))
+    ));
+    assert!(JointPose::new(fixed, None, p, None, n(6)).is_ok());
+    let revolute = JointModel::from_model(&model, 1).unwrap();
+    assert!(matches!(
+        JointTwist::new(revolute, None, keys.twist[1], None, n(6)),
+        Err(RigidError::Graph(_))
+    ));
+    let (arm_state, _) = {
+        let mut ws = Workspace::new(&arm);
+        let c = arm.neutral();
+        let z = vec![0.0; arm.nv];
+        (fill_knot(&arm, &mut ws, &c, &z, &z, &[], &[]).unwrap(), ())
+    };
+    let mut arm_values = Values::new();
+    let arm_keys = KnotKeys::insert(&arm, &arm_state, &mut arm_values).unwrap();
+    assert!(matches!(
+        JointTorque::for_knot(&arm, 3, &arm_keys, n(1)),
+        Err(RigidError::UnsupportedJoint { .. })
+    ));
 }
 
-/// A fixed-base 3-D chain the jumping robot does not exercise: a revolute root joint to the
-/// world (no parent variables), a prismatic joint, skewed axes with off-origin pivots, and a
-/// point contact at the tip.
-fn arm_model() -> Model {
+/// A fixed-base 3-D tree the jumping robot does not exercise: a revolute (or fixed) root joint
+/// to the world (no parent variables), a prismatic joint, a link with two children, one through
+/// a fixed joint, skewed axes with off-origin pivots, and a point contact at the tip.
+fn arm_model(fixed_root: bool) -> Model {
     use crate::multibody::{ContactKind, ContactSpec, Joint, JointKind, Link, LinkSpec};
     use crate::spatial::SpatialInertia;
     let link = |name: &str, m: f64, com: Vector3<f64>| Link {
@@ -344,7 +371,11 @@ fn arm_model() -> Model {
             parent: None,
             joint: joint(
                 "j0",
-                JointKind::Revolute,
+                if fixed_root {
+                    JointKind::Fixed
+                } else {
+                    JointKind::Revolute
+                },
                 Vector3::new(0.1, 0.2, 1.0),
                 Vector3::new(0.05, -0.02, 0.0),
                 Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, 0.3), Vector3::new(0.1, 0.0, 0.0)),
@@ -372,6 +403,17 @@ fn arm_model() -> Model {
                 Pose::from_xyz_rpy(Vector3::new(0.0, 0.1, 0.3), Vector3::new(0.2, 0.0, 0.5)),
             ),
         },
+        LinkSpec {
+            link: link("tool", 0.3, Vector3::new(0.05, 0.0, 0.0)),
+            parent: Some("slider".into()),
+            joint: joint(
+                "j3",
+                JointKind::Fixed,
+                Vector3::x(),
+                Vector3::zeros(),
+                Pose::from_xyz_rpy(Vector3::new(0.1, -0.1, 0.05), Vector3::new(0.0, 0.4, 0.1)),
+            ),
+        },
     ];
     let contacts = vec![ContactSpec {
         name: "tip_point".into(),
@@ -383,10 +425,15 @@ fn arm_model() -> Model {
 }
 
 #[test]
-fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
-    let model = arm_model();
-    assert!(!model.is_floating());
-    for (seed, active) in [(60u64, vec![]), (61, vec![0]), (62, vec![]), (63, vec![0])] {
+fn fixed_base_tree_with_prismatic_fixed_joints_and_point_contact_is_consistent() {
+    for (seed, active, fixed_root) in [
+        (60u64, vec![], false),
+        (61, vec![0], false),
+        (62, vec![], true),
+        (63, vec![0], true),
+    ] {
+        let model = arm_model(fixed_root);
+        assert!(!model.is_floating() && model.children[1].len() == 2);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut ws = Workspace::new(&model);
         let mut config = model.neutral();
@@ -401,8 +448,10 @@ fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
             .to_vec();
         let lambda = ws.contact_force.as_slice()[..model.contact_rows(&active)].to_vec();
         let state = fill_knot(&model, &mut ws, &config, &v, &a, &active, &lambda).unwrap();
-        for k in 0..model.nq {
-            assert!((state.tau[k] - tau[k]).abs() < 1e-9);
+        for (i, j) in model.joints.iter().enumerate() {
+            if let Some(k) = model.q_index[i] {
+                assert!((state.tau[k] - tau[model.v_index[i]]).abs() < 1e-9, "{}", j.name);
+            }
         }
         let (graph, values, keys) = knot_graph(&model, &state, &active);
         // Root joint factors have no parent keys; the root's wrench is a variable here.

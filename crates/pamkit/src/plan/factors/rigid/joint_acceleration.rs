@@ -5,37 +5,40 @@ use super::knot::KnotKeys;
 use super::spatial::{ad_twist, add6, inv_act_twist, scale6, sub6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
 
 /// Eq. 5.8, `V̇_i = [Ad_{T_{i,i−1}}] V̇_{i−1} + [ad_{V_i}] A_i θ̇_i + A_i θ̈_i`, with true body
 /// accelerations (no gravity; pamkit's [`crate::multibody::forward_acceleration`]):
 /// `r = V̇_i − [Ad_{T_{λ,i}(θ)⁻¹}] V̇_λ − [ad_{V_i}] A θ̇ − A θ̈` (6).
 ///
-/// Keys: parent acceleration (absent for a root joint), child acceleration, child twist, θ, θ̇, θ̈.
+/// Keys: parent acceleration (absent for a root joint), child acceleration, child twist, θ, θ̇, θ̈
+/// (absent for a fixed joint).
 #[derive(Debug, Clone)]
 pub struct JointAcceleration {
     joint: JointModel,
     parent_accel: Option<VectorKey<6>>,
     accel: VectorKey<6>,
     twist: VectorKey<6>,
-    theta: [ScalarKey; 3],
+    theta: Option<[ScalarKey; 3]>,
     keys: Vec<Key>,
     noise: Noise,
 }
 
 impl JointAcceleration {
-    /// The factor for a joint with explicit keys: `theta` = [θ, θ̇, θ̈].
+    /// The factor for a joint with explicit keys: `theta` = [θ, θ̇, θ̈] (`None` for a fixed joint).
     pub fn new(
         joint: JointModel,
         parent_accel: Option<VectorKey<6>>,
         [accel, twist]: [VectorKey<6>; 2],
-        theta: [ScalarKey; 3],
+        theta: Option<[ScalarKey; 3]>,
         noise: Noise,
     ) -> Result<Self, RigidError> {
         check_noise("joint_acceleration", &noise, 6)?;
+        joint.check_theta("joint_acceleration", &theta)?;
         let mut keys: Vec<Key> = parent_accel.map(Key::from).into_iter().collect();
         keys.extend([Key::from(accel), Key::from(twist)]);
-        keys.extend(theta.iter().map(|&k| Key::from(k)));
+        keys.extend(theta.into_iter().flatten().map(Key::from));
         Ok(Self {
             joint,
             parent_accel,
@@ -56,12 +59,14 @@ impl JointAcceleration {
         };
         let accel = key_at(&knot.accel, joint, "knot accelerations")?;
         let twist = key_at(&knot.twist, joint, "knot twists")?;
-        let k = j.q_index;
-        let theta = [
-            key_at(&knot.q, k, "knot joint angles")?,
-            key_at(&knot.qd, k, "knot joint rates")?,
-            key_at(&knot.qdd, k, "knot joint accelerations")?,
-        ];
+        let theta = match j.q_index {
+            Some(k) => Some([
+                key_at(&knot.q, k, "knot joint angles")?,
+                key_at(&knot.qd, k, "knot joint rates")?,
+                key_at(&knot.qdd, k, "knot joint accelerations")?,
+            ]),
+            None => None,
+        };
         Self::new(j, parent, [accel, twist], theta, noise)
     }
 }
@@ -89,11 +94,10 @@ impl Factor for JointAcceleration {
     const TANGENT_DIM: usize = 0;
     /// `r = V̇_i − Ad_{T_{λ,i}⁻¹} V̇_λ − ad_{V_i} A θ̇ − A θ̈`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
-        let [th, thd, thdd] = [
-            x.scalar(self.theta[0])?,
-            x.scalar(self.theta[1])?,
-            x.scalar(self.theta[2])?,
-        ];
+        let [th, thd, thdd] = match self.theta {
+            Some([k, kd, kdd]) => [x.scalar(k)?, x.scalar(kd)?, x.scalar(kdd)?],
+            None => [c(0.0); 3],
+        };
         let a = self.joint.screw_t::<T>();
         let vi = x.vector(self.twist)?;
         let mut predicted = add6(&scale6(&ad_twist(&vi, &a), thd), &scale6(&a, thdd));

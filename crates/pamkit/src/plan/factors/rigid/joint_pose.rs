@@ -4,35 +4,40 @@ use super::joint::JointModel;
 use super::knot::KnotKeys;
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey};
 
 /// Eq. 5.6, `T_{i,i−1}(θ_i) = e^{−[A_i]θ_i} M_{i,i−1}`, in pamkit's form
 /// `T_{0,i} = T_{0,λ} · M_{λ,i} e^{[A_i]θ_i}`:
 /// `r = log((T_{0,λ} · T_{λ,i}(θ))⁻¹ · T_{0,i})` (6, body-frame (ω, v) of link i).
 ///
-/// Keys: parent pose (absent when the joint attaches the root to the world), child pose, θ.
+/// Keys: parent pose (absent when the joint attaches the root to the world), child pose, θ
+/// (absent for a fixed joint: `T_{λ,i} = M_{λ,i}`).
 #[derive(Debug, Clone)]
 pub struct JointPose {
     joint: JointModel,
     parent: Option<PoseKey>,
     child: PoseKey,
-    theta: ScalarKey,
+    theta: Option<ScalarKey>,
     keys: Vec<Key>,
     noise: Noise,
 }
 
 impl JointPose {
-    /// The factor for joint `joint` with explicit keys (`parent` is `None` for a root joint).
+    /// The factor for joint `joint` with explicit keys (`parent` is `None` for a root joint,
+    /// `theta` is `None` for a fixed joint).
     pub fn new(
         joint: JointModel,
         parent: Option<PoseKey>,
         child: PoseKey,
-        theta: ScalarKey,
+        theta: Option<ScalarKey>,
         noise: Noise,
     ) -> Result<Self, RigidError> {
         check_noise("joint_pose", &noise, 6)?;
+        joint.check_theta("joint_pose", &theta)?;
         let mut keys: Vec<Key> = parent.map(Key::from).into_iter().collect();
-        keys.extend([Key::from(child), Key::from(theta)]);
+        keys.push(Key::from(child));
+        keys.extend(theta.map(Key::from));
         Ok(Self {
             joint,
             parent,
@@ -51,7 +56,10 @@ impl JointPose {
             None => None,
         };
         let child = key_at(&knot.pose, joint, "knot poses")?;
-        let theta = key_at(&knot.q, j.q_index, "knot joint angles")?;
+        let theta = match j.q_index {
+            Some(k) => Some(key_at(&knot.q, k, "knot joint angles")?),
+            None => None,
+        };
         Self::new(j, parent, child, theta, noise)
     }
 }
@@ -61,7 +69,7 @@ impl FactorBase for JointPose {
     fn kind(&self) -> &'static str {
         "joint_pose"
     }
-    /// Parent pose (if any), child pose, θ.
+    /// Parent pose (if any), child pose, θ (if any).
     fn keys(&self) -> &[Key] {
         &self.keys
     }
@@ -84,7 +92,11 @@ impl Factor for JointPose {
             None => PoseT::identity(),
         };
         let child = x.pose(self.child)?;
-        let predicted = parent.compose(&self.joint.transform(x.scalar(self.theta)?));
+        let theta = match self.theta {
+            Some(k) => x.scalar(k)?,
+            None => c(0.0),
+        };
+        let predicted = parent.compose(&self.joint.transform(theta));
         r.copy_from_slice(&predicted.inverse().compose(&child).log());
         Ok(())
     }

@@ -43,7 +43,14 @@ impl JointTorque {
             index: joint,
             len: knot.wrench.len(),
         })?;
-        let tau = key_at(&knot.tau, j.q_index, "knot joint torques")?;
+        let Some(k) = j.q_index else {
+            return Err(RigidError::UnsupportedJoint {
+                name: model.joints[joint].name.clone(),
+                kind: j.kind.name(),
+                reason: "a fixed joint has no torque (τ = Aᵀ F needs a revolute or prismatic joint)",
+            });
+        };
+        let tau = key_at(&knot.tau, k, "knot joint torques")?;
         Self::new(j.screw, w, tau, noise)
     }
 }

@@ -5,41 +5,44 @@ use super::knot::KnotKeys;
 use super::spatial::{add6, inv_act_twist, scale6, sub6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
 
 /// Eq. 5.7, `V_i = [Ad_{T_{i,i−1}}] V_{i−1} + A_i θ̇_i`, with body twists (ω, v) and
 /// `T_{i,i−1} = T_{λ,i}(θ)⁻¹`: `r = V_i − [Ad_{T_{λ,i}(θ)⁻¹}] V_λ − A_i θ̇` (6).
 ///
-/// Keys: parent twist (absent for a root joint: the world is still), child twist, θ, θ̇.
+/// Keys: parent twist (absent for a root joint: the world is still), child twist, θ, θ̇ (absent
+/// for a fixed joint: `A θ̇ = 0`).
 #[derive(Debug, Clone)]
 pub struct JointTwist {
     joint: JointModel,
     parent: Option<VectorKey<6>>,
     child: VectorKey<6>,
-    theta: ScalarKey,
-    theta_dot: ScalarKey,
+    theta: Option<[ScalarKey; 2]>,
     keys: Vec<Key>,
     noise: Noise,
 }
 
 impl JointTwist {
-    /// The factor for a joint with explicit keys (`parent` is `None` for a root joint).
+    /// The factor for a joint with explicit keys: `parent` is `None` for a root joint, `theta`
+    /// = [θ, θ̇] is `None` for a fixed joint.
     pub fn new(
         joint: JointModel,
         parent: Option<VectorKey<6>>,
         child: VectorKey<6>,
-        [theta, theta_dot]: [ScalarKey; 2],
+        theta: Option<[ScalarKey; 2]>,
         noise: Noise,
     ) -> Result<Self, RigidError> {
         check_noise("joint_twist", &noise, 6)?;
+        joint.check_theta("joint_twist", &theta)?;
         let mut keys: Vec<Key> = parent.map(Key::from).into_iter().collect();
-        keys.extend([Key::from(child), Key::from(theta), Key::from(theta_dot)]);
+        keys.push(Key::from(child));
+        keys.extend(theta.into_iter().flatten().map(Key::from));
         Ok(Self {
             joint,
             parent,
             child,
             theta,
-            theta_dot,
             keys,
             noise,
         })
@@ -53,9 +56,14 @@ impl JointTwist {
             None => None,
         };
         let child = key_at(&knot.twist, joint, "knot twists")?;
-        let th = key_at(&knot.q, j.q_index, "knot joint angles")?;
-        let thd = key_at(&knot.qd, j.q_index, "knot joint rates")?;
-        Self::new(j, parent, child, [th, thd], noise)
+        let theta = match j.q_index {
+            Some(k) => Some([
+                key_at(&knot.q, k, "knot joint angles")?,
+                key_at(&knot.qd, k, "knot joint rates")?,
+            ]),
+            None => None,
+        };
+        Self::new(j, parent, child, theta, noise)
     }
 }
 
@@ -64,7 +72,7 @@ impl FactorBase for JointTwist {
     fn kind(&self) -> &'static str {
         "joint_twist"
     }
-    /// Parent twist (if any), child twist, θ, θ̇.
+    /// Parent twist (if any), child twist, θ and θ̇ (if any).
     fn keys(&self) -> &[Key] {
         &self.keys
     }
@@ -83,9 +91,13 @@ impl Factor for JointTwist {
     /// `r = V_i − Ad_{T_{λ,i}⁻¹} V_λ − A θ̇`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let vi = x.vector(self.child)?;
-        let tj = self.joint.transform(x.scalar(self.theta)?);
+        let (th, thd) = match self.theta {
+            Some([k, kd]) => (x.scalar(k)?, x.scalar(kd)?),
+            None => (c(0.0), c(0.0)),
+        };
+        let tj = self.joint.transform(th);
         let a = self.joint.screw_t::<T>();
-        let mut predicted = scale6(&a, x.scalar(self.theta_dot)?);
+        let mut predicted = scale6(&a, thd);
         if let Some(p) = self.parent {
             predicted = add6(&predicted, &inv_act_twist(&tj, &x.vector(p)?));
         }

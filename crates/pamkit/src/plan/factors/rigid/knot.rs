@@ -46,7 +46,7 @@ pub struct KnotState {
 /// λ (`contact_force`, rows as [`crate::multibody::contact_jacobian`] for the `active`
 /// contacts, e.g. `ws.contact_force` after
 /// [`constrained_forward_dynamics`](crate::multibody::constrained_forward_dynamics)), and joint
-/// wrenches and torques from [`rnea`] with those contact wrenches applied.
+/// wrenches and torques from [`rnea()`] with those contact wrenches applied.
 ///
 /// `a` is the generalized acceleration (e.g. `ws.qdd`); `contact_force` may be longer than
 /// the active rows (only the first rows are read).
@@ -268,12 +268,13 @@ pub enum ContactMode {
     Aerial,
 }
 
-/// Add every rigid-body factor of one knot to `graph` (Fig. 5.3): per 1-DOF joint
-/// [`JointPose`], [`JointTwist`], [`JointAcceleration`], [`JointTorque`]; per link
+/// Add every rigid-body factor of one knot to `graph` (Fig. 5.3): per non-floating joint
+/// [`JointPose`], [`JointTwist`], [`JointAcceleration`], and [`JointTorque`] if it has a θ; per link
 /// [`LinkWrench`]; per contact ([`ContactMode`], one per model contact) [`FootPose`],
 /// [`FootTwist`], [`FootAcceleration`], [`PinMoment`] when pinned, [`Aerial`] otherwise. All
 /// with isotropic noise `sigma` (e.g. [`crate::plan::graph::CONSTRAINT_SIGMA`]). Returns the
-/// number of factors added. Fixed (0-DOF) non-root joints are not supported.
+/// number of factors added. Fixed joints get the pose, twist and acceleration factors (no θ) but
+/// no torque factor.
 pub fn add_knot_factors(
     graph: &mut Graph,
     model: &Model,
@@ -295,7 +296,9 @@ pub fn add_knot_factors(
             graph.add(JointPose::for_knot(model, i, knot, noise(6)?)?);
             graph.add(JointTwist::for_knot(model, i, knot, noise(6)?)?);
             graph.add(JointAcceleration::for_knot(model, i, knot, noise(6)?)?);
-            graph.add(JointTorque::for_knot(model, i, knot, noise(1)?)?);
+            if model.q_index[i].is_some() {
+                graph.add(JointTorque::for_knot(model, i, knot, noise(1)?)?);
+            }
         }
         graph.add(LinkWrench::for_knot(model, i, knot, noise(6)?)?);
     }

@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 #[derive(Debug, Clone)]
 struct Child {
     joint: JointModel,
-    theta: ScalarKey,
+    theta: Option<ScalarKey>,
     wrench: VectorKey<6>,
 }
 
@@ -30,8 +30,8 @@ pub struct LinkWrenchKeys {
     pub accel: VectorKey<6>,
     /// Wrench `F_i` through the link's own joint; `None` for a floating root (zero).
     pub wrench: Option<VectorKey<6>>,
-    /// For each child joint c (model joint index): its θ_c and wrench F_c.
-    pub children: Vec<(usize, ScalarKey, VectorKey<6>)>,
+    /// For each child joint c (model joint index): its θ_c (`None` for a fixed joint) and wrench F_c.
+    pub children: Vec<(usize, Option<ScalarKey>, VectorKey<6>)>,
     /// Wrenches of the ground on this link (link frame), one per contact on it.
     pub contacts: Vec<VectorKey<6>>,
 }
@@ -81,12 +81,14 @@ impl LinkWrench {
                     reason: format!("joint {j} is not a (distinct) child joint of link {link}"),
                 }));
             }
+            joint.check_theta("link_wrench", &theta)?;
             children.push(Child { joint, theta, wrench });
         }
         let mut keys = vec![Key::from(k.pose), Key::from(k.twist), Key::from(k.accel)];
         keys.extend(k.wrench.map(Key::from));
         for c in &children {
-            keys.extend([Key::from(c.theta), Key::from(c.wrench)]);
+            keys.extend(c.theta.map(Key::from));
+            keys.push(Key::from(c.wrench));
         }
         keys.extend(k.contacts.iter().map(|&w| Key::from(w)));
         Ok(Self {
@@ -111,12 +113,10 @@ impl LinkWrench {
         }
         let mut children = Vec::new();
         for &j in &model.children[link] {
-            let q = model.q_index[j].ok_or_else(|| RigidError::UnsupportedJoint {
-                name: model.joints[j].name.clone(),
-                kind: model.joints[j].kind.name(),
-                reason: "the link wrench factor needs every child joint to be revolute or prismatic",
-            })?;
-            let theta = key_at(&knot.q, q, "knot joint angles")?;
+            let theta = match model.q_index[j] {
+                Some(q) => Some(key_at(&knot.q, q, "knot joint angles")?),
+                None => None,
+            };
             let w = key_at(&knot.wrench, j, "knot wrenches")?.ok_or(RigidError::MissingKey {
                 what: "knot wrenches (child joint without a wrench variable)",
                 index: j,
@@ -187,7 +187,11 @@ impl Factor for LinkWrench {
             None => [c::<T>(0.0); 6],
         };
         for ch in &self.children {
-            let t = ch.joint.transform(x.scalar(ch.theta)?);
+            let theta = match ch.theta {
+                Some(k) => x.scalar(k)?,
+                None => c(0.0),
+            };
+            let t = ch.joint.transform(theta);
             lhs = sub6(&lhs, &inv_coadjoint_wrench(&t, &x.vector(ch.wrench)?));
         }
         for &w in &self.k.contacts {

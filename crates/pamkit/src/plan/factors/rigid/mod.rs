@@ -19,7 +19,8 @@
 //! # Factors
 //!
 //! - [`JointPose`] (5.6), [`JointTwist`] (5.7), [`JointAcceleration`] (5.8): a link's state from
-//!   its parent's and the joint's θ, θ̇, θ̈.
+//!   its parent's and the joint's θ, θ̇, θ̈ (revolute or prismatic; fixed joints take no θ).
+//!   A root attached to the world by such a joint has no parent keys (the world is at rest).
 //! - [`LinkWrench`] (5.9): Newton–Euler balance of one link, with gravity and contacts.
 //! - [`JointTorque`] (5.10): τ = Aᵀ F.
 //! - [`contact`]: a pinned foot's pose/twist/acceleration and zero pin moment; an aerial foot's
