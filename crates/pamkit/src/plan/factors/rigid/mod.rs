@@ -46,6 +46,41 @@
 //!   that (point fixed, rotation only about the pin axis, no moment about it); pamkit's contact
 //!   force λ (world force, then moments about [`pin_normals`](crate::multibody::pin_normals)) maps
 //!   to the link-frame contact wrench `(p × Rᵀf + Rᵀ(m₁e₁ + m₂e₂), Rᵀf)`.
+//!
+//! ```
+//! use pamkit::multibody::{Workspace, constrained_forward_dynamics};
+//! use pamkit::plan::factors::rigid::{ContactMode, KnotKeys, PinnedFoot, add_knot_factors, fill_knot};
+//! use pamkit::plan::graph::{CONSTRAINT_SIGMA, Graph, Linearize, Values};
+//! use pamkit::robots::jumping;
+//!
+//! // Simulate the crouched robot with both feet pinned and fill a knot from it.
+//! let model = jumping::model().unwrap();
+//! let mut ws = Workspace::new(&model);
+//! let config = jumping::crouch(&model, &mut ws, 0.6).unwrap();
+//! let feet = jumping::feet(&model).unwrap();
+//! let v = vec![0.0; model.nv];
+//! let mut tau = vec![0.0; model.nv];
+//! tau[6..].copy_from_slice(&[30.0, -10.0, -10.0, 30.0]);
+//! let a = constrained_forward_dynamics(&model, &mut ws, &config, &v, &tau, &feet)?.clone();
+//! let lambda = ws.contact_force.clone();
+//! let state = fill_knot(&model, &mut ws, &config, &v, a.as_slice(), &feet, lambda.as_slice())?;
+//!
+//! // Its variables and factors: every residual vanishes on the simulated state.
+//! let mut values = Values::new();
+//! let keys = KnotKeys::insert(&model, &state, &mut values)?;
+//! // One mode per model contact, in the model's contact order: here both feet pinned.
+//! let modes: Vec<ContactMode> = (0..model.contacts.len())
+//!     .map(|c| PinnedFoot::at(&model, c, &state).map(ContactMode::Pinned))
+//!     .collect::<Result<_, _>>()?;
+//! let mut graph = Graph::new();
+//! add_knot_factors(&mut graph, &model, &keys, &modes, CONSTRAINT_SIGMA)?;
+//! for f in graph.factors() {
+//!     let mut r = vec![0.0; f.residual_dim()];
+//!     f.evaluate(&values, &mut r)?;
+//!     assert!(r.iter().all(|x| x.abs() < 1e-9), "{}: {r:?}", f.kind());
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod collocation;
 pub mod contact;
