@@ -314,12 +314,39 @@ fn bad_inputs_give_typed_errors() {
         Err(RigidError::Dimension { .. })
     ));
     assert!(add_knot_factors(&mut graph, &model, &keys, &[ContactMode::Aerial; 2], -1.0).is_err());
+
+    // θ keys must be given exactly for joints that have a θ; fixed joints have no torque.
+    let arm = arm_model(true);
+    let fixed = JointModel::from_model(&arm, 0).unwrap();
+    let (p, th) = (keys.pose[0], keys.q[0]);
+    assert!(matches!(
+        JointPose::new(fixed.clone(), None, p, Some(th), n(6)),
+        Err(RigidError::Graph(_))
+    ));
+    assert!(JointPose::new(fixed, None, p, None, n(6)).is_ok());
+    let revolute = JointModel::from_model(&model, 1).unwrap();
+    assert!(matches!(
+        JointTwist::new(revolute, None, keys.twist[1], None, n(6)),
+        Err(RigidError::Graph(_))
+    ));
+    let (arm_state, _) = {
+        let mut ws = Workspace::new(&arm);
+        let c = arm.neutral();
+        let z = vec![0.0; arm.nv];
+        (fill_knot(&arm, &mut ws, &c, &z, &z, &[], &[]).unwrap(), ())
+    };
+    let mut arm_values = Values::new();
+    let arm_keys = KnotKeys::insert(&arm, &arm_state, &mut arm_values).unwrap();
+    assert!(matches!(
+        JointTorque::for_knot(&arm, 3, &arm_keys, n(1)),
+        Err(RigidError::UnsupportedJoint { .. })
+    ));
 }
 
-/// A fixed-base 3-D chain the jumping robot does not exercise: a revolute root joint to the
-/// world (no parent variables), a prismatic joint, skewed axes with off-origin pivots, and a
-/// point contact at the tip.
-fn arm_model() -> Model {
+/// A fixed-base 3-D tree the jumping robot does not exercise: a revolute (or fixed) root joint
+/// to the world (no parent variables), a prismatic joint, a link with two children, one through
+/// a fixed joint, skewed axes with off-origin pivots, and a point contact at the tip.
+fn arm_model(fixed_root: bool) -> Model {
     use crate::multibody::{ContactKind, ContactSpec, Joint, JointKind, Link, LinkSpec};
     use crate::spatial::SpatialInertia;
     let link = |name: &str, m: f64, com: Vector3<f64>| Link {
@@ -344,7 +371,11 @@ fn arm_model() -> Model {
             parent: None,
             joint: joint(
                 "j0",
-                JointKind::Revolute,
+                if fixed_root {
+                    JointKind::Fixed
+                } else {
+                    JointKind::Revolute
+                },
                 Vector3::new(0.1, 0.2, 1.0),
                 Vector3::new(0.05, -0.02, 0.0),
                 Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, 0.3), Vector3::new(0.1, 0.0, 0.0)),
@@ -372,6 +403,17 @@ fn arm_model() -> Model {
                 Pose::from_xyz_rpy(Vector3::new(0.0, 0.1, 0.3), Vector3::new(0.2, 0.0, 0.5)),
             ),
         },
+        LinkSpec {
+            link: link("tool", 0.3, Vector3::new(0.05, 0.0, 0.0)),
+            parent: Some("slider".into()),
+            joint: joint(
+                "j3",
+                JointKind::Fixed,
+                Vector3::x(),
+                Vector3::zeros(),
+                Pose::from_xyz_rpy(Vector3::new(0.1, -0.1, 0.05), Vector3::new(0.0, 0.4, 0.1)),
+            ),
+        },
     ];
     let contacts = vec![ContactSpec {
         name: "tip_point".into(),
@@ -383,10 +425,15 @@ fn arm_model() -> Model {
 }
 
 #[test]
-fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
-    let model = arm_model();
-    assert!(!model.is_floating());
-    for (seed, active) in [(60u64, vec![]), (61, vec![0]), (62, vec![]), (63, vec![0])] {
+fn fixed_base_tree_with_prismatic_fixed_joints_and_point_contact_is_consistent() {
+    for (seed, active, fixed_root) in [
+        (60u64, vec![], false),
+        (61, vec![0], false),
+        (62, vec![], true),
+        (63, vec![0], true),
+    ] {
+        let model = arm_model(fixed_root);
+        assert!(!model.is_floating() && model.children[1].len() == 2);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut ws = Workspace::new(&model);
         let mut config = model.neutral();
@@ -401,8 +448,10 @@ fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
             .to_vec();
         let lambda = ws.contact_force.as_slice()[..model.contact_rows(&active)].to_vec();
         let state = fill_knot(&model, &mut ws, &config, &v, &a, &active, &lambda).unwrap();
-        for k in 0..model.nq {
-            assert!((state.tau[k] - tau[k]).abs() < 1e-9);
+        for (i, j) in model.joints.iter().enumerate() {
+            if let Some(k) = model.q_index[i] {
+                assert!((state.tau[k] - tau[model.v_index[i]]).abs() < 1e-9, "{}", j.name);
+            }
         }
         let (graph, values, keys) = knot_graph(&model, &state, &active);
         // Root joint factors have no parent keys; the root's wrench is a variable here.
@@ -412,5 +461,121 @@ fn fixed_base_prismatic_and_point_contact_chain_is_consistent() {
         for f in graph.factors() {
             assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
         }
+    }
+}
+
+/// One explicit-midpoint step of the free (flight) dynamics with zero torque.
+fn midpoint_step(model: &Model, ws: &mut Workspace, config: &mut Configuration, v: &mut [f64], d: f64) {
+    use crate::multibody::integrate_configuration;
+    let tau = vec![0.0; model.nv];
+    let a0 = forward_dynamics(model, ws, config, v, &tau).unwrap().clone();
+    let vm: Vec<f64> = v.iter().zip(a0.iter()).map(|(x, y)| x + 0.5 * d * y).collect();
+    let mut cm = config.clone();
+    integrate_configuration(model, &mut cm, v, 0.5 * d);
+    let am = forward_dynamics(model, ws, &cm, &vm, &tau).unwrap().clone();
+    integrate_configuration(model, config, &vm, d);
+    for (x, y) in v.iter_mut().zip(am.iter()) {
+        *x += d * y;
+    }
+}
+
+#[test]
+fn collocation_between_simulated_knots_is_second_order() {
+    // A tumbling flight of the jumping robot, integrated finely; knots at t = 0 and t = h.
+    let model = jumping::model().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(70);
+    let mut ws = Workspace::new(&model);
+    let config0 = random_config(&model, &mut ws, &mut rng);
+    let v0 = random_velocity(&model, &mut ws, &config0, &[], &mut rng);
+    let zero = vec![0.0; model.nv];
+    let knot = |ws: &mut Workspace, c: &Configuration, v: &[f64]| {
+        let a = forward_dynamics(&model, ws, c, v, &zero).unwrap().as_slice().to_vec();
+        fill_knot(&model, ws, c, v, &a, &[], &[]).unwrap()
+    };
+    let s0 = knot(&mut ws, &config0, &v0);
+    let mut prev: Option<f64> = None;
+    for h in [0.04, 0.02, 0.01] {
+        let (mut c, mut v) = (config0.clone(), v0.clone());
+        let m = 4000;
+        for _ in 0..m {
+            midpoint_step(&model, &mut ws, &mut c, &mut v, h / m as f64);
+        }
+        let s1 = knot(&mut ws, &c, &v);
+        let mut values = Values::new();
+        let k0 = KnotKeys::insert(&model, &s0, &mut values).unwrap();
+        let k1 = KnotKeys::insert(&model, &s1, &mut values).unwrap();
+        // The phase lasts 2h and is split in two steps.
+        let dt = values.add_scalar(2.0 * h);
+        let mut graph = Graph::new();
+        let n = add_knot_collocation(&mut graph, &model, [&k0, &k1], dt, 0.5, 1.0).unwrap();
+        assert_eq!(n, 2 * model.nq + 2);
+        for f in graph.factors() {
+            assert_jacobians_match_fd(f.as_ref(), &values, 1e-6);
+        }
+        let (worst, kind) = worst_residual(&graph, &values);
+        if let Some(p) = prev {
+            let ratio = p / worst;
+            assert!(
+                ratio > 6.0 && ratio < 10.0,
+                "h = {h}: `{kind}` {worst:e}, ratio {ratio}"
+            );
+        }
+        prev = Some(worst);
+    }
+}
+
+#[test]
+fn solving_the_knot_graph_reproduces_forward_dynamics() {
+    // Fix the state (q, q̇, base pose and twist) and the torques by priors, start every
+    // acceleration and wrench at zero and the child poses off: Levenberg–Marquardt on the knot
+    // graph must land on pamkit's (constrained) forward dynamics.
+    use crate::plan::graph::factors::{PriorPose, PriorScalar, PriorVector};
+    use crate::plan::graph::{LmParams, optimize};
+    use crate::spatial::se3_exp;
+    let model = jumping::model().unwrap();
+    let [foot_r, _] = jumping::feet(&model).unwrap();
+    for (pinned, seed) in [(vec![], 80u64), (vec![foot_r], 81)] {
+        let (state, _) = simulate(&model, &pinned, seed);
+        let (mut graph, mut values, keys) = knot_graph(&model, &state, &pinned);
+        let c = Noise::constraint;
+        for k in 0..model.nq {
+            graph.add(PriorScalar::new(keys.q[k], state.q[k], c(1)).unwrap());
+            graph.add(PriorScalar::new(keys.qd[k], state.qd[k], c(1)).unwrap());
+            graph.add(PriorScalar::new(keys.tau[k], state.tau[k], c(1)).unwrap());
+        }
+        graph.add(PriorPose::new(keys.pose[0], state.pose[0], c(6)).unwrap());
+        let v0: [f64; 6] = std::array::from_fn(|i| state.twist[0][i]);
+        graph.add(PriorVector::new(keys.twist[0], v0, c(6)).unwrap());
+
+        let mut init = state.clone();
+        let nudge = se3_exp(&nalgebra::Vector6::new(0.02, -0.03, 0.01, 0.01, 0.02, -0.01));
+        for i in 0..model.n_links() {
+            init.accel[i].fill(0.0);
+            init.wrench[i].fill(0.0);
+            if i > 0 {
+                init.pose[i] = init.pose[i].compose(&nudge);
+            }
+        }
+        init.qdd.fill(0.0);
+        for w in init.contact_wrench.iter_mut() {
+            w.fill(0.0);
+        }
+        keys.assign(&model, &init, &mut values).unwrap();
+        let report = optimize(&graph, &mut values, LmParams::default()).unwrap();
+        assert!(report.converged(), "{report}");
+        for k in 0..model.nq {
+            let got = values.scalar(keys.qdd[k]).unwrap();
+            assert!(
+                (got - state.qdd[k]).abs() < 1e-6 * (1.0 + state.qdd[k].abs()),
+                "pinned {pinned:?}: q̈[{k}] = {got} vs {}",
+                state.qdd[k]
+            );
+        }
+        let acc = values.vector(keys.accel[0]).unwrap();
+        for d in 0..6 {
+            assert!((acc[d] - state.accel[0][d]).abs() < 1e-6 * (1.0 + state.accel[0][d].abs()));
+        }
+        let (worst, kind) = worst_residual(&graph, &values);
+        assert!(worst < 1e-8, "`{kind}` residual {worst:e} after solving");
     }
 }
