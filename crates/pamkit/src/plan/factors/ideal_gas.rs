@@ -1,5 +1,8 @@
 //! Ideal-gas factors (thesis Eq. 5.11): absolute pressure, air mass and volume of the source
 //! tank and of each muscle, isothermal as in [`crate::pneumatics::Gas::pressure`].
+//!
+//! Eq. 5.11 is printed as `p_s = m_s/(V_s R_s T)`, which is not dimensionally a pressure; the
+//! ideal gas law it names, and the simulator, use `p = m R_s T / V`.
 
 use super::{PRESSURE_UNIT, require_positive};
 use crate::plan::graph::factors::check_noise;

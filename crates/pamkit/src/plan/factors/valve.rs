@@ -9,6 +9,10 @@
 //! `ṁ_fill − ṁ_vent` while the tank only loses `ṁ_fill`): [`VentValve`] weights the
 //! open vent flow ([`super::VentFlow`]) by `S((t − t_v)/c)`, the weight of a final vent event.
 //! The thesis' jump plans only inflate and seal, which [`ValveFlow`] alone models.
+//!
+//! Eq. 5.13 is printed as `S(·) − S(·)·ṁ_open`; the window multiplies the whole difference,
+//! `[S((t − t_o)/c_o) − S((t − t_c)/c_c)]·ṁ_open` (Fig. 5.5), and pamkit uses one time constant
+//! c = c_o = c_c.
 
 use super::{FLOW_UNIT, require_positive};
 use crate::plan::graph::factors::check_noise;
