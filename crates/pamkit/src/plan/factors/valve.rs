@@ -251,6 +251,27 @@ mod tests {
     }
 
     #[test]
+    fn jacobians_are_tight_with_a_slow_sigmoid() {
+        // With c ≫ the FD step the truncation error vanishes: check the time derivatives tightly.
+        let mut rng = Lcg::new(9);
+        for _ in 0..50 {
+            let mut v = Values::new();
+            let k = [
+                rng.range(0.0, 2e-3),
+                rng.range(0.0, 3e-3),
+                rng.range(-0.1, 0.4),
+                rng.range(0.0, 0.1),
+                rng.range(0.1, 0.3),
+            ]
+            .map(|x| v.add_scalar(x));
+            let f = ValveFlow::new(k[0], k[1], k[2], k[3], k[4], 0.05, Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&f, &v, 1e-7);
+            let g = VentValve::new(k[0], k[1], k[2], k[4], 0.05, Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&g, &v, 1e-7);
+        }
+    }
+
+    #[test]
     fn far_from_switches_and_bad_parameters() {
         let mut v = Values::new();
         let k = [0.0, 1e-3, 50.0, 0.0, 0.1].map(|x| v.add_scalar(x));
