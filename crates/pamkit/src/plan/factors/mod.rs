@@ -14,6 +14,7 @@
 //! | [`MuscleVolumeFactor`] | Eq. 4.15, Table 4.1 | V, c | cm³ |
 //! | [`MuscleForceFactor`] | Eq. 4.17 / mesh model | F, p, c | N |
 //! | [`TendonFactor`] | Eq. 5.17 + Hooke | F, c, q | N |
+//! | [`TendonStretch`], [`TendonHooke`] | Eq. 5.17; Hooke | Δs, c, q; F, Δs | mm; N |
 //! | [`JointTorque`] | Eq. 5.18 | τ, F, q, q̇ | N·m |
 //! | [`Trapezoid`], [`TankCollocation`], [`KnotTime`] | Eqs. 5.5, 5.14, 5.16 | … | the state's unit / scale |
 //!
@@ -68,7 +69,7 @@ pub use ideal_gas::{IdealGas, TankGas};
 pub use joint_torque::JointTorque;
 pub use muscle_force::{MuscleForceFactor, muscle_force};
 pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
-pub use tendon::TendonFactor;
+pub use tendon::{TendonFactor, TendonHooke, TendonStretch};
 pub use tube_flow::{TubeFlow, VentFlow};
 pub use valve::{ValveFlow, VentValve, sigmoid};
 
