@@ -9,6 +9,10 @@
 //! `ṁ_fill − ṁ_vent` while the tank only loses `ṁ_fill`): [`VentValve`] weights the
 //! open vent flow ([`super::VentFlow`]) by `S((t − t_v)/c)`, the weight of a final vent event.
 //! The thesis' jump plans only inflate and seal, which [`ValveFlow`] alone models.
+//!
+//! Eq. 5.13 is printed as `S(·) − S(·)·ṁ_open`; the window multiplies the whole difference,
+//! `[S((t − t_o)/c_o) − S((t − t_c)/c_c)]·ṁ_open` (Fig. 5.5), and pamkit uses one time constant
+//! c = c_o = c_c.
 
 use super::{FLOW_UNIT, require_positive};
 use crate::plan::graph::factors::check_noise;
@@ -243,6 +247,27 @@ mod tests {
                 // FD truncation is O((h/c)²) with h = 1e-5 s against c = 1 ms.
                 assert_jacobians_match_fd(&f, &v, 1e-4);
             }
+        }
+    }
+
+    #[test]
+    fn jacobians_are_tight_with_a_slow_sigmoid() {
+        // With c ≫ the FD step the truncation error vanishes: check the time derivatives tightly.
+        let mut rng = Lcg::new(9);
+        for _ in 0..50 {
+            let mut v = Values::new();
+            let k = [
+                rng.range(0.0, 2e-3),
+                rng.range(0.0, 3e-3),
+                rng.range(-0.1, 0.4),
+                rng.range(0.0, 0.1),
+                rng.range(0.1, 0.3),
+            ]
+            .map(|x| v.add_scalar(x));
+            let f = ValveFlow::new(k[0], k[1], k[2], k[3], k[4], 0.05, Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&f, &v, 1e-7);
+            let g = VentValve::new(k[0], k[1], k[2], k[4], 0.05, Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&g, &v, 1e-7);
         }
     }
 
