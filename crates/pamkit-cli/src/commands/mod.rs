@@ -10,5 +10,4 @@ pub mod flow;
 pub mod inflate;
 pub mod model;
 pub mod muscle;
-pub mod plan;
 pub mod simulate;

@@ -10,10 +10,19 @@ use crate::pneumatics::tube_mass_flow;
 use crate::plan::factors::collocation::{KnotTime, TankCollocation, Trapezoid};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::muscle_force::MuscleForceFactor;
+use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
+use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::rigid::collocation::{PoseTrapezoid, VectorTrapezoid};
-use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
-use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, add_knot_factors};
+use crate::plan::factors::rigid::contact::{FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot};
+use crate::multibody::JointKind;
+use crate::plan::factors::rigid::contact::Aerial;
+use crate::plan::factors::rigid::joint_acceleration::JointAcceleration;
+use crate::plan::factors::rigid::joint_pose::JointPose;
+use crate::plan::factors::rigid::joint_torque::JointTorque as RigidJointTorque;
+use crate::plan::factors::rigid::joint_twist::JointTwist;
+use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys};
+use crate::plan::factors::rigid::link_wrench::LinkWrench;
 use crate::plan::factors::tube_flow::TubeFlow;
 use crate::plan::factors::valve::ValveFlow;
 use crate::plan::graph::factors::{Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
@@ -36,6 +45,8 @@ pub struct PlanSettings {
     pub constraint_sigma: f64,
     /// σ of the weak prior pulling each valve opening toward 0 s (the tie-break), s.
     pub open_prior_sigma: f64,
+    /// σ of the apex goals: torso height (m) and vertical velocity (m/s).
+    pub goal_sigma: f64,
 }
 
 impl Default for PlanSettings {
@@ -44,10 +55,11 @@ impl Default for PlanSettings {
             target_height: 0.3,
             steps_per_phase: 12,
             symmetric: true,
-            valve_time_constant: 5e-3,
+            valve_time_constant: 10e-3,
             horizon: 0.4,
             constraint_sigma: 1e-4,
             open_prior_sigma: 0.05,
+            goal_sigma: 1e-3,
         }
     }
 }
@@ -206,7 +218,36 @@ pub fn assemble(
         let modes: Vec<ContactMode> = (0..model.contacts.len())
             .map(|c| if held.contains(&c) { ContactMode::Pinned(feet[c]) } else { ContactMode::Aerial })
             .collect();
-        add_knot_factors(&mut graph, model, &k.rigid, &modes, c).map_err(err)?;
+        // Feet: the acceleration-level pin at every knot, position and velocity levels only
+        // where the pin starts (the first knot); trapezoidal integration then carries them,
+        // and imposing all three levels at every knot would over-determine the collocation.
+        for i in 0..model.n_links() {
+            if model.joints[i].kind != JointKind::Floating {
+                graph.add(JointPose::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
+                graph.add(JointTwist::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
+                graph.add(JointAcceleration::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
+                graph.add(RigidJointTorque::for_knot(model, i, &k.rigid, noise(1)?).map_err(err)?);
+            }
+            graph.add(LinkWrench::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
+        }
+        for (ci, mode) in modes.iter().enumerate() {
+            if let ContactMode::Aerial = mode {
+                graph.add(Aerial::new(k.rigid.contact_wrench[ci], noise(6)?).map_err(err)?);
+            }
+            if let ContactMode::Pinned(foot) = mode {
+                let link = foot.link;
+                let rows = foot.rows();
+                if n == 0 {
+                    graph.add(FootPose::new(*foot, k.rigid.pose[link], noise(rows)?).map_err(err)?);
+                    graph.add(FootTwist::new(*foot, k.rigid.twist[link], noise(rows)?).map_err(err)?);
+                }
+                graph.add(
+                    FootAcceleration::new(*foot, k.rigid.twist[link], k.rigid.accel[link], noise(rows)?).map_err(err)?,
+                );
+                let m = if foot.pin.is_some() { 1 } else { 3 };
+                graph.add(PinMoment::new(*foot, k.rigid.contact_wrench[ci], noise(m)?).map_err(err)?);
+            }
+        }
         // Boundary knot: the contacts that lift off there have zero normal force (guard).
         if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
             for &cidx in held {
@@ -230,6 +271,10 @@ pub fn assemble(
             );
             graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
             graph.add(MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?);
+            graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
+            graph.add(
+                ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?,
+            );
         }
         for (j, d) in driven.iter().enumerate() {
             if !d {
@@ -247,7 +292,9 @@ pub fn assemble(
         let steps = phases[p].steps;
         let dt = durations[p];
         let frac = 1.0 / steps as f64;
-        graph.add(KnotTime::new([a.time, b.time], dt, steps, noise(1)?).map_err(err)?);
+        // Knot times are bookkeeping, not physics: held exactly, or the valve sigmoids could
+        // be satisfied by sliding the clock instead of changing the valve times.
+        graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-9).map_err(err)?).map_err(err)?);
         for j in 0..model.nq {
             graph.add(
                 crate::plan::factors::rigid::collocation::ScalarTrapezoid::new(
@@ -289,16 +336,25 @@ pub fn assemble(
         let mut flows = Vec::with_capacity(na);
         for i in 0..na {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
-            graph.add(Trapezoid::new([ma.mass, mb.mass], [ma.flow, mb.flow], dt, steps, noise(1)?).map_err(err)?);
+            // Air masses in mg, so σ means the same as for the other residuals.
+            graph.add(
+                Trapezoid::new([ma.mass, mb.mass], [ma.flow, mb.flow], dt, steps, noise(1)?)
+                    .and_then(|t| t.with_scale(1e-6))
+                    .map_err(err)?,
+            );
             flows.push([ma.flow, mb.flow]);
         }
-        graph.add(TankCollocation::new([a.tank_mass, b.tank_mass], dt, &flows, steps, noise(1)?).map_err(err)?);
+        graph.add(
+            TankCollocation::new([a.tank_mass, b.tank_mass], dt, &flows, steps, noise(1)?)
+                .and_then(|t| t.with_scale(1e-6))
+                .map_err(err)?,
+        );
     }
 
     // Start: the initial state as simulated (pose, rest, air masses, t = 0).
     let k0 = &knots[0];
     let s0 = &init[0];
-    graph.add(PriorScalar::new(k0.time, 0.0, Noise::constraint(1)).map_err(err)?);
+    graph.add(PriorScalar::new(k0.time, 0.0, Noise::isotropic(1, 1e-9).map_err(err)?).map_err(err)?);
     if model.is_floating() {
         graph.add(PriorPose::new(k0.rigid.pose[0], s0.rigid.pose[0], Noise::constraint(6)).map_err(err)?);
         graph.add(PriorVector::new(k0.rigid.twist[0], [0.0; 6], Noise::constraint(6)).map_err(err)?);
@@ -308,17 +364,20 @@ pub fn assemble(
         graph.add(PriorScalar::new(k0.rigid.qd[j], 0.0, Noise::constraint(1)).map_err(err)?);
     }
     for i in 0..na {
-        graph.add(PriorScalar::new(k0.muscles[i].mass, s0.y[robot_layout_muscles(robot) + i], Noise::constraint(1)).map_err(err)?);
+        graph.add(
+            PriorScalar::new(k0.muscles[i].mass, s0.y[robot_layout_muscles(robot) + i], Noise::isotropic(1, 1e-12).map_err(err)?)
+                .map_err(err)?,
+        );
     }
-    graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::constraint(1)).map_err(err)?);
+    graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-12).map_err(err)?).map_err(err)?);
 
     // Goal: the apex at the target height.
     let last = knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
     graph.add(
-        TorsoHeight::new(last.rigid.pose[0], standing_height + s.target_height, Noise::isotropic(1, 1e-4).map_err(err)?)
+        TorsoHeight::new(last.rigid.pose[0], standing_height + s.target_height, Noise::isotropic(1, s.goal_sigma).map_err(err)?)
             .map_err(err)?,
     );
-    graph.add(VerticalVelocity::new(last.rigid.pose[0], last.rigid.twist[0], Noise::isotropic(1, 1e-4).map_err(err)?).map_err(err)?);
+    graph.add(VerticalVelocity::new(last.rigid.pose[0], last.rigid.twist[0], Noise::isotropic(1, s.goal_sigma).map_err(err)?).map_err(err)?);
     Ok(TrajectoryGraph {
         graph,
         values,

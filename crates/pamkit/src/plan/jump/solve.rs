@@ -6,32 +6,9 @@ use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{Phase, initial_knots};
 use crate::pneumatics::{ValveAction, ValveSchedule};
-use crate::plan::graph::{LmParams, SolveReport, optimize};
+use crate::plan::graph::factors::PriorScalar;
+use crate::plan::graph::{LmParams, Noise, SolveReport, optimize};
 use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
-
-/// A planned jump.
-pub struct JumpPlan {
-    /// Valve (open, close) times per actuator, s.
-    pub windows: Vec<(f64, f64)>,
-    /// Phase durations, s, and the contacts held in each phase.
-    pub phases: Vec<(Vec<usize>, f64)>,
-    /// Target jump height, m.
-    pub target_height: f64,
-    /// Jump height of the planned trajectory, m.
-    pub planned_height: f64,
-    /// Jump height when the plan's valve times are simulated with hard valves, m.
-    pub simulated_height: f64,
-    /// The solver's report (errors, iterations, time, remaining error by factor kind).
-    pub report: SolveReport,
-    /// Graph size: variables and factors.
-    pub size: (usize, usize),
-    /// The verification run.
-    pub verification: JumpResult,
-    /// The initial (default-valve) run.
-    pub initial: JumpResult,
-    /// The solved graph (for trajectories and plots).
-    pub graph: TrajectoryGraph,
-}
 
 /// The first inflate window of a valve schedule: (open, close) s.
 pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
@@ -41,15 +18,18 @@ pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
     Some((ev[open].time, close))
 }
 
-/// Plan a jump of `settings.target_height` for `job` (its valve schedules give the initial guess).
-pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan, PlanError> {
-    if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
-        return Err(PlanError::Build(format!(
-            "target height {} m: expected a positive height",
-            settings.target_height
-        )));
-    }
-    let windows: Vec<(f64, f64)> = job
+/// The trajectory graph of `job` solved for consistency only (thesis §5.2's initialization
+/// made exact): no goals, the valve close times held at `closes` (per actuator) when given,
+/// the openings kept near 0 s by their tie-break prior, so the discretized dynamics are
+/// satisfied. Returns the solved graph, the solver report, the
+/// standing height and the initial simulation.
+pub fn solve_consistent(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    closes: Option<&[f64]>,
+    lm: LmParams,
+) -> Result<(TrajectoryGraph, SolveReport, f64, JumpResult), PlanError> {
+    let initial_windows: Vec<(f64, f64)> = job
         .robot
         .actuation
         .actuators
@@ -62,34 +42,29 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
         .collect::<Result<_, _>>()?;
     let (phases, knots, initial) = initial_knots(job, settings.steps_per_phase)?;
     let standing = initial.max_root_height - initial.jump_height;
-    let mut tg = assemble(&job.robot, &phases, &knots, &windows, standing, settings)?;
-    let size = (tg.values.len(), tg.graph.len());
+    let quiet = PlanSettings {
+        goal_sigma: 1e6,
+        ..settings.clone()
+    };
+    let mut tg = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &quiet)?;
+    if let Some(w) = closes {
+        for (&(_, c), &wc) in tg.valves.iter().zip(w) {
+            tg.graph.add(PriorScalar::new(c, wc, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
+        }
+    }
     let report = optimize(&tg.graph, &mut tg.values, lm).map_err(|e| PlanError::Solve(e.to_string()))?;
-    let get = |k| tg.values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
-    let mut out_windows = Vec::with_capacity(tg.valves.len());
-    for &(o, c) in &tg.valves {
-        out_windows.push((get(o)?, get(c)?));
-    }
-    let mut phase_out = Vec::with_capacity(phases.len());
-    for (p, &d) in phases.iter().zip(&tg.durations) {
-        phase_out.push((p.held.clone(), get(d)?));
-    }
+    Ok((tg, report, standing, initial))
+}
+
+fn err<E: std::fmt::Display>(e: E) -> PlanError {
+    PlanError::Build(e.to_string())
+}
+
+/// The planned apex: the last knot's torso height above standing, m.
+pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
     let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
     let torso = tg.values.pose(last.rigid.pose[0]).map_err(|e| PlanError::Solve(e.to_string()))?;
-    let planned_height = torso.trans.z - standing;
-    let verification = simulate_windows(job, &out_windows)?;
-    Ok(JumpPlan {
-        simulated_height: verification.jump_height,
-        windows: out_windows,
-        phases: phase_out,
-        target_height: settings.target_height,
-        planned_height,
-        report,
-        size,
-        verification,
-        initial,
-        graph: tg,
-    })
+    Ok(torso.trans.z - standing)
 }
 
 /// Simulate `job` with each actuator's valve open over `windows[i]` (hard valves).
@@ -119,25 +94,40 @@ pub fn phase_names(phases: &[Phase], contact_names: &[&str]) -> Vec<String> {
 mod tests {
     use super::*;
     use crate::model::Robot;
+    use crate::plan::graph::Damping;
     use crate::sim::{Scenario, prepare};
 
     fn default_job() -> PreparedJump {
         let robot = Robot::jumping_robot().unwrap();
         let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
-        let scenario = Scenario::default_jump(&joints);
-        prepare(&robot, &scenario).unwrap()
+        prepare(&robot, &Scenario::default_jump(&joints)).unwrap()
     }
 
-    #[test]
-    fn initial_graph_residuals_by_kind() {
+    fn lm() -> LmParams {
+        LmParams {
+            max_iterations: 300,
+            step_tol: 1e-14,
+            damping: Damping::Marquardt {
+                min_diagonal: 1e-6,
+                max_diagonal: 1e40,
+            },
+            ..LmParams::default()
+        }
+    }
+
+    /// The largest whitened residual of each kind at the values as initialized.
+    fn initial_residuals(steps: usize) -> Vec<(&'static str, f64)> {
         let job = default_job();
-        let settings = PlanSettings::default();
-        let (phases, knots, initial) = initial_knots(&job, settings.steps_per_phase).unwrap();
+        let settings = PlanSettings {
+            steps_per_phase: steps,
+            ..PlanSettings::default()
+        };
+        let (phases, knots, initial) = initial_knots(&job, steps).unwrap();
         let windows: Vec<(f64, f64)> =
             job.robot.actuation.actuators.iter().map(|a| inflate_window(&a.valve).unwrap()).collect();
         let standing = initial.max_root_height - initial.jump_height;
         let mut tg = assemble(&job.robot, &phases, &knots, &windows, standing, &settings).unwrap();
-        let report = optimize(
+        let r = optimize(
             &tg.graph,
             &mut tg.values,
             LmParams {
@@ -146,7 +136,59 @@ mod tests {
             },
         )
         .unwrap();
-        eprintln!("{report}");
-        eprintln!("phases {:?}", phases.iter().map(|p| (p.held.clone(), p.span)).collect::<Vec<_>>());
+        r.by_kind.iter().map(|k| (k.kind, k.max_abs_whitened * settings.constraint_sigma)).collect()
+    }
+
+    #[test]
+    fn the_graph_on_a_simulated_jump_is_consistent_and_collocation_error_shrinks_with_knots() {
+        let coarse = initial_residuals(10);
+        let fine = initial_residuals(20);
+        let get = |v: &[(&str, f64)], k: &str| v.iter().find(|x| x.0 == k).map_or(0.0, |x| x.1);
+        // Every algebraic physics factor holds on the simulator's own states (in its units).
+        for kind in [
+            "joint_pose",
+            "joint_twist",
+            "joint_acceleration",
+            "link_wrench",
+            "pin_moment",
+            "aerial",
+            "ideal_gas",
+            "tank_gas",
+            "tube_flow",
+            "muscle_volume",
+            "muscle_force",
+            "tendon",
+            "joint_torque",
+            "foot_acceleration",
+        ] {
+            assert!(get(&fine, kind) < 1e-6, "{kind}: {}", get(&fine, kind));
+        }
+        // Trapezoidal collocation error shrinks as knots are added (halving the step at least
+        // halves it; the hard valve switches of the simulated jump keep it from full order).
+        for kind in ["scalar_trapezoid", "vector_trapezoid", "pose_trapezoid"] {
+            let (c, f) = (get(&coarse, kind), get(&fine, kind));
+            assert!(f < c / 2.0, "{kind}: {c:e} at 10 steps, {f:e} at 20");
+        }
+    }
+
+    #[test]
+    fn the_consistent_trajectory_tracks_the_simulated_jump_and_its_valve_times() {
+        let job = default_job();
+        let settings = PlanSettings {
+            steps_per_phase: 20,
+            ..PlanSettings::default()
+        };
+        let mut heights = Vec::new();
+        for close in [0.15, 0.12] {
+            let w = vec![(0.0, close); 4];
+            let (tg, report, standing, _) = solve_consistent(&job, &settings, Some(&[close; 4]), lm()).unwrap();
+            assert!(report.converged() && report.final_error < 1e-3, "{report}");
+            let planned = apex_height(&tg, standing).unwrap();
+            let simulated = simulate_windows(&job, &w).unwrap().jump_height;
+            assert!((planned - simulated).abs() < 0.015, "close {close}: planned {planned} simulated {simulated}");
+            heights.push(planned);
+        }
+        // Closing the valves earlier lowers the planned jump, as it lowers the simulated one.
+        assert!(heights[1] < heights[0] - 0.01, "{heights:?}");
     }
 }
