@@ -1,0 +1,194 @@
+//! Planning one jump end to end (thesis §5.2): initialize from a simulated jump, solve the
+//! trajectory graph by Levenberg–Marquardt, read off the valve times, and check them by
+//! simulating with hard valves.
+
+use super::PlanError;
+use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
+use super::initial::{Phase, initial_knots};
+use crate::pneumatics::{ValveAction, ValveSchedule};
+use crate::plan::graph::factors::PriorScalar;
+use crate::plan::graph::{LmParams, Noise, SolveReport, optimize};
+use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
+
+/// The first inflate window of a valve schedule: (open, close) s.
+pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
+    let ev = v.events();
+    let open = ev.iter().position(|e| e.action == ValveAction::Inflate)?;
+    let close = ev[open + 1..].iter().find(|e| e.action != ValveAction::Inflate).map_or(f64::INFINITY, |e| e.time);
+    Some((ev[open].time, close))
+}
+
+/// The trajectory graph of `job` solved for consistency only (thesis §5.2's initialization
+/// made exact): no goals, the valve close times held at `closes` (per actuator) when given,
+/// the openings kept near 0 s by their tie-break prior, so the discretized dynamics are
+/// satisfied. Returns the solved graph, the solver report, the
+/// standing height and the initial simulation.
+pub fn solve_consistent(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    closes: Option<&[f64]>,
+    lm: LmParams,
+) -> Result<(TrajectoryGraph, SolveReport, f64, JumpResult), PlanError> {
+    let initial_windows: Vec<(f64, f64)> = job
+        .robot
+        .actuation
+        .actuators
+        .iter()
+        .map(|a| {
+            inflate_window(&a.valve)
+                .map(|(o, c)| (o, c.min(settings.horizon)))
+                .ok_or_else(|| PlanError::Initialization(format!("joint {}: the initial schedule never inflates", a.joint)))
+        })
+        .collect::<Result<_, _>>()?;
+    let (phases, knots, initial) = initial_knots(job, settings.steps_per_phase)?;
+    let standing = initial.max_root_height - initial.jump_height;
+    let quiet = PlanSettings {
+        goal_sigma: 1e6,
+        ..settings.clone()
+    };
+    let mut tg = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &quiet)?;
+    if let Some(w) = closes {
+        for (&(_, c), &wc) in tg.valves.iter().zip(w) {
+            tg.graph.add(PriorScalar::new(c, wc, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
+        }
+    }
+    let report = optimize(&tg.graph, &mut tg.values, lm).map_err(|e| PlanError::Solve(e.to_string()))?;
+    Ok((tg, report, standing, initial))
+}
+
+fn err<E: std::fmt::Display>(e: E) -> PlanError {
+    PlanError::Build(e.to_string())
+}
+
+/// The planned apex: the last knot's torso height above standing, m.
+pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
+    let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
+    let torso = tg.values.pose(last.rigid.pose[0]).map_err(|e| PlanError::Solve(e.to_string()))?;
+    Ok(torso.trans.z - standing)
+}
+
+/// Simulate `job` with each actuator's valve open over `windows[i]` (hard valves).
+pub fn simulate_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<JumpResult, PlanError> {
+    let mut j = job.clone();
+    for (a, &(o, c)) in j.robot.actuation.actuators.iter_mut().zip(windows) {
+        a.valve = ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4))
+            .map_err(|e| PlanError::Solve(format!("joint {}: planned valve window: {e}", a.joint)))?;
+    }
+    let mut sw = SimWorkspace::new(&j.robot);
+    simulate(&j, &mut sw, true).map_err(|e| PlanError::Solve(format!("verification simulation: {e}")))
+}
+
+/// Phases of a plan, for reports.
+pub fn phase_names(phases: &[Phase], contact_names: &[&str]) -> Vec<String> {
+    phases
+        .iter()
+        .map(|p| match p.held.len() {
+            0 => "flight".to_string(),
+            n if n == contact_names.len() => "double support".to_string(),
+            _ => format!("support on {}", p.held.iter().map(|&c| contact_names[c]).collect::<Vec<_>>().join(", ")),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Robot;
+    use crate::plan::graph::Damping;
+    use crate::sim::{Scenario, prepare};
+
+    fn default_job() -> PreparedJump {
+        let robot = Robot::jumping_robot().unwrap();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        prepare(&robot, &Scenario::default_jump(&joints)).unwrap()
+    }
+
+    fn lm() -> LmParams {
+        LmParams {
+            max_iterations: 300,
+            step_tol: 1e-14,
+            damping: Damping::Marquardt {
+                min_diagonal: 1e-6,
+                max_diagonal: 1e40,
+            },
+            ..LmParams::default()
+        }
+    }
+
+    /// The largest whitened residual of each kind at the values as initialized.
+    fn initial_residuals(steps: usize) -> Vec<(&'static str, f64)> {
+        let job = default_job();
+        let settings = PlanSettings {
+            steps_per_phase: steps,
+            ..PlanSettings::default()
+        };
+        let (phases, knots, initial) = initial_knots(&job, steps).unwrap();
+        let windows: Vec<(f64, f64)> =
+            job.robot.actuation.actuators.iter().map(|a| inflate_window(&a.valve).unwrap()).collect();
+        let standing = initial.max_root_height - initial.jump_height;
+        let mut tg = assemble(&job.robot, &phases, &knots, &windows, standing, &settings).unwrap();
+        let r = optimize(
+            &tg.graph,
+            &mut tg.values,
+            LmParams {
+                max_iterations: 0,
+                ..LmParams::default()
+            },
+        )
+        .unwrap();
+        r.by_kind.iter().map(|k| (k.kind, k.max_abs_whitened * settings.constraint_sigma)).collect()
+    }
+
+    #[test]
+    fn the_graph_on_a_simulated_jump_is_consistent_and_collocation_error_shrinks_with_knots() {
+        let coarse = initial_residuals(10);
+        let fine = initial_residuals(20);
+        let get = |v: &[(&str, f64)], k: &str| v.iter().find(|x| x.0 == k).map_or(0.0, |x| x.1);
+        // Every algebraic physics factor holds on the simulator's own states (in its units).
+        for kind in [
+            "joint_pose",
+            "joint_twist",
+            "joint_acceleration",
+            "link_wrench",
+            "pin_moment",
+            "aerial",
+            "ideal_gas",
+            "tank_gas",
+            "tube_flow",
+            "muscle_volume",
+            "muscle_force",
+            "tendon",
+            "joint_torque",
+            "foot_acceleration",
+        ] {
+            assert!(get(&fine, kind) < 1e-6, "{kind}: {}", get(&fine, kind));
+        }
+        // Trapezoidal collocation error shrinks as knots are added (halving the step at least
+        // halves it; the hard valve switches of the simulated jump keep it from full order).
+        for kind in ["scalar_trapezoid", "vector_trapezoid", "pose_trapezoid"] {
+            let (c, f) = (get(&coarse, kind), get(&fine, kind));
+            assert!(f < c / 2.0, "{kind}: {c:e} at 10 steps, {f:e} at 20");
+        }
+    }
+
+    #[test]
+    fn the_consistent_trajectory_tracks_the_simulated_jump_and_its_valve_times() {
+        let job = default_job();
+        let settings = PlanSettings {
+            steps_per_phase: 20,
+            ..PlanSettings::default()
+        };
+        let mut heights = Vec::new();
+        for close in [0.15, 0.12] {
+            let w = vec![(0.0, close); 4];
+            let (tg, report, standing, _) = solve_consistent(&job, &settings, Some(&[close; 4]), lm()).unwrap();
+            assert!(report.converged() && report.final_error < 1e-3, "{report}");
+            let planned = apex_height(&tg, standing).unwrap();
+            let simulated = simulate_windows(&job, &w).unwrap().jump_height;
+            assert!((planned - simulated).abs() < 0.015, "close {close}: planned {planned} simulated {simulated}");
+            heights.push(planned);
+        }
+        // Closing the valves earlier lowers the planned jump, as it lowers the simulated one.
+        assert!(heights[1] < heights[0] - 0.01, "{heights:?}");
+    }
+}
