@@ -50,12 +50,12 @@ macro_rules! factor_base {
 }
 
 pub mod collocation;
-pub mod rigid;
 pub mod ideal_gas;
 pub mod joint_torque;
 mod kinematics;
 pub mod muscle_force;
 pub mod muscle_volume;
+pub mod rigid;
 pub mod tendon;
 pub mod tube_flow;
 pub mod valve;

@@ -6,27 +6,29 @@ use super::PlanError;
 use super::goal::{TorsoHeight, VerticalVelocity};
 use super::initial::{KnotInit, Phase};
 use crate::model::Robot;
-use crate::pneumatics::tube_mass_flow;
+use crate::multibody::JointKind;
 use crate::plan::factors::collocation::{KnotTime, TankCollocation, Trapezoid};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
-use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
+use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
-use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::rigid::collocation::{PoseTrapezoid, VectorTrapezoid};
-use crate::plan::factors::rigid::contact::{FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot};
-use crate::multibody::JointKind;
 use crate::plan::factors::rigid::contact::Aerial;
+use crate::plan::factors::rigid::contact::{
+    FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot,
+};
 use crate::plan::factors::rigid::joint_acceleration::JointAcceleration;
 use crate::plan::factors::rigid::joint_pose::JointPose;
 use crate::plan::factors::rigid::joint_torque::JointTorque as RigidJointTorque;
 use crate::plan::factors::rigid::joint_twist::JointTwist;
 use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys};
 use crate::plan::factors::rigid::link_wrench::LinkWrench;
+use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::tube_flow::TubeFlow;
 use crate::plan::factors::valve::ValveFlow;
 use crate::plan::graph::factors::{Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
 use crate::plan::graph::{Graph, Noise, ScalarKey, Values};
+use crate::pneumatics::tube_mass_flow;
 
 /// Settings of a plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,7 +170,9 @@ pub fn assemble(
                 graph.add(Bounds::new(k.0, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
                 graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
                 graph.add(Ordering::new(k.0, k.1, 2e-3, Noise::constraint(1)).map_err(err)?);
-                graph.add(PriorScalar::new(k.0, 0.0, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?).map_err(err)?);
+                graph.add(
+                    PriorScalar::new(k.0, 0.0, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?).map_err(err)?,
+                );
                 groups.push((g, k));
                 k
             }
@@ -190,7 +194,14 @@ pub fn assemble(
                 volume: values.add_scalar(o.balance.volume),
                 flow: values.add_scalar(o.mass_rate),
                 open_flow: values.add_scalar(
-                    tube_mass_flow(&act.actuators[i].tube, &act.gas, k.tank_pressure, o.balance.pressure, 0.0).mass_flow,
+                    tube_mass_flow(
+                        &act.actuators[i].tube,
+                        &act.gas,
+                        k.tank_pressure,
+                        o.balance.pressure,
+                        0.0,
+                    )
+                    .mass_flow,
                 ),
                 contraction: values.add_scalar(o.balance.contraction),
                 force: values.add_scalar(o.balance.force),
@@ -216,7 +227,13 @@ pub fn assemble(
     for (n, k) in knots.iter().enumerate() {
         let held = &phases[k.phase].held;
         let modes: Vec<ContactMode> = (0..model.contacts.len())
-            .map(|c| if held.contains(&c) { ContactMode::Pinned(feet[c]) } else { ContactMode::Aerial })
+            .map(|c| {
+                if held.contains(&c) {
+                    ContactMode::Pinned(feet[c])
+                } else {
+                    ContactMode::Aerial
+                }
+            })
             .collect();
         // Feet: the acceleration-level pin at every knot, position and velocity levels only
         // where the pin starts (the first knot); trapezoidal integration then carries them,
@@ -242,7 +259,8 @@ pub fn assemble(
                     graph.add(FootTwist::new(*foot, k.rigid.twist[link], noise(rows)?).map_err(err)?);
                 }
                 graph.add(
-                    FootAcceleration::new(*foot, k.rigid.twist[link], k.rigid.accel[link], noise(rows)?).map_err(err)?,
+                    FootAcceleration::new(*foot, k.rigid.twist[link], k.rigid.accel[link], noise(rows)?)
+                        .map_err(err)?,
                 );
                 let m = if foot.pin.is_some() { 1 } else { 3 };
                 graph.add(PinMoment::new(*foot, k.rigid.contact_wrench[ci], noise(m)?).map_err(err)?);
@@ -253,7 +271,9 @@ pub fn assemble(
             for &cidx in held {
                 if !phases[k.phase + 1].held.contains(&cidx) {
                     let link = model.contacts[cidx].link;
-                    graph.add(LiftoffGuard::new(k.rigid.pose[link], k.rigid.contact_wrench[cidx], noise(1)?).map_err(err)?);
+                    graph.add(
+                        LiftoffGuard::new(k.rigid.pose[link], k.rigid.contact_wrench[cidx], noise(1)?).map_err(err)?,
+                    );
                 }
             }
         }
@@ -263,14 +283,37 @@ pub fn assemble(
             let m = &k.muscles[i];
             let j = robot.actuator_q[i];
             driven[j] = true;
-            graph.add(IdealGas::new(m.pressure, m.mass, m.volume, &act.gas, a.muscle.volume.volume(0.0).0, noise(1)?).map_err(err)?);
-            graph.add(TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?);
             graph.add(
-                ValveFlow::new(m.flow, m.open_flow, k.time, valves[i].0, valves[i].1, s.valve_time_constant, noise(1)?)
-                    .map_err(err)?,
+                IdealGas::new(
+                    m.pressure,
+                    m.mass,
+                    m.volume,
+                    &act.gas,
+                    a.muscle.volume.volume(0.0).0,
+                    noise(1)?,
+                )
+                .map_err(err)?,
+            );
+            graph.add(
+                TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?,
+            );
+            graph.add(
+                ValveFlow::new(
+                    m.flow,
+                    m.open_flow,
+                    k.time,
+                    valves[i].0,
+                    valves[i].1,
+                    s.valve_time_constant,
+                    noise(1)?,
+                )
+                .map_err(err)?,
             );
             graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
-            graph.add(MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?);
+            graph.add(
+                MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?)
+                    .map_err(err)?,
+            );
             graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
             graph.add(
                 ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?,
@@ -319,8 +362,14 @@ pub fn assemble(
         }
         if model.is_floating() {
             graph.add(
-                PoseTrapezoid::new([a.rigid.pose[0], b.rigid.pose[0]], [a.rigid.twist[0], b.rigid.twist[0]], dt, frac, noise(6)?)
-                    .map_err(err)?,
+                PoseTrapezoid::new(
+                    [a.rigid.pose[0], b.rigid.pose[0]],
+                    [a.rigid.twist[0], b.rigid.twist[0]],
+                    dt,
+                    frac,
+                    noise(6)?,
+                )
+                .map_err(err)?,
             );
             graph.add(
                 VectorTrapezoid::<6>::new(
@@ -365,8 +414,12 @@ pub fn assemble(
     }
     for i in 0..na {
         graph.add(
-            PriorScalar::new(k0.muscles[i].mass, s0.y[robot_layout_muscles(robot) + i], Noise::isotropic(1, 1e-12).map_err(err)?)
-                .map_err(err)?,
+            PriorScalar::new(
+                k0.muscles[i].mass,
+                s0.y[robot_layout_muscles(robot) + i],
+                Noise::isotropic(1, 1e-12).map_err(err)?,
+            )
+            .map_err(err)?,
         );
     }
     graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-12).map_err(err)?).map_err(err)?);
@@ -374,10 +427,21 @@ pub fn assemble(
     // Goal: the apex at the target height.
     let last = knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
     graph.add(
-        TorsoHeight::new(last.rigid.pose[0], standing_height + s.target_height, Noise::isotropic(1, s.goal_sigma).map_err(err)?)
-            .map_err(err)?,
+        TorsoHeight::new(
+            last.rigid.pose[0],
+            standing_height + s.target_height,
+            Noise::isotropic(1, s.goal_sigma).map_err(err)?,
+        )
+        .map_err(err)?,
     );
-    graph.add(VerticalVelocity::new(last.rigid.pose[0], last.rigid.twist[0], Noise::isotropic(1, s.goal_sigma).map_err(err)?).map_err(err)?);
+    graph.add(
+        VerticalVelocity::new(
+            last.rigid.pose[0],
+            last.rigid.twist[0],
+            Noise::isotropic(1, s.goal_sigma).map_err(err)?,
+        )
+        .map_err(err)?,
+    );
     Ok(TrajectoryGraph {
         graph,
         values,

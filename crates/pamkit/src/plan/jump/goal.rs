@@ -19,7 +19,10 @@ impl TorsoHeight {
         if noise.dim() != 1 || !target.is_finite() {
             return Err(GraphError::InvalidParameter {
                 factor: "torso_height",
-                reason: format!("target {target} m with a {}-D noise: expected a finite height and 1-D noise", noise.dim()),
+                reason: format!(
+                    "target {target} m with a {}-D noise: expected a finite height and 1-D noise",
+                    noise.dim()
+                ),
             });
         }
         Ok(Self {

@@ -77,7 +77,9 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
         i += 1;
     }
     if phases.is_empty() {
-        return Err(PlanError::Initialization("the initial simulation never lifts off".into()));
+        return Err(PlanError::Initialization(
+            "the initial simulation never lifts off".into(),
+        ));
     }
     phases.push(Phase {
         held,
@@ -108,7 +110,11 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
             let t = phase.span.0 + (phase.span.1 - phase.span.0) * k as f64 / phase.steps as f64;
             let y = state_at(&result, t, &rw.layout)?;
             // A knot on a phase boundary belongs to the phase that ends there.
-            let held = if k == 0 && p > 0 { &phases[p - 1].held } else { &phase.held };
+            let held = if k == 0 && p > 0 {
+                &phases[p - 1].held
+            } else {
+                &phase.held
+            };
             robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &mut dy)
                 .map_err(|e| PlanError::Initialization(format!("dynamics at {:.1} ms: {e}", t * 1e3)))?;
             let forces: Vec<f64> = rw.ws.contact_force.as_slice().to_vec();
@@ -134,7 +140,9 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
 fn state_at(result: &JumpResult, t: f64, layout: &crate::model::StateLayout) -> Result<Vec<f64>, PlanError> {
     let s = &result.samples;
     if s.is_empty() {
-        return Err(PlanError::Initialization("the initial simulation recorded no samples".into()));
+        return Err(PlanError::Initialization(
+            "the initial simulation recorded no samples".into(),
+        ));
     }
     let i = s.partition_point(|x| x.time <= t);
     let mut y = if i == 0 {
@@ -143,7 +151,11 @@ fn state_at(result: &JumpResult, t: f64, layout: &crate::model::StateLayout) -> 
         s[s.len() - 1].y.clone()
     } else {
         let (a, b) = (&s[i - 1], &s[i]);
-        let w = if b.time > a.time { (t - a.time) / (b.time - a.time) } else { 0.0 };
+        let w = if b.time > a.time {
+            (t - a.time) / (b.time - a.time)
+        } else {
+            0.0
+        };
         a.y.iter().zip(&b.y).map(|(u, v)| u + w * (v - u)).collect()
     };
     layout.normalize(&mut y);

@@ -5,16 +5,19 @@
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{Phase, initial_knots};
-use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::plan::graph::factors::PriorScalar;
 use crate::plan::graph::{LmParams, Noise, SolveReport, optimize};
+use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
 
 /// The first inflate window of a valve schedule: (open, close) s.
 pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
     let ev = v.events();
     let open = ev.iter().position(|e| e.action == ValveAction::Inflate)?;
-    let close = ev[open + 1..].iter().find(|e| e.action != ValveAction::Inflate).map_or(f64::INFINITY, |e| e.time);
+    let close = ev[open + 1..]
+        .iter()
+        .find(|e| e.action != ValveAction::Inflate)
+        .map_or(f64::INFINITY, |e| e.time);
     Some((ev[open].time, close))
 }
 
@@ -37,7 +40,9 @@ pub fn solve_consistent(
         .map(|a| {
             inflate_window(&a.valve)
                 .map(|(o, c)| (o, c.min(settings.horizon)))
-                .ok_or_else(|| PlanError::Initialization(format!("joint {}: the initial schedule never inflates", a.joint)))
+                .ok_or_else(|| {
+                    PlanError::Initialization(format!("joint {}: the initial schedule never inflates", a.joint))
+                })
         })
         .collect::<Result<_, _>>()?;
     let (phases, knots, initial) = initial_knots(job, settings.steps_per_phase)?;
@@ -49,7 +54,8 @@ pub fn solve_consistent(
     let mut tg = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &quiet)?;
     if let Some(w) = closes {
         for (&(_, c), &wc) in tg.valves.iter().zip(w) {
-            tg.graph.add(PriorScalar::new(c, wc, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
+            tg.graph
+                .add(PriorScalar::new(c, wc, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
         }
     }
     let report = optimize(&tg.graph, &mut tg.values, lm).map_err(|e| PlanError::Solve(e.to_string()))?;
@@ -63,7 +69,10 @@ fn err<E: std::fmt::Display>(e: E) -> PlanError {
 /// The planned apex: the last knot's torso height above standing, m.
 pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
     let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
-    let torso = tg.values.pose(last.rigid.pose[0]).map_err(|e| PlanError::Solve(e.to_string()))?;
+    let torso = tg
+        .values
+        .pose(last.rigid.pose[0])
+        .map_err(|e| PlanError::Solve(e.to_string()))?;
     Ok(torso.trans.z - standing)
 }
 
@@ -85,7 +94,10 @@ pub fn phase_names(phases: &[Phase], contact_names: &[&str]) -> Vec<String> {
         .map(|p| match p.held.len() {
             0 => "flight".to_string(),
             n if n == contact_names.len() => "double support".to_string(),
-            _ => format!("support on {}", p.held.iter().map(|&c| contact_names[c]).collect::<Vec<_>>().join(", ")),
+            _ => format!(
+                "support on {}",
+                p.held.iter().map(|&c| contact_names[c]).collect::<Vec<_>>().join(", ")
+            ),
         })
         .collect()
 }
@@ -123,8 +135,13 @@ mod tests {
             ..PlanSettings::default()
         };
         let (phases, knots, initial) = initial_knots(&job, steps).unwrap();
-        let windows: Vec<(f64, f64)> =
-            job.robot.actuation.actuators.iter().map(|a| inflate_window(&a.valve).unwrap()).collect();
+        let windows: Vec<(f64, f64)> = job
+            .robot
+            .actuation
+            .actuators
+            .iter()
+            .map(|a| inflate_window(&a.valve).unwrap())
+            .collect();
         let standing = initial.max_root_height - initial.jump_height;
         let mut tg = assemble(&job.robot, &phases, &knots, &windows, standing, &settings).unwrap();
         let r = optimize(
@@ -136,7 +153,10 @@ mod tests {
             },
         )
         .unwrap();
-        r.by_kind.iter().map(|k| (k.kind, k.max_abs_whitened * settings.constraint_sigma)).collect()
+        r.by_kind
+            .iter()
+            .map(|k| (k.kind, k.max_abs_whitened * settings.constraint_sigma))
+            .collect()
     }
 
     #[test]
@@ -185,7 +205,10 @@ mod tests {
             assert!(report.converged() && report.final_error < 1e-3, "{report}");
             let planned = apex_height(&tg, standing).unwrap();
             let simulated = simulate_windows(&job, &w).unwrap().jump_height;
-            assert!((planned - simulated).abs() < 0.015, "close {close}: planned {planned} simulated {simulated}");
+            assert!(
+                (planned - simulated).abs() < 0.015,
+                "close {close}: planned {planned} simulated {simulated}"
+            );
             heights.push(planned);
         }
         // Closing the valves earlier lowers the planned jump, as it lowers the simulated one.
