@@ -28,6 +28,9 @@ enum Command {
     Dynamics(commands::dynamics::DynamicsCommand),
     /// Simulate one jump from a scenario: trajectory CSV, summary JSON, plots, animation.
     Simulate(commands::simulate::SimulateArgs),
+    /// Plan a jump: a target height in, valve open/close times out (factor-graph trajectory
+    /// optimization, thesis ch. 5), checked by simulation.
+    Plan(commands::plan::PlanArgs),
     /// Design studies of the jumping robot (thesis ch. 6): sweeps and particle swarms.
     #[command(subcommand)]
     Design(commands::design::DesignCommand),
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Flow(a) => commands::flow::run(&a),
         Command::Design(c) => commands::design::run(&c),
         Command::Simulate(a) => commands::simulate::run(&a),
+        Command::Plan(a) => commands::plan::run(&a),
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),
         Command::Cam(a) => commands::cam::run(&a),

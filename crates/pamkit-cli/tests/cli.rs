@@ -688,3 +688,25 @@ fn calibration_pipeline_runs_end_to_end_and_bad_data_fails_cleanly() {
         &["missing column \"pressure_<unit>\""],
     );
 }
+
+#[test]
+fn an_unreachable_jump_fails_with_the_best_height_found() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-plan-{}", std::process::id()));
+    let out = dir.display().to_string();
+    fails(
+        &[
+            "plan",
+            "--height",
+            "0.5 m",
+            "--knots-per-phase",
+            "8",
+            "--max-iterations",
+            "15",
+            "--out",
+            &out,
+        ],
+        &["no plan reaches 0.500 m", "simulates to"],
+    );
+    assert!(dir.join("plan.json").exists(), "the best attempt is still written");
+    fails(&["plan", "--height", "-1"], &["--height"]);
+}

@@ -10,4 +10,5 @@ pub mod flow;
 pub mod inflate;
 pub mod model;
 pub mod muscle;
+pub mod plan;
 pub mod simulate;

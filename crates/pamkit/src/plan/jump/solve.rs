@@ -6,7 +6,7 @@ use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{Phase, initial_knots};
 use crate::plan::graph::factors::PriorScalar;
-use crate::plan::graph::{LmParams, Noise, SolveReport, optimize};
+use crate::plan::graph::{Damping, LmParams, Noise, SolveReport, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
 
@@ -19,6 +19,130 @@ pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
         .find(|e| e.action != ValveAction::Inflate)
         .map_or(f64::INFINITY, |e| e.time);
     Some((ev[open].time, close))
+}
+
+/// A planned jump.
+pub struct JumpPlan {
+    /// Valve (open, close) times per actuator, s.
+    pub windows: Vec<(f64, f64)>,
+    /// Per phase: the contacts held and the duration, s.
+    pub phases: Vec<(Vec<usize>, f64)>,
+    /// Target jump height, m.
+    pub target_height: f64,
+    /// Jump height of the planned trajectory, m.
+    pub planned_height: f64,
+    /// Jump height when the plan's valve times are simulated with hard valves, m.
+    pub simulated_height: f64,
+    /// The last solve's report (remaining error by factor kind); its iteration count and time
+    /// are the totals over all stages.
+    pub report: SolveReport,
+    /// Graph size: variables and factors.
+    pub size: (usize, usize),
+    /// Solves run (consistency, continuation stages, correction).
+    pub solves: usize,
+    /// The verification run.
+    pub verification: JumpResult,
+    /// The initial (default-valve) run.
+    pub initial: JumpResult,
+    /// The solved graph (for trajectories and plots).
+    pub graph: TrajectoryGraph,
+}
+
+/// The solver settings the planner uses: Marquardt damping (the graph mixes kPa, g/s, N,
+/// rad and s, so scale-invariant damping converges where λI stalls).
+pub fn planner_lm(max_iterations: usize) -> LmParams {
+    LmParams {
+        max_iterations,
+        step_tol: 1e-14,
+        damping: Damping::Marquardt {
+            min_diagonal: 1e-6,
+            max_diagonal: 1e40,
+        },
+        ..LmParams::default()
+    }
+}
+
+/// Plan a jump of `settings.target_height` (thesis §5.2). The graph is first solved without
+/// goals, which makes the simulated initial jump consistent with the discretized dynamics;
+/// the apex goal is then moved from that height to the target in 1 cm stages, each solve
+/// starting from the last (continuation). Finally, if the hard-valve simulation of the plan
+/// misses the target by more than 5 mm, the goal is shifted by the miss and solved once more
+/// (the sigmoid valves and the trapezoidal discretization bias the planned height by about
+/// 1 cm).
+pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan, PlanError> {
+    if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
+        return Err(PlanError::Build(format!(
+            "target height {} m: expected a positive height",
+            settings.target_height
+        )));
+    }
+    let (mut tg, first, standing, initial) = solve_consistent(job, settings, None, lm.clone())?;
+    let size = (tg.values.len(), tg.graph.len());
+    let windows_of = |tg: &TrajectoryGraph| -> Result<Vec<(f64, f64)>, PlanError> {
+        let get = |k| tg.values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
+        tg.valves
+            .iter()
+            .map(|&(o, c)| Ok((get(o)?.max(0.0), get(c)?)))
+            .collect()
+    };
+    let (phases, knots, _) = initial_knots(job, settings.steps_per_phase)?;
+    let initial_windows = windows_of(&tg)?;
+    let mut time = first.time;
+    let mut iterations = first.iterations;
+    let mut solves = 1;
+    let mut report = first;
+    let h0 = apex_height(&tg, standing)?;
+    let stages = (((settings.target_height - h0).abs() / 0.01).ceil() as usize).clamp(1, 6);
+    let goal = |tg: &mut TrajectoryGraph, height: f64| -> Result<SolveReport, PlanError> {
+        let s = PlanSettings {
+            target_height: height,
+            ..settings.clone()
+        };
+        let mut next = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &s)?;
+        next.values = tg.values.clone();
+        let r = optimize(&next.graph, &mut next.values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))?;
+        *tg = next;
+        Ok(r)
+    };
+    for k in 1..=stages {
+        report = goal(&mut tg, h0 + (settings.target_height - h0) * k as f64 / stages as f64)?;
+        time += report.time;
+        iterations += report.iterations;
+        solves += 1;
+    }
+    let mut windows = windows_of(&tg)?;
+    let mut verification = simulate_windows(job, &windows)?;
+    let miss = verification.jump_height - apex_height(&tg, standing)?;
+    if (verification.jump_height - settings.target_height).abs() > 5e-3 && miss.abs() < 0.05 {
+        report = goal(&mut tg, settings.target_height - miss)?;
+        time += report.time;
+        iterations += report.iterations;
+        solves += 1;
+        windows = windows_of(&tg)?;
+        verification = simulate_windows(job, &windows)?;
+    }
+    report.time = time;
+    report.iterations = iterations;
+    let mut phase_out = Vec::with_capacity(tg.phases.len());
+    for (p, &d) in tg.phases.iter().zip(&tg.durations) {
+        phase_out.push((
+            p.held.clone(),
+            tg.values.scalar(d).map_err(|e| PlanError::Solve(e.to_string()))?,
+        ));
+    }
+    Ok(JumpPlan {
+        planned_height: apex_height(&tg, standing)?,
+        simulated_height: verification.jump_height,
+        windows,
+        phases: phase_out,
+        target_height: settings.target_height,
+        report,
+        size,
+        solves,
+        verification,
+        initial,
+        graph: tg,
+    })
 }
 
 /// The trajectory graph of `job` solved for consistency only (thesis §5.2's initialization
@@ -106,7 +230,6 @@ pub fn phase_names(phases: &[Phase], contact_names: &[&str]) -> Vec<String> {
 mod tests {
     use super::*;
     use crate::model::Robot;
-    use crate::plan::graph::Damping;
     use crate::sim::{Scenario, prepare};
 
     fn default_job() -> PreparedJump {
@@ -116,15 +239,7 @@ mod tests {
     }
 
     fn lm() -> LmParams {
-        LmParams {
-            max_iterations: 300,
-            step_tol: 1e-14,
-            damping: Damping::Marquardt {
-                min_diagonal: 1e-6,
-                max_diagonal: 1e40,
-            },
-            ..LmParams::default()
-        }
+        planner_lm(300)
     }
 
     /// The largest whitened residual of each kind at the values as initialized.
@@ -213,5 +328,28 @@ mod tests {
         }
         // Closing the valves earlier lowers the planned jump, as it lowers the simulated one.
         assert!(heights[1] < heights[0] - 0.01, "{heights:?}");
+    }
+
+    #[test]
+    fn a_lower_jump_is_planned_by_closing_the_valves_earlier_and_simulates_near_its_target() {
+        let job = default_job();
+        let settings = PlanSettings {
+            target_height: 0.13,
+            steps_per_phase: 20,
+            ..PlanSettings::default()
+        };
+        let plan = plan_jump(&job, &settings, planner_lm(150)).unwrap();
+        // The default schedule (0–150 ms) jumps 0.153 m; 0.13 m needs less air.
+        assert!(plan.windows.iter().all(|w| w.1 < 0.148), "{:?}", plan.windows);
+        assert!(
+            (plan.simulated_height - 0.13).abs() < 0.02,
+            "simulated {}",
+            plan.simulated_height
+        );
+        assert!(
+            (plan.planned_height - 0.13).abs() < 0.01,
+            "planned {}",
+            plan.planned_height
+        );
     }
 }

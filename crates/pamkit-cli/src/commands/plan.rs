@@ -1,0 +1,229 @@
+//! `pamkit plan`: a target jump height in, valve open/close times out (thesis §5.1–5.2), by
+//! factor-graph trajectory optimization, verified by simulation.
+
+use crate::commands::simulate::{SimulateArgs, build_job};
+use crate::output::{Csv, write_atomic, write_json};
+use crate::report::{LegendPos, LinePlot, LineStyle, Series};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use pamkit::model::RobotWorkspace;
+use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::solve::{JumpPlan, plan_jump, planner_lm};
+use pamkit::sim::observe;
+use pamkit::units::{self, Dimension, abs_to_gauge};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Tolerance on the simulated height for a plan to count as reaching its target, m.
+pub const HEIGHT_TOLERANCE: f64 = 0.02;
+
+/// `pamkit plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// Jump height: apex torso height above the standing height (bare number: m).
+    #[arg(long, allow_hyphen_values = true)]
+    pub height: String,
+    /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Collocation steps per contact phase.
+    #[arg(long, default_value_t = 20)]
+    pub knots_per_phase: usize,
+    /// Plan each muscle's valve separately instead of one window per left/right pair.
+    #[arg(long)]
+    pub no_symmetry: bool,
+    /// Largest number of Levenberg–Marquardt iterations per solve.
+    #[arg(long, default_value_t = 150)]
+    pub max_iterations: usize,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/plan")]
+    pub out: PathBuf,
+}
+
+/// Run `pamkit plan`.
+pub fn run(a: &PlanArgs) -> Result<()> {
+    let height = units::parse(&a.height, Dimension::Length).map_err(|e| anyhow::anyhow!("--height: {e}"))?;
+    if height <= 0.0 {
+        bail!("--height: {:?} must be positive", a.height);
+    }
+    if a.knots_per_phase < 2 {
+        bail!(
+            "--knots-per-phase: {} is too few: expected at least 2",
+            a.knots_per_phase
+        );
+    }
+    let job = build_job(&SimulateArgs {
+        scenario: a.scenario.clone(),
+        valves: None,
+        schedule: None,
+        source: None,
+        actuation: None,
+        out: a.out.clone(),
+    })?;
+    let settings = PlanSettings {
+        target_height: height,
+        steps_per_phase: a.knots_per_phase,
+        symmetric: !a.no_symmetry,
+        ..PlanSettings::default()
+    };
+    let plan = plan_jump(&job, &settings, planner_lm(a.max_iterations)).context("planning")?;
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
+    write_plan(&plan, &joints, &job, &a.out)?;
+    let text = summary(&plan, &joints);
+    print!("{text}");
+    let miss = (plan.simulated_height - height).abs();
+    if miss > HEIGHT_TOLERANCE {
+        bail!(
+            "no plan reaches {:.3} m: the best found simulates to {:.3} m (planned {:.3} m; solver {}). {}",
+            height,
+            plan.simulated_height,
+            plan.planned_height,
+            plan.report.termination,
+            plan.report.worst_kind().map_or(String::new(), |k| format!(
+                "Largest remaining violation: {} (|r/σ| = {:.3e}).",
+                k.kind, k.max_abs_whitened
+            ))
+        );
+    }
+    Ok(())
+}
+
+fn summary(plan: &JumpPlan, joints: &[String]) -> String {
+    let mut s = format!(
+        "plan for a {:.3} m jump: planned {:.3} m, simulated {:.3} m (hard valves)\n",
+        plan.target_height, plan.planned_height, plan.simulated_height
+    );
+    for (j, (o, c)) in joints.iter().zip(&plan.windows) {
+        let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
+    }
+    for (p, (held, d)) in plan.phases.iter().enumerate() {
+        let _ = writeln!(s, "  phase {p}: {} contacts held, {:.1} ms", held.len(), d * 1e3);
+    }
+    let r = &plan.report;
+    let _ = writeln!(
+        s,
+        "solver: {} solves, {} iterations, error {:.3e} → {:.3e}, {:.0} ms, last: {} ({} variables, {} factors)",
+        plan.solves,
+        r.iterations,
+        r.initial_error,
+        r.final_error,
+        r.time.as_secs_f64() * 1e3,
+        r.termination.to_string(),
+        plan.size.0,
+        plan.size.1
+    );
+    s
+}
+
+fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
+    let r = &plan.report;
+    write_json(
+        &out.join("plan.json"),
+        &json!({
+            "target_height_m": plan.target_height,
+            "planned_height_m": plan.planned_height,
+            "simulated_height_m": plan.simulated_height,
+            "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
+            "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
+            "solver": {
+                "converged": r.converged(),
+                "solves": plan.solves,
+                "termination": r.termination.to_string(),
+                "iterations": r.iterations,
+                "initial_error": r.initial_error,
+                "final_error": r.final_error,
+                "time_s": r.time.as_secs_f64(),
+                "variables": plan.size.0,
+                "factors": plan.size.1,
+                "remaining_by_factor_kind": r.by_kind.iter().map(|k| json!({"kind": k.kind, "factors": k.factors, "error": k.error, "max_abs_whitened": k.max_abs_whitened})).collect::<Vec<_>>(),
+            },
+        }),
+    )?;
+    let mut sched = String::from(
+        "# Valve schedule planned by `pamkit plan` (use: pamkit simulate --schedule schedule.toml)\n[valves]\n",
+    );
+    for (j, (o, c)) in joints.iter().zip(&plan.windows) {
+        let _ = writeln!(
+            sched,
+            "{j} = {{ open = \"{:.3} ms\", close = \"{:.3} ms\" }}",
+            o * 1e3,
+            c * 1e3
+        );
+    }
+    write_atomic(&out.join("schedule.toml"), sched.as_bytes())?;
+    // Planned trajectory per knot, and the verification run for comparison.
+    let tg = &plan.graph;
+    let v = &tg.values;
+    let standing = plan.initial.max_root_height - plan.initial.jump_height;
+    let mut header = vec!["time_s".to_string(), "torso_height_m".to_string()];
+    header.extend(joints.iter().map(|j| format!("{j}_angle_deg")));
+    header.extend(joints.iter().map(|j| format!("{j}_pressure_kPa")));
+    header.push("tank_pressure_kPa".into());
+    let mut csv = Csv {
+        header,
+        rows: Vec::new(),
+    };
+    let mut planned_torso = Vec::new();
+    let mut planned_p = vec![Vec::new(); joints.len()];
+    let mut planned_q = vec![Vec::new(); joints.len()];
+    for k in &tg.knots {
+        let t = v.scalar(k.time)?;
+        let z = v.pose(k.rigid.pose[0])?.trans.z;
+        let mut row = vec![t, z];
+        for (i, _) in joints.iter().enumerate() {
+            let q = v.scalar(k.rigid.q[job.robot.actuator_q[i]])?;
+            row.push(q.to_degrees());
+            planned_q[i].push((t * 1e3, q.to_degrees()));
+        }
+        for (i, m) in k.muscles.iter().enumerate() {
+            let p = abs_to_gauge(v.scalar(m.pressure)?) * 1e-3;
+            row.push(p);
+            planned_p[i].push((t * 1e3, p));
+        }
+        row.push(abs_to_gauge(v.scalar(k.tank_pressure)?) * 1e-3);
+        planned_torso.push((t * 1e3, (z - standing) * 100.0));
+        csv.rows.push(row);
+    }
+    csv.write(&out.join("planned_trajectory.csv"))?;
+    let mut rw = RobotWorkspace::new(&job.robot);
+    let mut sim_p = vec![Vec::new(); joints.len()];
+    let mut sim_q = vec![Vec::new(); joints.len()];
+    let mut sim_torso = Vec::new();
+    for s in &plan.verification.samples {
+        let o = observe(&job.robot, &mut rw, s)?;
+        for i in 0..joints.len() {
+            sim_p[i].push((o.time * 1e3, o.muscles[i].pressure_gauge * 1e-3));
+            sim_q[i].push((o.time * 1e3, o.joints[job.robot.actuator_q[i]][0].to_degrees()));
+        }
+        sim_torso.push((o.time * 1e3, (o.root_position.z - standing) * 100.0));
+    }
+    let plot = |title: &str, y: &str, planned: &[Vec<(f64, f64)>], sim: &[Vec<(f64, f64)>]| {
+        let mut p = LinePlot::new(title, "time (ms)", y).legend(LegendPos::OutsideRight);
+        for (i, j) in joints.iter().enumerate() {
+            p = p
+                .series(Series::new(&format!("{j} planned"), planned[i].clone()).style(LineStyle::LineAndMarkers))
+                .series(Series::new(&format!("{j} simulated"), sim[i].clone()).style(LineStyle::Dashed));
+        }
+        p.to_svg()
+    };
+    write_atomic(
+        &out.join("pressures.svg"),
+        plot(
+            "Muscle pressure: plan vs simulation",
+            "pressure (kPa gauge)",
+            &planned_p,
+            &sim_p,
+        )
+        .as_bytes(),
+    )?;
+    write_atomic(
+        &out.join("joint_angles.svg"),
+        plot("Joint angles: plan vs simulation", "angle (deg)", &planned_q, &sim_q).as_bytes(),
+    )?;
+    let torso = LinePlot::new("Torso height above standing", "time (ms)", "height (cm)")
+        .series(Series::new("planned", planned_torso).style(LineStyle::LineAndMarkers))
+        .series(Series::new("simulated", sim_torso).style(LineStyle::Dashed))
+        .legend(LegendPos::Best);
+    write_atomic(&out.join("torso_height.svg"), torso.to_svg().as_bytes())?;
+    Ok(())
+}
