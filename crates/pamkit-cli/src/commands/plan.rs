@@ -108,7 +108,7 @@ fn summary(plan: &JumpPlan, joints: &[String]) -> String {
         r.initial_error,
         r.final_error,
         r.time.as_secs_f64() * 1e3,
-        r.termination.to_string(),
+        r.termination,
         plan.size.0,
         plan.size.1
     );
