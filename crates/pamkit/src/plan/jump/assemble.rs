@@ -12,7 +12,7 @@ use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
 use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
-use crate::plan::factors::rigid::collocation::{PoseTrapezoid, VectorTrapezoid};
+use crate::plan::factors::rigid::collocation::add_knot_collocation;
 use crate::plan::factors::rigid::contact::Aerial;
 use crate::plan::factors::rigid::contact::{
     FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot,
@@ -334,54 +334,10 @@ pub fn assemble(
         let p = b.phase;
         let steps = phases[p].steps;
         let dt = durations[p];
-        let frac = 1.0 / steps as f64;
         // Knot times are bookkeeping, not physics: held exactly, or the valve sigmoids could
         // be satisfied by sliding the clock instead of changing the valve times.
         graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-9).map_err(err)?).map_err(err)?);
-        for j in 0..model.nq {
-            graph.add(
-                crate::plan::factors::rigid::collocation::ScalarTrapezoid::new(
-                    [a.rigid.q[j], b.rigid.q[j]],
-                    [a.rigid.qd[j], b.rigid.qd[j]],
-                    dt,
-                    frac,
-                    noise(1)?,
-                )
-                .map_err(err)?,
-            );
-            graph.add(
-                crate::plan::factors::rigid::collocation::ScalarTrapezoid::new(
-                    [a.rigid.qd[j], b.rigid.qd[j]],
-                    [a.rigid.qdd[j], b.rigid.qdd[j]],
-                    dt,
-                    frac,
-                    noise(1)?,
-                )
-                .map_err(err)?,
-            );
-        }
-        if model.is_floating() {
-            graph.add(
-                PoseTrapezoid::new(
-                    [a.rigid.pose[0], b.rigid.pose[0]],
-                    [a.rigid.twist[0], b.rigid.twist[0]],
-                    dt,
-                    frac,
-                    noise(6)?,
-                )
-                .map_err(err)?,
-            );
-            graph.add(
-                VectorTrapezoid::<6>::new(
-                    [a.rigid.twist[0], b.rigid.twist[0]],
-                    [a.rigid.accel[0], b.rigid.accel[0]],
-                    dt,
-                    frac,
-                    noise(6)?,
-                )
-                .map_err(err)?,
-            );
-        }
+        add_knot_collocation(&mut graph, model, [&a.rigid, &b.rigid], dt, 1.0 / steps as f64, c).map_err(err)?;
         let mut flows = Vec::with_capacity(na);
         for i in 0..na {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
