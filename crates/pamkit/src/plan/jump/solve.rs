@@ -4,7 +4,7 @@
 
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
-use super::initial::{Phase, initial_knots};
+use super::initial::{KnotInit, Phase, initial_knots};
 use crate::plan::graph::factors::PriorScalar;
 use crate::plan::graph::{Damping, LmParams, Noise, SolveReport, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
@@ -76,7 +76,14 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
             settings.target_height
         )));
     }
-    let (mut tg, first, standing, initial) = solve_consistent(job, settings, None, lm.clone())?;
+    let Consistent {
+        graph: mut tg,
+        report: first,
+        standing,
+        initial,
+        phases,
+        knots,
+    } = solve_consistent(job, settings, None, lm.clone())?;
     let size = (tg.values.len(), tg.graph.len());
     let windows_of = |tg: &TrajectoryGraph| -> Result<Vec<(f64, f64)>, PlanError> {
         let get = |k| tg.values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
@@ -85,7 +92,6 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
             .map(|&(o, c)| Ok((get(o)?.max(0.0), get(c)?)))
             .collect()
     };
-    let (phases, knots, _) = initial_knots(job, settings.steps_per_phase)?;
     let initial_windows = windows_of(&tg)?;
     let mut time = first.time;
     let mut iterations = first.iterations;
@@ -148,14 +154,13 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
 /// The trajectory graph of `job` solved for consistency only (thesis §5.2's initialization
 /// made exact): no goals, the valve close times held at `closes` (per actuator) when given,
 /// the openings kept near 0 s by their tie-break prior, so the discretized dynamics are
-/// satisfied. Returns the solved graph, the solver report, the
-/// standing height and the initial simulation.
+/// satisfied.
 pub fn solve_consistent(
     job: &PreparedJump,
     settings: &PlanSettings,
     closes: Option<&[f64]>,
     lm: LmParams,
-) -> Result<(TrajectoryGraph, SolveReport, f64, JumpResult), PlanError> {
+) -> Result<Consistent, PlanError> {
     let initial_windows: Vec<(f64, f64)> = job
         .robot
         .actuation
@@ -183,7 +188,30 @@ pub fn solve_consistent(
         }
     }
     let report = optimize(&tg.graph, &mut tg.values, lm).map_err(|e| PlanError::Solve(e.to_string()))?;
-    Ok((tg, report, standing, initial))
+    Ok(Consistent {
+        graph: tg,
+        report,
+        standing,
+        initial,
+        phases,
+        knots,
+    })
+}
+
+/// A consistency solve and what it was built from (so later solves reuse the simulation).
+pub struct Consistent {
+    /// The solved graph.
+    pub graph: TrajectoryGraph,
+    /// The solver's report.
+    pub report: SolveReport,
+    /// Standing torso height, m.
+    pub standing: f64,
+    /// The initial simulation.
+    pub initial: JumpResult,
+    /// Its contact phases.
+    pub phases: Vec<Phase>,
+    /// The knots taken from it.
+    pub knots: Vec<KnotInit>,
 }
 
 fn err<E: std::fmt::Display>(e: E) -> PlanError {
@@ -316,7 +344,12 @@ mod tests {
         let mut heights = Vec::new();
         for close in [0.15, 0.12] {
             let w = vec![(0.0, close); 4];
-            let (tg, report, standing, _) = solve_consistent(&job, &settings, Some(&[close; 4]), lm()).unwrap();
+            let Consistent {
+                graph: tg,
+                report,
+                standing,
+                ..
+            } = solve_consistent(&job, &settings, Some(&[close; 4]), lm()).unwrap();
             assert!(report.converged() && report.final_error < 1e-3, "{report}");
             let planned = apex_height(&tg, standing).unwrap();
             let simulated = simulate_windows(&job, &w).unwrap().jump_height;
