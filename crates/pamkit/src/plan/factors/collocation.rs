@@ -212,6 +212,68 @@ impl Factor for KnotTime {
     }
 }
 
+/// Air conservation between knots (thesis Eq. 5.14 with the flow integral written as the
+/// muscles' mass gain): keys `(m_{s,k}, m_{s,k+1}, m_{1,k}, m_{1,k+1}, …)`. With no venting, the
+/// tank loses exactly what the muscles gain, whatever valve model fills them
+/// ([`super::ValveStepMass`]).
+///
+/// `r = (m_{s,k+1} − m_{s,k} + Σᵢ (m_{i,k+1} − m_{i,k})) / scale`.
+#[derive(Debug, Clone)]
+pub struct AirConservation {
+    keys: Vec<Key>,
+    tank: [ScalarKey; 2],
+    muscles: Vec<[ScalarKey; 2]>,
+    scale: f64,
+    noise: Noise,
+}
+
+impl AirConservation {
+    /// Tank masses at knots k, k+1 and each muscle's (at least one) masses there; 1-D noise.
+    pub fn new(tank: [ScalarKey; 2], muscles: &[[ScalarKey; 2]], noise: Noise) -> Result<Self, GraphError> {
+        check_noise("air_conservation", &noise, 1)?;
+        if muscles.is_empty() {
+            return Err(GraphError::InvalidParameter {
+                factor: "air_conservation",
+                reason: "needs the air mass of at least one muscle".into(),
+            });
+        }
+        let mut keys: Vec<Key> = vec![tank[0].into(), tank[1].into()];
+        for m in muscles {
+            keys.push(m[0].into());
+            keys.push(m[1].into());
+        }
+        Ok(Self {
+            keys,
+            tank,
+            muscles: muscles.to_vec(),
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residual by `scale` (kg, finite, > 0; e.g. 1e-6 for mg).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("air_conservation", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(AirConservation, "air_conservation", 1);
+
+impl Factor for AirConservation {
+    const TANGENT_DIM: usize = 0;
+    /// `(m_{s,k+1} − m_{s,k} + Σᵢ (m_{i,k+1} − m_{i,k})) / scale`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let mut out = x.scalar(self.tank[1])? - x.scalar(self.tank[0])?;
+        for m in &self.muscles {
+            out += x.scalar(m[1])? - x.scalar(m[0])?;
+        }
+        r[0] = out / self.scale;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -298,6 +360,16 @@ mod tests {
             assert_jacobians_match_fd(&tr, &v, 1e-8);
             assert_jacobians_match_fd(&tc, &v, 1e-8);
             assert_jacobians_match_fd(&kt, &v, 1e-8);
+            let ac = AirConservation::new([k[0], k[1]], &[[k[2], k[3]], [k[5], k[6]]], Noise::unit(1)).unwrap();
+            assert_jacobians_match_fd(&ac, &v, 1e-8);
+            // Moving mass from the tank into a muscle conserves it.
+            let mut w = v.clone();
+            w.set_scalar(k[1], v.scalar(k[0]).unwrap() - 0.3).unwrap();
+            w.set_scalar(k[3], v.scalar(k[2]).unwrap() + 0.1).unwrap();
+            w.set_scalar(k[6], v.scalar(k[5]).unwrap() + 0.2).unwrap();
+            let mut r = [1.0];
+            ac.evaluate(&w, &mut r).unwrap();
+            assert!(r[0].abs() < 1e-12, "{}", r[0]);
         }
         let mut v = Values::new();
         let k: Vec<ScalarKey> = (0..5).map(|_| v.add_scalar(0.0)).collect();
@@ -313,6 +385,7 @@ mod tests {
             Err(GraphError::DimensionMismatch { .. })
         ));
         assert!(TankCollocation::new([k[0], k[1]], k[4], &[], 2, Noise::unit(1)).is_err());
+        assert!(AirConservation::new([k[0], k[1]], &[], Noise::unit(1)).is_err());
         let tr = Trapezoid::new([k[0], k[1]], [k[2], k[3]], k[4], 1, Noise::unit(1)).unwrap();
         assert!(tr.with_scale(0.0).is_err());
     }

@@ -16,7 +16,8 @@
 //! | [`TendonFactor`] | Eq. 5.17 + Hooke | F, c, q | N |
 //! | [`TendonStretch`], [`TendonHooke`] | Eq. 5.17; Hooke | Δs, c, q; F, Δs | mm; N |
 //! | [`JointTorque`] | Eq. 5.18 | τ, F, q, q̇ | N·m |
-//! | [`Trapezoid`], [`TankCollocation`], [`KnotTime`] | Eqs. 5.5, 5.14, 5.16 | … | the state's unit / scale |
+//! | [`ValveStepMass`] | Eqs. 5.13 + 5.16, window integrated over the step | m, ṁ_open, t, t_o, t_c | mg (scale) |
+//! | [`Trapezoid`], [`TankCollocation`], [`AirConservation`], [`KnotTime`] | Eqs. 5.5, 5.14, 5.16 | … | the state's unit / scale |
 //!
 //! Pressures are **absolute** Pa in the graph (the force models take the gauge pressure
 //! `p − p_atm` internally, as the simulator does). Joint variables are the robot's joint
@@ -59,13 +60,14 @@ pub mod rigid;
 pub mod tendon;
 pub mod tube_flow;
 pub mod valve;
+pub mod valve_step;
 
 #[cfg(test)]
 mod subgraph_tests;
 #[cfg(test)]
 pub(crate) mod test_util;
 
-pub use collocation::{KnotTime, TankCollocation, Trapezoid};
+pub use collocation::{AirConservation, KnotTime, TankCollocation, Trapezoid};
 pub use ideal_gas::{IdealGas, TankGas};
 pub use joint_torque::JointTorque;
 pub use muscle_force::{MuscleForceFactor, muscle_force};
@@ -73,6 +75,7 @@ pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
 pub use tendon::{TendonFactor, TendonHooke, TendonStretch};
 pub use tube_flow::{TubeFlow, VentFlow};
 pub use valve::{ValveFlow, VentValve, sigmoid};
+pub use valve_step::{ValveStepMass, softplus, window_integral};
 
 use crate::plan::graph::GraphError;
 

@@ -30,7 +30,7 @@ use super::error::GraphError;
 use super::factor_graph::Graph;
 use super::report::{KindSummary, SolveReport, StepRecord, Termination};
 use super::sparse::{FactorSlot, Layout, NormalEquations, build};
-use super::variables::{Values, VarKind};
+use super::variables::{Key, MAX_VECTOR_DIM, ScalarKey, Values, VarKind};
 
 /// Fewest factors per rayon task, so tiny factors are not split into one task each.
 const PARALLEL_CHUNK: usize = 32;
@@ -268,6 +268,65 @@ impl LmSolver {
                 let d = vars[i].tangent_dim();
                 self.trial.retract_index(i, &self.step[off..off + d]);
             }
+        }
+    }
+
+    /// Compute the damped Gauss–Newton step `h = −(H + λD)⁻¹ g` at `values` without taking it
+    /// (no acceptance test): for feasible-path methods that scale the step and then restore
+    /// feasibility themselves. λ is raised 10× (up to 8 times) if the system is not positive
+    /// definite; returns the λ used. Read the step with [`LmSolver::step_of`], take it with
+    /// [`LmSolver::apply_step`].
+    pub fn gauss_newton_step(&mut self, graph: &Graph, values: &Values, lambda: f64) -> Result<f64, GraphError> {
+        self.check_structure(graph, values)?;
+        self.linearize_all(graph, values)?;
+        if let Some(Termination::NonFinite { factor, kind }) = self.non_finite(graph) {
+            return Err(GraphError::InvalidParameter {
+                factor: kind,
+                reason: format!("factor #{factor} is not finite at the linearization point"),
+            });
+        }
+        self.normal.assemble(&self.slots);
+        let mut lambda = lambda.max(1e-300);
+        for _ in 0..=8 {
+            if self.normal.factorize(lambda, self.params.damping) {
+                for (h, g) in self.step.iter_mut().zip(&self.normal.gradient) {
+                    *h = -g;
+                }
+                self.normal.solve_in_place(&mut self.step);
+                if self.step.iter().all(|h| h.is_finite()) {
+                    return Ok(lambda);
+                }
+            }
+            lambda *= 10.0;
+        }
+        Err(GraphError::InvalidParameter {
+            factor: "gauss_newton_step",
+            reason: format!("the normal equations are not positive definite even with λ = {lambda:e}"),
+        })
+    }
+
+    /// The last computed step's component for scalar `key` (None if no factor uses it).
+    pub fn step_of(&self, key: ScalarKey) -> Option<f64> {
+        self.layout
+            .offsets
+            .get(Key::from(key).index())
+            .copied()
+            .flatten()
+            .map(|o| self.step[o])
+    }
+
+    /// `values ← values ⊞ scale·h` with the last computed step h.
+    pub fn apply_step(&mut self, values: &mut Values, scale: f64) {
+        let mut delta = [0.0; MAX_VECTOR_DIM];
+        for &i in &self.layout.used {
+            let (Some(off), Some(v)) = (self.layout.offsets[i], values.variables().get(i)) else {
+                continue;
+            };
+            let d = v.tangent_dim();
+            for (x, h) in delta.iter_mut().zip(&self.step[off..off + d]) {
+                *x = h * scale;
+            }
+            values.retract_index(i, &delta[..d]);
         }
     }
 

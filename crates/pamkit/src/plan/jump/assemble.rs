@@ -7,7 +7,7 @@ use super::goal::{TorsoHeight, VerticalVelocity};
 use super::initial::{KnotInit, Phase};
 use crate::model::Robot;
 use crate::multibody::JointKind;
-use crate::plan::factors::collocation::{KnotTime, TankCollocation, Trapezoid};
+use crate::plan::factors::collocation::{AirConservation, KnotTime};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
 use crate::plan::factors::muscle_force::MuscleForceFactor;
@@ -25,8 +25,8 @@ use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys};
 use crate::plan::factors::rigid::link_wrench::LinkWrench;
 use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::tube_flow::TubeFlow;
-use crate::plan::factors::valve::ValveFlow;
-use crate::plan::graph::factors::{Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
+use crate::plan::factors::valve_step::ValveStepMass;
+use crate::plan::graph::factors::{BetweenScalar, Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
 use crate::plan::graph::{Graph, Noise, ScalarKey, Values};
 use crate::pneumatics::tube_mass_flow;
 
@@ -57,7 +57,7 @@ impl Default for PlanSettings {
             target_height: 0.3,
             steps_per_phase: 12,
             symmetric: true,
-            valve_time_constant: 10e-3,
+            valve_time_constant: 1e-3,
             horizon: 0.4,
             constraint_sigma: 1e-4,
             open_prior_sigma: 0.05,
@@ -75,8 +75,6 @@ pub struct MuscleKeys {
     pub pressure: ScalarKey,
     /// Air volume (with dead volume), m³.
     pub volume: ScalarKey,
-    /// Net mass flow into the muscle, kg/s.
-    pub flow: ScalarKey,
     /// Flow the open valve would pass, kg/s.
     pub open_flow: ScalarKey,
     /// Contraction, m.
@@ -142,7 +140,6 @@ pub fn assemble(
     phases: &[Phase],
     init: &[KnotInit],
     windows: &[(f64, f64)],
-    standing_height: f64,
     s: &PlanSettings,
 ) -> Result<TrajectoryGraph, PlanError> {
     let model = &robot.model;
@@ -179,6 +176,19 @@ pub fn assemble(
         };
         valves.push(keys);
     }
+    // Tie-break for the freedom a height goal leaves between valve groups: their close times
+    // are pulled weakly together (σ = open_prior_sigma), so one close time sets the jump.
+    for pair in groups.windows(2) {
+        graph.add(
+            BetweenScalar::new(
+                (pair[0].1).1,
+                (pair[1].1).1,
+                0.0,
+                Noise::isotropic(1, s.open_prior_sigma).map_err(err)?,
+            )
+            .map_err(err)?,
+        );
+    }
 
     // Knot variables.
     let mut knots = Vec::with_capacity(init.len());
@@ -192,7 +202,6 @@ pub fn assemble(
                 mass: values.add_scalar(k.y[robot_layout_muscles(robot) + i]),
                 pressure: values.add_scalar(o.balance.pressure),
                 volume: values.add_scalar(o.balance.volume),
-                flow: values.add_scalar(o.mass_rate),
                 open_flow: values.add_scalar(
                     tube_mass_flow(
                         &act.actuators[i].tube,
@@ -297,18 +306,6 @@ pub fn assemble(
             graph.add(
                 TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?,
             );
-            graph.add(
-                ValveFlow::new(
-                    m.flow,
-                    m.open_flow,
-                    k.time,
-                    valves[i].0,
-                    valves[i].1,
-                    s.valve_time_constant,
-                    noise(1)?,
-                )
-                .map_err(err)?,
-            );
             graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
             graph.add(
                 MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?)
@@ -336,21 +333,29 @@ pub fn assemble(
         let dt = durations[p];
         // Knot times are bookkeeping, not physics: held exactly, or the valve sigmoids could
         // be satisfied by sliding the clock instead of changing the valve times.
-        graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-9).map_err(err)?).map_err(err)?);
+        graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
         add_knot_collocation(&mut graph, model, [&a.rigid, &b.rigid], dt, 1.0 / steps as f64, c).map_err(err)?;
-        let mut flows = Vec::with_capacity(na);
+        let mut masses = Vec::with_capacity(na);
         for i in 0..na {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
             // Air masses in mg, so σ means the same as for the other residuals.
             graph.add(
-                Trapezoid::new([ma.mass, mb.mass], [ma.flow, mb.flow], dt, steps, noise(1)?)
-                    .and_then(|t| t.with_scale(1e-6))
-                    .map_err(err)?,
+                ValveStepMass::new(
+                    [ma.mass, mb.mass],
+                    [ma.open_flow, mb.open_flow],
+                    [a.time, b.time],
+                    valves[i].0,
+                    valves[i].1,
+                    s.valve_time_constant,
+                    noise(1)?,
+                )
+                .and_then(|t| t.with_scale(1e-6))
+                .map_err(err)?,
             );
-            flows.push([ma.flow, mb.flow]);
+            masses.push([ma.mass, mb.mass]);
         }
         graph.add(
-            TankCollocation::new([a.tank_mass, b.tank_mass], dt, &flows, steps, noise(1)?)
+            AirConservation::new([a.tank_mass, b.tank_mass], &masses, noise(1)?)
                 .and_then(|t| t.with_scale(1e-6))
                 .map_err(err)?,
         );
@@ -359,7 +364,7 @@ pub fn assemble(
     // Start: the initial state as simulated (pose, rest, air masses, t = 0).
     let k0 = &knots[0];
     let s0 = &init[0];
-    graph.add(PriorScalar::new(k0.time, 0.0, Noise::isotropic(1, 1e-9).map_err(err)?).map_err(err)?);
+    graph.add(PriorScalar::new(k0.time, 0.0, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
     if model.is_floating() {
         graph.add(PriorPose::new(k0.rigid.pose[0], s0.rigid.pose[0], Noise::constraint(6)).map_err(err)?);
         graph.add(PriorVector::new(k0.rigid.twist[0], [0.0; 6], Noise::constraint(6)).map_err(err)?);
@@ -373,31 +378,13 @@ pub fn assemble(
             PriorScalar::new(
                 k0.muscles[i].mass,
                 s0.y[robot_layout_muscles(robot) + i],
-                Noise::isotropic(1, 1e-12).map_err(err)?,
+                Noise::isotropic(1, 1e-10).map_err(err)?,
             )
             .map_err(err)?,
         );
     }
-    graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-12).map_err(err)?).map_err(err)?);
+    graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-10).map_err(err)?).map_err(err)?);
 
-    // Goal: the apex at the target height.
-    let last = knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
-    graph.add(
-        TorsoHeight::new(
-            last.rigid.pose[0],
-            standing_height + s.target_height,
-            Noise::isotropic(1, s.goal_sigma).map_err(err)?,
-        )
-        .map_err(err)?,
-    );
-    graph.add(
-        VerticalVelocity::new(
-            last.rigid.pose[0],
-            last.rigid.twist[0],
-            Noise::isotropic(1, s.goal_sigma).map_err(err)?,
-        )
-        .map_err(err)?,
-    );
     Ok(TrajectoryGraph {
         graph,
         values,
@@ -406,6 +393,48 @@ pub fn assemble(
         valves,
         phases: phases.to_vec(),
     })
+}
+
+impl TrajectoryGraph {
+    /// The apex condition on the last knot: zero vertical torso velocity (σ in m/s). This ends
+    /// the flight phase, so it fixes the flight duration.
+    pub fn add_apex(&mut self, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
+        self.graph.add(
+            VerticalVelocity::new(
+                last.rigid.pose[0],
+                last.rigid.twist[0],
+                Noise::isotropic(1, sigma).map_err(err)?,
+            )
+            .map_err(err)?,
+        );
+        Ok(())
+    }
+
+    /// The height goal (thesis §5.2): the last knot's torso at `height` (m above the ground
+    /// frame's origin, i.e. standing height + jump height), σ in m.
+    pub fn add_height_goal(&mut self, height: f64, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
+        self.graph
+            .add(TorsoHeight::new(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
+        Ok(())
+    }
+
+    /// Hold every valve time at `windows` (per actuator, (open, close) s) by tight priors, so
+    /// a solve only restores the dynamics.
+    pub fn hold_valves(&mut self, windows: &[(f64, f64)], sigma: f64) -> Result<(), PlanError> {
+        let mut held: Vec<ScalarKey> = Vec::new();
+        for (&(o, c), &(wo, wc)) in self.valves.iter().zip(windows) {
+            for (k, w) in [(o, wo), (c, wc)] {
+                if !held.contains(&k) {
+                    held.push(k);
+                    self.graph
+                        .add(PriorScalar::new(k, w, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Whether knot `n` is the last of its phase (the next knot belongs to a later phase).

@@ -5,8 +5,7 @@
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{KnotInit, Phase, initial_knots};
-use crate::plan::graph::factors::PriorScalar;
-use crate::plan::graph::{Damping, LmParams, Noise, SolveReport, optimize};
+use crate::plan::graph::{Damping, LmParams, LmSolver, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
 
@@ -54,6 +53,7 @@ pub fn planner_lm(max_iterations: usize) -> LmParams {
     LmParams {
         max_iterations,
         step_tol: 1e-14,
+        initial_lambda: 1e-12,
         damping: Damping::Marquardt {
             min_diagonal: 1e-6,
             max_diagonal: 1e40,
@@ -62,13 +62,88 @@ pub fn planner_lm(max_iterations: usize) -> LmParams {
     }
 }
 
-/// Plan a jump of `settings.target_height` (thesis §5.2). The graph is first solved without
-/// goals, which makes the simulated initial jump consistent with the discretized dynamics;
-/// the apex goal is then moved from that height to the target in 1 cm stages, each solve
-/// starting from the last (continuation). Finally, if the hard-valve simulation of the plan
-/// misses the target by more than 5 mm, the goal is shifted by the miss and solved once more
-/// (the sigmoid valves and the trapezoidal discretization bias the planned height by about
-/// 1 cm).
+/// Most outer (Gauss–Newton step + projection) iterations of one plan.
+const MAX_OUTER: usize = 16;
+/// Largest change of any valve time in one outer iteration, s (a trust region on the controls).
+const MAX_VALVE_STEP: f64 = 0.02;
+/// A projection has converged when its total whitened error is below this (every constraint
+/// within about one σ).
+const CONVERGED_ERROR: f64 = 1.0;
+/// The planned apex must be this close to the graph's goal before the plan is simulated, m.
+const GOAL_TOLERANCE: f64 = 5e-4;
+/// A plan is accepted when its hard-valve simulation is this close to the target, m.
+const ACCEPT_MISS: f64 = 3e-3;
+/// σ of the priors that hold the valve times during a projection, s.
+const HOLD_SIGMA: f64 = 1e-6;
+/// σ of the apex condition (zero vertical torso velocity), m/s: the apex height is second order
+/// in it (0.01 m/s is 5 µm of height), and a tight σ makes the flight duration stiff.
+const APEX_SIGMA: f64 = 1e-2;
+/// Relative (Marquardt) damping of the Gauss–Newton steps on the controls: as little as keeps
+/// the factorization positive definite (1e-10 already shortens the steps 30×, because the
+/// controls act through thousands of stiffly constrained states).
+const STEP_DAMPING: f64 = 1e-16;
+
+/// A simulated jump cut into phases and knots: what a graph is filled from.
+#[derive(Clone)]
+struct Seed {
+    phases: Vec<Phase>,
+    knots: Vec<KnotInit>,
+    sim: JumpResult,
+}
+
+fn seed(job: &PreparedJump, windows: &[(f64, f64)], steps: usize) -> Result<Seed, PlanError> {
+    let (phases, knots, sim) = initial_knots(&job_with_windows(job, windows)?, steps)?;
+    Ok(Seed { phases, knots, sim })
+}
+
+/// The planning graph: the trajectory graph with the apex condition and the height goal.
+fn planning_graph(
+    job: &PreparedJump,
+    sd: &Seed,
+    windows: &[(f64, f64)],
+    settings: &PlanSettings,
+    apex_z: f64,
+) -> Result<TrajectoryGraph, PlanError> {
+    let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
+    tg.add_apex(APEX_SIGMA)?;
+    tg.add_height_goal(apex_z, settings.goal_sigma)?;
+    Ok(tg)
+}
+
+/// Restore the discretized dynamics at `values` with the valve times held at `windows`.
+fn project(
+    job: &PreparedJump,
+    sd: &Seed,
+    windows: &[(f64, f64)],
+    values: &mut Values,
+    settings: &PlanSettings,
+    lm: &LmParams,
+) -> Result<SolveReport, PlanError> {
+    let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
+    tg.hold_valves(windows, HOLD_SIGMA)?;
+    tg.add_apex(APEX_SIGMA)?;
+    optimize(&tg.graph, values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))
+}
+
+/// Plan a jump of `settings.target_height` (thesis §5.2) by a feasible-path Gauss–Newton
+/// method on the trajectory graph.
+///
+/// 1. As in the thesis, the jump is simulated with the scenario's valve times and every
+///    variable of the graph is filled from that trajectory; a first solve with the valve
+///    times held makes it satisfy the discretized dynamics exactly.
+/// 2. Each outer iteration takes the Gauss–Newton step of the whole graph — dynamics, apex
+///    and height goal, bounds and tie-breaks — which moves the valve times and every state
+///    along the linearized dynamics toward the goal (limited to 20 ms on any valve time), then
+///    *projects*: the valve times are held and the graph solved again, so every iterate is a
+///    trajectory that obeys the dynamics rather than a compromise between dynamics and goal.
+///    A projection that fails re-seeds the graph by simulating the current valve times.
+/// 3. When the planned apex meets the goal, the valve times are simulated with hard valves.
+///    Trapezoidal collocation on 10–20 ms steps biases the planned height (about 1 cm at 12
+///    steps per phase, falling as 1/n²), so while the simulation misses by more than 3 mm the
+///    graph's goal is shifted by the miss and the iteration continues.
+///
+/// `lm` is used for the projections. The plan returned is the one whose simulation came
+/// closest to the target; the caller decides whether that is close enough.
 pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan, PlanError> {
     if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
         return Err(PlanError::Build(format!(
@@ -76,93 +151,181 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
             settings.target_height
         )));
     }
-    let Consistent {
-        graph: mut tg,
-        report: first,
-        standing,
-        initial,
-        phases,
-        knots,
-    } = solve_consistent(job, settings, None, lm.clone())?;
-    let size = (tg.values.len(), tg.graph.len());
-    let windows_of = |tg: &TrajectoryGraph| -> Result<Vec<(f64, f64)>, PlanError> {
-        let get = |k| tg.values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
-        tg.valves
-            .iter()
-            .map(|&(o, c)| Ok((get(o)?.max(0.0), get(c)?)))
-            .collect()
-    };
-    let initial_windows = windows_of(&tg)?;
-    let mut time = first.time;
-    let mut iterations = first.iterations;
+    let started = std::time::Instant::now();
+    let mut windows = scenario_windows(job, settings)?;
+    let mut sd = seed(job, &windows, settings.steps_per_phase)?;
+    let initial = sd.sim.clone();
+    let standing = initial.max_root_height - initial.jump_height;
+    let mut goal = settings.target_height;
+    let mut tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
+    let mut values = tg.values.clone();
+    let mut proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
+    let mut iterations = proj.iterations;
     let mut solves = 1;
-    let mut report = first;
-    let h0 = apex_height(&tg, standing)?;
-    let stages = (((settings.target_height - h0).abs() / 0.01).ceil() as usize).clamp(1, 6);
-    let goal = |tg: &mut TrajectoryGraph, height: f64| -> Result<SolveReport, PlanError> {
-        let s = PlanSettings {
-            target_height: height,
-            ..settings.clone()
-        };
-        let mut next = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &s)?;
-        next.values = tg.values.clone();
-        let r = optimize(&next.graph, &mut next.values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))?;
-        *tg = next;
-        Ok(r)
+    let mut best: Option<(f64, Candidate)> = None;
+    let mut last_verified: Option<(f64, f64)> = None;
+    for _ in 0..MAX_OUTER {
+        let converged = proj.final_error <= CONVERGED_ERROR;
+        let height = apex_of(&tg, &values, standing)?;
+        if converged && (height - goal).abs() <= GOAL_TOLERANCE {
+            let verification = simulate_windows(job, &windows)?;
+            let miss = verification.jump_height - settings.target_height;
+            let verification_height = verification.jump_height;
+            let candidate = Candidate {
+                windows: windows.clone(),
+                values: values.clone(),
+                seed: sd.clone(),
+                goal,
+                report: proj.clone(),
+                verification,
+            };
+            if best.as_ref().is_none_or(|(m, _)| miss.abs() < m.abs()) {
+                best = Some((miss, candidate));
+            }
+            if miss.abs() <= ACCEPT_MISS {
+                break;
+            }
+            // Next goal: a secant on (goal → simulated height) through the last two verified
+            // plans, slope kept within [0.5, 2]; the first correction assumes slope 1.
+            let slope = last_verified.map_or(1.0, |(g, h): (f64, f64)| {
+                let dh = verification_height - h;
+                if (goal - g).abs() > 1e-6 {
+                    (dh / (goal - g)).clamp(0.5, 2.0)
+                } else {
+                    1.0
+                }
+            });
+            last_verified = Some((goal, verification_height));
+            goal -= miss / slope;
+            tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
+        }
+        // The Gauss–Newton step of the whole graph, limited on the controls.
+        let mut solver = LmSolver::new(&tg.graph, &values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))?;
+        solver
+            .gauss_newton_step(&tg.graph, &values, STEP_DAMPING)
+            .map_err(|e| PlanError::Solve(e.to_string()))?;
+        solves += 1;
+        let largest = tg
+            .valves
+            .iter()
+            .flat_map(|&(o, c)| [solver.step_of(o), solver.step_of(c)])
+            .flatten()
+            .fold(0.0, |m: f64, d| m.max(d.abs()));
+        let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
+        solver.apply_step(&mut values, scale);
+        let next = clamp_windows(&tg, &values, settings.horizon)?;
+        write_windows(&tg, &mut values, &next)?;
+        let moved = next
+            .iter()
+            .zip(&windows)
+            .fold(0.0, |m: f64, (a, b)| m.max((a.0 - b.0).abs()).max((a.1 - b.1).abs()));
+        windows = next;
+        if moved < 1e-6 && converged {
+            // The bounds stop the controls (the target is out of reach): keep what we have.
+            break;
+        }
+        proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
+        iterations += proj.iterations;
+        solves += 1;
+        if proj.final_error > CONVERGED_ERROR {
+            // Too far from the seed for the linearization: re-seed from a simulation.
+            sd = seed(job, &windows, settings.steps_per_phase)?;
+            tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
+            values = tg.values.clone();
+            proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
+            iterations += proj.iterations;
+            solves += 1;
+        }
+    }
+    let (_, c) = match best {
+        Some(b) => b,
+        None => {
+            // The goal was never met (out of reach or not converged): report where we are.
+            let verification = simulate_windows(job, &windows)?;
+            (
+                verification.jump_height - settings.target_height,
+                Candidate {
+                    windows: windows.clone(),
+                    values: values.clone(),
+                    seed: sd.clone(),
+                    goal,
+                    report: proj.clone(),
+                    verification,
+                },
+            )
+        }
     };
-    for k in 1..=stages {
-        report = goal(&mut tg, h0 + (settings.target_height - h0) * k as f64 / stages as f64)?;
-        time += report.time;
-        iterations += report.iterations;
-        solves += 1;
-    }
-    let mut windows = windows_of(&tg)?;
-    let mut verification = simulate_windows(job, &windows)?;
-    let miss = verification.jump_height - apex_height(&tg, standing)?;
-    if (verification.jump_height - settings.target_height).abs() > 5e-3 && miss.abs() < 0.05 {
-        report = goal(&mut tg, settings.target_height - miss)?;
-        time += report.time;
-        iterations += report.iterations;
-        solves += 1;
-        windows = windows_of(&tg)?;
-        verification = simulate_windows(job, &windows)?;
-    }
-    report.time = time;
+    let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + c.goal)?;
+    graph.values = c.values;
+    let mut report = c.report;
     report.iterations = iterations;
-    let mut phase_out = Vec::with_capacity(tg.phases.len());
-    for (p, &d) in tg.phases.iter().zip(&tg.durations) {
-        phase_out.push((
+    report.time = started.elapsed();
+    let mut phases = Vec::with_capacity(graph.phases.len());
+    for (p, &d) in graph.phases.iter().zip(&graph.durations) {
+        phases.push((
             p.held.clone(),
-            tg.values.scalar(d).map_err(|e| PlanError::Solve(e.to_string()))?,
+            graph.values.scalar(d).map_err(|e| PlanError::Solve(e.to_string()))?,
         ));
     }
     Ok(JumpPlan {
-        planned_height: apex_height(&tg, standing)?,
-        simulated_height: verification.jump_height,
-        windows,
-        phases: phase_out,
+        planned_height: apex_height(&graph, standing)?,
+        simulated_height: c.verification.jump_height,
+        windows: c.windows,
+        phases,
         target_height: settings.target_height,
         report,
-        size,
+        size: (graph.values.len(), graph.graph.len()),
         solves,
-        verification,
+        verification: c.verification,
         initial,
-        graph: tg,
+        graph,
     })
 }
 
-/// The trajectory graph of `job` solved for consistency only (thesis §5.2's initialization
-/// made exact): no goals, the valve close times held at `closes` (per actuator) when given,
-/// the openings kept near 0 s by their tie-break prior, so the discretized dynamics are
-/// satisfied.
-pub fn solve_consistent(
-    job: &PreparedJump,
-    settings: &PlanSettings,
-    closes: Option<&[f64]>,
-    lm: LmParams,
-) -> Result<Consistent, PlanError> {
-    let initial_windows: Vec<(f64, f64)> = job
-        .robot
+/// A verified iterate of the planner.
+struct Candidate {
+    windows: Vec<(f64, f64)>,
+    values: Values,
+    seed: Seed,
+    goal: f64,
+    report: SolveReport,
+    verification: JumpResult,
+}
+
+/// The valve windows held in `values`, clamped to 0 ≤ t_o ≤ t_c − 2 ms, t_c ≤ `horizon`.
+fn clamp_windows(tg: &TrajectoryGraph, values: &Values, horizon: f64) -> Result<Vec<(f64, f64)>, PlanError> {
+    let get = |k| values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
+    tg.valves
+        .iter()
+        .map(|&(o, c)| {
+            let close = get(c)?.clamp(2e-3, horizon);
+            Ok((get(o)?.clamp(0.0, close - 2e-3), close))
+        })
+        .collect()
+}
+
+/// Write `windows` into the valve-time variables.
+fn write_windows(tg: &TrajectoryGraph, values: &mut Values, windows: &[(f64, f64)]) -> Result<(), PlanError> {
+    for (&(o, c), &(wo, wc)) in tg.valves.iter().zip(windows) {
+        values.set_scalar(o, wo).map_err(|e| PlanError::Solve(e.to_string()))?;
+        values.set_scalar(c, wc).map_err(|e| PlanError::Solve(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The apex height of `values` in `tg`'s layout, m above standing.
+fn apex_of(tg: &TrajectoryGraph, values: &Values, standing: f64) -> Result<f64, PlanError> {
+    let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
+    let torso = values
+        .pose(last.rigid.pose[0])
+        .map_err(|e| PlanError::Solve(e.to_string()))?;
+    Ok(torso.trans.z - standing)
+}
+
+/// The valve windows of the scenario (per actuator, (open, close) s, closes capped at the
+/// horizon): the thesis' default valve times the first solve starts from.
+fn scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<Vec<(f64, f64)>, PlanError> {
+    job.robot
         .actuation
         .actuators
         .iter()
@@ -173,28 +336,34 @@ pub fn solve_consistent(
                     PlanError::Initialization(format!("joint {}: the initial schedule never inflates", a.joint))
                 })
         })
-        .collect::<Result<_, _>>()?;
-    let (phases, knots, initial) = initial_knots(job, settings.steps_per_phase)?;
-    let standing = initial.max_root_height - initial.jump_height;
-    let quiet = PlanSettings {
-        goal_sigma: 1e6,
-        ..settings.clone()
+        .collect()
+}
+
+/// The trajectory graph solved for consistency only (thesis §5.2's initialization made
+/// exact): the jump is simulated with valves open over `windows` (the scenario's when `None`),
+/// the graph filled from it and solved with those valve times held and the last knot at the
+/// apex, without a height goal, so the discretized dynamics are satisfied.
+pub fn solve_consistent(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    windows: Option<&[(f64, f64)]>,
+    lm: LmParams,
+) -> Result<Consistent, PlanError> {
+    let windows = match windows {
+        Some(w) => w.to_vec(),
+        None => scenario_windows(job, settings)?,
     };
-    let mut tg = assemble(&job.robot, &phases, &knots, &initial_windows, standing, &quiet)?;
-    if let Some(w) = closes {
-        for (&(_, c), &wc) in tg.valves.iter().zip(w) {
-            tg.graph
-                .add(PriorScalar::new(c, wc, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
-        }
-    }
-    let report = optimize(&tg.graph, &mut tg.values, lm).map_err(|e| PlanError::Solve(e.to_string()))?;
+    let sd = seed(job, &windows, settings.steps_per_phase)?;
+    let standing = sd.sim.max_root_height - sd.sim.jump_height;
+    let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, &windows, settings)?;
+    let report = project(job, &sd, &windows, &mut tg.values, settings, &lm)?;
     Ok(Consistent {
         graph: tg,
         report,
         standing,
-        initial,
-        phases,
-        knots,
+        initial: sd.sim,
+        phases: sd.phases,
+        knots: sd.knots,
     })
 }
 
@@ -214,10 +383,6 @@ pub struct Consistent {
     pub knots: Vec<KnotInit>,
 }
 
-fn err<E: std::fmt::Display>(e: E) -> PlanError {
-    PlanError::Build(e.to_string())
-}
-
 /// The planned apex: the last knot's torso height above standing, m.
 pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
     let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
@@ -228,13 +393,19 @@ pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError
     Ok(torso.trans.z - standing)
 }
 
-/// Simulate `job` with each actuator's valve open over `windows[i]` (hard valves).
-pub fn simulate_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<JumpResult, PlanError> {
+/// `job` with each actuator's valve open over `windows[i]` (hard valves).
+pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
     let mut j = job.clone();
     for (a, &(o, c)) in j.robot.actuation.actuators.iter_mut().zip(windows) {
         a.valve = ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4))
             .map_err(|e| PlanError::Solve(format!("joint {}: planned valve window: {e}", a.joint)))?;
     }
+    Ok(j)
+}
+
+/// Simulate `job` with each actuator's valve open over `windows[i]` (hard valves).
+pub fn simulate_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<JumpResult, PlanError> {
+    let j = job_with_windows(job, windows)?;
     let mut sw = SimWorkspace::new(&j.robot);
     simulate(&j, &mut sw, true).map_err(|e| PlanError::Solve(format!("verification simulation: {e}")))
 }
@@ -277,7 +448,7 @@ mod tests {
             steps_per_phase: steps,
             ..PlanSettings::default()
         };
-        let (phases, knots, initial) = initial_knots(&job, steps).unwrap();
+        let (phases, knots, _) = initial_knots(&job, steps).unwrap();
         let windows: Vec<(f64, f64)> = job
             .robot
             .actuation
@@ -285,8 +456,7 @@ mod tests {
             .iter()
             .map(|a| inflate_window(&a.valve).unwrap())
             .collect();
-        let standing = initial.max_root_height - initial.jump_height;
-        let mut tg = assemble(&job.robot, &phases, &knots, &windows, standing, &settings).unwrap();
+        let mut tg = assemble(&job.robot, &phases, &knots, &windows, &settings).unwrap();
         let r = optimize(
             &tg.graph,
             &mut tg.values,
@@ -349,7 +519,7 @@ mod tests {
                 report,
                 standing,
                 ..
-            } = solve_consistent(&job, &settings, Some(&[close; 4]), lm()).unwrap();
+            } = solve_consistent(&job, &settings, Some(&w), lm()).unwrap();
             assert!(report.converged() && report.final_error < 1e-3, "{report}");
             let planned = apex_height(&tg, standing).unwrap();
             let simulated = simulate_windows(&job, &w).unwrap().jump_height;
@@ -367,22 +537,73 @@ mod tests {
     fn a_lower_jump_is_planned_by_closing_the_valves_earlier_and_simulates_near_its_target() {
         let job = default_job();
         let settings = PlanSettings {
-            target_height: 0.13,
-            steps_per_phase: 20,
+            target_height: 0.12,
             ..PlanSettings::default()
         };
-        let plan = plan_jump(&job, &settings, planner_lm(150)).unwrap();
-        // The default schedule (0–150 ms) jumps 0.153 m; 0.13 m needs less air.
-        assert!(plan.windows.iter().all(|w| w.1 < 0.148), "{:?}", plan.windows);
+        let plan = plan_jump(&job, &settings, lm()).unwrap();
+        // The default schedule (0–150 ms) jumps 0.153 m; 0.12 m needs less air.
+        assert!(plan.windows.iter().all(|w| w.1 < 0.14), "{:?}", plan.windows);
         assert!(
-            (plan.simulated_height - 0.13).abs() < 0.02,
+            (plan.simulated_height - 0.12).abs() <= ACCEPT_MISS,
             "simulated {}",
             plan.simulated_height
         );
+        // The tie-breaks: openings stay at 0 s, the groups close together.
+        assert!(plan.windows.iter().all(|w| w.0 < 3e-3), "{:?}", plan.windows);
+        let closes: Vec<f64> = plan.windows.iter().map(|w| w.1).collect();
+        let spread = closes.iter().fold(0.0, |m: f64, c| m.max((c - closes[0]).abs()));
+        assert!(spread < 5e-3, "{closes:?}");
+        // The planned trajectory obeys the discretized dynamics and meets its (bias-shifted)
+        // goal: 12 steps per phase plan about 1 cm low.
+        assert!(plan.report.final_error < CONVERGED_ERROR, "{}", plan.report);
+        let bias = plan.simulated_height - plan.planned_height;
         assert!(
-            (plan.planned_height - 0.13).abs() < 0.01,
-            "planned {}",
-            plan.planned_height
+            bias > 0.0 && bias < 0.02,
+            "planned {} simulated {}",
+            plan.planned_height,
+            plan.simulated_height
         );
+    }
+
+    #[test]
+    fn an_unreachable_target_returns_the_best_plan_with_the_valves_open_to_the_horizon() {
+        let job = default_job();
+        let settings = PlanSettings {
+            target_height: 0.3,
+            ..PlanSettings::default()
+        };
+        let plan = plan_jump(&job, &settings, lm()).unwrap();
+        let open = simulate_windows(&job, &[(0.0, settings.horizon); 4])
+            .unwrap()
+            .jump_height;
+        // No panic and no false success: the best plan found is reported, at least as high as
+        // the valves held open to the horizon and far below the target.
+        assert!(plan.simulated_height < 0.25, "{}", plan.simulated_height);
+        assert!(
+            plan.simulated_height > open - 0.01,
+            "best {} open to the horizon {open}",
+            plan.simulated_height
+        );
+    }
+
+    #[test]
+    fn the_planning_bias_falls_as_the_square_of_the_step() {
+        // Planned against simulated height at the same valve times, from consistency solves.
+        let job = default_job();
+        let w = vec![(0.0, 0.12); 4];
+        let simulated = simulate_windows(&job, &w).unwrap().jump_height;
+        let bias = |steps| {
+            let settings = PlanSettings {
+                steps_per_phase: steps,
+                ..PlanSettings::default()
+            };
+            let c = solve_consistent(&job, &settings, Some(&w), lm()).unwrap();
+            assert!(c.report.final_error < CONVERGED_ERROR, "{}", c.report);
+            simulated - apex_height(&c.graph, c.standing).unwrap()
+        };
+        let (coarse, fine) = (bias(10), bias(20));
+        assert!(coarse > 0.0 && fine > 0.0, "{coarse} {fine}");
+        // Second order: halving the step divides the bias by about 4 (at least 3).
+        assert!(coarse / fine > 3.0, "bias {coarse} at 10 steps, {fine} at 20");
     }
 }

@@ -1,0 +1,252 @@
+//! Step-integrated valve window (thesis Eqs. 5.13 and 5.16 combined): the air a muscle
+//! receives over one collocation step is the sigmoid window integrated exactly over the step
+//! times the step's mean open-valve flow,
+//!
+//! ```text
+//! m_{k+1} − m_k = W_k · ½(ṁ_open,k + ṁ_open,k+1),   W_k = ∫_{t_k}^{t_{k+1}} w(t) dt,
+//! w(t) = S((t − t_o)/c) + S((−t − t_o)/c) − S((t − t_c)/c) − S((−t − t_c)/c).
+//! ```
+//!
+//! Why: Eq. 5.13 sampled at the knots (then integrated by Eq. 5.16's trapezoid) only resolves
+//! a valve switch when the sigmoid is wider than a step, and a wide sigmoid is a different
+//! valve from the hard one the robot has (with c = 10 ms the simulated jump differs by up to
+//! 1.5 cm). Integrated exactly, `W_k` is smooth in t_o, t_c and the knot times for any c, so
+//! c can be 1 ms on 10–20 ms steps. Since `∫S(x/c)dx = c·ln(1 + eˣᐟᶜ)` (softplus), `W_k` is
+//! closed-form.
+//!
+//! The mirrored terms `S((−t − τ)/c)` (method of images about t = 0) make the window integral
+//! over t ≥ 0 equal the hard valve's for every t_o ≥ 0: a valve opening at 0 s is fully open
+//! from the first instant, as the simulator's is, where a plain sigmoid would pass half the
+//! flow at t = 0.
+
+use super::require_positive;
+use crate::plan::graph::factors::check_noise;
+use crate::plan::graph::scalar::c;
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};
+
+/// `softplus(x) = ln(1 + eˣ)`, without overflow for large |x|.
+#[inline]
+pub fn softplus<T: AdScalar>(x: T) -> T {
+    if x.re() > 0.0 {
+        x + (-x).exp().ln_1p()
+    } else {
+        x.exp().ln_1p()
+    }
+}
+
+/// `∫_{t0}^{t1} [S((t − τ)/c) + S((−t − τ)/c)] dt`: the integral of a mirrored sigmoid step at τ, s.
+#[inline]
+fn step_integral<T: AdScalar>(t0: T, t1: T, tau: T, time_constant: f64) -> T {
+    let k = time_constant;
+    let forward = softplus((t1 - tau) / k) - softplus((t0 - tau) / k);
+    let mirror = softplus((-t0 - tau) / k) - softplus((-t1 - tau) / k);
+    (forward + mirror) * k
+}
+
+/// The valve window integrated over `[t0, t1]` (s): `W = ∫ w(t) dt` for a valve open over
+/// `[t_o, t_c]` with sigmoid time constant `time_constant`. As c → 0 it is the length of
+/// `[t0, t1] ∩ [t_o, t_c]`.
+pub fn window_integral<T: AdScalar>(t0: T, t1: T, t_open: T, t_close: T, time_constant: f64) -> T {
+    step_integral(t0, t1, t_open, time_constant) - step_integral(t0, t1, t_close, time_constant)
+}
+
+/// Muscle air mass over one step with the valve window integrated exactly: keys
+/// `(m_k, m_{k+1}, ṁ_open,k, ṁ_open,k+1, t_k, t_{k+1}, t_o, t_c)` — air masses (kg), open-valve
+/// flows (kg/s, [`super::TubeFlow`]), knot times and valve times (s).
+///
+/// `r = (m_{k+1} − m_k − W·½(ṁ_open,k + ṁ_open,k+1)) / scale`.
+#[derive(Debug, Clone)]
+pub struct ValveStepMass {
+    keys: [Key; 8],
+    mass: [ScalarKey; 2],
+    open_flow: [ScalarKey; 2],
+    time: [ScalarKey; 2],
+    t_open: ScalarKey,
+    t_close: ScalarKey,
+    time_constant: f64,
+    scale: f64,
+    noise: Noise,
+}
+
+impl ValveStepMass {
+    /// One step of muscle `mass` with open-valve flows `open_flow` at knot times `time` and
+    /// the valve times; sigmoid time constant `time_constant` (s, > 0); 1-D noise.
+    pub fn new(
+        mass: [ScalarKey; 2],
+        open_flow: [ScalarKey; 2],
+        time: [ScalarKey; 2],
+        t_open: ScalarKey,
+        t_close: ScalarKey,
+        time_constant: f64,
+        noise: Noise,
+    ) -> Result<Self, GraphError> {
+        check_noise("valve_step_mass", &noise, 1)?;
+        require_positive("valve_step_mass", "sigmoid time constant", time_constant)?;
+        Ok(Self {
+            keys: [
+                mass[0].into(),
+                mass[1].into(),
+                open_flow[0].into(),
+                open_flow[1].into(),
+                time[0].into(),
+                time[1].into(),
+                t_open.into(),
+                t_close.into(),
+            ],
+            mass,
+            open_flow,
+            time,
+            t_open,
+            t_close,
+            time_constant,
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residual by `scale` (kg, finite, > 0; e.g. 1e-6 for mg).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("valve_step_mass", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(ValveStepMass, "valve_step_mass", 1);
+
+impl Factor for ValveStepMass {
+    const TANGENT_DIM: usize = 8;
+    /// `(m_{k+1} − m_k − W·½(ṁ_open,k + ṁ_open,k+1)) / scale`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let (m0, m1) = (x.scalar(self.mass[0])?, x.scalar(self.mass[1])?);
+        let (f0, f1) = (x.scalar(self.open_flow[0])?, x.scalar(self.open_flow[1])?);
+        let w = window_integral(
+            x.scalar(self.time[0])?,
+            x.scalar(self.time[1])?,
+            x.scalar(self.t_open)?,
+            x.scalar(self.t_close)?,
+            self.time_constant,
+        );
+        r[0] = (m1 - m0 - w * (f0 + f1) * c::<T>(0.5)) / self.scale;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::factors::sigmoid;
+    use crate::plan::factors::test_util::Lcg;
+    use crate::plan::graph::{Linearize, Values, assert_jacobians_match_fd};
+
+    /// The mirrored window at t by its definition.
+    fn window(t: f64, to: f64, tc: f64, k: f64) -> f64 {
+        sigmoid((t - to) / k) + sigmoid((-t - to) / k) - sigmoid((t - tc) / k) - sigmoid((-t - tc) / k)
+    }
+
+    #[test]
+    fn softplus_is_stable_and_is_the_sigmoid_integral() {
+        assert_eq!(softplus(-800.0), 0.0);
+        assert_eq!(softplus(800.0), 800.0);
+        assert!((softplus(0.0) - 2f64.ln()).abs() < 1e-15);
+        // d/dx softplus = S(x), by central differences.
+        for x in [-30.0f64, -3.0, -0.2, 0.0, 0.7, 4.0, 25.0] {
+            let h = 1e-6;
+            let d = (softplus(x + h) - softplus(x - h)) / (2.0 * h);
+            assert!((d - sigmoid(x)).abs() < 1e-8, "x {x}: {d} vs {}", sigmoid(x));
+        }
+    }
+
+    #[test]
+    fn window_integral_matches_quadrature_of_the_window() {
+        let mut rng = Lcg::new(11);
+        for _ in 0..200 {
+            let k = rng.range(5e-4, 0.02);
+            let to = rng.range(0.0, 0.05);
+            let tc = to + rng.range(0.0, 0.2);
+            let t0 = rng.range(0.0, 0.3);
+            let t1 = t0 + rng.range(1e-3, 0.03);
+            // Composite Simpson with 4,000 panels.
+            let n = 4000;
+            let h = (t1 - t0) / n as f64;
+            let mut s = window(t0, to, tc, k) + window(t1, to, tc, k);
+            for i in 1..n {
+                s += window(t0 + i as f64 * h, to, tc, k) * if i % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            let quad = s * h / 3.0;
+            let w = window_integral(t0, t1, to, tc, k);
+            assert!((w - quad).abs() < 1e-9 * (t1 - t0), "{w} vs {quad}");
+        }
+    }
+
+    #[test]
+    fn sharp_window_is_the_overlap_with_the_open_interval_and_open_from_zero_is_exact() {
+        let k = 1e-5;
+        let overlap = |t0: f64, t1: f64, to: f64, tc: f64| (t1.min(tc) - t0.max(to)).max(0.0);
+        for (t0, t1, to, tc) in [
+            (0.0, 0.02, 0.0, 0.1),
+            (0.09, 0.11, 0.0, 0.1),
+            (0.0, 0.02, 0.01, 0.1),
+            (0.2, 0.22, 0.0, 0.1),
+            (0.03, 0.05, 0.035, 0.04),
+        ] {
+            let w = window_integral(t0, t1, to, tc, k);
+            assert!(
+                (w - overlap(t0, t1, to, tc)).abs() < 1e-6 * k.max(1e-3) + 2.0 * k,
+                "{w}"
+            );
+        }
+        // Opening at 0 s: the mirrored window is exactly 1 from t = 0 for any c.
+        for k in [1e-3f64, 1e-2] {
+            let w: f64 = window_integral(0.0, 0.02, 0.0, 10.0, k);
+            assert!((w - 0.02).abs() < 1e-15, "{w}");
+        }
+    }
+
+    #[test]
+    fn zero_on_an_exact_step_and_jacobians_match() {
+        let mut rng = Lcg::new(12);
+        for _ in 0..60 {
+            let k = rng.range(1e-3, 0.01);
+            let (to, tc) = (rng.range(0.0, 0.03), rng.range(0.05, 0.15));
+            let t0 = rng.range(0.0, 0.2);
+            let t1 = t0 + rng.range(5e-3, 0.02);
+            let (f0, f1) = (rng.range(0.0, 3e-3), rng.range(0.0, 3e-3));
+            let m0 = rng.range(1e-4, 1e-3);
+            let m1 = m0 + window_integral(t0, t1, to, tc, k) * 0.5 * (f0 + f1);
+            let mut v = Values::new();
+            let keys = [m0, m1, f0, f1, t0, t1, to, tc].map(|x| v.add_scalar(x));
+            let f = ValveStepMass::new(
+                [keys[0], keys[1]],
+                [keys[2], keys[3]],
+                [keys[4], keys[5]],
+                keys[6],
+                keys[7],
+                k,
+                Noise::constraint(1),
+            )
+            .unwrap()
+            .with_scale(1e-6)
+            .unwrap();
+            let mut r = [0.0];
+            f.evaluate(&v, &mut r).unwrap();
+            assert!(r[0].abs() < 1e-3, "{}", r[0]);
+            assert_jacobians_match_fd(&f, &v, 1e-5);
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let mut v = Values::new();
+        let k = [0.0; 8].map(|x| v.add_scalar(x));
+        let make = |c: f64, n: usize| {
+            ValveStepMass::new([k[0], k[1]], [k[2], k[3]], [k[4], k[5]], k[6], k[7], c, Noise::unit(n))
+        };
+        assert!(matches!(make(0.0, 1), Err(GraphError::InvalidParameter { .. })));
+        assert!(matches!(make(1e-3, 2), Err(GraphError::DimensionMismatch { .. })));
+        assert!(matches!(
+            make(1e-3, 1).unwrap().with_scale(f64::NAN),
+            Err(GraphError::InvalidParameter { .. })
+        ));
+    }
+}
