@@ -205,7 +205,26 @@ fn demo_writes_its_results() {
     }
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["lifted_off"], true, "the demo jump must lift off");
-    assert!(summary["jump_height_m"].as_f64().unwrap() > 0.0);
+    // The full pipeline: a plan for the largest round target within reach (0.3 m is not),
+    // whose hard-valve simulation is the jump written out.
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan/plan.json")).unwrap()).unwrap();
+    let target = plan["target_height_m"].as_f64().unwrap();
+    let simulated = plan["simulated_height_m"].as_f64().unwrap();
+    assert!(
+        target < 0.3 && (target * 100.0 - (target * 100.0).round()).abs() < 1e-9,
+        "target {target}"
+    );
+    assert!((simulated - target).abs() < 0.02, "simulated {simulated} for {target}");
+    let jumped = summary["jump_height_m"].as_f64().unwrap();
+    assert!(
+        (jumped - simulated).abs() < 1e-9,
+        "demo jump {jumped} vs plan {simulated}"
+    );
+    for f in ["schedule.toml", "planned_trajectory.csv", "pressures.svg"] {
+        assert!(dir.join("plan").join(f).exists(), "demo should write plan/{f}");
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("0.3 m jump is out of reach"), "{text}");
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".tmp"))
@@ -687,6 +706,30 @@ fn calibration_pipeline_runs_end_to_end_and_bad_data_fails_cleanly() {
         &["calib", "fit-force", &d("bench/mesh_volume.csv")],
         &["missing column \"pressure_<unit>\""],
     );
+}
+
+#[test]
+fn a_planned_schedule_simulates_to_its_target() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-plan-ok-{}", std::process::id()));
+    let out = pamkit(&["plan", "--height", "11 cm", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert!((plan["target_height_m"].as_f64().unwrap() - 0.11).abs() < 1e-12);
+    assert!((plan["simulated_height_m"].as_f64().unwrap() - 0.11).abs() < 0.005);
+    // schedule.toml is accepted by `simulate --schedule` and jumps as the plan says.
+    let sim_dir = dir.join("sim");
+    let sim = pamkit(&[
+        "simulate",
+        "--schedule",
+        dir.join("schedule.toml").to_str().unwrap(),
+        "--out",
+        sim_dir.to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(sim_dir.join("summary.json")).unwrap()).unwrap();
+    let jumped = summary["jump_height_m"].as_f64().unwrap();
+    assert!((jumped - 0.11).abs() < 0.005, "simulate --schedule jumps {jumped}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -1,17 +1,22 @@
 //! `pamkit demo`: the main job on the built-in jumping robot, no arguments needed.
 //!
-//! Simulates the default jump (60° crouch, valves open 0–150 ms from a 65 psi tank) and
-//! writes its trajectory, summary, plots and animation, plus the robot's description and
-//! the static torques that hold the start crouch.
+//! The full pipeline of thesis ch. 5: plan the valve times for a 0.3 m jump — or, since the
+//! built-in robot cannot jump that high, the largest round target it can — by factor-graph
+//! trajectory optimization, simulate the plan with hard valves, and write the plan, the
+//! simulated trajectory, summary, plots and animation, plus the robot's description and the
+//! static torques that hold the start crouch.
 
 use super::dynamics::inverse_state;
 use super::model::describe;
+use super::plan::{HEIGHT_TOLERANCE, summary, write_plan};
 use super::simulate::{SimulateArgs, build_job, run_and_write};
 use crate::output::write_json;
 use crate::robot_args::{build_state, load_robot};
-use anyhow::Result;
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use pamkit::multibody::Workspace;
+use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::solve::{job_with_windows, plan_jump, planner_lm, simulate_windows};
 use std::path::PathBuf;
 
 /// `pamkit demo`.
@@ -39,12 +44,49 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         out: args.out.clone(),
     })?;
     println!(
-        "pamkit demo — the built-in jumping robot ({} links, {:.3} kg) jumps from a 60° crouch,\nevery valve open from 0 to 150 ms, tank at {:.0} kPa gauge\n",
+        "pamkit demo — the built-in jumping robot ({} links, {:.3} kg), 60° crouch, tank at {:.0} kPa gauge",
         model.n_links(),
         model.total_mass(),
         (job.robot.actuation.source_pressure - job.robot.actuation.gas.atmosphere) * 1e-3
     );
-    let text = run_and_write(&job, &args.out)?;
+    // The target: 0.3 m if within reach, else the largest whole centimetre within 90 % of the
+    // jump with every valve held open to the planning horizon.
+    let defaults = PlanSettings::default();
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+    let open = simulate_windows(&job, &vec![(0.0, defaults.horizon); joints.len()])
+        .context("simulating the valves held open")?
+        .jump_height;
+    let wanted = 0.3;
+    let target = if wanted <= 0.9 * open {
+        wanted
+    } else {
+        let t = (0.9 * open * 100.0).floor() / 100.0;
+        println!(
+            "a {wanted} m jump is out of reach (valves held open to {:.0} ms jump {open:.3} m): planning {t:.2} m instead",
+            defaults.horizon * 1e3
+        );
+        t
+    };
+    let settings = PlanSettings {
+        target_height: target,
+        ..defaults
+    };
+    let plan = plan_jump(&job, &settings, planner_lm(40)).context("planning")?;
+    let plan_dir = args.out.join("plan");
+    write_plan(&plan, &joints, &job, &plan_dir)?;
+    println!();
+    print!("{}", summary(&plan, &joints));
+    if (plan.simulated_height - target).abs() > HEIGHT_TOLERANCE {
+        bail!(
+            "the plan for {target:.3} m simulates to {:.3} m: the planner did not converge",
+            plan.simulated_height
+        );
+    }
+    println!(
+        "wrote the plan to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves:",
+        plan_dir.display()
+    );
+    let text = run_and_write(&job_with_windows(&job, &plan.windows)?, &args.out)?;
     write_json(&args.out.join("model.json"), &model_json)?;
     write_json(&args.out.join("crouch_hold.json"), &hold.json)?;
     print!("{text}");

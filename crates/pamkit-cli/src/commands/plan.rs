@@ -26,14 +26,15 @@ pub struct PlanArgs {
     pub height: String,
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
     pub scenario: Option<PathBuf>,
-    /// Collocation steps per contact phase.
-    #[arg(long, default_value_t = 20)]
+    /// Collocation steps per contact phase (the planned height's discretization bias falls as
+    /// 1/n²; the hard-valve simulation corrects it either way).
+    #[arg(long, default_value_t = 12)]
     pub knots_per_phase: usize,
     /// Plan each muscle's valve separately instead of one window per left/right pair.
     #[arg(long)]
     pub no_symmetry: bool,
-    /// Largest number of Levenberg–Marquardt iterations per solve.
-    #[arg(long, default_value_t = 150)]
+    /// Largest number of Levenberg–Marquardt iterations per projection solve.
+    #[arg(long, default_value_t = 40)]
     pub max_iterations: usize,
     /// Output folder.
     #[arg(long, default_value = "pamkit-out/plan")]
@@ -88,7 +89,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
-fn summary(plan: &JumpPlan, joints: &[String]) -> String {
+/// The plan's summary text (valve times, phases, solver statistics).
+pub fn summary(plan: &JumpPlan, joints: &[String]) -> String {
     let mut s = format!(
         "plan for a {:.3} m jump: planned {:.3} m, simulated {:.3} m (hard valves)\n",
         plan.target_height, plan.planned_height, plan.simulated_height
@@ -115,7 +117,8 @@ fn summary(plan: &JumpPlan, joints: &[String]) -> String {
     s
 }
 
-fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
+/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots into `out`.
+pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
     let r = &plan.report;
     write_json(
         &out.join("plan.json"),
