@@ -1,7 +1,11 @@
-//! The planner's acceptance grid: eight targets from 0.1 m up to 90 % of the default scenario's
-//! jump with its valves held open from 0 s to the horizon, each planned from the default initialization and verified by a
-//! hard-valve simulation. Prints a table (target, planned, simulated, miss, solves,
-//! iterations, time). `cargo run --release --example plan_grid [steps per phase]`.
+//! The planner's acceptance grid: eight targets from 0.1 m up to 90 % of a reference height —
+//! by default the default scenario's jump with every valve open from 0 s to the planning
+//! horizon — each planned from the default initialization and verified by a hard-valve
+//! simulation. It also prints the highest jump a pattern search with the simulator finds over
+//! the four symmetric valve times (with late openings the robot first sags into a deeper
+//! crouch, a counter-movement the default start pose does not have). Prints a table (target, planned, simulated, miss, solves,
+//! iterations, time).
+//! `cargo run --release --example plan_grid [steps per phase] [reference height m]`.
 
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
@@ -13,27 +17,59 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = Robot::jumping_robot()?;
     let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints))?;
-    // The highest jump: what the planner reaches when asked for far more than the robot can do.
+    // The highest jump of the default scenario: a pattern search with the simulator over the
+    // four symmetric valve times (hip and knee openings and closes), from every valve open
+    // 0 s to the horizon, steps of 32 ms halved down to 0.25 ms.
     let settings = PlanSettings::default();
     let t = std::time::Instant::now();
-    let best = plan_jump(
-        &job,
-        &PlanSettings {
-            target_height: 1.0,
-            steps_per_phase: steps,
-            ..settings.clone()
-        },
-        planner_lm(40),
-    )?;
-    let open = simulate_windows(&job, &vec![(0.0, settings.horizon); joints.len()])?.jump_height;
-    // The grid's reference: the scenario's valves held open from 0 s to the horizon.
-    let max = open;
+    let group = |i: usize| usize::from(joints[i].starts_with("knee"));
+    let windows_of = |x: &[f64; 4]| -> Vec<(f64, f64)> {
+        (0..joints.len())
+            .map(|i| (x[2 * group(i)], x[2 * group(i) + 1]))
+            .collect()
+    };
+    let height = |x: &[f64; 4]| -> f64 {
+        let ok = (0..2).all(|g| x[2 * g] >= 0.0 && x[2 * g] + 2e-3 <= x[2 * g + 1] && x[2 * g + 1] <= settings.horizon);
+        if !ok {
+            return f64::NEG_INFINITY;
+        }
+        simulate_windows(&job, &windows_of(x)).map_or(f64::NEG_INFINITY, |r| r.jump_height)
+    };
+    let mut x = [0.0, settings.horizon, 0.0, settings.horizon];
+    let open = height(&x);
+    let mut best = open;
+    let mut step = 0.032;
+    let mut sims = 1;
+    while step >= 2.5e-4 {
+        let mut improved = false;
+        for k in 0..4 {
+            for d in [step, -step] {
+                let mut y = x;
+                y[k] += d;
+                let h = height(&y);
+                sims += 1;
+                if h > best + 1e-7 {
+                    (x, best, improved) = (y, h, true);
+                }
+            }
+        }
+        if !improved {
+            step /= 2.0;
+        }
+    }
     println!(
-        "valves open to the horizon: {open:.4} m; best plan for 1 m: {max:.4} m with {:.1?} ms ({:.1} s)",
-        best.windows.iter().map(|w| (w.0 * 1e3, w.1 * 1e3)).collect::<Vec<_>>(),
+        "valves open 0 s to the horizon: {open:.4} m; highest found: {best:.4} m with {:.1?} ms ({sims} simulations, {:.1} s)",
+        windows_of(&x)
+            .iter()
+            .map(|w| (w.0 * 1e3, w.1 * 1e3))
+            .collect::<Vec<_>>(),
         t.elapsed().as_secs_f64()
     );
-    println!("grid reference (valves open 0 s to the horizon): {max:.4} m; {steps} steps per phase");
+    let max = match std::env::args().nth(2) {
+        Some(r) => r.parse()?,
+        None => open,
+    };
+    println!("grid: 0.1 m to 90 % of {max:.4} m; {steps} steps per phase");
     println!("target_m  planned_m  simulated_m  miss_cm  solves  iterations  time_s");
     let n = 8;
     let mut within = 0;

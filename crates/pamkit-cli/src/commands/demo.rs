@@ -8,7 +8,7 @@
 
 use super::dynamics::inverse_state;
 use super::model::describe;
-use super::plan::{HEIGHT_TOLERANCE, summary, write_plan};
+use super::plan::{HEIGHT_TOLERANCE, plan_with_bar, summary, write_plan};
 use super::simulate::{SimulateArgs, build_job, run_and_write};
 use crate::output::write_json;
 use crate::robot_args::{build_state, load_robot};
@@ -16,7 +16,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use pamkit::multibody::Workspace;
 use pamkit::plan::jump::assemble::PlanSettings;
-use pamkit::plan::jump::solve::{job_with_windows, plan_jump, planner_lm, simulate_windows};
+use pamkit::plan::jump::solve::{job_with_windows, planner_lm, simulate_windows};
 use std::path::PathBuf;
 
 /// `pamkit demo`.
@@ -71,7 +71,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         target_height: target,
         ..defaults
     };
-    let plan = plan_jump(&job, &settings, planner_lm(40)).context("planning")?;
+    let plan = plan_with_bar(&job, &settings, planner_lm(40))?;
     let plan_dir = args.out.join("plan");
     write_plan(&plan, &joints, &job, &plan_dir)?;
     println!();

@@ -6,9 +6,11 @@ use crate::output::{Csv, write_atomic, write_json};
 use crate::report::{LegendPos, LinePlot, LineStyle, Series};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::model::RobotWorkspace;
+use pamkit::plan::graph::LmParams;
 use pamkit::plan::jump::assemble::PlanSettings;
-use pamkit::plan::jump::solve::{JumpPlan, plan_jump, planner_lm};
+use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
 use pamkit::sim::observe;
 use pamkit::units::{self, Dimension, abs_to_gauge};
 use serde_json::json;
@@ -67,19 +69,30 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         symmetric: !a.no_symmetry,
         ..PlanSettings::default()
     };
-    let plan = plan_jump(&job, &settings, planner_lm(a.max_iterations)).context("planning")?;
+    let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
     let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
     write_plan(&plan, &joints, &job, &a.out)?;
     let text = summary(&plan, &joints);
     print!("{text}");
     let miss = (plan.simulated_height - height).abs();
     if miss > HEIGHT_TOLERANCE {
+        let windows = plan
+            .windows
+            .iter()
+            .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
+            .collect::<Vec<_>>()
+            .join(", ");
+        if plan.dynamics_satisfied {
+            bail!(
+                "no plan reaches {height:.3} m: the closest the planner found simulates to {:.3} m (valves open {windows}); \
+                 the target is likely out of this robot's reach, try a lower --height",
+                plan.simulated_height
+            );
+        }
         bail!(
-            "no plan reaches {:.3} m: the best found simulates to {:.3} m (planned {:.3} m; solver {}). {}",
-            height,
-            plan.simulated_height,
-            plan.planned_height,
+            "no plan reaches {height:.3} m: the solver did not converge ({}); the best found simulates to {:.3} m. {}",
             plan.report.termination,
+            plan.simulated_height,
             plan.report.worst_kind().map_or(String::new(), |k| format!(
                 "Largest remaining violation: {} (|r/σ| = {:.3e}).",
                 k.kind, k.max_abs_whitened
@@ -87,6 +100,23 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Plan with a progress bar on stderr (hidden when stderr is not a terminal).
+pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan> {
+    let pb = ProgressBar::new(MAX_OUTER as u64);
+    pb.set_style(
+        ProgressStyle::with_template("planning {pos}/{len} iterations [{bar:30}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let target = settings.target_height;
+    let plan = plan_jump_with_progress(job, settings, lm, &mut |p| {
+        pb.set_position(p.iteration as u64);
+        pb.set_message(format!("simulated {:.3} m for {target:.3} m", p.simulated_height));
+    });
+    pb.finish_and_clear();
+    plan.context("planning")
 }
 
 /// The plan's summary text (valve times, phases, solver statistics).
@@ -129,7 +159,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
             "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
             "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
             "solver": {
-                "converged": r.converged(),
+                "converged": plan.dynamics_satisfied,
                 "solves": plan.solves,
                 "termination": r.termination.to_string(),
                 "iterations": r.iterations,

@@ -206,6 +206,23 @@ fn linear_least_squares_is_solved_in_one_gauss_newton_step() {
     let f_star = 0.5 * (0..8).map(|i| (r[i] / sigma[i]).powi(2)).sum::<f64>();
     assert!((report.final_error - f_star).abs() < 1e-10 * f_star.max(1.0));
 
+    // The bare Gauss–Newton step is the closed form too, and can be taken in part: half the
+    // step lands halfway (the problem is linear), and a step of 1 after it the rest.
+    let mut solver = LmSolver::new(&graph, &values, LmParams::default()).unwrap();
+    solver.gauss_newton_step(&graph, &values, 0.0).unwrap();
+    for (j, k) in keys.iter().enumerate() {
+        let h = solver.step_of(*k).unwrap();
+        assert!((values.scalar(*k).unwrap() + h - x_star[j]).abs() < 1e-10, "x{j}");
+    }
+    let mut half = values.clone();
+    solver.apply_step(&mut half, 0.5);
+    for (j, k) in keys.iter().enumerate() {
+        let mid = 0.5 * (values.scalar(*k).unwrap() + x_star[j]);
+        assert!((half.scalar(*k).unwrap() - mid).abs() < 1e-10, "x{j}");
+    }
+    let unused = half.add_scalar(7.0);
+    assert_eq!(solver.step_of(unused), None, "a variable no factor uses has no step");
+
     // With default damping it still reaches the closed form.
     let mut v2 = values.clone();
     let report = optimize(&graph, &mut v2, LmParams::default()).unwrap();

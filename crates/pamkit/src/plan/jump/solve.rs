@@ -37,8 +37,11 @@ pub struct JumpPlan {
     pub report: SolveReport,
     /// Graph size: variables and factors.
     pub size: (usize, usize),
-    /// Solves run (consistency, continuation stages, correction).
+    /// Linear and nonlinear solves run (Gauss–Newton steps and projections).
     pub solves: usize,
+    /// Whether the returned trajectory satisfies the discretized dynamics (its projection
+    /// converged); false means the solver failed, not that the target is out of reach.
+    pub dynamics_satisfied: bool,
     /// The verification run.
     pub verification: JumpResult,
     /// The initial (default-valve) run.
@@ -63,16 +66,21 @@ pub fn planner_lm(max_iterations: usize) -> LmParams {
 }
 
 /// Most outer (Gauss–Newton step + projection) iterations of one plan.
-const MAX_OUTER: usize = 16;
+pub const MAX_OUTER: usize = 16;
 /// Largest change of any valve time in one outer iteration, s (a trust region on the controls).
 const MAX_VALVE_STEP: f64 = 0.02;
 /// A projection has converged when its total whitened error is below this (every constraint
 /// within about one σ).
 const CONVERGED_ERROR: f64 = 1.0;
-/// The planned apex must be this close to the graph's goal before the plan is simulated, m.
+/// The graph's goal is moved only when the bias correction changes it by more than this, m.
 const GOAL_TOLERANCE: f64 = 5e-4;
 /// A plan is accepted when its hard-valve simulation is this close to the target, m.
 const ACCEPT_MISS: f64 = 3e-3;
+/// The plan stops when this many verified iterates in a row bring the simulation less than
+/// [`STALL_GAIN`] closer to the target (a target out of reach).
+const STALL_ITERATIONS: usize = 4;
+/// See [`STALL_ITERATIONS`], m.
+const STALL_GAIN: f64 = 1e-3;
 /// σ of the priors that hold the valve times during a projection, s.
 const HOLD_SIGMA: f64 = 1e-6;
 /// σ of the apex condition (zero vertical torso velocity), m/s: the apex height is second order
@@ -137,14 +145,33 @@ fn project(
 ///    *projects*: the valve times are held and the graph solved again, so every iterate is a
 ///    trajectory that obeys the dynamics rather than a compromise between dynamics and goal.
 ///    A projection that fails re-seeds the graph by simulating the current valve times.
-/// 3. When the planned apex meets the goal, the valve times are simulated with hard valves.
-///    Trapezoidal collocation on 10–20 ms steps biases the planned height (about 1 cm at 12
-///    steps per phase, falling as 1/n²), so while the simulation misses by more than 3 mm the
-///    graph's goal is shifted by the miss and the iteration continues.
+/// 3. Every iterate that obeys the dynamics is simulated with hard valves. Trapezoidal
+///    collocation on 10–20 ms steps biases the planned height (about 1 cm at 12 steps per
+///    phase, falling as 1/n²), so the graph's goal is the target minus the bias measured at
+///    the current valve times; the iteration stops when the simulation is within 3 mm.
 ///
 /// `lm` is used for the projections. The plan returned is the one whose simulation came
 /// closest to the target; the caller decides whether that is close enough.
 pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan, PlanError> {
+    plan_jump_with_progress(job, settings, lm, &mut |_| {})
+}
+
+/// One outer iteration of the planner, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanProgress {
+    /// Outer iteration (1-based; at most [`MAX_OUTER`]).
+    pub iteration: usize,
+    /// Hard-valve simulated jump of the current valve times, m (NaN before the first).
+    pub simulated_height: f64,
+}
+
+/// [`plan_jump`], calling `progress` after every outer iteration.
+pub fn plan_jump_with_progress(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    lm: LmParams,
+    progress: &mut dyn FnMut(PlanProgress),
+) -> Result<JumpPlan, PlanError> {
     if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
         return Err(PlanError::Build(format!(
             "target height {} m: expected a positive height",
@@ -163,14 +190,21 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
     let mut iterations = proj.iterations;
     let mut solves = 1;
     let mut best: Option<(f64, Candidate)> = None;
-    let mut last_verified: Option<(f64, f64)> = None;
-    for _ in 0..MAX_OUTER {
+    let mut stalled = 0;
+    for outer in 0..MAX_OUTER {
         let converged = proj.final_error <= CONVERGED_ERROR;
         let height = apex_of(&tg, &values, standing)?;
-        if converged && (height - goal).abs() <= GOAL_TOLERANCE {
+        if converged {
+            // Every converged iterate is a plan: simulate it with hard valves (about a
+            // millisecond) and aim the graph at the target corrected by its discretization
+            // bias there, `goal = target − (simulated − planned)`.
             let verification = simulate_windows(job, &windows)?;
+            progress(PlanProgress {
+                iteration: outer + 1,
+                simulated_height: verification.jump_height,
+            });
             let miss = verification.jump_height - settings.target_height;
-            let verification_height = verification.jump_height;
+            let next_goal = settings.target_height - (verification.jump_height - height);
             let candidate = Candidate {
                 windows: windows.clone(),
                 values: values.clone(),
@@ -179,25 +213,20 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
                 report: proj.clone(),
                 verification,
             };
+            match &best {
+                Some((m, _)) if miss.abs() > m.abs() - STALL_GAIN => stalled += 1,
+                _ => stalled = 0,
+            }
             if best.as_ref().is_none_or(|(m, _)| miss.abs() < m.abs()) {
                 best = Some((miss, candidate));
             }
-            if miss.abs() <= ACCEPT_MISS {
+            if miss.abs() <= ACCEPT_MISS || stalled >= STALL_ITERATIONS {
                 break;
             }
-            // Next goal: a secant on (goal → simulated height) through the last two verified
-            // plans, slope kept within [0.5, 2]; the first correction assumes slope 1.
-            let slope = last_verified.map_or(1.0, |(g, h): (f64, f64)| {
-                let dh = verification_height - h;
-                if (goal - g).abs() > 1e-6 {
-                    (dh / (goal - g)).clamp(0.5, 2.0)
-                } else {
-                    1.0
-                }
-            });
-            last_verified = Some((goal, verification_height));
-            goal -= miss / slope;
-            tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
+            if (next_goal - goal).abs() > GOAL_TOLERANCE {
+                goal = next_goal;
+                tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
+            }
         }
         // The Gauss–Newton step of the whole graph, limited on the controls.
         let mut solver = LmSolver::new(&tg.graph, &values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))?;
@@ -258,6 +287,7 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + c.goal)?;
     graph.values = c.values;
     let mut report = c.report;
+    let dynamics_satisfied = report.final_error <= CONVERGED_ERROR;
     report.iterations = iterations;
     report.time = started.elapsed();
     let mut phases = Vec::with_capacity(graph.phases.len());
@@ -276,6 +306,7 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
         report,
         size: (graph.values.len(), graph.graph.len()),
         solves,
+        dynamics_satisfied,
         verification: c.verification,
         initial,
         graph,
