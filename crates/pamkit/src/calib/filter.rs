@@ -95,7 +95,7 @@ impl FirLowPass {
 
     /// Window method (Oppenheim & Schafer, Discrete-Time Signal Processing), Hamming window.
     ///
-    /// Taps h[n] = w[n]·sin(2π f_c m/f_s)/(π m), m = n − order/2, normalised to sum 1 (unit
+    /// Taps h\[n\] = w\[n\]·sin(2π f_c m/f_s)/(π m), m = n − order/2, normalised to sum 1 (unit
     /// DC gain); the gain at the cut-off is about 0.5 (−6 dB). Exactly symmetric by construction.
     pub fn design(order: usize, cutoff_hz: f64, sample_hz: f64) -> Result<Self, FilterError> {
         if order < 2 || !order.is_multiple_of(2) || order > Self::MAX_ORDER {
@@ -179,7 +179,7 @@ impl FirLowPass {
 
     /// Filter a record offline: group delay compensated (output aligned with input, no lag).
     ///
-    /// Ends are padded by odd reflection about the end samples (x[−k] = 2x[0] − x[k], as
+    /// Ends are padded by odd reflection about the end samples (x\[−k\] = 2x\[0\] − x\[k\], as
     /// scipy's filtfilt `padtype="odd"`), so constants and lines pass exactly at every sample.
     /// A record shorter than order/2 + 1 samples is reflected as far as it reaches and the
     /// last reflected value repeated beyond; constants still pass exactly, lines only nearly.

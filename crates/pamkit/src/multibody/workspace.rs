@@ -19,7 +19,7 @@ pub struct Workspace {
     pub wrench: Vec<Wrench>,
     /// Composite spatial inertia of the subtree at each link, in its frame.
     pub composite: Vec<SpatialInertia>,
-    /// Generalised forces from [`super::rnea`], length nv.
+    /// Generalised forces from [`super::rnea()`], length nv.
     pub tau: DVector<f64>,
     /// Bias forces h(q, v) (Coriolis, centrifugal, gravity), length nv.
     pub bias: DVector<f64>,

@@ -39,15 +39,17 @@ pub struct PlanSettings {
     pub steps_per_phase: usize,
     /// One valve window per joint group (left = right), for vertical jumps.
     pub symmetric: bool,
-    /// Sigmoid time constant of the valves in the graph, s (thesis Eq. 5.13 c_o, c_c).
+    /// Sigmoid time constant of the valves in the graph, s (thesis Eq. 5.13 c_o, c_c; the window
+    /// is integrated over each step, so it may be far shorter than a step).
     pub valve_time_constant: f64,
     /// Latest valve close time, s.
     pub horizon: f64,
     /// σ of the physics constraints (in each factor's own units).
     pub constraint_sigma: f64,
-    /// σ of the weak prior pulling each valve opening toward 0 s (the tie-break), s.
+    /// σ of the weak tie-break priors, s: each valve opening toward 0 s, and the valve groups'
+    /// close times toward each other.
     pub open_prior_sigma: f64,
-    /// σ of the apex goals: torso height (m) and vertical velocity (m/s).
+    /// σ of the height goal, m (the planner's apex condition has its own, looser σ).
     pub goal_sigma: f64,
 }
 
@@ -134,7 +136,8 @@ fn err<E: std::fmt::Display>(e: E) -> PlanError {
 }
 
 /// Build the graph for `robot` from the initial phases and knots, valves starting at `windows`
-/// (per actuator, (open, close) s).
+/// (per actuator, (open, close) s), without the apex and goal factors
+/// ([`TrajectoryGraph::add_apex`], [`TrajectoryGraph::add_height_goal`]).
 pub fn assemble(
     robot: &Robot,
     phases: &[Phase],

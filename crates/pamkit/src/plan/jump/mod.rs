@@ -5,10 +5,15 @@
 //! its duration as a decision variable and its knots joined by trapezoidal collocation. Every
 //! knot carries the rigid-body sub-graph of Fig. 5.3 ([`crate::plan::factors::rigid`]) and,
 //! per muscle, the joint-torque sub-graph of Fig. 5.4 ([`crate::plan::factors`]), sharing the
-//! source-tank nodes. Priors fix the start state; goal factors ask for the torso at the
-//! standing height plus the target with zero vertical velocity (the apex, §5.2). Valve times
-//! are bounded (0 ≤ t_o < t_c ≤ horizon) and a weak prior pulls each opening toward 0 s, the
-//! tie-break for the freedom the goal leaves.
+//! source-tank nodes; the valve window of Eq. 5.13 is integrated over each step
+//! ([`crate::plan::factors::ValveStepMass`]). Priors fix the start state; the last knot is the
+//! apex (zero vertical torso velocity) and the goal puts the torso there at the standing
+//! height plus the target (§5.2). Valve times are bounded (0 ≤ t_o < t_c ≤ horizon); weak
+//! priors pull each opening toward 0 s and the valve groups' close times together, the
+//! tie-breaks for the freedom the goal leaves.
+//!
+//! [`solve::plan_jump`] solves it by a feasible-path Gauss–Newton method (the graph's own
+//! step, then a projection back onto the dynamics) and checks every iterate by simulation.
 
 pub mod assemble;
 pub mod goal;
