@@ -2,6 +2,8 @@
 //! trajectory graph by Levenberg–Marquardt, read off the valve times, and check them by
 //! simulating with hard valves.
 
+use std::rc::Rc;
+
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{KnotInit, Phase, initial_knots};
@@ -92,7 +94,6 @@ const APEX_SIGMA: f64 = 1e-2;
 const STEP_DAMPING: f64 = 1e-16;
 
 /// A simulated jump cut into phases and knots: what a graph is filled from.
-#[derive(Clone)]
 struct Seed {
     phases: Vec<Phase>,
     knots: Vec<KnotInit>,
@@ -180,7 +181,7 @@ pub fn plan_jump_with_progress(
     }
     let started = std::time::Instant::now();
     let mut windows = scenario_windows(job, settings)?;
-    let mut sd = seed(job, &windows, settings.steps_per_phase)?;
+    let mut sd = Rc::new(seed(job, &windows, settings.steps_per_phase)?);
     let initial = sd.sim.clone();
     let standing = initial.max_root_height - initial.jump_height;
     let mut goal = settings.target_height;
@@ -208,7 +209,7 @@ pub fn plan_jump_with_progress(
             let candidate = Candidate {
                 windows: windows.clone(),
                 values: values.clone(),
-                seed: sd.clone(),
+                seed: Rc::clone(&sd),
                 goal,
                 report: proj.clone(),
                 verification,
@@ -258,7 +259,7 @@ pub fn plan_jump_with_progress(
         solves += 1;
         if proj.final_error > CONVERGED_ERROR {
             // Too far from the seed for the linearization: re-seed from a simulation.
-            sd = seed(job, &windows, settings.steps_per_phase)?;
+            sd = Rc::new(seed(job, &windows, settings.steps_per_phase)?);
             tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
             values = tg.values.clone();
             proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
@@ -276,7 +277,7 @@ pub fn plan_jump_with_progress(
                 Candidate {
                     windows: windows.clone(),
                     values: values.clone(),
-                    seed: sd.clone(),
+                    seed: Rc::clone(&sd),
                     goal,
                     report: proj.clone(),
                     verification,
@@ -317,7 +318,7 @@ pub fn plan_jump_with_progress(
 struct Candidate {
     windows: Vec<(f64, f64)>,
     values: Values,
-    seed: Seed,
+    seed: Rc<Seed>,
     goal: f64,
     report: SolveReport,
     verification: JumpResult,
