@@ -80,9 +80,9 @@ const GOAL_TOLERANCE: f64 = 5e-4;
 const ACCEPT_MISS: f64 = 3e-3;
 /// The plan stops when this many verified iterates in a row bring the simulation less than
 /// [`STALL_GAIN`] closer to the target (a target out of reach).
-const STALL_ITERATIONS: usize = 4;
+const STALL_ITERATIONS: usize = 3;
 /// See [`STALL_ITERATIONS`], m.
-const STALL_GAIN: f64 = 1e-3;
+const STALL_GAIN: f64 = 2e-3;
 /// σ of the priors that hold the valve times during a projection, s.
 const HOLD_SIGMA: f64 = 1e-6;
 /// σ of the apex condition (zero vertical torso velocity), m/s: the apex height is second order
