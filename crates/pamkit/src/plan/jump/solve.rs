@@ -508,7 +508,7 @@ mod tests {
     fn the_graph_on_a_simulated_jump_is_consistent_and_collocation_error_shrinks_with_knots() {
         let coarse = initial_residuals(10);
         let fine = initial_residuals(20);
-        let get = |v: &[(&str, f64)], k: &str| v.iter().find(|x| x.0 == k).map_or(0.0, |x| x.1);
+        let get = |v: &[(&str, f64)], k: &str| v.iter().find(|x| x.0 == k).map(|x| x.1).expect(k);
         // Every algebraic physics factor holds on the simulator's own states (in its units).
         for kind in [
             "joint_pose",
@@ -525,12 +525,18 @@ mod tests {
             "tendon",
             "joint_torque",
             "foot_acceleration",
+            "air_conservation",
         ] {
             assert!(get(&fine, kind) < 1e-6, "{kind}: {}", get(&fine, kind));
         }
         // Trapezoidal collocation error shrinks as knots are added (halving the step at least
         // halves it; the hard valve switches of the simulated jump keep it from full order).
-        for kind in ["scalar_trapezoid", "vector_trapezoid", "pose_trapezoid"] {
+        for kind in [
+            "scalar_trapezoid",
+            "vector_trapezoid",
+            "pose_trapezoid",
+            "valve_step_mass",
+        ] {
             let (c, f) = (get(&coarse, kind), get(&fine, kind));
             assert!(f < c / 2.0, "{kind}: {c:e} at 10 steps, {f:e} at 20");
         }
