@@ -604,7 +604,7 @@ mod tests {
     }
 
     #[test]
-    fn an_unreachable_target_returns_the_best_plan_with_the_valves_open_to_the_horizon() {
+    fn an_unreachable_target_returns_its_closest_plan_and_no_false_success() {
         let job = default_job();
         let settings = PlanSettings {
             target_height: 0.3,
@@ -617,6 +617,7 @@ mod tests {
         // No panic and no false success: the best plan found is reported, at least as high as
         // the valves held open to the horizon and far below the target.
         assert!(plan.simulated_height < 0.25, "{}", plan.simulated_height);
+        assert!(plan.dynamics_satisfied, "the closest plan still obeys the dynamics");
         assert!(
             plan.simulated_height > open - 0.01,
             "best {} open to the horizon {open}",
