@@ -162,7 +162,7 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
 pub struct PlanProgress {
     /// Outer iteration (1-based; at most [`MAX_OUTER`]).
     pub iteration: usize,
-    /// Hard-valve simulated jump of the current valve times, m (NaN before the first).
+    /// Hard-valve simulated jump of the current valve times, m.
     pub simulated_height: f64,
 }
 
@@ -417,12 +417,7 @@ pub struct Consistent {
 
 /// The planned apex: the last knot's torso height above standing, m.
 pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
-    let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
-    let torso = tg
-        .values
-        .pose(last.rigid.pose[0])
-        .map_err(|e| PlanError::Solve(e.to_string()))?;
-    Ok(torso.trans.z - standing)
+    apex_of(tg, &tg.values, standing)
 }
 
 /// `job` with each actuator's valve open over `windows[i]` (hard valves).
