@@ -238,6 +238,8 @@ const UNITS: &[(&str, Dimension, f64, Offset)] = &[
     ("N/cm", D::Stiffness, 1e2, Offset::None),
     ("N/mm", D::Stiffness, 1e3, Offset::None),
     ("kN/m", D::Stiffness, 1e3, Offset::None),
+    ("kN/cm", D::Stiffness, 1e5, Offset::None),
+    ("kN/mm", D::Stiffness, 1e6, Offset::None),
     ("lbf/in", D::Stiffness, LBF / INCH, Offset::None),
     ("N·m/rad", D::TorsionalStiffness, 1.0, Offset::None),
     ("N·m/deg", D::TorsionalStiffness, 1.0 / DEG, Offset::None),
@@ -676,6 +678,8 @@ mod tests {
             ("500 N/m", D::Stiffness, 500.0),
             ("2 N/mm", D::Stiffness, 2000.0),
             ("3 kN/m", D::Stiffness, 3000.0),
+            ("80 kN/cm", D::Stiffness, 8e6),
+            ("1 kN/mm", D::Stiffness, 1e6),
             ("1 lbf/in", D::Stiffness, 175.126_835_246_476_4),
             // Torsional stiffness, with every product-separator spelling
             ("2 N·m/rad", D::TorsionalStiffness, 2.0),

@@ -56,7 +56,6 @@ pub fn actuation_update(
     for (i, a) in act.actuators.iter().enumerate() {
         let o = &mut out[i];
         let theta = a.transmission_angle(q[i]);
-        let theta_dot = a.stretch_sign * qd[i];
         let tr = a.transmission.state(theta);
         let bal = tendon_balance(
             &a.muscle,
@@ -81,7 +80,6 @@ pub fn actuation_update(
             o.warm_vent = f.reynolds;
             vent = opening.vent * f.mass_flow;
         }
-        let tau_t = a.loads.torque(bal.force, &tr, theta, theta_dot);
         *o = ActuatorOutput {
             balance: bal,
             transmission: tr,
@@ -89,7 +87,7 @@ pub fn actuation_update(
             flow_from_tank: fill,
             flow_to_vent: vent,
             mass_rate: fill - vent,
-            joint_torque: a.stretch_sign * tau_t,
+            joint_torque: a.loads.torque(bal.force, &tr, q[i], qd[i], a.stretch_sign),
             warm_fill: o.warm_fill,
             warm_vent: o.warm_vent,
         };

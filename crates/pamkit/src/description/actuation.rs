@@ -151,18 +151,11 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         let damping = r.quantity(&merged("damping"), &path, "damping", Dimension::Damping, Some(0.0))?;
         let (spring_k, spring_engage) = match get("spring") {
             None => (0.0, 0.0),
-            Some(Value::Table(s)) => {
-                let sp = format!("{path}.spring");
-                r.only(s, &sp, &["stiffness", "engage"])?;
-                (
-                    r.quantity(s, &sp, "stiffness", Dimension::TorsionalStiffness, None)?,
-                    r.quantity(s, &sp, "engage", Dimension::Angle, Some(0.0))?,
-                )
-            }
+            Some(Value::Table(s)) => r.spring(s, &format!("{path}.spring"))?,
             Some(_) => {
                 return Err(r.err(
                     &format!("{path}.spring"),
-                    "expected a table { stiffness = \"2.1 N·m/rad\", engage = \"0 deg\" }",
+                    "expected a table { stiffness = \"2.1 N·m/rad\", engage_angle = \"0 deg\" }",
                 ));
             }
         };
@@ -303,6 +296,22 @@ impl Reader<'_> {
             ));
         }
         Ok(v)
+    }
+
+    /// An antagonistic spring: stiffness (N·m/rad) and the absolute joint angle it engages at (rad).
+    fn spring(&self, t: &Table, path: &str) -> Result<(f64, f64), ActuationError> {
+        if t.contains_key("engage") {
+            return Err(self.err(
+                &Self::join(path, "engage"),
+                "was renamed engage_angle and now means the absolute joint angle at which the spring \
+                 engages, in the robot file's own convention (e.g. engage_angle = \"0 deg\" for the \
+                 straight pose), no longer an angle relative to the start pose",
+            ));
+        }
+        self.only(t, path, &["stiffness", "engage_angle"])?;
+        let k = self.quantity(t, path, "stiffness", Dimension::TorsionalStiffness, None)?;
+        let engage = self.quantity(t, path, "engage_angle", Dimension::Angle, None)?;
+        Ok((k, engage))
     }
 
     fn tube(&self, t: &Table, path: &str, base: Option<&Tube>) -> Result<Tube, ActuationError> {

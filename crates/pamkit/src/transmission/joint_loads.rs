@@ -2,8 +2,15 @@
 //! (thesis Eq. 5.18) and the jumping robot's antagonistic torsion spring (thesis ch. 5,
 //! Fig. 5.1: "an elastic element ... opposes leg swing").
 //!
-//! Signs follow the module convention of [`crate::transmission`]: the muscle pulls toward
-//! negative θ; the spring, once engaged, pushes back toward positive θ.
+//! The spring is a physical part on the joint: it engages at a fixed joint angle in the
+//! robot description's own convention (0 = the straight pose for the built-in robot) and
+//! acts only beyond that angle in the muscle's pulling direction, so it never fights the
+//! push from a crouch and only stops the leg over-extending (the public reference
+//! implementation's rule, `q_anta_limit = 0`; see `docs/fidelity.md`).
+//!
+//! Torques here are in the **joint's** convention. The muscle's pulling direction is given by
+//! its stretch sign `s` ([`crate::actuation::Actuator::stretch_sign`]): `s = +1` pulls toward
+//! negative joint angles, `s = −1` toward positive ones.
 
 use super::{TransmissionError, TransmissionState, require_finite, require_non_negative};
 
@@ -12,34 +19,35 @@ use super::{TransmissionError, TransmissionState, require_finite, require_non_ne
 pub struct JointLoads {
     /// Antagonistic spring stiffness k, N·m/rad (0: no spring).
     pub spring_stiffness: f64,
-    /// Angle (rad, from the attach pose) below which the spring acts: it opposes further motion
-    /// in the muscle's pulling direction (θ < `spring_engage`) and is slack otherwise.
-    pub spring_engage: f64,
+    /// Joint angle at which the spring engages, rad, in the robot description's convention
+    /// (independent of the start pose). Beyond it in the muscle's pulling direction the spring
+    /// pushes back with `k·(q_e − q)`; on the other side it is slack.
+    pub spring_engage_angle: f64,
     /// Viscous joint damping b, N·m·s/rad (thesis §5.2 estimates ≈ 0.03).
     pub damping: f64,
 }
 
-/// Partial derivatives of the joint torque.
+/// Partial derivatives of the joint torque (joint convention).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorquePartials {
-    /// ∂τ/∂F, m (= −a).
+    /// ∂τ/∂F, m (= −s·a).
     pub d_force: f64,
-    /// ∂τ/∂θ, N·m/rad.
-    pub d_theta: f64,
-    /// ∂τ/∂θ̇, N·m·s/rad (= −b).
-    pub d_theta_dot: f64,
+    /// ∂τ/∂q, N·m/rad (with F held fixed).
+    pub d_angle: f64,
+    /// ∂τ/∂q̇, N·m·s/rad (= −b).
+    pub d_rate: f64,
 }
 
 impl JointLoads {
     /// Validated loads: `spring_stiffness` (N·m/rad) and `damping` (N·m·s/rad) finite and ≥ 0,
-    /// `spring_engage` (rad) finite.
-    pub fn new(spring_stiffness: f64, spring_engage: f64, damping: f64) -> Result<Self, TransmissionError> {
+    /// `spring_engage_angle` (rad, joint convention) finite.
+    pub fn new(spring_stiffness: f64, spring_engage_angle: f64, damping: f64) -> Result<Self, TransmissionError> {
         require_non_negative("spring stiffness", spring_stiffness, "N·m/rad")?;
-        require_finite("spring engagement angle", spring_engage, "rad")?;
+        require_finite("spring engagement angle", spring_engage_angle, "rad")?;
         require_non_negative("joint damping", damping, "N·m·s/rad")?;
         Ok(Self {
             spring_stiffness,
-            spring_engage,
+            spring_engage_angle,
             damping,
         })
     }
@@ -49,33 +57,51 @@ impl JointLoads {
         Self::new(0.0, 0.0, damping)
     }
 
-    /// Antagonistic spring torque at θ, N·m: `k·(θ_e − θ)` for θ < θ_e, else 0 (continuous at θ_e).
-    pub fn spring_torque(&self, theta: f64) -> f64 {
-        if theta < self.spring_engage {
-            self.spring_stiffness * (self.spring_engage - theta)
+    /// Whether the spring is engaged at joint angle `q` (rad) for a muscle of stretch sign `s`:
+    /// `q` lies beyond the engagement angle in the muscle's pulling direction, `s·(q − q_e) < 0`.
+    #[inline]
+    pub fn spring_engaged(&self, q: f64, stretch_sign: f64) -> bool {
+        self.spring_stiffness > 0.0 && stretch_sign * (q - self.spring_engage_angle) < 0.0
+    }
+
+    /// Antagonistic spring torque at joint angle `q`, N·m (joint convention): `k·(q_e − q)` when
+    /// engaged ([`JointLoads::spring_engaged`]), else 0; continuous at `q_e`.
+    #[inline]
+    pub fn spring_torque(&self, q: f64, stretch_sign: f64) -> f64 {
+        if self.spring_engaged(q, stretch_sign) {
+            self.spring_stiffness * (self.spring_engage_angle - q)
         } else {
             0.0
         }
     }
 
-    /// Joint torque (N·m) from muscle tension `muscle_force` (N) through `state` at θ (rad) and θ̇
-    /// (rad/s): `τ = −a(θ)·F − b·θ̇ + τ_spring(θ)`. Thesis Eq. 5.18 in this module's signs.
-    pub fn torque(&self, muscle_force: f64, state: &TransmissionState, theta: f64, theta_dot: f64) -> f64 {
-        -state.moment_arm * muscle_force - self.damping * theta_dot + self.spring_torque(theta)
+    /// Joint torque (N·m, joint convention) from muscle tension `muscle_force` (N) through
+    /// `state` (the transmission at θ = s·(q − q_attach)), at joint angle `q` (rad) and rate `q̇`
+    /// (rad/s): `τ = −s·a(θ)·F − b·q̇ + τ_spring(q)`. Thesis Eq. 5.18 with the spring added.
+    #[inline]
+    pub fn torque(&self, muscle_force: f64, state: &TransmissionState, q: f64, q_dot: f64, stretch_sign: f64) -> f64 {
+        -stretch_sign * state.moment_arm * muscle_force - self.damping * q_dot + self.spring_torque(q, stretch_sign)
     }
 
-    /// ∂τ/∂F, ∂τ/∂θ (with F held fixed; uses `state.d_moment_arm`) and ∂τ/∂θ̇ of [`JointLoads::torque`].
-    /// At θ = θ_e exactly the slack side's slope is returned.
-    pub fn torque_partials(&self, muscle_force: f64, state: &TransmissionState, theta: f64) -> TorquePartials {
-        let spring_slope = if theta < self.spring_engage {
+    /// ∂τ/∂F, ∂τ/∂q (F held fixed; uses `state.d_moment_arm`) and ∂τ/∂q̇ of [`JointLoads::torque`].
+    /// At q = q_e exactly the slack side's slope is returned.
+    pub fn torque_partials(
+        &self,
+        muscle_force: f64,
+        state: &TransmissionState,
+        q: f64,
+        stretch_sign: f64,
+    ) -> TorquePartials {
+        let spring_slope = if self.spring_engaged(q, stretch_sign) {
             -self.spring_stiffness
         } else {
             0.0
         };
+        // dθ/dq = s, so d(−s·a(θ)·F)/dq = −s²·a′·F = −a′·F.
         TorquePartials {
-            d_force: -state.moment_arm,
-            d_theta: -state.d_moment_arm * muscle_force + spring_slope,
-            d_theta_dot: -self.damping,
+            d_force: -stretch_sign * state.moment_arm,
+            d_angle: -state.d_moment_arm * muscle_force + spring_slope,
+            d_rate: -self.damping,
         }
     }
 }
@@ -97,34 +123,51 @@ mod tests {
 
     #[test]
     fn torque_signs_follow_the_convention() {
-        let loads = JointLoads::new(2.0, -1.0, 0.03).unwrap();
+        let loads = JointLoads::new(2.0, 0.0, 0.03).unwrap();
         let pulley = Pulley::new(0.045).unwrap();
         let s = pulley.state(-0.5);
-        // muscle pulls toward −θ
-        assert!((loads.torque(100.0, &s, -0.5, 0.0) - (-4.5)).abs() < 1e-12);
+        // a knee extensor (s = +1) pulls toward −q, a hip extensor (s = −1) toward +q
+        assert!((loads.torque(100.0, &s, 1.0, 0.0, 1.0) - (-4.5)).abs() < 1e-12);
+        assert!((loads.torque(100.0, &s, -1.0, 0.0, -1.0) - 4.5).abs() < 1e-12);
         // damping opposes velocity
-        assert!((loads.torque(0.0, &s, -0.5, 2.0) - (-0.06)).abs() < 1e-15);
-        // spring slack above the engagement angle, pushing toward +θ below it
-        assert_eq!(loads.spring_torque(-0.5), 0.0);
-        assert!((loads.spring_torque(-1.5) - 1.0).abs() < 1e-15);
-        assert!((loads.torque(0.0, &pulley.state(-1.5), -1.5, 0.0) - 1.0).abs() < 1e-15);
+        assert!((loads.torque(0.0, &s, 1.0, 2.0, 1.0) - (-0.06)).abs() < 1e-15);
+        // knee (s = +1): slack in flexion (q > 0), pushes toward +q when hyperextended (q < 0)
+        assert_eq!(loads.spring_torque(2.09, 1.0), 0.0);
+        assert!((loads.spring_torque(-0.5, 1.0) - 1.0).abs() < 1e-15);
+        // hip (s = −1): slack in a crouch (q < 0), pushes toward −q past straight (q > 0)
+        assert_eq!(loads.spring_torque(-1.05, -1.0), 0.0);
+        assert!((loads.spring_torque(0.5, -1.0) - (-1.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn spring_depends_on_the_joint_angle_not_the_attach_pose() {
+        // The same joint angle gives the same spring torque whatever the transmission state
+        // (the attach pose only enters through θ, i.e. through the muscle).
+        let loads = JointLoads::new(2.1, 0.0, 0.0).unwrap();
+        let pulley = Pulley::new(0.04).unwrap();
+        for theta in [-2.0, -1.0, 0.0] {
+            let tau = loads.torque(0.0, &pulley.state(theta), -0.2, 0.0, 1.0);
+            assert!((tau - 2.1 * 0.2).abs() < 1e-15);
+        }
     }
 
     #[test]
     fn torque_is_continuous_at_spring_engagement() {
         let loads = JointLoads::new(5.0, -0.8, 0.03).unwrap();
         for tx in transmissions() {
-            let e = loads.spring_engage;
-            for eps in [1e-6, 1e-9, 1e-12] {
-                let below = loads.torque(50.0, &tx.state(e - eps), e - eps, 0.1);
-                let above = loads.torque(50.0, &tx.state(e + eps), e + eps, 0.1);
-                assert!(
-                    (below - above).abs() < 2e3 * eps,
-                    "{tx:?}: jump {} at ε {eps}",
-                    below - above
-                );
+            let e = loads.spring_engage_angle;
+            for s in [1.0, -1.0] {
+                for eps in [1e-6, 1e-9, 1e-12] {
+                    let below = loads.torque(50.0, &tx.state(e - eps), e - eps, 0.1, s);
+                    let above = loads.torque(50.0, &tx.state(e + eps), e + eps, 0.1, s);
+                    assert!(
+                        (below - above).abs() < 2e3 * eps,
+                        "{tx:?}: jump {} at ε {eps}",
+                        below - above
+                    );
+                }
+                assert_eq!(loads.spring_torque(e, s), 0.0);
             }
-            assert_eq!(loads.spring_torque(e), 0.0);
         }
     }
 
@@ -132,20 +175,24 @@ mod tests {
     fn torque_partials_match_finite_differences() {
         let loads = JointLoads::new(3.0, -0.7, 0.03).unwrap();
         let h = 1e-6;
+        let attach = -0.4;
         for tx in transmissions() {
-            for theta in [-1.3, -1.0, -0.4, -0.1, 0.2] {
-                for (force, theta_dot) in [(0.0, 0.0), (120.0, -3.0), (800.0, 5.0)] {
-                    let tau = |f: f64, t: f64, td: f64| loads.torque(f, &tx.state(t), t, td);
-                    let p = loads.torque_partials(force, &tx.state(theta), theta);
-                    let fd_f = central_difference(|f| tau(f, theta, theta_dot), force, h);
-                    let fd_t = central_difference(|t| tau(force, t, theta_dot), theta, h);
-                    let fd_td = central_difference(|td| tau(force, theta, td), theta_dot, h);
-                    assert!((p.d_force - fd_f).abs() < 1e-8, "{tx:?} θ {theta}: ∂τ/∂F");
-                    assert!(
-                        (p.d_theta - fd_t).abs() < 1e-5 * (1.0 + force),
-                        "{tx:?} θ {theta}: ∂τ/∂θ"
-                    );
-                    assert!((p.d_theta_dot - fd_td).abs() < 1e-8, "{tx:?} θ {theta}: ∂τ/∂θ̇");
+            for s in [1.0, -1.0] {
+                for q in [-1.3, -1.0, -0.4, -0.1, 0.2] {
+                    for (force, q_dot) in [(0.0, 0.0), (120.0, -3.0), (800.0, 5.0)] {
+                        let tau = |f: f64, qq: f64, qd: f64| loads.torque(f, &tx.state(s * (qq - attach)), qq, qd, s);
+                        let p = loads.torque_partials(force, &tx.state(s * (q - attach)), q, s);
+                        let fd_f = central_difference(|f| tau(f, q, q_dot), force, h);
+                        let fd_q = central_difference(|qq| tau(force, qq, q_dot), q, h);
+                        let fd_qd = central_difference(|qd| tau(force, q, qd), q_dot, h);
+                        assert!((p.d_force - fd_f).abs() < 1e-8, "{tx:?} q {q}: ∂τ/∂F");
+                        assert!(
+                            (p.d_angle - fd_q).abs() < 1e-5 * (1.0 + force),
+                            "{tx:?} q {q} s {s}: ∂τ/∂q {} vs {fd_q}",
+                            p.d_angle
+                        );
+                        assert!((p.d_rate - fd_qd).abs() < 1e-8, "{tx:?} q {q}: ∂τ/∂q̇");
+                    }
                 }
             }
         }
@@ -175,6 +222,7 @@ mod tests {
             })
         ));
         let loads = JointLoads::damping_only(0.03).unwrap();
-        assert_eq!(loads.spring_torque(-10.0), 0.0);
+        assert_eq!(loads.spring_torque(-10.0, 1.0), 0.0);
+        assert_eq!(loads.spring_torque(10.0, -1.0), 0.0);
     }
 }

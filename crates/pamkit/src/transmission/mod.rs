@@ -61,8 +61,9 @@ pub struct TransmissionState {
 /// assert!(later.displacement < 0.0); // the muscle path has shortened
 /// assert!((pulley.state(-0.5).displacement + 0.0225).abs() < 1e-12);
 /// // 200 N of muscle tension, the joint turning at −1 rad/s, with the thesis' 0.03 N·m·s/rad joint damping:
+/// // On a knee extensor (stretch sign +1: it pulls toward negative joint angles) at q = 1.5 rad:
 /// let loads = JointLoads::damping_only(0.03)?;
-/// let tau = loads.torque(200.0, &later, -0.5, -1.0);
+/// let tau = loads.torque(200.0, &later, 1.5, -1.0, 1.0);
 /// assert!((tau - (-later.moment_arm * 200.0 + 0.03)).abs() < 1e-12);
 /// # Ok::<(), pamkit::transmission::TransmissionError>(())
 /// ```

@@ -13,9 +13,10 @@ use crate::transmission::{JointLoads, Transmission};
 /// Joint-torque factor (thesis Eq. 5.18, Fig. 5.4): keys `(τ, F, q, q̇)` — joint torque (N·m,
 /// joint convention), muscle force (N), joint angle (rad) and rate (rad/s).
 ///
-/// With θ = s·(q − q_attach), θ̇ = s·q̇:
-/// `r = τ − s·(−a(θ)·F − b·θ̇ + k_s·max(θ_e − θ, 0))`, in N·m. For a pulley a = r, so with
-/// s = −1 and no spring this is Eq. 5.18, `τ = F·r − b·q̇`.
+/// With θ = s·(q − q_attach): `r = τ − (−s·a(θ)·F − b·q̇ + τ_spring(q))`, in N·m, where the
+/// spring torque `k_s·(q_e − q)` acts only while `s·(q − q_e) < 0` (joint angle past the
+/// engagement angle in the muscle's pulling direction). For a pulley a = r, so with s = −1 and
+/// no spring this is Eq. 5.18, `τ = F·r − b·q̇`.
 #[derive(Debug, Clone)]
 pub struct JointTorque {
     keys: [Key; 4],
@@ -57,7 +58,7 @@ impl JointTorque {
                 });
             }
         }
-        super::require_finite("joint_torque", "spring engagement angle", l.spring_engage)?;
+        super::require_finite("joint_torque", "spring engagement angle", l.spring_engage_angle)?;
         Ok(Self {
             keys: [torque.into(), force.into(), angle.into(), rate.into()],
             torque,
@@ -77,19 +78,19 @@ factor_base!(JointTorque, "joint_torque", 1);
 
 impl Factor for JointTorque {
     const TANGENT_DIM: usize = 4;
-    /// `τ − s·(−a(θ)·F − b·θ̇ + τ_spring(θ))`.
+    /// `τ − (−s·a(θ)·F − b·q̇ + τ_spring(q))`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let s = self.stretch_sign;
-        let theta = (x.scalar(self.angle)? - self.attach_angle) * s;
-        let theta_dot = x.scalar(self.rate)? * s;
+        let q = x.scalar(self.angle)?;
+        let theta = (q - self.attach_angle) * s;
         let arm = kinematics(&self.transmission, theta).arm;
-        let spring = if theta.re() < self.loads.spring_engage {
-            (lift::<T>(self.loads.spring_engage) - theta) * self.loads.spring_stiffness
+        let spring = if self.loads.spring_engaged(q.re(), s) {
+            (lift::<T>(self.loads.spring_engage_angle) - q) * self.loads.spring_stiffness
         } else {
             lift(0.0)
         };
-        let tau = -arm * x.scalar(self.force)? - theta_dot * self.loads.damping + spring;
-        r[0] = x.scalar(self.torque)? - tau * s;
+        let tau = -arm * x.scalar(self.force)? * s - x.scalar(self.rate)? * self.loads.damping + spring;
+        r[0] = x.scalar(self.torque)? - tau;
         Ok(())
     }
 }
@@ -108,7 +109,7 @@ mod tests {
             for a in &mut act.actuators {
                 a.transmission = tr.clone();
                 a.attach_angle = rng.range(-0.5, 0.5);
-                a.loads.spring_engage = rng.range(-0.6, 0.1);
+                a.loads.spring_engage_angle = rng.range(-0.6, 0.1);
             }
             for _ in 0..25 {
                 let s = sim_point(&act, &mut rng);
@@ -124,8 +125,7 @@ mod tests {
                         "{tr:?} actuator {i}: r = {}",
                         r[0]
                     );
-                    let theta = s.act.actuators[i].transmission_angle(s.q[i]);
-                    if (theta - s.act.actuators[i].loads.spring_engage).abs() > 1e-6 {
+                    if (s.q[i] - s.act.actuators[i].loads.spring_engage_angle).abs() > 1e-6 {
                         assert_jacobians_with_step(&f, &v, 1e-7, 1e-6);
                     }
                 }
