@@ -32,12 +32,24 @@ fn bench(c: &mut Criterion) {
                 Switching::Hard,
                 black_box(&y),
                 &[0, 1],
+                &[],
                 &mut dy,
             )
         })
     });
     c.bench_function("robot_derivative_flight", |b| {
-        b.iter(|| robot_derivative(&job.robot, &mut rw, 0.05, Switching::Hard, black_box(&y), &[], &mut dy))
+        b.iter(|| {
+            robot_derivative(
+                &job.robot,
+                &mut rw,
+                0.05,
+                Switching::Hard,
+                black_box(&y),
+                &[],
+                &[],
+                &mut dy,
+            )
+        })
     });
 }
 

@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let job = prepare(&robot, &scenario)?;
         let mut sw = SimWorkspace::new(&job.robot);
         let r = simulate(&job, &mut sw, false)?;
-        let liftoff = r.events.iter().find(|e| !e.touchdown).map_or(f64::NAN, |e| e.time);
+        let liftoff = r.liftoff_time().unwrap_or(f64::NAN);
         println!(
             "{source:>8}: liftoff {:.1} ms, apex {:.1} ms, jump height {:.3} m ({} steps)",
             liftoff * 1e3,

@@ -135,6 +135,69 @@ pub fn semidefinite_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], rel_tol
     rank
 }
 
+/// Solve `K x = b` for a general square K (leading n × n block, overwritten) by Gaussian
+/// elimination with complete pivoting, stopping when the largest remaining pivot is below
+/// `rel_tol` × the largest entry: the unknowns of the dropped columns are set to 0. This gives
+/// an exact solution of a consistent rank-deficient system (redundant contact rows whose
+/// Schur complement is not symmetric, as with sliding contacts). Returns the numerical rank;
+/// `b` is overwritten with x. Allocation-free, at most 64 unknowns.
+pub fn pivoted_solve(k: &mut DMatrix<f64>, n: usize, b: &mut [f64], rel_tol: f64) -> usize {
+    assert!(n <= 64, "pivoted_solve supports at most 64 unknowns");
+    let mut col = [0usize; 64];
+    for (j, c) in col.iter_mut().enumerate().take(n) {
+        *c = j;
+    }
+    let scale = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| k[(i, j)].abs())
+        .fold(0.0_f64, f64::max);
+    let tol = rel_tol * scale;
+    let mut rank = 0;
+    while rank < n {
+        let (mut pi, mut pj, mut best) = (rank, rank, -1.0);
+        for j in rank..n {
+            for i in rank..n {
+                let a = k[(i, j)].abs();
+                if a > best {
+                    (pi, pj, best) = (i, j, a);
+                }
+            }
+        }
+        if best.is_nan() || best <= tol {
+            break;
+        }
+        k.swap_rows(rank, pi);
+        b.swap(rank, pi);
+        k.swap_columns(rank, pj);
+        col.swap(rank, pj);
+        let d = k[(rank, rank)];
+        for i in rank + 1..n {
+            let f = k[(i, rank)] / d;
+            if f == 0.0 {
+                continue;
+            }
+            for j in rank + 1..n {
+                k[(i, j)] -= f * k[(rank, j)];
+            }
+            k[(i, rank)] = 0.0;
+            b[i] -= f * b[rank];
+        }
+        rank += 1;
+    }
+    let mut y = [0.0; 64];
+    for i in (0..rank).rev() {
+        let mut s = b[i];
+        for j in i + 1..rank {
+            s -= k[(i, j)] * y[j];
+        }
+        y[i] = s / k[(i, i)];
+    }
+    for j in 0..n {
+        b[col[j]] = y[j];
+    }
+    rank
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,5 +236,30 @@ mod tests {
         assert_eq!(rank, 2);
         let xs = DMatrix::from_column_slice(3, 1, &x);
         assert_relative_eq!(&k * xs, b, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn pivoted_solve_handles_general_and_redundant_systems() {
+        // A non-symmetric well-posed system.
+        let a = DMatrix::from_row_slice(3, 3, &[2.0, -1.0, 0.5, 0.3, 4.0, 1.0, -1.0, 0.2, 3.0]);
+        let x_true = [0.7, -1.2, 2.5];
+        let b = &a * DMatrix::from_column_slice(3, 1, &x_true);
+        let mut k = a.clone();
+        let mut x = [b[0], b[1], b[2]];
+        assert_eq!(pivoted_solve(&mut k, 3, &mut x, 1e-12), 3);
+        for i in 0..3 {
+            assert_relative_eq!(x[i], x_true[i], epsilon = 1e-12);
+        }
+        // K = C Wᵀ with C having a repeated row and W ≠ C: rank 2, consistent right-hand side.
+        let c = DMatrix::from_row_slice(3, 2, &[1.0, 0.5, 0.0, 2.0, 1.0, 0.5]);
+        let w = DMatrix::from_row_slice(3, 2, &[1.0, -0.3, 0.0, 2.0, 1.0, 0.5]);
+        let k0 = &c * w.transpose();
+        let lam = DMatrix::from_column_slice(3, 1, &[0.3, -0.7, 0.4]);
+        let b = &k0 * &lam;
+        let mut k = k0.clone();
+        let mut x = [b[0], b[1], b[2]];
+        assert_eq!(pivoted_solve(&mut k, 3, &mut x, 1e-10), 2);
+        let xs = DMatrix::from_column_slice(3, 1, &x);
+        assert_relative_eq!(&k0 * xs, b, epsilon = 1e-12);
     }
 }

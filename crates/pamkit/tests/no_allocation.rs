@@ -46,6 +46,7 @@ fn dynamics_and_actuation_do_not_allocate() {
     let masses: Vec<f64> = (0..4).map(|i| 3.0 * act.initial_muscle_mass(i)).collect();
     let mut out = vec![ActuatorOutput::default(); 4];
     let tank = act.initial_tank_mass();
+    let mut vv = v.clone();
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for _ in 0..10 {
         rnea(&model, &mut ws, &config, &v, &tau, None);
@@ -54,6 +55,14 @@ fn dynamics_and_actuation_do_not_allocate() {
         forward_dynamics(&model, &mut ws, &config, &v, &tau).unwrap();
         constrained_forward_dynamics(&model, &mut ws, &config, &v, &tau, &feet).unwrap();
         constrained_forward_dynamics(&model, &mut ws, &config, &v, &tau, &feet[..1]).unwrap();
+        let slide = Slide {
+            contact: feet[1],
+            direction: nalgebra::Vector3::x(),
+            friction: 0.9,
+        };
+        frictional_forward_dynamics(&model, &mut ws, &config, &v, &tau, &feet[..1], &[slide]).unwrap();
+        vv.copy_from_slice(&v);
+        frictional_plastic_impact(&model, &mut ws, &config, &mut vv, &feet[..1], &[slide]).unwrap();
         forward_acceleration(&model, &mut ws, &config, &v, &tau);
         body_jacobian(&model, &ws, 4, &mut jb);
         std::hint::black_box(com_acceleration(&model, &ws));
@@ -128,4 +137,30 @@ fn a_design_evaluation_allocates_nothing_once_warm() {
         "a warm design evaluation allocated {} times",
         after - before
     );
+}
+
+#[test]
+fn a_warm_coulomb_jump_allocates_nothing() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    use pamkit::sim::*;
+    let robot = pamkit::model::Robot::jumping_robot().unwrap();
+    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    for friction in [Friction::Coulomb(0.0), Friction::Coulomb(0.9), Friction::Pinned] {
+        let mut sc = Scenario::default_jump(&names);
+        sc.friction = friction;
+        let job = prepare(&robot, &sc).unwrap();
+        let mut sw = SimWorkspace::new(&job.robot);
+        let mut out = JumpResult::empty();
+        simulate_into(&job, &mut sw, false, &mut out).unwrap();
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        simulate_into(&job, &mut sw, false, &mut out).unwrap();
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert!(out.feet.iter().any(|f| f.slip_time > 0.0) || friction == Friction::Pinned);
+        assert_eq!(
+            after - before,
+            0,
+            "{friction:?}: a warm jump allocated {} times",
+            after - before
+        );
+    }
 }

@@ -7,6 +7,9 @@ use pamkit::multibody::{forward_velocity, kinetic_energy, potential_energy};
 use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
 use pamkit::sim::*;
 
+/// The default scenario's Coulomb coefficient.
+const MU: f64 = DEFAULT_FRICTION;
+
 fn robot() -> Robot {
     Robot::jumping_robot().expect("built-in robot")
 }
@@ -41,7 +44,11 @@ fn default_jump_lifts_off_and_flies() {
     let job = prepare(&r, &default_scenario(&r)).unwrap();
     let res = run(&job, false);
     assert_eq!(res.end, EndReason::Apex);
-    let lifts: Vec<_> = res.events.iter().filter(|e| !e.touchdown).collect();
+    let lifts: Vec<_> = res
+        .events
+        .iter()
+        .filter(|e| e.kind == ContactEventKind::Liftoff)
+        .collect();
     assert_eq!(lifts.len(), 2, "both feet lift off: {:?}", res.events);
     assert!(res.jump_height > 0.05, "jump height {}", res.jump_height);
     assert!(res.apex_time.unwrap() > lifts[0].time);
@@ -53,7 +60,7 @@ fn default_jump_lifts_off_and_flies() {
     let sampled = rec
         .samples
         .iter()
-        .map(|s| observe(&job.robot, &mut rw, s).unwrap().com_power)
+        .map(|s| observe(&job.robot, &mut rw, s, MU).unwrap().com_power)
         .fold(f64::MIN, f64::max);
     assert!(
         res.peak_com_power > 0.5 * sampled && res.peak_com_power < 1.05 * sampled,
@@ -95,7 +102,7 @@ fn free_flight_conserves_energy_and_follows_a_parabola() {
             e - e0,
             s.time
         );
-        let o = observe(&job.robot, &mut rw, s).unwrap();
+        let o = observe(&job.robot, &mut rw, s, MU).unwrap();
         let (_, vc) = o.com;
         let v0c = *com_v0.get_or_insert(vc);
         // Horizontal velocity constant, vertical falls at g.
@@ -146,6 +153,7 @@ fn closed_valves_never_lift_off_and_the_robot_settles() {
     sc.valves.clear();
     sc.end = EndCondition::TimeLimit;
     sc.time_limit = 6.0;
+    sc.friction = Friction::Pinned;
     let job = prepare(&r, &sc).unwrap();
     let res = run(&job, true);
     assert!(res.events.is_empty(), "no liftoff: {:?}", res.events);
@@ -181,6 +189,18 @@ fn closed_valves_never_lift_off_and_the_robot_settles() {
     );
     let lowest = res.samples.iter().map(|s| s.y[2]).fold(f64::INFINITY, f64::min);
     assert!(lowest > 0.1, "the torso never falls to the ground (lowest {lowest} m)");
+    // With the reference's μ = 0.9 the sagging crouch needs more friction than the ground
+    // gives: the feet slide apart symmetrically and the robot sits down.
+    sc.friction = Friction::Coulomb(DEFAULT_FRICTION);
+    let res = run(&prepare(&r, &sc).unwrap(), false);
+    assert!(
+        res.events.iter().all(|e| e.kind == ContactEventKind::SlipStart),
+        "{:?}",
+        res.events
+    );
+    assert_eq!(res.end, EndReason::Fell);
+    let (a, b) = (res.feet[0], res.feet[1]);
+    assert!(a.slip_distance > 0.05 && (a.slip_distance - b.slip_distance).abs() < 1e-9);
 }
 
 #[test]
@@ -189,11 +209,16 @@ fn liftoff_is_at_zero_normal_force_and_not_before() {
     let sc = default_scenario(&r);
     let job = prepare(&r, &sc).unwrap();
     let res = run(&job, true);
-    let t_lift = res.events.iter().find(|e| !e.touchdown).unwrap().time;
+    let t_lift = res
+        .events
+        .iter()
+        .find(|e| e.kind == ContactEventKind::Liftoff)
+        .unwrap()
+        .time;
     let mut rw = RobotWorkspace::new(&job.robot);
     let weight = job.robot.model.total_mass() * 9.81;
     for s in res.samples.iter().filter(|s| s.time < t_lift) {
-        let o = observe(&job.robot, &mut rw, s).unwrap();
+        let o = observe(&job.robot, &mut rw, s, MU).unwrap();
         for f in &o.contact_force {
             assert!(f.z > 0.0, "normal force {} N at {} s before liftoff", f.z, s.time);
         }
@@ -203,8 +228,8 @@ fn liftoff_is_at_zero_normal_force_and_not_before() {
     before.end = EndCondition::TimeLimit;
     before.time_limit = t_lift - 2e-4;
     let b = run(&prepare(&r, &before).unwrap(), true);
-    assert!(b.events.is_empty());
-    let o = observe(&job.robot, &mut rw, b.samples.last().unwrap()).unwrap();
+    assert!(b.events.iter().all(|e| e.kind != ContactEventKind::Liftoff));
+    let o = observe(&job.robot, &mut rw, b.samples.last().unwrap(), MU).unwrap();
     for f in &o.contact_force {
         assert!(
             f.z > 0.0 && f.z < 0.05 * weight,

@@ -11,7 +11,10 @@ use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::model::{Robot, RobotWorkspace};
 use pamkit::pneumatics::ValveSchedule;
 use pamkit::robots::jumping;
-use pamkit::sim::{JumpResult, Observation, PreparedJump, SimWorkspace, observe, prepare, simulate};
+use pamkit::sim::{
+    ContactEventKind, Friction, JumpResult, LOADED_FRACTION, Observation, PreparedJump, SimWorkspace, observe, prepare,
+    simulate,
+};
 use pamkit::units::{self, Dimension};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -149,7 +152,7 @@ pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
     let obs: Vec<Observation> = res
         .samples
         .iter()
-        .map(|s| observe(robot, &mut rw, s))
+        .map(|s| observe(robot, &mut rw, s, job.scenario.friction.check_coefficient()))
         .collect::<Result<_, _>>()
         .map_err(|e| anyhow!("{e}"))?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -163,7 +166,7 @@ pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
         &out.join("summary.json"),
         &summary_json(robot, job, &res, elapsed.as_secs_f64()),
     )?;
-    Ok(summary_text(robot, &res, out, elapsed.as_secs_f64()))
+    Ok(summary_text(robot, job, &res, out, elapsed.as_secs_f64()))
 }
 
 fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
@@ -221,6 +224,11 @@ fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
         h.push(format!("{}_tangential_force_N", c.name));
     }
     h.push("com_power_W".into());
+    for c in &m.contacts {
+        for s in ["x_m", "y_m", "slip_vx_m_s", "slip_vy_m_s", "mode"] {
+            h.push(format!("{}_{s}", c.name));
+        }
+    }
     let mut s = h.join(",");
     s.push('\n');
     for o in obs {
@@ -254,6 +262,11 @@ fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
         for x in row {
             let _ = write!(s, ",{x}");
         }
+        for ((p, v), mode) in o.contact_position.iter().zip(&o.contact_velocity).zip(&o.modes) {
+            // The slip velocity is the contact point's horizontal velocity while on the ground.
+            let (vx, vy) = if mode.on_ground() { (v.x, v.y) } else { (0.0, 0.0) };
+            let _ = write!(s, ",{},{},{vx},{vy},{}", p.x, p.y, mode.name());
+        }
         s.push('\n');
     }
     s
@@ -261,7 +274,7 @@ fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
 
 fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
     let mut seen = Vec::new();
-    for e in res.events.iter().filter(|e| !e.touchdown) {
+    for e in res.events.iter().filter(|e| e.kind == ContactEventKind::Liftoff) {
         if !seen.iter().any(|&t: &f64| (t - e.time).abs() < 1e-6) {
             seen.push(e.time);
             p = p.vline(e.time * 1e3, "liftoff");
@@ -370,7 +383,7 @@ fn write_plots(robot: &Robot, res: &JumpResult, obs: &[Observation], out: &Path)
 fn animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> Animation {
     let mut events: Vec<(f64, String)> = Vec::new();
     for e in &res.events {
-        let label = if e.touchdown { "touchdown" } else { "liftoff" };
+        let label = e.kind.name();
         if !events.iter().any(|(t, l)| (t - e.time).abs() < 1e-6 && l == label) {
             events.push((e.time, label.to_string()));
         }
@@ -407,18 +420,30 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
                    "valve_events": a.valve.events().iter().map(|e| json!({"time_s": e.time, "action": e.action.name()})).collect::<Vec<_>>()})
         })
         .collect();
-    let liftoff: Vec<_> = res
-        .events
+    let of_kind = |kind: ContactEventKind| -> Vec<serde_json::Value> {
+        res.events
+            .iter()
+            .filter(|e| e.kind == kind)
+            .map(|e| json!({"contact": robot.model.contacts[e.contact].name, "time_s": e.time}))
+            .collect()
+    };
+    let liftoff = of_kind(ContactEventKind::Liftoff);
+    let mu = job.scenario.friction.check_coefficient();
+    let feet: Vec<_> = robot
+        .model
+        .contacts
         .iter()
-        .filter(|e| !e.touchdown)
-        .map(|e| json!({"contact": robot.model.contacts[e.contact].name, "time_s": e.time}))
+        .zip(&res.feet)
+        .map(|(c, f)| {
+            json!({"contact": c.name, "friction_demand": f.friction_demand, "friction_demand_time_s": f.friction_demand_time,
+                   "slip_distance_m": f.slip_distance, "slip_time_s": f.slip_time, "loaded_slip_time_s": f.loaded_slip_time,
+                   "slips": f.slips(mu)})
+        })
         .collect();
-    let touchdown: Vec<_> = res
-        .events
-        .iter()
-        .filter(|e| e.touchdown)
-        .map(|e| json!({"contact": robot.model.contacts[e.contact].name, "time_s": e.time}))
-        .collect();
+    let (contact_model, coefficient) = match job.scenario.friction {
+        Friction::Coulomb(mu) => ("coulomb", Some(mu)),
+        Friction::Pinned => ("pinned", None),
+    };
     let (integrator, setting) = match job.scenario.integrator {
         pamkit::sim::IntegratorChoice::Rk4 { step } => ("rk4", json!({"step_s": step})),
         pamkit::sim::IntegratorChoice::Dopri5 { rtol, max_step } => {
@@ -431,7 +456,9 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
         "end_time_s": res.end_time,
         "lifted_off": !liftoff.is_empty(),
         "liftoff": liftoff,
-        "touchdown": touchdown,
+        "touchdown": of_kind(ContactEventKind::Touchdown),
+        "slip_start": of_kind(ContactEventKind::SlipStart),
+        "stick": of_kind(ContactEventKind::Stick),
         "apex_time_s": res.apex_time,
         "jump_height_m": res.jump_height,
         "jump_height_definition": "highest torso height minus the standing torso height (thesis ch. 5)",
@@ -442,8 +469,10 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
         "air_used_kg": res.air_used,
         "air_mass_start_end_kg": [res.air_mass.0, res.air_mass.1],
         "muscles": muscles,
-        "slip_warnings": res.slips.iter().map(|s| json!({"contact": robot.model.contacts[s.contact].name, "from_s": s.from, "to_s": s.to, "max_tangential_over_normal": s.max_ratio})).collect::<Vec<_>>(),
-        "friction_coefficient": job.scenario.friction,
+        "contact_model": contact_model,
+        "friction_coefficient": coefficient,
+        "friction_demand_rule": format!("largest |tangential|/normal force of a stuck foot while its normal force exceeds {} % of the robot's weight; a foot slips if it slides while loaded or its demand exceeds μ ({mu})", LOADED_FRACTION * 100.0),
+        "feet": feet,
         "integrator": {"method": integrator, "settings": setting, "steps": res.stats.steps, "rejected_steps": res.stats.rejected,
                        "evaluations": res.stats.evaluations, "event_iterations": res.stats.event_iterations,
                        "min_step_s": res.stats.min_step, "max_step_s": res.stats.max_step, "wall_time_s": seconds,
@@ -451,7 +480,7 @@ fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f6
     })
 }
 
-fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> String {
+fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path, seconds: f64) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -460,8 +489,7 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
         res.end.name(),
         res.end_time
     );
-    let lifts: Vec<_> = res.events.iter().filter(|e| !e.touchdown).collect();
-    if lifts.is_empty() {
+    if res.liftoff_time().is_none() {
         let _ = writeln!(s, "no liftoff");
     }
     for e in &res.events {
@@ -469,7 +497,7 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
             s,
             "  {} {} at {:.1} ms",
             robot.model.contacts[e.contact].name,
-            if e.touchdown { "touchdown" } else { "liftoff" },
+            e.kind.name(),
             e.time * 1e3
         );
     }
@@ -502,16 +530,7 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
         res.air_used * 1e3,
         res.air_mass.0 * 1e3
     );
-    for w in &res.slips {
-        let _ = writeln!(
-            s,
-            "slip warning: {} needs |tangential|/normal up to {:.3e} from {:.1} to {:.1} ms",
-            robot.model.contacts[w.contact].name,
-            w.max_ratio,
-            w.from * 1e3,
-            w.to * 1e3
-        );
-    }
+    friction_text(&mut s, robot, job, res);
     let _ = writeln!(
         s,
         "integrator: {} steps ({} rejected), {} evaluations, {:.2} ms; pinned feet drifted at most {:.1e} m",
@@ -527,6 +546,41 @@ fn summary_text(robot: &Robot, res: &JumpResult, out: &Path, seconds: f64) -> St
         out.display()
     );
     s
+}
+
+/// Friction lines of the text summary: the μ each foot needed while stuck and loaded, and how
+/// far it slid (Coulomb), or the μ the pinned run would need.
+fn friction_text(s: &mut String, robot: &Robot, job: &PreparedJump, res: &JumpResult) {
+    let loaded = LOADED_FRACTION * 100.0;
+    for (c, f) in robot.model.contacts.iter().zip(&res.feet) {
+        let demand = if f.friction_demand > 0.0 {
+            format!(
+                "needed μ ≥ {:.3} while stuck (at {:.1} ms; normal force above {loaded} % of the weight)",
+                f.friction_demand,
+                f.friction_demand_time * 1e3
+            )
+        } else {
+            format!("never carried {loaded} % of the weight while stuck")
+        };
+        let _ = match job.scenario.friction {
+            Friction::Pinned => {
+                let warn = if f.slips(job.scenario.friction.check_coefficient()) {
+                    " — more than the reference's μ = 0.9: a real foot would slide"
+                } else {
+                    ""
+                };
+                writeln!(s, "friction (pinned feet): {} {demand}{warn}", c.name)
+            }
+            Friction::Coulomb(mu) => writeln!(
+                s,
+                "friction (Coulomb μ = {mu}): {} {demand}; slid {:.2} mm in {:.1} ms ({:.1} ms while loaded)",
+                c.name,
+                f.slip_distance * 1e3,
+                f.slip_time * 1e3,
+                f.loaded_slip_time * 1e3
+            ),
+        };
+    }
 }
 
 #[cfg(test)]

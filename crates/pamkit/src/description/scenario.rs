@@ -3,7 +3,7 @@
 //! number is SI. Errors name the file, the key and the value.
 
 use crate::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
-use crate::sim::{EndCondition, IntegratorChoice, Scenario, StartPose};
+use crate::sim::{DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, Scenario, StartPose};
 use crate::units::{self, Dimension};
 use toml::{Table, Value};
 
@@ -245,10 +245,32 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
     )?;
     let contact_t = table("contact")?;
     only(contact_t, "contact", &["friction"])?;
-    let friction = get(contact_t, "contact", "friction", Dimension::Dimensionless, 0.9)?;
-    if friction < 0.0 {
-        return Err(err("contact.friction", format!("{friction} must not be negative")));
-    }
+    let friction = match contact_t.get("friction") {
+        Some(Value::String(s)) if s.trim() == "pinned" => Friction::Pinned,
+        _ => {
+            let mu = get(
+                contact_t,
+                "contact",
+                "friction",
+                Dimension::Dimensionless,
+                DEFAULT_FRICTION,
+            )
+            .map_err(|e| ScenarioError {
+                message: format!(
+                    "{} (or \"pinned\": feet held whatever the force, as in the thesis)",
+                    e.message
+                ),
+                ..e
+            })?;
+            if !(mu >= 0.0 && mu.is_finite()) {
+                return Err(err(
+                    "contact.friction",
+                    format!("{mu} must be a finite Coulomb coefficient ≥ 0, or \"pinned\""),
+                ));
+            }
+            Friction::Coulomb(mu)
+        }
+    };
     Ok(ScenarioFile {
         robot: file("robot")?,
         actuation: file("actuation")?,

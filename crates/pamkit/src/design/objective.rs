@@ -1,6 +1,6 @@
 //! What a design study maximises, and the penalty for designs that cannot jump.
 
-use crate::sim::{EndReason, JumpResult};
+use crate::sim::{EndReason, Friction, JumpResult};
 
 /// Cost given to a design that cannot be simulated (an impossible cam, a failed solve):
 /// worse than any real design, never NaN. Costs are minimised (a jump height h costs −h m).
@@ -38,16 +38,17 @@ impl Objective {
         match self {
             Objective::JumpHeight => r.jump_height,
             Objective::ComRise => r.com_rise,
-            Objective::LiftoffTime => r.events.iter().find(|e| !e.touchdown).map_or(f64::INFINITY, |e| e.time),
+            Objective::LiftoffTime => r.liftoff_time().unwrap_or(f64::INFINITY),
             Objective::AirUsed => r.air_used,
             Objective::PeakPower => r.peak_com_power,
         }
     }
 
     /// The cost to minimise; designs that never lift off (or fall) get the infeasible cost.
-    pub fn cost(self, r: &JumpResult, constraints: &Constraints) -> f64 {
-        let lifted = r.events.iter().any(|e| !e.touchdown);
-        if r.end == EndReason::Fell || !lifted || !constraints.satisfied(r) {
+    /// `friction` is the scenario's contact model (for the `no_slip` constraint).
+    pub fn cost(self, r: &JumpResult, constraints: &Constraints, friction: Friction) -> f64 {
+        let lifted = r.liftoff_time().is_some();
+        if r.end == EndReason::Fell || !lifted || !constraints.satisfied(r, friction) {
             return INFEASIBLE_COST;
         }
         let v = self.value(r);
@@ -64,18 +65,19 @@ impl Objective {
 pub struct Constraints {
     /// Largest allowed muscle gauge pressure, Pa (none when `None`).
     pub max_pressure_gauge: Option<f64>,
-    /// Reject designs with any slip warning.
+    /// Reject designs whose feet slip by [`crate::sim::FootReport::slips`]: they slide while
+    /// loaded (Coulomb), or need more friction than μ (pinned: the reference's 0.9).
     pub no_slip: bool,
 }
 
 impl Constraints {
-    /// Whether the jump respects every limit.
-    pub fn satisfied(&self, r: &JumpResult) -> bool {
+    /// Whether the jump, run with the contact model `friction`, respects every limit.
+    pub fn satisfied(&self, r: &JumpResult, friction: Friction) -> bool {
         if let Some(p) = self.max_pressure_gauge
             && r.peaks.iter().any(|m| m.pressure_gauge > p)
         {
             return false;
         }
-        !self.no_slip || r.slips.is_empty()
+        !self.no_slip || !r.slipped(friction.check_coefficient())
     }
 }

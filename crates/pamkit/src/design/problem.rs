@@ -81,8 +81,8 @@ impl DesignProblem {
             return Evaluation::infeasible();
         }
         let r = &s.result;
-        let cost = self.objective.cost(r, &self.constraints);
-        let liftoff = r.events.iter().find(|e| !e.touchdown).map_or(f64::NAN, |e| e.time);
+        let cost = self.objective.cost(r, &self.constraints, s.job.scenario.friction);
+        let liftoff = r.liftoff_time().unwrap_or(f64::NAN);
         Evaluation {
             cost,
             feasible: cost < INFEASIBLE_COST,

@@ -1,9 +1,11 @@
 //! The jumping-robot set-up of the thesis' design studies (§6.3): a squat jump from a
 //! static deep crouch with the torso about 7 cm above the ground, the 1.475 L tank at
-//! 550 kPa gauge, every valve open from 0 to 150 ms, 4.5 cm pulleys.
+//! 550 kPa gauge, every valve open from 0 to 150 ms, 4.5 cm pulleys, and the feet pinned to
+//! the ground until liftoff as in the thesis' model (§5.1.3; the reference implementation's
+//! simulator does the same).
 
 use crate::model::Robot;
-use crate::sim::{PreparedJump, Scenario, SimError, StartPose, prepare};
+use crate::sim::{Friction, PreparedJump, Scenario, SimError, StartPose, prepare};
 use crate::transmission::Pulley;
 use crate::units::ATMOSPHERIC_PRESSURE;
 
@@ -37,5 +39,6 @@ pub fn study_jump(robot: &Robot, tendon_stiffness: f64) -> Result<PreparedJump, 
     let mut scenario = Scenario::default_jump(&names);
     scenario.start = StartPose::Crouch(crouch_for_torso_height(&robot, STUDY_TORSO_HEIGHT));
     scenario.source_pressure = Some(STUDY_SOURCE_GAUGE + ATMOSPHERIC_PRESSURE);
+    scenario.friction = Friction::Pinned;
     prepare(&robot, &scenario)
 }

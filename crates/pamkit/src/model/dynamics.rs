@@ -4,7 +4,9 @@
 use super::robot::Robot;
 use super::state::StateLayout;
 use crate::actuation::{ActuatorOutput, Switching, actuation_update};
-use crate::multibody::{Configuration, DynamicsError, Workspace, constrained_forward_dynamics, point_velocity};
+use crate::multibody::{
+    Configuration, DynamicsError, Slide, Workspace, frictional_forward_dynamics, ground_forces, point_velocity,
+};
 use crate::spatial::{angular, linear};
 use nalgebra::Vector3;
 
@@ -30,6 +32,10 @@ pub struct RobotWorkspace {
     pub actuators: Vec<ActuatorOutput>,
     /// Per contact: world ground force on the robot (x, y, z) when held, else zero.
     pub contact_force: Vec<Vector3<f64>>,
+    /// Per contact: world position of the contact point, m.
+    pub contact_position: Vec<Vector3<f64>>,
+    /// Per contact: world velocity of the contact point, m/s (its horizontal part is the slip).
+    pub contact_velocity: Vec<Vector3<f64>>,
     /// Per contact: height of the contact point above the ground, m.
     pub contact_height: Vec<f64>,
     /// Per contact: vertical velocity of the contact point, m/s.
@@ -55,6 +61,8 @@ impl RobotWorkspace {
             muscle_mass: vec![0.0; na],
             actuators: vec![ActuatorOutput::default(); na],
             contact_force: vec![Vector3::zeros(); nc],
+            contact_position: vec![Vector3::zeros(); nc],
+            contact_velocity: vec![Vector3::zeros(); nc],
             contact_height: vec![0.0; nc],
             contact_vz: vec![0.0; nc],
             root_vz: 0.0,
@@ -62,9 +70,10 @@ impl RobotWorkspace {
     }
 }
 
-/// dy/dt of the robot state `y` at time `t` with the `contacts` held. Valves are read
-/// at `valve_time` (the integrator keeps it inside the current step so a step never
-/// straddles a switch). Fills the by-products in `rw`. Allocation-free.
+/// dy/dt of the robot state `y` at time `t` with the `stuck` contacts held fixed and the
+/// `sliding` ones on the ground with Coulomb friction. Valves are read at `valve_time` (the
+/// integrator keeps it inside the current step so a step never straddles a switch). Fills
+/// the by-products in `rw`. Allocation-free.
 #[allow(clippy::too_many_arguments)]
 pub fn robot_derivative(
     robot: &Robot,
@@ -72,7 +81,8 @@ pub fn robot_derivative(
     valve_time: f64,
     switching: Switching,
     y: &[f64],
-    contacts: &[usize],
+    stuck: &[usize],
+    sliding: &[Slide],
     dy: &mut [f64],
 ) -> Result<(), DynamicsError> {
     let l = rw.layout;
@@ -98,7 +108,7 @@ pub fn robot_derivative(
     for (i, &vi) in robot.actuator_v.iter().enumerate() {
         rw.tau[vi] += rw.actuators[i].joint_torque;
     }
-    constrained_forward_dynamics(model, &mut rw.ws, &rw.config, &rw.v, &rw.tau, contacts)?;
+    frictional_forward_dynamics(model, &mut rw.ws, &rw.config, &rw.v, &rw.tau, stuck, sliding)?;
     // Kinematics: ṗ = R v_lin, q̇uat = ½ q ⊗ (0, ω), joint positions by their rates.
     let ws = &rw.ws;
     let root = ws.pose[0];
@@ -122,19 +132,16 @@ pub fn robot_derivative(
     }
     dy[l.tank()] = tank_rate;
     dy[l.vented()] = vented;
-    // By-products: ground forces, contact heights, root vertical velocity.
-    for f in rw.contact_force.iter_mut() {
-        *f = Vector3::zeros();
-    }
-    let mut r = 0;
-    for &c in contacts {
-        rw.contact_force[c] = Vector3::new(ws.contact_force[r], ws.contact_force[r + 1], ws.contact_force[r + 2]);
-        r += model.contacts[c].kind.rows();
-    }
+    // By-products: ground forces, contact positions and velocities, root vertical velocity.
+    ground_forces(model, ws, stuck, sliding, &mut rw.contact_force);
     for (c, contact) in model.contacts.iter().enumerate() {
         let pose = &ws.pose[contact.link];
-        rw.contact_height[c] = pose.transform_point(&contact.point).z;
-        rw.contact_vz[c] = point_velocity(pose, &ws.twist[contact.link], &contact.point).z;
+        let p = pose.transform_point(&contact.point);
+        let vel = point_velocity(pose, &ws.twist[contact.link], &contact.point);
+        rw.contact_position[c] = p;
+        rw.contact_velocity[c] = vel;
+        rw.contact_height[c] = p.z;
+        rw.contact_vz[c] = vel.z;
     }
     rw.root_vz = point_velocity(&root, &tw, &model.links[0].inertia.com).z;
     Ok(())

@@ -6,6 +6,7 @@
 pub mod contact;
 pub mod crba;
 pub mod forward;
+pub mod friction;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
@@ -15,6 +16,7 @@ pub mod workspace;
 pub use contact::*;
 pub use crba::*;
 pub use forward::*;
+pub use friction::*;
 pub use kinematics::*;
 pub use model::*;
 pub use rnea::*;

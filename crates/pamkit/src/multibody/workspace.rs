@@ -37,8 +37,15 @@ pub struct Workspace {
     pub contact_force: DVector<f64>,
     /// Number of contact rows in use.
     pub contact_rows: usize,
+    /// Force rows W of sliding contacts (`C_n − μ dᵀJ_t`; equal to the constraint rows when
+    /// stuck), rows × nv, as built by [`super::frictional_forward_dynamics`].
+    pub force_jac: DMatrix<f64>,
     /// Scratch: L⁻¹Jᵀ, nv × rows.
     pub(crate) y: DMatrix<f64>,
+    /// Scratch: L⁻¹Wᵀ, nv × rows.
+    pub(crate) y_w: DMatrix<f64>,
+    /// Scratch: the active contacts (stuck then sliding), capacity = the model's contacts.
+    pub(crate) active_scratch: Vec<usize>,
     /// Scratch: J M⁻¹ Jᵀ, rows × rows.
     pub(crate) k: DMatrix<f64>,
     /// Scratch vectors.
@@ -70,7 +77,10 @@ impl Workspace {
             contact_bias: DVector::zeros(rows),
             contact_force: DVector::zeros(rows),
             contact_rows: 0,
+            force_jac: DMatrix::zeros(rows, nv),
             y: DMatrix::zeros(nv, rows),
+            y_w: DMatrix::zeros(nv, rows),
+            active_scratch: Vec::with_capacity(model.contacts.len()),
             k: DMatrix::zeros(rows, rows),
             tmp_v: DVector::zeros(nv),
             tmp_c: DVector::zeros(rows),

@@ -1,12 +1,23 @@
 //! Hybrid simulation of a jump (thesis §5.1.2 contact phases): valve schedules in,
-//! contact events located to sub-step accuracy, trajectory and jump metrics out.
+//! contact events (liftoff, touchdown, Coulomb slip and stick) located to sub-step accuracy,
+//! trajectory and jump metrics out.
 
+pub mod contact_state;
+mod events;
 pub mod integrator;
+mod metrics;
 pub mod observe;
+pub mod prepare;
+pub mod result;
 pub mod run;
 pub mod scenario;
+mod step;
+mod switching;
 
+pub use contact_state::*;
 pub use integrator::*;
 pub use observe::*;
+pub use prepare::*;
+pub use result::*;
 pub use run::*;
 pub use scenario::*;

@@ -1,6 +1,7 @@
 //! Everything a researcher wants to see at one recorded instant, recomputed from the state.
 
-use super::run::Sample;
+use super::contact_state::{ContactModes, FootMode};
+use super::result::Sample;
 use crate::model::{Robot, RobotWorkspace, robot_derivative};
 use crate::multibody::{DynamicsError, center_of_mass, com_velocity, forward_acceleration, point_acceleration};
 use crate::spatial::{angular, linear};
@@ -32,8 +33,10 @@ pub struct MuscleObservation {
 pub struct Observation {
     /// Time, s.
     pub time: f64,
-    /// Held-contact bit mask.
+    /// Bit mask of the contacts on the ground.
     pub held: u32,
+    /// Each contact's mode.
+    pub modes: Vec<FootMode>,
     /// Joint angle, rate, acceleration and applied torque, in `Configuration::q` order.
     pub joints: Vec<[f64; 4]>,
     /// Per muscle (actuator order).
@@ -52,17 +55,28 @@ pub struct Observation {
     pub contact_force: Vec<Vector3<f64>>,
     /// Per contact: world position of the contact point.
     pub contact_position: Vec<Vector3<f64>>,
+    /// Per contact: world velocity of the contact point (its horizontal part is the slip), m/s.
+    pub contact_velocity: Vec<Vector3<f64>>,
     /// Rate of change of the centre of mass's kinetic energy, W: m a_com · v_com.
     pub com_power: f64,
     /// Segments of every link from its joint to its end (child joint or contact point), x–z.
     pub segments: Vec<[Vector3<f64>; 2]>,
 }
 
-/// Recompute the full observation of a recorded sample.
-pub fn observe(robot: &Robot, rw: &mut RobotWorkspace, s: &Sample) -> Result<Observation, DynamicsError> {
+/// Recompute the full observation of a recorded sample; `friction` is the Coulomb coefficient
+/// of the run's sliding feet (the scenario's; unused when none slides).
+pub fn observe(
+    robot: &Robot,
+    rw: &mut RobotWorkspace,
+    s: &Sample,
+    friction: f64,
+) -> Result<Observation, DynamicsError> {
     let model = &robot.model;
     let l = rw.layout;
-    let held: Vec<usize> = (0..model.contacts.len()).filter(|c| s.held & (1 << c) != 0).collect();
+    let mut modes = ContactModes::new(s.modes.len(), friction);
+    for (c, m) in s.modes.iter().enumerate() {
+        modes.set(c, *m);
+    }
     let mut dy = vec![0.0; l.len()];
     robot_derivative(
         robot,
@@ -70,7 +84,8 @@ pub fn observe(robot: &Robot, rw: &mut RobotWorkspace, s: &Sample) -> Result<Obs
         s.time,
         crate::actuation::Switching::Hard,
         &s.y,
-        &held,
+        modes.stuck(),
+        modes.sliding(),
         &mut dy,
     )?;
     let qdd: Vec<f64> = dy[l.v()..l.v() + l.nv].to_vec();
@@ -117,11 +132,7 @@ pub fn observe(robot: &Robot, rw: &mut RobotWorkspace, s: &Sample) -> Result<Obs
     }
     let mtot = model.total_mass();
     acom /= mtot;
-    let contact_position = model
-        .contacts
-        .iter()
-        .map(|c| ws.pose[c.link].transform_point(&c.point))
-        .collect();
+    let contact_position = rw.contact_position.clone();
     // Each link drawn from its frame origin to its first child's origin, or its contact point.
     let segments = (0..model.n_links())
         .map(|i| {
@@ -143,7 +154,8 @@ pub fn observe(robot: &Robot, rw: &mut RobotWorkspace, s: &Sample) -> Result<Obs
         .collect();
     Ok(Observation {
         time: s.time,
-        held: s.held,
+        held: s.held(),
+        modes: s.modes.clone(),
         joints,
         muscles,
         tank: (tank_p, tank_mass),
@@ -153,6 +165,7 @@ pub fn observe(robot: &Robot, rw: &mut RobotWorkspace, s: &Sample) -> Result<Obs
         com: (com, vcom),
         contact_force: rw.contact_force.clone(),
         contact_position,
+        contact_velocity: rw.contact_velocity.clone(),
         com_power: mtot * acom.dot(&vcom),
         segments,
     })

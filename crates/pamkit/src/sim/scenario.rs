@@ -34,6 +34,43 @@ impl EndCondition {
     }
 }
 
+/// How the feet meet the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Friction {
+    /// Coulomb friction with stick–slip, coefficient μ ≥ 0 (pamkit's default, μ = 0.9 as in
+    /// the reference implementation): a foot sticks while |F_t| ≤ μ·F_n, else slides against
+    /// `−μ·F_n` along its slip.
+    Coulomb(f64),
+    /// Feet pinned to the ground whatever the force until they lift off (the thesis' model,
+    /// §5.1.3, Fig. 5.3); the report gives the friction coefficient the run would need.
+    Pinned,
+}
+
+/// Friction coefficient of the reference implementation, used as the default (μ = 0.9).
+pub const DEFAULT_FRICTION: f64 = 0.9;
+
+/// Normal force, as a fraction of the robot's weight, below which a foot's friction demand
+/// is not counted (near liftoff |F_t|/F_n grows without bound as F_n → 0).
+pub const LOADED_FRACTION: f64 = 0.02;
+
+impl Friction {
+    /// The coefficient slip checks compare against: μ, or [`DEFAULT_FRICTION`] when pinned.
+    pub fn check_coefficient(self) -> f64 {
+        match self {
+            Friction::Coulomb(mu) => mu,
+            Friction::Pinned => DEFAULT_FRICTION,
+        }
+    }
+
+    /// Name as written in scenario files and reports (`pinned`, or μ as a number).
+    pub fn describe(self) -> String {
+        match self {
+            Friction::Coulomb(mu) => format!("Coulomb μ = {mu}"),
+            Friction::Pinned => "pinned".into(),
+        }
+    }
+}
+
 /// The time integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IntegratorChoice {
@@ -66,8 +103,8 @@ pub struct Scenario {
     pub end: EndCondition,
     /// Time limit, s.
     pub time_limit: f64,
-    /// Coulomb friction coefficient for the slip check.
-    pub friction: f64,
+    /// Ground contact model of the feet.
+    pub friction: Friction,
     /// Output sample interval, s (trajectory rows).
     pub output_interval: f64,
 }
@@ -87,7 +124,7 @@ impl Scenario {
             },
             end: EndCondition::Apex,
             time_limit: 1.0,
-            friction: 0.9,
+            friction: Friction::Coulomb(DEFAULT_FRICTION),
             output_interval: 1e-3,
         }
     }

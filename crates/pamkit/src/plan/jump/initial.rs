@@ -7,7 +7,7 @@ use crate::actuation::{ActuatorOutput, Switching};
 use crate::model::{RobotWorkspace, robot_derivative};
 use crate::multibody::Workspace;
 use crate::plan::factors::rigid::knot::{KnotState, fill_knot};
-use crate::sim::{EndReason, JumpResult, PreparedJump, SimWorkspace, simulate};
+use crate::sim::{ContactEventKind, EndReason, Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
 
 /// One contact phase of the plan: which contacts are held, and its knots.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,10 +52,14 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
     let mut phases = Vec::new();
     let mut start = 0.0;
     let mut i = 0;
-    let events: Vec<_> = result.events.iter().filter(|e| e.time < apex).collect();
+    let events: Vec<_> = result
+        .events
+        .iter()
+        .filter(|e| e.time < apex && matches!(e.kind, ContactEventKind::Liftoff | ContactEventKind::Touchdown))
+        .collect();
     while i < events.len() {
         let e = events[i];
-        if e.touchdown {
+        if e.kind == ContactEventKind::Touchdown {
             return Err(PlanError::Initialization(format!(
                 "the initial jump touches down again at {:.1} ms before its apex: only liftoff sequences are planned",
                 e.time * 1e3
@@ -63,7 +67,8 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
         }
         let t = e.time;
         let mut lifted = vec![e.contact];
-        while i + 1 < events.len() && events[i + 1].time - t <= merge && !events[i + 1].touchdown {
+        while i + 1 < events.len() && events[i + 1].time - t <= merge && events[i + 1].kind == ContactEventKind::Liftoff
+        {
             i += 1;
             lifted.push(events[i].contact);
         }
@@ -89,10 +94,12 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
     Ok(phases)
 }
 
-/// Simulate `job`, cut it into phases of `steps` steps each and fill every knot.
+/// Simulate `job` with its feet pinned (as the graph pins them), cut it into phases of `steps`
+/// steps each and fill every knot.
 pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Vec<KnotInit>, JumpResult), PlanError> {
     let robot = &job.robot;
     let mut fine = job.clone();
+    fine.scenario.friction = Friction::Pinned;
     fine.scenario.output_interval = fine.scenario.output_interval.min(2.5e-4);
     let mut sw = SimWorkspace::new(robot);
     let result = simulate(&fine, &mut sw, true).map_err(|e| PlanError::Initialization(e.to_string()))?;
@@ -115,7 +122,7 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
             } else {
                 &phase.held
             };
-            robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &mut dy)
+            robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &[], &mut dy)
                 .map_err(|e| PlanError::Initialization(format!("dynamics at {:.1} ms: {e}", t * 1e3)))?;
             let forces: Vec<f64> = rw.ws.contact_force.as_slice().to_vec();
             let qdd: Vec<f64> = rw.ws.qdd.as_slice().to_vec();

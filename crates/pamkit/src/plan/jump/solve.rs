@@ -9,7 +9,7 @@ use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::initial::{KnotInit, Phase, initial_knots};
 use crate::plan::graph::{Damping, LmParams, LmSolver, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
-use crate::sim::{JumpResult, PreparedJump, SimWorkspace, simulate};
+use crate::sim::{Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
 
 /// The first inflate window of a valve schedule: (open, close) s.
 pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
@@ -420,9 +420,11 @@ pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError
     apex_of(tg, &tg.values, standing)
 }
 
-/// `job` with each actuator's valve open over `windows[i]` (hard valves).
+/// `job` with each actuator's valve open over `windows[i]` (hard valves) and the feet pinned,
+/// as the graph pins them (thesis Fig. 5.3; the plan reports the friction it needs).
 pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
     let mut j = job.clone();
+    j.scenario.friction = Friction::Pinned;
     for (a, &(o, c)) in j.robot.actuation.actuators.iter_mut().zip(windows) {
         a.valve = ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4))
             .map_err(|e| PlanError::Solve(format!("joint {}: planned valve window: {e}", a.joint)))?;

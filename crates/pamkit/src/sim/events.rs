@@ -1,0 +1,215 @@
+//! Guard functions of the hybrid simulation and the location of their zero crossings inside a
+//! step. Per contact c, guard 2c is the normal force (on the ground: liftoff at 0) or the
+//! height (airborne: touchdown at 0), and guard 2c+1 is, with Coulomb stick–slip, the
+//! friction-cone margin `μ·F_n − |F_t|` of a stuck foot (slip at 0) or the slip speed `v·d`
+//! of a sliding one (stick at 0). The last guard is the root's vertical velocity (apex).
+
+use super::contact_state::FootMode;
+use super::result::{IntegratorStats, SimError};
+use super::run::{Run, SimWorkspace};
+use super::scenario::EndCondition;
+use super::step::{eval, finish_step, step_from};
+
+/// A stuck foot's cone margin is offset by this fraction of the weight, so that a foot the
+/// settling accepted as inside the cone ([`CONE_TOLERANCE`]) starts with a positive guard.
+pub(super) const CONE_TOLERANCE: f64 = 1e-12;
+
+/// A guard that changed sign during a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Crossing {
+    /// Guard index (2c, 2c+1 for contact c; 2·nc for the apex).
+    pub guard: usize,
+}
+
+/// Fill `sw.guards_old` (`old`) or `sw.guards_new` from the last evaluation's by-products.
+pub(super) fn guards(run: &Run, sw: &mut SimWorkspace, old: bool) {
+    let SimWorkspace {
+        rw,
+        modes,
+        guards_old,
+        guards_new,
+        ..
+    } = sw;
+    let out = if old { guards_old } else { guards_new };
+    let nc = rw.contact_height.len();
+    for c in 0..nc {
+        let f = rw.contact_force[c];
+        let (normal, second) = match modes.mode(c) {
+            FootMode::Airborne => (rw.contact_height[c], 1.0),
+            FootMode::Stuck if run.stick_slip() => {
+                (f.z, run.mu * f.z - f.x.hypot(f.y) + 2.0 * CONE_TOLERANCE * run.weight)
+            }
+            FootMode::Sliding { direction } if run.stick_slip() => (f.z, rw.contact_velocity[c].dot(&direction)),
+            _ => (f.z, 1.0),
+        };
+        out[2 * c] = normal;
+        out[2 * c + 1] = second;
+    }
+    out[2 * nc] = rw.root_vz;
+}
+
+/// The guard that crossed zero first in the step just taken (by linear estimate), if any.
+pub(super) fn first_crossing(run: &Run, sw: &SimWorkspace, had_flight: bool) -> Option<Crossing> {
+    let nc = sw.armed.len();
+    let mut best: Option<(usize, f64)> = None;
+    for g in 0..=2 * nc {
+        let active = if g == 2 * nc {
+            sw.modes.in_flight() && had_flight && run.scenario.end == EndCondition::Apex
+        } else {
+            let c = g / 2;
+            match (sw.modes.mode(c), g.is_multiple_of(2)) {
+                // Touchdown only once the foot has cleared the ground since it lifted off.
+                (FootMode::Airborne, true) => sw.armed[c] && sw.rw.contact_vz[c] < 0.0,
+                (FootMode::Airborne, false) => false,
+                (_, true) => true,
+                (_, false) => run.stick_slip(),
+            }
+        };
+        let (a, b) = (sw.guards_old[g], sw.guards_new[g]);
+        if active && a > 0.0 && b <= 0.0 {
+            let frac = a / (a - b);
+            if best.is_none_or(|(_, f)| frac < f) {
+                best = Some((g, frac));
+            }
+        }
+    }
+    best.map(|(guard, _)| Crossing { guard })
+}
+
+/// Locate guard `g`'s crossing inside the step (t, t + hs): Illinois (regula falsi) on the
+/// step's cubic Hermite interpolant (one evaluation per iteration) finds it cheaply, then
+/// secant iterations on real steps refine it (the interpolant's forces are only good to about
+/// 1e-3 relative), leaving the state at the end of a real step just past the crossing (guard
+/// ≤ 0, within tolerance). Returns that step, s.
+pub(super) fn locate_event(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    g: usize,
+    stats: &mut IntegratorStats,
+) -> Result<f64, SimError> {
+    let tol = guard_tolerance(run, sw, g);
+    let apex = g == 2 * sw.armed.len();
+    let (g0, g_end) = (sw.guards_old[g], sw.guards_new[g]);
+    let (guess, mut slope) = illinois(0.0, g0, hs, g_end, 100.0 * tol, stats, |trial, stats| {
+        guard_at(run, sw, t, hs, trial, g, stats)
+    })?;
+    let mut real = |h: f64, stats: &mut IntegratorStats| -> Result<f64, SimError> {
+        step_from(run, sw, t, h, stats)?;
+        finish_step(run, sw, t, h, stats)?;
+        guards(run, sw, false);
+        Ok(sw.guards_new[g])
+    };
+    let (mut h, mut gh) = (guess, real(guess, stats)?);
+    // The apex needs no refinement: its height is second order in the time error.
+    if apex {
+        return Ok(h);
+    }
+    for _ in 0..8 {
+        if gh <= 0.0 && gh.abs() < tol {
+            break;
+        }
+        // Newton-like step on the secant slope; aim a little past zero so the state ends past it.
+        let target = if gh > 0.0 { -0.5 * tol } else { 0.0 };
+        let next = (h + (target - gh) / slope).clamp(0.0, hs);
+        stats.event_iterations += 1;
+        let gn = real(next, stats)?;
+        if next != h && gn != gh {
+            slope = (gn - gh) / (next - h);
+        }
+        (h, gh) = (next, gn);
+    }
+    Ok(h)
+}
+
+/// Illinois (modified regula falsi) for the crossing of a guard from `g_lo > 0` at `lo` to
+/// `g_hi ≤ 0` at `hi`: the last point found on the far side (guard ≤ 0) within `tol` of zero
+/// or a bracket of 1e-10 s, and the guard's slope there (from the final unmodified bracket).
+fn illinois(
+    mut lo: f64,
+    g_lo0: f64,
+    mut hi: f64,
+    g_hi0: f64,
+    tol: f64,
+    stats: &mut IntegratorStats,
+    mut guard: impl FnMut(f64, &mut IntegratorStats) -> Result<f64, SimError>,
+) -> Result<(f64, f64), SimError> {
+    let (mut g_lo, mut g_hi) = (g_lo0, g_hi0);
+    let (mut true_lo, mut true_hi) = (g_lo0, g_hi0);
+    let mut side = 0;
+    for _ in 0..60 {
+        if hi - lo < 1e-10 {
+            break;
+        }
+        let mut trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+        if !(trial > lo && trial < hi) {
+            trial = 0.5 * (lo + hi);
+        }
+        stats.event_iterations += 1;
+        let gt = guard(trial, stats)?;
+        if gt > 0.0 {
+            (lo, g_lo, true_lo) = (trial, gt, gt);
+            if side == -1 {
+                g_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, g_hi, true_hi) = (trial, gt, gt);
+            if side == 1 {
+                g_lo *= 0.5;
+            }
+            side = 1;
+            if gt.abs() < tol {
+                break;
+            }
+        }
+    }
+    Ok((hi, (true_hi - true_lo) / (hi - lo).max(1e-300)))
+}
+
+/// How close to zero a located guard must come: 1e-7 of the weight for forces (a time error of
+/// order 1e-9 s at the default jump's rates), 1e-9 m or m/s for heights, slip speeds and the apex.
+fn guard_tolerance(run: &Run, sw: &SimWorkspace, g: usize) -> f64 {
+    let nc = sw.armed.len();
+    if g == 2 * nc {
+        return 1e-9;
+    }
+    match (sw.modes.mode(g / 2), g.is_multiple_of(2)) {
+        (FootMode::Airborne, _) | (FootMode::Sliding { .. }, false) => 1e-9,
+        _ => 1e-7 * run.weight,
+    }
+}
+
+/// Guard `g` at `trial` s into the step, on the cubic Hermite interpolant of the step.
+fn guard_at(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    trial: f64,
+    g: usize,
+    stats: &mut IntegratorStats,
+) -> Result<f64, SimError> {
+    {
+        let SimWorkspace {
+            rw,
+            y,
+            y_new,
+            y_try,
+            f0,
+            f_new,
+            f_try,
+            modes,
+            ..
+        } = sw;
+        super::integrator::hermite(y, f0, y_new, f_new, hs, trial / hs, y_try);
+        run.layout.normalize(y_try);
+        eval(run, rw, modes, t, y_try, f_try, stats).map_err(|source| SimError::Dynamics {
+            time: t + trial,
+            source,
+        })?;
+    }
+    guards(run, sw, false);
+    Ok(sw.guards_new[g])
+}

@@ -1,0 +1,98 @@
+//! Setting a robot up for one scenario: the start pose on the ground, muscles attached
+//! there unpressurized, valve schedules and source pressure.
+
+use super::result::SimError;
+use super::scenario::{Scenario, StartPose};
+use crate::model::{Robot, StateLayout};
+use crate::multibody::{Workspace, forward_kinematics, ground_anchors, place_on_anchors};
+use crate::robots::jumping;
+
+/// A robot prepared for one scenario: valves set, muscles attached at the start pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedJump {
+    /// The robot with valve schedules and attach angles set.
+    pub robot: Robot,
+    /// Initial state.
+    pub y0: Vec<f64>,
+    /// Scenario settings used by the run.
+    pub scenario: Scenario,
+    /// Contacts held at the start (bit c for contact c; all feet for a jump from the ground).
+    pub start_held: u32,
+}
+
+/// Set up `robot` for `scenario`: place the start pose on the ground, attach the muscles
+/// there unpressurized, set the valve schedules and the source pressure.
+pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimError> {
+    let mut robot = robot.clone();
+    let model = &robot.model;
+    let mut ws = Workspace::new(model);
+    let mut config = match &scenario.start {
+        StartPose::Crouch(th) => {
+            jumping::crouch(model, &mut ws, *th).map_err(|e| SimError::Scenario(format!("start.crouch: {e}")))?
+        }
+        StartPose::Joints(list) => {
+            let mut c = model.neutral();
+            for (name, angle) in list {
+                let k = model.joint_index(name).and_then(|j| model.q_index[j]).ok_or_else(|| {
+                    SimError::Scenario(format!(
+                        "start.joints.{name}: not a moving joint of the robot (joints: {})",
+                        model.q_names().join(", ")
+                    ))
+                })?;
+                c.q[k] = *angle;
+            }
+            let anchors = ground_anchors(model, &mut ws);
+            let all: Vec<usize> = (0..model.contacts.len()).collect();
+            let miss = place_on_anchors(model, &mut ws, &mut c, &all, &anchors);
+            if miss > 1e-6 {
+                return Err(SimError::Scenario(format!(
+                    "start.joints: with the torso level this pose leaves a foot {miss:.4} m from the ground; a jump starts with both feet down"
+                )));
+            }
+            c
+        }
+    };
+    // Rest the feet exactly on z = 0.
+    forward_kinematics(model, &mut ws, &config);
+    let lowest = model
+        .contacts
+        .iter()
+        .map(|c| ws.pose[c.link].transform_point(&c.point).z)
+        .fold(f64::INFINITY, f64::min);
+    if lowest.is_finite() {
+        config.base.trans.z -= lowest;
+    }
+    for (joint, schedule) in &scenario.valves {
+        let a = robot
+            .actuation
+            .actuators
+            .iter_mut()
+            .find(|a| &a.joint == joint)
+            .ok_or_else(|| SimError::Scenario(format!("valves.{joint}: no muscle drives a joint of that name")))?;
+        a.valve = schedule.clone();
+    }
+    if let Some(p) = scenario.source_pressure {
+        robot.actuation.source_pressure = p;
+    }
+    robot.attach_at(&config);
+    let layout = StateLayout::new(&robot.model, robot.actuation.actuators.len());
+    let mut y0 = vec![0.0; layout.len()];
+    layout.set_configuration(&mut y0, &config);
+    for i in 0..layout.na {
+        y0[layout.muscles() + i] = robot.actuation.initial_muscle_mass(i);
+    }
+    y0[layout.tank()] = robot.actuation.initial_tank_mass();
+    let nc = robot.model.contacts.len();
+    if nc > 32 {
+        return Err(SimError::Scenario(format!(
+            "the robot has {nc} contact points; the simulator handles at most 32"
+        )));
+    }
+    let start_held = (0..nc).fold(0, |m, c| m | (1u32 << c));
+    Ok(PreparedJump {
+        robot,
+        y0,
+        scenario: scenario.clone(),
+        start_held,
+    })
+}

@@ -1,0 +1,232 @@
+//! What a simulated jump produces: events, metrics, per-foot friction and slip, samples.
+
+use super::contact_state::{FootMode, mask_of};
+use crate::multibody::DynamicsError;
+
+/// Why a simulation could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The dynamics could not be solved at some instant.
+    #[error("dynamics failed at t = {time:.6} s: {source}")]
+    Dynamics {
+        /// Time of the failure, s.
+        time: f64,
+        /// What failed.
+        source: DynamicsError,
+    },
+    /// The scenario does not fit the robot.
+    #[error("{0}")]
+    Scenario(String),
+}
+
+/// Why the simulation stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndReason {
+    /// Apex of the flight reached.
+    Apex,
+    /// A foot touched down after a flight.
+    Landing,
+    /// The time limit.
+    TimeLimit,
+    /// The root fell below 10 % of its standing height (or half its start height).
+    Fell,
+}
+
+impl EndReason {
+    /// Lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Apex => "apex",
+            EndReason::Landing => "landing",
+            EndReason::TimeLimit => "time_limit",
+            EndReason::Fell => "fell",
+        }
+    }
+}
+
+/// What happened at a contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactEventKind {
+    /// The normal force reached zero: the foot left the ground.
+    Liftoff,
+    /// The foot's height reached zero: it landed (perfectly plastic impact).
+    Touchdown,
+    /// A stuck foot's tangential force reached μ·F_n: it started sliding.
+    SlipStart,
+    /// A sliding foot's slip velocity reached zero with its stick force inside the cone.
+    Stick,
+}
+
+impl ContactEventKind {
+    /// Lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactEventKind::Liftoff => "liftoff",
+            ContactEventKind::Touchdown => "touchdown",
+            ContactEventKind::SlipStart => "slip",
+            ContactEventKind::Stick => "stick",
+        }
+    }
+}
+
+/// A contact event found during the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    /// Time, s.
+    pub time: f64,
+    /// Index of the contact in the robot model (`model.contacts[i].name`, e.g. `foot_r`).
+    pub contact: usize,
+    /// What happened.
+    pub kind: ContactEventKind,
+}
+
+/// One foot's friction and slip over the run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FootReport {
+    /// Largest |F_t|/F_n while stuck with the normal force above
+    /// [`super::LOADED_FRACTION`] of the robot's weight: the friction coefficient the run
+    /// needs (0 if the foot never carried that much), at the end of each accepted step.
+    pub friction_demand: f64,
+    /// When that demand occurred, s.
+    pub friction_demand_time: f64,
+    /// Distance slid along the ground, m.
+    pub slip_distance: f64,
+    /// Time spent sliding, s.
+    pub slip_time: f64,
+    /// Time spent sliding with the normal force above [`super::LOADED_FRACTION`] of the weight, s.
+    pub loaded_slip_time: f64,
+}
+
+impl FootReport {
+    /// Whether the foot slips by pamkit's one rule (used by reports, the design studies'
+    /// `no_slip` constraint and the planner): it slid while loaded, or, while stuck and
+    /// loaded, needed more friction than `mu`.
+    pub fn slips(&self, mu: f64) -> bool {
+        self.loaded_slip_time > 0.0 || self.friction_demand > mu
+    }
+}
+
+/// Work done by the integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct IntegratorStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected (too inaccurate) steps.
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub evaluations: usize,
+    /// Smallest accepted step, s.
+    pub min_step: f64,
+    /// Largest accepted step, s.
+    pub max_step: f64,
+    /// Steps spent locating events.
+    pub event_iterations: usize,
+}
+
+/// Per-muscle extremes over the run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MusclePeaks {
+    /// Peak gauge pressure, Pa.
+    pub pressure_gauge: f64,
+    /// Peak muscle force, N.
+    pub force: f64,
+    /// Peak |joint torque|, N·m.
+    pub torque: f64,
+    /// Peak contraction, m.
+    pub contraction: f64,
+}
+
+/// Everything a jump produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JumpResult {
+    /// Why it stopped.
+    pub end: EndReason,
+    /// Final time, s.
+    pub end_time: f64,
+    /// Contact events (liftoff, touchdown, slip, stick) in time order.
+    pub events: Vec<ContactEvent>,
+    /// Time of the apex, if reached, s.
+    pub apex_time: Option<f64>,
+    /// Highest root height reached, m.
+    pub max_root_height: f64,
+    /// Jump height: apex root height minus the standing height (thesis ch. 5), m.
+    pub jump_height: f64,
+    /// Rise of the centre of mass from the start to its highest point, m.
+    pub com_rise: f64,
+    /// Largest centre-of-mass power m·a·v over the accepted steps, W (thesis Figs. 6.9, 6.13).
+    pub peak_com_power: f64,
+    /// Per-muscle peaks (actuator order).
+    pub peaks: Vec<MusclePeaks>,
+    /// Air taken from the tank, kg.
+    pub air_used: f64,
+    /// Air mass of tank + muscles + vented at the start and the end, kg.
+    pub air_mass: (f64, f64),
+    /// Per contact (model order): friction demand and slip.
+    pub feet: Vec<FootReport>,
+    /// Integrator work.
+    pub stats: IntegratorStats,
+    /// Largest distance a stuck contact drifted from where it was pinned, m (the contact
+    /// constraints are imposed on accelerations, so this measures integration drift).
+    pub max_contact_drift: f64,
+    /// Recorded samples (empty unless recording).
+    pub samples: Vec<Sample>,
+}
+
+impl JumpResult {
+    /// A result with nothing in it, to be filled by [`super::simulate_into`].
+    pub fn empty() -> Self {
+        Self {
+            end: EndReason::TimeLimit,
+            end_time: 0.0,
+            events: Vec::new(),
+            apex_time: None,
+            max_root_height: 0.0,
+            jump_height: 0.0,
+            com_rise: 0.0,
+            peak_com_power: 0.0,
+            peaks: Vec::new(),
+            air_used: 0.0,
+            air_mass: (0.0, 0.0),
+            feet: Vec::new(),
+            stats: IntegratorStats::default(),
+            max_contact_drift: 0.0,
+            samples: Vec::new(),
+        }
+    }
+
+    /// Time of the first liftoff, s.
+    pub fn liftoff_time(&self) -> Option<f64> {
+        self.events
+            .iter()
+            .find(|e| e.kind == ContactEventKind::Liftoff)
+            .map(|e| e.time)
+    }
+
+    /// Whether any foot slips by [`FootReport::slips`] against `mu`.
+    pub fn slipped(&self, mu: f64) -> bool {
+        self.feet.iter().any(|f| f.slips(mu))
+    }
+
+    /// Largest friction demand of any foot (the μ the run needs while stuck and loaded).
+    pub fn friction_demand(&self) -> f64 {
+        self.feet.iter().map(|f| f.friction_demand).fold(0.0, f64::max)
+    }
+}
+
+/// A recorded instant: time, each contact's mode, state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub time: f64,
+    /// Mode of each contact (model order) over the step the sample lies in.
+    pub modes: Vec<FootMode>,
+    /// The state vector ([`crate::model::StateLayout`]).
+    pub y: Vec<f64>,
+}
+
+impl Sample {
+    /// Bit mask of the contacts on the ground (bit c for contact c).
+    pub fn held(&self) -> u32 {
+        mask_of(&self.modes)
+    }
+}
