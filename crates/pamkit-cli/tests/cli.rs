@@ -215,11 +215,27 @@ fn demo_writes_its_results() {
         "target {target}"
     );
     assert!((simulated - target).abs() < 0.02, "simulated {simulated} for {target}");
+    // The jump written out is the plan's valve times simulated with the scenario's Coulomb feet
+    // (the planner's own check pins them, as its graph does): a slide just before liftoff
+    // changes the height by millimetres.
     let jumped = summary["jump_height_m"].as_f64().unwrap();
+    assert_eq!(summary["contact_model"], "coulomb");
     assert!(
-        (jumped - simulated).abs() < 1e-9,
+        (jumped - simulated).abs() < 0.01,
         "demo jump {jumped} vs plan {simulated}"
     );
+    let windows = plan["valves"].as_array().unwrap();
+    for (m, w) in summary["muscles"].as_array().unwrap().iter().zip(windows) {
+        let events = m["valve_events"].as_array().unwrap();
+        assert!(
+            (events[0]["time_s"].as_f64().unwrap() - w["open_s"].as_f64().unwrap()).abs() < 1e-12,
+            "{m} {w}"
+        );
+        assert!(
+            (events[1]["time_s"].as_f64().unwrap() - w["close_s"].as_f64().unwrap()).abs() < 1e-12,
+            "{m} {w}"
+        );
+    }
     for f in ["schedule.toml", "planned_trajectory.csv", "pressures.svg"] {
         assert!(dir.join("plan").join(f).exists(), "demo should write plan/{f}");
     }

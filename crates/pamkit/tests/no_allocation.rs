@@ -12,9 +12,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted (only the measuring test's thread is, so
+    /// the test harness's own allocations on other threads never leak into a count).
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if COUNTED.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -28,9 +36,15 @@ static GLOBAL: Counting = Counting;
 /// The counter is global: tests that measure it must not run at the same time.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// Count this thread's allocations from now on.
+fn count_this_thread() {
+    COUNTED.with(|c| c.set(true));
+}
+
 #[test]
 fn dynamics_and_actuation_do_not_allocate() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    count_this_thread();
     let model = jumping::model().unwrap();
     let mut ws = Workspace::new(&model);
     let config = jumping::crouch(&model, &mut ws, 0.8).unwrap();
@@ -88,6 +102,7 @@ fn dynamics_and_actuation_do_not_allocate() {
 #[test]
 fn a_design_evaluation_allocates_nothing_once_warm() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    count_this_thread();
     use pamkit::design::*;
     let robot = pamkit::model::Robot::jumping_robot().unwrap();
     let p = DesignProblem {
@@ -142,6 +157,7 @@ fn a_design_evaluation_allocates_nothing_once_warm() {
 #[test]
 fn a_warm_coulomb_jump_allocates_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    count_this_thread();
     use pamkit::sim::*;
     let robot = pamkit::model::Robot::jumping_robot().unwrap();
     let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();

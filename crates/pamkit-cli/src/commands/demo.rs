@@ -75,7 +75,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let plan_dir = args.out.join("plan");
     write_plan(&plan, &joints, &job, &plan_dir)?;
     println!();
-    print!("{}", summary(&plan, &joints));
+    print!("{}", summary(&plan, &joints, job.scenario.friction.check_coefficient()));
     if (plan.simulated_height - target).abs() > HEIGHT_TOLERANCE {
         bail!(
             "the plan for {target:.3} m simulates to {:.3} m: the planner did not converge",
@@ -83,8 +83,9 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         );
     }
     println!(
-        "wrote the plan to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves:",
-        plan_dir.display()
+        "wrote the plan to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves and the scenario's feet ({}):",
+        plan_dir.display(),
+        job.scenario.friction.describe()
     );
     let text = run_and_write(&job_with_windows(&job, &plan.windows)?, &args.out)?;
     write_json(&args.out.join("model.json"), &model_json)?;

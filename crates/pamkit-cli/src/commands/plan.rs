@@ -11,7 +11,7 @@ use pamkit::model::RobotWorkspace;
 use pamkit::plan::graph::LmParams;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
-use pamkit::sim::observe;
+use pamkit::sim::{LOADED_FRACTION, observe};
 use pamkit::units::{self, Dimension, abs_to_gauge};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -72,7 +72,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
     let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
     write_plan(&plan, &joints, &job, &a.out)?;
-    let text = summary(&plan, &joints);
+    let text = summary(&plan, &joints, job.scenario.friction.check_coefficient());
     print!("{text}");
     let miss = (plan.simulated_height - height).abs();
     if miss > HEIGHT_TOLERANCE {
@@ -120,7 +120,9 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
 }
 
 /// The plan's summary text (valve times, phases, solver statistics).
-pub fn summary(plan: &JumpPlan, joints: &[String]) -> String {
+/// The plan's text summary; `mu` is the scenario's friction coefficient (the pinned feet's
+/// friction demand is compared with it).
+pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     let mut s = format!(
         "plan for a {:.3} m jump: planned {:.3} m, simulated {:.3} m (hard valves)\n",
         plan.target_height, plan.planned_height, plan.simulated_height
@@ -131,6 +133,17 @@ pub fn summary(plan: &JumpPlan, joints: &[String]) -> String {
     for (p, (held, d)) in plan.phases.iter().enumerate() {
         let _ = writeln!(s, "  phase {p}: {} contacts held, {:.1} ms", held.len(), d * 1e3);
     }
+    let demand = plan.verification.friction_demand();
+    let _ = writeln!(
+        s,
+        "  the pinned feet need μ ≥ {demand:.3} (largest |F_t|/F_n while the normal force exceeds {} % of the weight){}",
+        LOADED_FRACTION * 100.0,
+        if demand > mu {
+            format!(" — more than the scenario's μ = {mu}: the feet would slide")
+        } else {
+            String::new()
+        }
+    );
     let r = &plan.report;
     let _ = writeln!(
         s,
@@ -156,6 +169,9 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
             "target_height_m": plan.target_height,
             "planned_height_m": plan.planned_height,
             "simulated_height_m": plan.simulated_height,
+            "friction_demand": plan.verification.friction_demand(),
+            "friction_demand_rule": format!("largest |tangential|/normal force of the pinned feet while the normal force exceeds {} % of the robot's weight", LOADED_FRACTION * 100.0),
+            "feet_slip_at_scenario_friction": plan.verification.slipped(job.scenario.friction.check_coefficient()),
             "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
             "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
             "solver": {
