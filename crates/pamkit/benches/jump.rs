@@ -1,10 +1,11 @@
-//! Simulated jumps per second: the default scenario of the built-in robot, and the cost
-//! of one evaluation of the robot's dynamics (actuation + constrained rigid bodies).
+//! Simulated jumps per second: the default scenario of the built-in robot (Coulomb feet, and
+//! pinned), and the cost of one evaluation of the robot's dynamics (actuation + constrained
+//! rigid bodies).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::actuation::Switching;
 use pamkit::model::{Robot, RobotWorkspace, robot_derivative};
-use pamkit::sim::{Scenario, SimWorkspace, prepare, simulate};
+use pamkit::sim::{Friction, Scenario, SimWorkspace, prepare, simulate};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -15,6 +16,13 @@ fn bench(c: &mut Criterion) {
     let mut sw = SimWorkspace::new(&job.robot);
     c.bench_function("jump_default_scenario", |b| {
         b.iter(|| simulate(black_box(&job), &mut sw, false).expect("jump"))
+    });
+    // The same jump with the thesis' pinned feet (no friction cone, no slip events).
+    let mut pinned = scenario.clone();
+    pinned.friction = Friction::Pinned;
+    let pinned_job = prepare(&robot, &pinned).expect("pinned scenario");
+    c.bench_function("jump_default_scenario_pinned", |b| {
+        b.iter(|| simulate(black_box(&pinned_job), &mut sw, false).expect("jump"))
     });
     let mut rw = RobotWorkspace::new(&job.robot);
     let mut dy = vec![0.0; job.y0.len()];

@@ -57,6 +57,10 @@ pub fn forward_substitute(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
     for k in 0..n {
         let bk = b[k] / m[k + k * ld];
         b[k] = bk;
+        // Contact Jacobian rows are sparse (a foot moves with its own leg's joints only).
+        if bk == 0.0 {
+            continue;
+        }
         for (x, &lik) in b[k + 1..n].iter_mut().zip(&m[k * ld + k + 1..k * ld + n]) {
             *x -= lik * bk;
         }

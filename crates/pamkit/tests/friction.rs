@@ -147,11 +147,11 @@ fn friction_never_adds_energy() {
         let obs = observations(&job, &res);
         for o in &obs {
             for ((f, v), m) in o.contact_force.iter().zip(&o.contact_velocity).zip(&o.modes) {
-                // Power of the ground force on the foot: never positive.
-                let power = f.x * v.x + f.y * v.y + f.z * v.z;
+                // Power of the friction force on the foot: never positive.
+                let power = f.x * v.x + f.y * v.y;
                 assert!(
-                    power <= 1e-9,
-                    "μ {mu} t {}: ground does {power} W on a {m:?} foot",
+                    power <= 1e-12,
+                    "μ {mu} t {}: friction does {power} W on a {m:?} foot",
                     o.time
                 );
             }

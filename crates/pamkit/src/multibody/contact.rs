@@ -12,7 +12,7 @@ use super::kinematics::{acceleration_pass, forward_velocity, jacobian_columns, p
 use super::model::{Configuration, ContactKind, Model};
 use super::rnea::bias_forces;
 use super::workspace::Workspace;
-use crate::linalg::{cholesky_solve, forward_substitute, semidefinite_solve};
+use crate::linalg::{backward_substitute, cholesky_solve, forward_substitute, semidefinite_solve};
 use crate::spatial::{Twist, angular, linear};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -93,14 +93,20 @@ fn solve_contact_response(nv: usize, ws: &mut Workspace) {
     for r in 0..m {
         ws.contact_force[r] = ws.tmp_c[r];
     }
-    for k in 0..nv {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += ws.contact_jac[(r, k)] * ws.contact_force[r];
+    // M⁻¹Jᵀλ = L⁻ᵀ(Yλ): one backward substitution on the columns of Y already formed.
+    let ld = ws.y.nrows();
+    let ys = ws.y.as_slice();
+    let v = ws.tmp_v.as_mut_slice();
+    v[..nv].fill(0.0);
+    for r in 0..m {
+        let l = ws.contact_force[r];
+        if l != 0.0 {
+            for (x, &y) in v[..nv].iter_mut().zip(&ys[r * ld..r * ld + nv]) {
+                *x += y * l;
+            }
         }
-        ws.tmp_v[k] = s;
     }
-    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+    backward_substitute(&ws.mass_chol, nv, v);
 }
 
 /// `K = YᵀY` for the first `m` columns of Y (nv rows), with contiguous column dot products.

@@ -14,7 +14,7 @@ use super::kinematics::forward_velocity;
 use super::model::{Configuration, ContactKind, Model};
 use super::rnea::bias_forces;
 use super::workspace::Workspace;
-use crate::linalg::{cholesky_solve, forward_substitute, pivoted_solve};
+use crate::linalg::{backward_substitute, cholesky_solve, forward_substitute, pivoted_solve};
 use nalgebra::{DVector, Vector3};
 
 /// A held contact that slides on the ground.
@@ -202,14 +202,16 @@ fn solve_mixed_response(nv: usize, m: usize, ws: &mut Workspace) {
     for r in 0..m {
         ws.contact_force[r] = ws.tmp_c[r];
     }
-    for k in 0..nv {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += ws.force_jac[(r, k)] * ws.contact_force[r];
+    // M⁻¹Wᵀλ = L⁻ᵀ(Y_W λ): one backward substitution on the columns already formed.
+    let v = ws.tmp_v.as_mut_slice();
+    v[..nv].fill(0.0);
+    for r in 0..m {
+        let l = ws.contact_force[r];
+        for (x, &y) in v[..nv].iter_mut().zip(&ws.y_w.as_slice()[r * ld..r * ld + nv]) {
+            *x += y * l;
         }
-        ws.tmp_v[k] = s;
     }
-    cholesky_solve(&ws.mass_chol, nv, ws.tmp_v.as_mut_slice());
+    backward_substitute(&ws.mass_chol, nv, v);
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use super::contact_state::FootMode;
 use super::result::{IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace};
 use super::scenario::EndCondition;
-use super::step::{eval, finish_step, step_from};
+use super::step::{eval, finish_step, interpolate, step_from};
 
 /// A stuck foot's cone margin is offset by this fraction of the weight, so that a foot the
 /// settling accepted as inside the cone ([`CONE_TOLERANCE`]) starts with a positive guard.
@@ -77,10 +77,10 @@ pub(super) fn first_crossing(run: &Run, sw: &SimWorkspace, had_flight: bool) -> 
 }
 
 /// Locate guard `g`'s crossing inside the step (t, t + hs): Illinois (regula falsi) on the
-/// step's cubic Hermite interpolant (one evaluation per iteration) finds it cheaply, then
-/// secant iterations on real steps refine it (the interpolant's forces are only good to about
-/// 1e-3 relative), leaving the state at the end of a real step just past the crossing (guard
-/// ≤ 0, within tolerance). Returns that step, s.
+/// step's dense output (one evaluation per iteration) finds it cheaply, then secant iterations
+/// on real steps refine it where the interpolant is not accurate enough, leaving the state at
+/// the end of a real step just past the crossing (guard ≤ 0, within tolerance). Returns that
+/// step, s.
 pub(super) fn locate_event(
     run: &Run,
     sw: &mut SimWorkspace,
@@ -90,11 +90,7 @@ pub(super) fn locate_event(
     stats: &mut IntegratorStats,
 ) -> Result<f64, SimError> {
     let tol = guard_tolerance(run, sw, g);
-    let apex = g == 2 * sw.armed.len();
-    let (g0, g_end) = (sw.guards_old[g], sw.guards_new[g]);
-    let (guess, mut slope) = illinois(0.0, g0, hs, g_end, 100.0 * tol, stats, |trial, stats| {
-        guard_at(run, sw, t, hs, trial, g, stats)
-    })?;
+    let (guess, mut slope) = locate_on_dense_output(run, sw, t, hs, g, tol, stats)?;
     let mut real = |h: f64, stats: &mut IntegratorStats| -> Result<f64, SimError> {
         step_from(run, sw, t, h, stats)?;
         finish_step(run, sw, t, h, stats)?;
@@ -102,10 +98,6 @@ pub(super) fn locate_event(
         Ok(sw.guards_new[g])
     };
     let (mut h, mut gh) = (guess, real(guess, stats)?);
-    // The apex needs no refinement: its height is second order in the time error.
-    if apex {
-        return Ok(h);
-    }
     for _ in 0..8 {
         if gh <= 0.0 && gh.abs() < tol {
             break;
@@ -123,7 +115,39 @@ pub(super) fn locate_event(
     Ok(h)
 }
 
-/// Illinois (modified regula falsi) for the crossing of a guard from `g_lo > 0` at `lo` to
+/// The apex inside the step (t, t + hs), on the step's dense output only (its height is second
+/// order in the time error, and the run stops there): the offset into the step, s.
+pub(super) fn locate_apex(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    stats: &mut IntegratorStats,
+) -> Result<f64, SimError> {
+    let g = 2 * sw.armed.len();
+    let tol = guard_tolerance(run, sw, g);
+    Ok(locate_on_dense_output(run, sw, t, hs, g, tol, stats)?.0)
+}
+
+/// Illinois on the dense output for guard `g`, aimed at −tol/2 so that a real step to the
+/// result usually lands just past the crossing: the offset found and the guard's slope there.
+fn locate_on_dense_output(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    g: usize,
+    tol: f64,
+    stats: &mut IntegratorStats,
+) -> Result<(f64, f64), SimError> {
+    let aim = 0.5 * tol;
+    let (g0, g_end) = (sw.guards_old[g], sw.guards_new[g]);
+    illinois(0.0, g0 + aim, hs, g_end + aim, 0.25 * tol, stats, |trial, stats| {
+        Ok(guard_at(run, sw, t, hs, trial, g, stats)? + aim)
+    })
+}
+
+/// Regula falsi with the Anderson–Björck modification (an improved Illinois) for the crossing of a guard from `g_lo > 0` at `lo` to
 /// `g_hi ≤ 0` at `hi`: the last point found on the far side (guard ≤ 0) within `tol` of zero
 /// or a bracket of 1e-10 s, and the guard's slope there (from the final unmodified bracket).
 fn illinois(
@@ -148,17 +172,21 @@ fn illinois(
         }
         stats.event_iterations += 1;
         let gt = guard(trial, stats)?;
+        // Anderson–Björck: when the same end moves twice, shrink the other end's value by
+        // 1 − g_new/g_old (by half if that is not positive), which converges faster than halving.
         if gt > 0.0 {
-            (lo, g_lo, true_lo) = (trial, gt, gt);
             if side == -1 {
-                g_hi *= 0.5;
+                let m = 1.0 - gt / true_lo;
+                g_hi *= if m > 0.0 { m } else { 0.5 };
             }
+            (lo, g_lo, true_lo) = (trial, gt, gt);
             side = -1;
         } else {
-            (hi, g_hi, true_hi) = (trial, gt, gt);
             if side == 1 {
-                g_lo *= 0.5;
+                let m = 1.0 - gt / true_hi;
+                g_lo *= if m > 0.0 { m } else { 0.5 };
             }
+            (hi, g_hi, true_hi) = (trial, gt, gt);
             side = 1;
             if gt.abs() < tol {
                 break;
@@ -168,20 +196,22 @@ fn illinois(
     Ok((hi, (true_hi - true_lo) / (hi - lo).max(1e-300)))
 }
 
-/// How close to zero a located guard must come: 1e-7 of the weight for forces (a time error of
-/// order 1e-9 s at the default jump's rates), 1e-9 m or m/s for heights, slip speeds and the apex.
+/// How close to zero a located guard must come: 5e-5 of the weight for forces (1.1 mN for the
+/// built-in robot, about 1e-6 s at the default jump's force rates; the dense output is good to
+/// about 3e-4 N on 10 ms steps, so one real step usually suffices), 1e-9 m or m/s for heights,
+/// slip speeds, 1e-4 m/s for the apex (1e-5 s, so about 1e-10 m of height: second order).
 fn guard_tolerance(run: &Run, sw: &SimWorkspace, g: usize) -> f64 {
     let nc = sw.armed.len();
     if g == 2 * nc {
-        return 1e-9;
+        return 1e-4;
     }
     match (sw.modes.mode(g / 2), g.is_multiple_of(2)) {
         (FootMode::Airborne, _) | (FootMode::Sliding { .. }, false) => 1e-9,
-        _ => 1e-7 * run.weight,
+        _ => 5e-5 * run.weight,
     }
 }
 
-/// Guard `g` at `trial` s into the step, on the cubic Hermite interpolant of the step.
+/// Guard `g` at `trial` s into the step, on the step's dense output.
 fn guard_at(
     run: &Run,
     sw: &mut SimWorkspace,
@@ -191,25 +221,14 @@ fn guard_at(
     g: usize,
     stats: &mut IntegratorStats,
 ) -> Result<f64, SimError> {
-    {
-        let SimWorkspace {
-            rw,
-            y,
-            y_new,
-            y_try,
-            f0,
-            f_new,
-            f_try,
-            modes,
-            ..
-        } = sw;
-        super::integrator::hermite(y, f0, y_new, f_new, hs, trial / hs, y_try);
-        run.layout.normalize(y_try);
-        eval(run, rw, modes, t, y_try, f_try, stats).map_err(|source| SimError::Dynamics {
-            time: t + trial,
-            source,
-        })?;
-    }
+    let mut y_try = std::mem::take(&mut sw.y_try);
+    interpolate(run, sw, hs, trial / hs, &mut y_try);
+    let r = eval(run, &mut sw.rw, &sw.modes, t, &y_try, &mut sw.f_try, stats);
+    sw.y_try = y_try;
+    r.map_err(|source| SimError::Dynamics {
+        time: t + trial,
+        source,
+    })?;
     guards(run, sw, false);
     Ok(sw.guards_new[g])
 }

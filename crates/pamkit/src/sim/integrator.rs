@@ -140,6 +140,31 @@ pub fn error_norm(err: &[f64], y0: &[f64], y1: &[f64], atol: &[f64], rtol: f64) 
     (s / err.len() as f64).sqrt()
 }
 
+// Dense output of Dormand–Prince 5(4), order 4 (Hairer, Nørsett & Wanner, Solving ODEs I,
+// §II.6, the continuous extension of their code DOPRI5).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// The state at fraction θ ∈ [0, 1] of the last [`dopri5_step`] (size `h`, from `y0` to `y1`,
+/// its stages still in `b`), by the method's fourth-order continuous extension: no further
+/// evaluation, and accurate to the step's own order where a cubic Hermite is only third.
+pub fn dopri5_dense(y0: &[f64], y1: &[f64], b: &StepBuffers, h: f64, theta: f64, out: &mut [f64]) {
+    let t = theta;
+    let s = 1.0 - t;
+    let k = &b.k;
+    for i in 0..out.len() {
+        let diff = y1[i] - y0[i];
+        let bspl = h * k[0][i] - diff;
+        let r4 = diff - h * k[6][i] - bspl;
+        let r5 = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+        out[i] = y0[i] + t * (diff + s * (bspl + t * (r4 + s * r5)));
+    }
+}
+
 /// Cubic Hermite interpolation between (y0, f0) at 0 and (y1, f1) at h, at fraction θ ∈ [0, 1].
 pub fn hermite(y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64], h: f64, theta: f64, out: &mut [f64]) {
     let t = theta;
@@ -203,6 +228,35 @@ mod tests {
         dopri5_step(&y, 0.1, &mut b, &mut out, &mut f).unwrap();
         let true_err = (out[0] - (-0.3f64).exp()).abs();
         assert!(b.err[0].abs() > true_err && b.err[0].abs() < 1e3 * true_err.max(1e-16));
+    }
+
+    #[test]
+    fn dense_output_is_fourth_order_and_exact_at_the_ends() {
+        // y' = (y₂, −y₁): a rotation, y(t) = (cos t, −sin t) from (1, 0).
+        fn rotation(y: &[f64], dy: &mut [f64]) -> Result<(), ()> {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            Ok(())
+        }
+        let err_at = |h: f64| {
+            let mut b = StepBuffers::new(2);
+            let y0 = [1.0, 0.0];
+            rotation(&y0, &mut b.k[0]).unwrap();
+            let mut y1 = [0.0; 2];
+            dopri5_step(&y0, h, &mut b, &mut y1, &mut rotation).unwrap();
+            let mut out = [0.0; 2];
+            dopri5_dense(&y0, &y1, &b, h, 0.0, &mut out);
+            assert_eq!(out, y0);
+            dopri5_dense(&y0, &y1, &b, h, 1.0, &mut out);
+            assert!((out[0] - y1[0]).abs() < 1e-15 && (out[1] - y1[1]).abs() < 1e-15);
+            dopri5_dense(&y0, &y1, &b, h, 0.4, &mut out);
+            let t = 0.4 * h;
+            (out[0] - t.cos()).abs().max((out[1] + t.sin()).abs())
+        };
+        let (e1, e2) = (err_at(0.2), err_at(0.1));
+        // Local error O(h⁵): halving h divides it by about 32.
+        assert!(e1 / e2 > 20.0, "{e1} {e2}");
+        assert!(e1 < 1e-7, "{e1}");
     }
 
     #[test]

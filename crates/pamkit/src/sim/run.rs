@@ -4,13 +4,13 @@
 //! perfectly plastic impact; plus Coulomb stick–slip, see [`super::switching`]).
 
 use super::contact_state::ContactModes;
-use super::events::{Crossing, first_crossing, guards, locate_event};
+use super::events::{Crossing, first_crossing, guards, locate_apex, locate_event};
 use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
 use super::result::{EndReason, IntegratorStats, JumpResult, Sample, SimError};
 use super::scenario::{EndCondition, Friction, IntegratorChoice, Scenario};
-use super::step::{accepted_step, eval_state};
+use super::step::{accepted_step, eval_state, interpolate};
 use super::switching::{Switched, on_event, start_modes};
 use crate::actuation::ActuatorOutput;
 use crate::model::{Robot, RobotWorkspace, StateLayout};
@@ -29,7 +29,6 @@ pub struct SimWorkspace {
     pub(super) f0: Vec<f64>,
     pub(super) f_new: Vec<f64>,
     pub(super) f_try: Vec<f64>,
-    pub(super) interp: Vec<f64>,
     pub(super) atol: Vec<f64>,
     /// Each contact's mode and the lists the dynamics take.
     pub(super) modes: ContactModes,
@@ -56,7 +55,6 @@ impl SimWorkspace {
             f0: vec![0.0; n],
             f_new: vec![0.0; n],
             f_try: vec![0.0; n],
-            interp: vec![0.0; n],
             atol: vec![0.0; n],
             modes: ContactModes::new(nc, 0.0),
             armed: vec![false; nc],
@@ -164,11 +162,22 @@ pub fn simulate_into(
         let mut hs = accepted_step(&run, sw, t, &mut h, limit, &mut stats)?;
         guards(&run, sw, false);
         let crossing = first_crossing(&run, sw, had_flight);
-        if let Some(Crossing { guard, .. }) = crossing {
-            hs = locate_event(&run, sw, t, hs, guard, &mut stats)?;
+        let apex = crossing.is_some_and(|c| c.guard == sw.guards_new.len() - 1);
+        let mut end_at = hs;
+        match crossing {
+            Some(_) if apex => end_at = locate_apex(&run, sw, t, hs, &mut stats)?,
+            Some(Crossing { guard }) => {
+                hs = locate_event(&run, sw, t, hs, guard, &mut stats)?;
+                end_at = hs;
+            }
+            None => {}
         }
         if record {
-            next_out = record_step(sw, &mut samples, run.scenario, t, hs, next_out);
+            next_out = record_step(&run, sw, &mut samples, t, hs, end_at, next_out);
+        }
+        if apex {
+            stop_inside_step(&run, sw, t, hs, end_at, &mut stats)?;
+            hs = end_at;
         }
         t += hs;
         std::mem::swap(&mut sw.y, &mut sw.y_new);
@@ -240,21 +249,48 @@ fn record_start(sw: &SimWorkspace, samples: &mut Vec<Sample>, sc: &Scenario) -> 
     sc.output_interval
 }
 
-/// Record the output samples inside the step (t, t + hs) from its cubic Hermite interpolant;
+/// Record the output samples of the step (t, t + hs) up to t + `until` from its dense output;
 /// returns the next output time.
-fn record_step(sw: &mut SimWorkspace, samples: &mut Vec<Sample>, sc: &Scenario, t: f64, hs: f64, next: f64) -> f64 {
+fn record_step(run: &Run, sw: &SimWorkspace, samples: &mut Vec<Sample>, t: f64, hs: f64, until: f64, next: f64) -> f64 {
+    let sc = run.scenario;
     let mut next_out = next;
-    while next_out <= t + hs + 1e-12 && next_out <= sc.time_limit + 1e-12 {
+    while next_out <= t + until + 1e-12 && next_out <= sc.time_limit + 1e-12 {
         let theta = ((next_out - t) / hs).clamp(0.0, 1.0);
-        super::integrator::hermite(&sw.y, &sw.f0, &sw.y_new, &sw.f_new, hs, theta, &mut sw.interp);
+        let mut y = vec![0.0; sw.y.len()];
+        interpolate(run, sw, hs, theta, &mut y);
         samples.push(Sample {
             time: next_out,
             modes: sw.modes.modes().to_vec(),
-            y: sw.interp.clone(),
+            y,
         });
         next_out += sc.output_interval;
     }
     next_out
+}
+
+/// End the step (t, t + hs) at t + `at` (the apex), on its dense output: `sw.y_new` and
+/// `sw.f_new` become the state there and its derivative (one evaluation, no further step).
+fn stop_inside_step(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    hs: f64,
+    at: f64,
+    stats: &mut IntegratorStats,
+) -> Result<(), SimError> {
+    let mut y = std::mem::take(&mut sw.y_try);
+    interpolate(run, sw, hs, at / hs, &mut y);
+    sw.y_new.copy_from_slice(&y);
+    sw.y_try = y;
+    let SimWorkspace {
+        rw,
+        y_new,
+        f_new,
+        modes,
+        ..
+    } = sw;
+    super::step::eval(run, rw, modes, t, y_new, f_new, stats)
+        .map_err(|source| SimError::Dynamics { time: t + at, source })
 }
 
 /// Whether the scenario stops at the first touchdown after a flight.

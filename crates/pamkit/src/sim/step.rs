@@ -2,7 +2,7 @@
 //! with step rejection, or fixed RK4; valves are read at the step's start so a step never
 //! straddles a switch.
 
-use super::integrator::{dopri5_step, error_norm, rk4_step};
+use super::integrator::{dopri5_dense, dopri5_step, error_norm, hermite, rk4_step};
 use super::result::{IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace};
 use crate::actuation::Switching;
@@ -88,6 +88,17 @@ pub(super) fn step_from(
         dopri5_step(y, hs, steps, y_new, &mut f)
     };
     r.map_err(|source| SimError::Dynamics { time: t, source })
+}
+
+/// The state at fraction θ of the step just taken (from `sw.y` to `sw.y_new`, size `hs`) into
+/// `out`: Dormand–Prince's fourth-order dense output, or a cubic Hermite for a fixed RK4 step.
+pub(super) fn interpolate(run: &Run, sw: &SimWorkspace, hs: f64, theta: f64, out: &mut [f64]) {
+    if run.fixed {
+        hermite(&sw.y, &sw.f0, &sw.y_new, &sw.f_new, hs, theta, out);
+    } else {
+        dopri5_dense(&sw.y, &sw.y_new, &sw.steps, hs, theta, out);
+    }
+    run.layout.normalize(out);
 }
 
 /// Evaluate the dynamics at the current state `sw.y` into `sw.f0` (after a mode or valve switch).

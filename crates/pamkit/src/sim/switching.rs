@@ -184,7 +184,7 @@ fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64) -> Result<(), S
     let layout = run.layout;
     let v_range = layout.v()..layout.v() + layout.nv;
     let v_before = sw.rw.contact_velocity[c];
-    sw.interp[v_range.clone()].copy_from_slice(&sw.y[v_range.clone()]);
+    sw.y_try[v_range.clone()].copy_from_slice(&sw.y[v_range.clone()]);
     sw.armed[c] = false;
     sw.anchor[c] = sw.rw.contact_position[c];
     sw.modes.set(c, FootMode::Stuck);
@@ -211,7 +211,7 @@ fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64) -> Result<(), S
     } else {
         Vector3::new(-p.x, -p.y, 0.0).normalize()
     };
-    sw.y[v_range.clone()].copy_from_slice(&sw.interp[v_range]);
+    sw.y[v_range.clone()].copy_from_slice(&sw.y_try[v_range]);
     sw.modes.set(c, FootMode::Sliding { direction });
     impact(run, sw, t)
 }

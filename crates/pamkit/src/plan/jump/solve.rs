@@ -585,7 +585,7 @@ mod tests {
 
     #[test]
     fn a_lower_jump_is_planned_by_closing_the_valves_earlier_and_simulates_near_its_target() {
-        let job = default_job();
+        let job = resolved_flight_job();
         let settings = PlanSettings {
             target_height: 0.12,
             ..PlanSettings::default()
