@@ -375,7 +375,16 @@ fn steps((first, last, step): (f64, f64, f64)) -> Vec<f64> {
 
 /// Pulley, Fig. 6.4a/b lever families and the best lever, at gauge pressure `pressure_gauge` (Pa).
 pub fn knee_exo_study(pressure_gauge: f64) -> Result<ExoStudy, TransmissionError> {
-    let chain = knee_exo_chain();
+    knee_exo_study_with(pressure_gauge, &Muscle::mesh_reference())
+}
+
+/// [`knee_exo_study`] with chains of `muscle` (two in series) instead of the reference mesh
+/// muscle — e.g. another force model, for the ch. 6 ablation.
+pub fn knee_exo_study_with(pressure_gauge: f64, muscle: &Muscle) -> Result<ExoStudy, TransmissionError> {
+    let chain = Muscle {
+        length_scale: KNEE_EXO_MUSCLES_IN_SERIES * muscle.length_scale,
+        ..muscle.clone()
+    };
     let n = KNEE_EXO_STUDY_POINTS;
     let curve = |t: ExoTransmission| curve_with_chain(&t, &chain, pressure_gauge, n);
     let pulley = curve(ExoTransmission::pulley(KNEE_EXO_PULLEY_RADIUS))?;

@@ -6,6 +6,7 @@ pub mod knee_exo;
 pub mod objective;
 pub mod problem;
 pub mod pso;
+pub mod studies;
 pub mod sweep;
 pub mod thesis_setup;
 pub mod variables;

@@ -41,12 +41,22 @@ pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimEr
                 })?;
                 c.q[k] = *angle;
             }
+            // Centre the pose over the standing feet's places; the feet may stand wider or
+            // narrower than there, but all of them must reach the ground together.
             let anchors = ground_anchors(model, &mut ws);
             let all: Vec<usize> = (0..model.contacts.len()).collect();
-            let miss = place_on_anchors(model, &mut ws, &mut c, &all, &anchors);
-            if miss > 1e-6 {
+            place_on_anchors(model, &mut ws, &mut c, &all, &anchors);
+            forward_kinematics(model, &mut ws, &c);
+            let heights: Vec<f64> = model
+                .contacts
+                .iter()
+                .map(|k| ws.pose[k.link].transform_point(&k.point).z)
+                .collect();
+            let spread = heights.iter().fold(f64::NEG_INFINITY, |m, &z| m.max(z))
+                - heights.iter().fold(f64::INFINITY, |m, &z| m.min(z));
+            if spread > 1e-6 {
                 return Err(SimError::Scenario(format!(
-                    "start.joints: with the torso level this pose leaves a foot {miss:.4} m from the ground; a jump starts with both feet down"
+                    "start.joints: with the torso level this pose holds one foot {spread:.4} m above another; a jump starts with every foot on the ground"
                 )));
             }
             c
