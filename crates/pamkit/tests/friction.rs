@@ -23,10 +23,9 @@ fn run(job: &PreparedJump) -> JumpResult {
 
 fn observations(job: &PreparedJump, res: &JumpResult) -> Vec<Observation> {
     let mut rw = RobotWorkspace::new(&job.robot);
-    let mu = job.scenario.friction.check_coefficient();
     res.samples
         .iter()
-        .map(|s| observe(&job.robot, &mut rw, s, mu).expect("observable"))
+        .map(|s| observe(&job.robot, &mut rw, s, &job.scenario).expect("observable"))
         .collect()
 }
 

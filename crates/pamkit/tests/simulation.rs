@@ -7,9 +7,6 @@ use pamkit::multibody::{forward_velocity, kinetic_energy, potential_energy};
 use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
 use pamkit::sim::*;
 
-/// The default scenario's Coulomb coefficient.
-const MU: f64 = DEFAULT_FRICTION;
-
 fn robot() -> Robot {
     Robot::jumping_robot().expect("built-in robot")
 }
@@ -60,7 +57,7 @@ fn default_jump_lifts_off_and_flies() {
     let sampled = rec
         .samples
         .iter()
-        .map(|s| observe(&job.robot, &mut rw, s, MU).unwrap().com_power)
+        .map(|s| observe(&job.robot, &mut rw, s, &job.scenario).unwrap().com_power)
         .fold(f64::MIN, f64::max);
     assert!(
         res.peak_com_power > 0.5 * sampled && res.peak_com_power < 1.05 * sampled,
@@ -102,7 +99,7 @@ fn free_flight_conserves_energy_and_follows_a_parabola() {
             e - e0,
             s.time
         );
-        let o = observe(&job.robot, &mut rw, s, MU).unwrap();
+        let o = observe(&job.robot, &mut rw, s, &job.scenario).unwrap();
         let (_, vc) = o.com;
         let v0c = *com_v0.get_or_insert(vc);
         // Horizontal velocity constant, vertical falls at g.
@@ -218,7 +215,7 @@ fn liftoff_is_at_zero_normal_force_and_not_before() {
     let mut rw = RobotWorkspace::new(&job.robot);
     let weight = job.robot.model.total_mass() * 9.81;
     for s in res.samples.iter().filter(|s| s.time < t_lift) {
-        let o = observe(&job.robot, &mut rw, s, MU).unwrap();
+        let o = observe(&job.robot, &mut rw, s, &job.scenario).unwrap();
         for f in &o.contact_force {
             assert!(f.z > 0.0, "normal force {} N at {} s before liftoff", f.z, s.time);
         }
@@ -229,7 +226,7 @@ fn liftoff_is_at_zero_normal_force_and_not_before() {
     before.time_limit = t_lift - 2e-4;
     let b = run(&prepare(&r, &before).unwrap(), true);
     assert!(b.events.iter().all(|e| e.kind != ContactEventKind::Liftoff));
-    let o = observe(&job.robot, &mut rw, b.samples.last().unwrap(), MU).unwrap();
+    let o = observe(&job.robot, &mut rw, b.samples.last().unwrap(), &job.scenario).unwrap();
     for f in &o.contact_force {
         assert!(
             f.z > 0.0 && f.z < 0.05 * weight,

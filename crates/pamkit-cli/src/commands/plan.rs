@@ -239,7 +239,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
     let mut sim_q = vec![Vec::new(); joints.len()];
     let mut sim_torso = Vec::new();
     for s in &plan.verification.samples {
-        let o = observe(&job.robot, &mut rw, s, job.scenario.friction.check_coefficient())?;
+        let o = observe(&job.robot, &mut rw, s, &job.scenario)?;
         for i in 0..joints.len() {
             sim_p[i].push((o.time * 1e3, o.muscles[i].pressure_gauge * 1e-3));
             sim_q[i].push((o.time * 1e3, o.joints[job.robot.actuator_q[i]][0].to_degrees()));

@@ -152,7 +152,7 @@ pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
     let obs: Vec<Observation> = res
         .samples
         .iter()
-        .map(|s| observe(robot, &mut rw, s, job.scenario.friction.check_coefficient()))
+        .map(|s| observe(robot, &mut rw, s, &job.scenario))
         .collect::<Result<_, _>>()
         .map_err(|e| anyhow!("{e}"))?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;

@@ -283,6 +283,7 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
             end,
             time_limit,
             friction,
+            valve_switching: crate::actuation::Switching::Hard,
             output_interval,
         },
     })

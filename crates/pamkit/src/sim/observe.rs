@@ -2,6 +2,7 @@
 
 use super::contact_state::{ContactModes, FootMode};
 use super::result::Sample;
+use super::scenario::Scenario;
 use crate::model::{Robot, RobotWorkspace, robot_derivative};
 use crate::multibody::{DynamicsError, center_of_mass, com_velocity, forward_acceleration, point_acceleration};
 use crate::spatial::{angular, linear};
@@ -63,17 +64,17 @@ pub struct Observation {
     pub segments: Vec<[Vector3<f64>; 2]>,
 }
 
-/// Recompute the full observation of a recorded sample; `friction` is the Coulomb coefficient
-/// of the run's sliding feet (the scenario's; unused when none slides).
+/// Recompute the full observation of a sample recorded in a run of `scenario` (its friction
+/// coefficient and valve switching).
 pub fn observe(
     robot: &Robot,
     rw: &mut RobotWorkspace,
     s: &Sample,
-    friction: f64,
+    scenario: &Scenario,
 ) -> Result<Observation, DynamicsError> {
     let model = &robot.model;
     let l = rw.layout;
-    let mut modes = ContactModes::new(s.modes.len(), friction);
+    let mut modes = ContactModes::new(s.modes.len(), scenario.friction.check_coefficient());
     for (c, m) in s.modes.iter().enumerate() {
         modes.set(c, *m);
     }
@@ -82,7 +83,7 @@ pub fn observe(
         robot,
         rw,
         s.time,
-        crate::actuation::Switching::Hard,
+        scenario.valve_switching,
         &s.y,
         modes.stuck(),
         modes.sliding(),

@@ -1,6 +1,7 @@
 //! What to simulate: start pose, valve schedules, source pressure, integrator and the
 //! end condition, in SI (the TOML reader is `description::scenario`).
 
+use crate::actuation::Switching;
 use crate::pneumatics::ValveSchedule;
 
 /// The start pose.
@@ -105,6 +106,9 @@ pub struct Scenario {
     pub time_limit: f64,
     /// Ground contact model of the feet.
     pub friction: Friction,
+    /// Valve switching: instantaneous (default), or the thesis' sigmoid blend (Eqs. 5.12–5.13)
+    /// with the actuation's time constant, as the reference implementation's simulator uses.
+    pub valve_switching: Switching,
     /// Output sample interval, s (trajectory rows).
     pub output_interval: f64,
 }
@@ -125,6 +129,7 @@ impl Scenario {
             end: EndCondition::Apex,
             time_limit: 1.0,
             friction: Friction::Coulomb(DEFAULT_FRICTION),
+            valve_switching: Switching::Hard,
             output_interval: 1e-3,
         }
     }

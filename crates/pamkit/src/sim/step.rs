@@ -5,7 +5,6 @@
 use super::integrator::{dopri5_dense, dopri5_step, error_norm, hermite, rk4_step};
 use super::result::{IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace};
-use crate::actuation::Switching;
 use crate::model::robot_derivative;
 
 /// Take one accepted step from (t, `sw.y`, `sw.f0`) of at most `limit` (and the integrator's
@@ -128,7 +127,7 @@ pub(super) fn eval(
         run.robot,
         rw,
         vt,
-        Switching::Hard,
+        run.scenario.valve_switching,
         y,
         modes.stuck(),
         modes.sliding(),

@@ -51,8 +51,14 @@ impl StudyScale {
     /// Simulations one pass of [`run_all_studies`] runs.
     pub fn jumps(&self) -> usize {
         let n = self.points.max(2);
-        let swarms = 2 * self.swarm.0 * self.swarm.1 + MUSCLE_LENGTH_SCALES.len() * self.length_swarm.0 * self.length_swarm.1;
-        n * n + 2 * n + n + super::cam::CAM_REFERENCE_PULLEYS + MUSCLE_LENGTH_SCALES.len() * super::muscle_length::MUSCLE_LENGTH_PULLEYS + swarms
+        let swarms =
+            2 * self.swarm.0 * self.swarm.1 + MUSCLE_LENGTH_SCALES.len() * self.length_swarm.0 * self.length_swarm.1;
+        n * n
+            + 2 * n
+            + n
+            + super::cam::CAM_REFERENCE_PULLEYS
+            + MUSCLE_LENGTH_SCALES.len() * super::muscle_length::MUSCLE_LENGTH_PULLEYS
+            + swarms
     }
 }
 
@@ -100,15 +106,16 @@ pub fn run_all_studies(
         seed: scale.seed,
         ..PsoSettings::default()
     };
-    let swarm = |p: &crate::design::DesignProblem, s: PsoSettings, done: &mut usize, progress: &mut dyn FnMut(usize)| {
-        let start = *done;
-        let out = run_swarm(p, &s, None, |st| {
-            progress(start + st.evaluations);
-            true
-        });
-        *done += s.particles * s.iterations;
-        out
-    };
+    let swarm =
+        |p: &crate::design::DesignProblem, s: PsoSettings, done: &mut usize, progress: &mut dyn FnMut(usize)| {
+            let start = *done;
+            let out = run_swarm(p, &s, None, |st| {
+                progress(start + st.evaluations);
+                true
+            });
+            *done += s.particles * s.iterations;
+            out
+        };
     let cams = swarm(&CamStudy::problem(setup)?, settings(scale.swarm), &mut done, progress)?;
     let j = CamStudy::pulley_jobs(setup)?;
     let e = sweep(&j, &mut done, progress);
@@ -121,7 +128,12 @@ pub fn run_all_studies(
         rows.push(MuscleLengthStudy::row(setup, &p, &e, &c));
     }
     findings.extend(MuscleLengthStudy { rows }.findings());
-    let c = swarm(&CombinedStudy::problem(setup)?, settings(scale.swarm), &mut done, progress)?;
+    let c = swarm(
+        &CombinedStudy::problem(setup)?,
+        settings(scale.swarm),
+        &mut done,
+        progress,
+    )?;
     findings.extend(CombinedStudy::analyze(setup, c).findings());
     let muscle = setup
         .robot
@@ -130,6 +142,9 @@ pub fn run_all_studies(
         .first()
         .map(|a| a.muscle.clone())
         .unwrap_or_else(crate::muscle::Muscle::mesh_reference);
-    findings.extend(knee_exo_findings(&knee_exo_study_with(KNEE_EXO_DEFAULT_PRESSURE, &muscle)?));
+    findings.extend(knee_exo_findings(&knee_exo_study_with(
+        KNEE_EXO_DEFAULT_PRESSURE,
+        &muscle,
+    )?));
     Ok(findings)
 }

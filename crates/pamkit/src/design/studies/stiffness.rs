@@ -62,9 +62,7 @@ impl StiffnessStudy {
             .filter(|&i| heights[i].is_finite())
             .max_by(|&i, &j| heights[i].total_cmp(&heights[j]));
         let diag: Vec<f64> = (0..n).map(|i| heights[i * n + i]).collect();
-        let diagonal_monotone = diag
-            .windows(2)
-            .all(|w| w[0].is_nan() || w[1] >= w[0] - 1e-9);
+        let diagonal_monotone = diag.windows(2).all(|w| w[0].is_nan() || w[1] >= w[0] - 1e-9);
         // Height on the diagonal at stiffness k, interpolated in log k between grid lines.
         let at = |k: f64| {
             let i = axis.iter().position(|&x| x >= k * (1.0 - 1e-9))?;
@@ -127,7 +125,12 @@ impl StiffnessStudy {
                 study: "stiffness",
                 finding: "no liftoff with 10 N/cm tendons",
                 thesis: "does not leave the ground".into(),
-                ours: if self.lifts_at_softest { "lifts off" } else { "does not lift off" }.into(),
+                ours: if self.lifts_at_softest {
+                    "lifts off"
+                } else {
+                    "does not lift off"
+                }
+                .into(),
                 value: None,
                 agrees: !self.lifts_at_softest,
             },
@@ -135,7 +138,12 @@ impl StiffnessStudy {
                 study: "stiffness",
                 finding: "jump height never decreases along the stiffness diagonal",
                 thesis: "monotone (Fig. 6.7)".into(),
-                ours: if self.diagonal_monotone { "monotone" } else { "not monotone" }.into(),
+                ours: if self.diagonal_monotone {
+                    "monotone"
+                } else {
+                    "not monotone"
+                }
+                .into(),
                 value: None,
                 agrees: self.diagonal_monotone,
             },

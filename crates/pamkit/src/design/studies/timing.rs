@@ -81,7 +81,11 @@ impl TimingStudy {
             .enumerate()
             .map(|(c, (label, k))| {
                 let evals = evals[c * n..(c + 1) * n].to_vec();
-                let series: Vec<(f64, f64)> = offsets.iter().zip(&evals).map(|(&o, e)| (o * 1e3, setup.height(e))).collect();
+                let series: Vec<(f64, f64)> = offsets
+                    .iter()
+                    .zip(&evals)
+                    .map(|(&o, e)| (o * 1e3, setup.height(e)))
+                    .collect();
                 let best = series
                     .iter()
                     .copied()
