@@ -9,8 +9,8 @@
 
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
-use pamkit::plan::jump::solve::{plan_jump, planner_lm, simulate_windows};
-use pamkit::sim::{Scenario, prepare};
+use pamkit::plan::jump::solve::{job_with_windows, plan_jump, planner_lm, simulate_windows};
+use pamkit::sim::{Scenario, SimWorkspace, prepare, simulate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps: usize = std::env::args().nth(1).map_or(Ok(12), |s| s.parse())?;
@@ -64,6 +64,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|w| (w.0 * 1e3, w.1 * 1e3))
             .collect::<Vec<_>>(),
         t.elapsed().as_secs_f64()
+    );
+    // The same valve times with the scenario's Coulomb feet (the pattern search pins them, as
+    // the planner's graph does): does the highest jump survive real friction?
+    let pinned = simulate_windows(&job, &windows_of(&x))?;
+    let coulomb_job = job_with_windows(&job, &windows_of(&x))?;
+    let coulomb = simulate(&coulomb_job, &mut SimWorkspace::new(&coulomb_job.robot), false)?;
+    let slid: f64 = coulomb.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
+    let loaded: f64 = coulomb.feet.iter().map(|f| f.loaded_slip_time).fold(0.0, f64::max);
+    println!(
+        "  pinned feet need μ ≥ {:.2}; with {}: {} m ({}), feet slid {:.1} mm ({:.1} ms while loaded)",
+        pinned.friction_demand(),
+        job.scenario.friction.describe(),
+        if coulomb.liftoff_time().is_some() {
+            format!("{:.4}", coulomb.jump_height)
+        } else {
+            "no liftoff".into()
+        },
+        coulomb.end.name(),
+        slid * 1e3,
+        loaded * 1e3
     );
     let max = match std::env::args().nth(2) {
         Some(r) => r.parse()?,

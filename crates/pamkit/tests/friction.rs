@@ -411,3 +411,38 @@ fn springs_are_slack_through_the_push_and_bound_the_flight_swing() {
         "with springs {deepest} rad, without {deepest_free} rad"
     );
 }
+
+#[test]
+fn the_delayed_valve_counter_movement_jump_slides_under_coulomb_friction() {
+    // The pattern search's "highest found" jump with pinned feet (knee valves 267–400 ms, hip
+    // valves 281–400 ms): the robot sags into a deep crouch first, then pushes.
+    let r = robot();
+    let mut sc = default_scenario(&r);
+    for (joint, v) in &mut sc.valves {
+        *v = if joint.starts_with("knee") {
+            ValveSchedule::window(0.267, 0.4).unwrap()
+        } else {
+            ValveSchedule::window(0.281, 0.4).unwrap()
+        };
+    }
+    sc.friction = Friction::Pinned;
+    let pinned = run(&prepare(&r, &sc).unwrap());
+    // Pinned, it needs more friction than the reference's μ = 0.9 while loaded ...
+    assert!(pinned.friction_demand() > 0.9, "demand {}", pinned.friction_demand());
+    sc.friction = Friction::Coulomb(0.9);
+    let coulomb = run(&prepare(&r, &sc).unwrap());
+    // ... so with Coulomb feet they slide while loaded, and the report says how far.
+    let foot = coulomb
+        .feet
+        .iter()
+        .max_by(|a, b| a.slip_distance.total_cmp(&b.slip_distance))
+        .unwrap();
+    assert!(foot.loaded_slip_time > 0.0 && foot.slip_distance > 1e-3, "{foot:?}");
+    assert!(coulomb.slipped(0.9));
+    assert!(
+        coulomb.jump_height < pinned.jump_height,
+        "{} vs {}",
+        coulomb.jump_height,
+        pinned.jump_height
+    );
+}

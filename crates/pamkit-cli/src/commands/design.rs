@@ -7,9 +7,14 @@ use crate::report::{ContourPlot, LegendPos, LinePlot, Marker, Scale, Series};
 use anyhow::{Result, anyhow};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use pamkit::design::studies::muscle_length::MUSCLE_LENGTH_SCALES;
+use pamkit::design::studies::{
+    self, CamStudy, CombinedStudy, Finding, MuscleLengthStudy, PulleyStudy, StiffnessStudy, SwarmOutcome, SweepJobs,
+    TimingStudy, knee_exo_findings, run_swarm,
+};
 use pamkit::design::{
-    Bound, Constraints, DesignProblem, DesignVariable, Evaluation, JointGroup, MAX_TENDON_STIFFNESS, Objective,
-    Parameter, PsoSettings, PsoState, evaluate_all, grid, grid_1d, pso_run, shard_range, study_jump,
+    Bound, Constraints, DesignProblem, DesignVariable, Evaluation, JointGroup, Objective, Parameter, PsoSettings,
+    PsoState, StudySetup, shard_range,
 };
 use pamkit::model::Robot;
 use serde_json::{Value, json};
@@ -213,35 +218,19 @@ fn state_from_json(path: &Path, study: &str, settings: &PsoSettings) -> Result<P
     })
 }
 
-/// The robot's tendon stiffness as built (8.2 kN/m, see models/jumping_robot.toml).
-const TRUE_STIFFNESS: f64 = 8200.0;
-
 /// Run a design study.
 pub fn run(cmd: &DesignCommand) -> Result<()> {
-    let robot = Robot::jumping_robot()?;
+    let setup = StudySetup::thesis(&Robot::jumping_robot()?);
     match cmd {
-        DesignCommand::Stiffness(a) => stiffness(&robot, a, source(a)?),
-        DesignCommand::Timing(a) => timing(&robot, a, source(a)?),
-        DesignCommand::Pulley(a) => pulley(&robot, a, source(a)?),
-        DesignCommand::Merge(m) => merge(&robot, m),
-        DesignCommand::Pso(a) => pso_file(&robot, a),
+        DesignCommand::Stiffness(a) => stiffness(&setup, a, source(a)?),
+        DesignCommand::Timing(a) => timing(&setup, a, source(a)?),
+        DesignCommand::Pulley(a) => pulley(&setup, a, source(a)?),
+        DesignCommand::Merge(m) => merge(&setup, m),
+        DesignCommand::Pso(a) => pso_file(&setup, a),
         DesignCommand::KneeExo(a) => knee_exo(a),
-        DesignCommand::Cam(a) => cam(&robot, a),
-        DesignCommand::MuscleLength(m) => muscle_length(
-            &robot,
-            &PsoArgs {
-                particles: m.particles,
-                iterations: m.iterations,
-                seed: m.seed,
-                out: m.out.clone(),
-                checkpoint: None,
-                resume: None,
-                restarts: 1,
-                shard: None,
-                merged: None,
-            },
-        ),
-        DesignCommand::Combined(a) => combined(&robot, a),
+        DesignCommand::Cam(a) => cam(&setup, a),
+        DesignCommand::MuscleLength(m) => muscle_length(&setup, m),
+        DesignCommand::Combined(a) => combined(&setup, a),
     }
 }
 
@@ -264,35 +253,10 @@ fn bar(len: u64, what: &str) -> ProgressBar {
     pb
 }
 
-/// Evaluate `points` in parallel batches, ticking a progress bar.
-fn sweep(problem: &DesignProblem, points: &[Vec<f64>], what: &str) -> Vec<Evaluation> {
-    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
-    evaluate_jobs(std::slice::from_ref(problem), &jobs, what)
-}
-
-/// Evaluate (problem index, design) jobs in parallel batches, ticking a progress bar.
-fn evaluate_jobs(problems: &[DesignProblem], jobs: &[(usize, Vec<f64>)], what: &str) -> Vec<Evaluation> {
+/// Evaluate (problem index, design) jobs with the library's parallel batches, ticking a progress bar.
+fn evaluate(problems: &[DesignProblem], jobs: &[(usize, Vec<f64>)], what: &str) -> Vec<Evaluation> {
     let pb = bar(jobs.len() as u64, what);
-    let mut out = Vec::with_capacity(jobs.len());
-    for chunk in jobs.chunks(64) {
-        let pts: Vec<Vec<f64>> = chunk
-            .iter()
-            .map(|(k, x)| {
-                let mut v = vec![*k as f64];
-                v.extend_from_slice(x);
-                v
-            })
-            .collect();
-        out.extend(evaluate_all(
-            &pts,
-            &|| problems.iter().map(DesignProblem::scratch).collect::<Vec<_>>(),
-            &|s, x| {
-                let k = x[0] as usize;
-                problems[k].evaluate(&mut s[k], &x[1..])
-            },
-        ));
-        pb.inc(chunk.len() as u64);
-    }
+    let out = studies::evaluate_jobs(problems, jobs, &mut |done| pb.set_position(done as u64));
     pb.finish_and_clear();
     out
 }
@@ -348,17 +312,11 @@ fn eval_from_json(v: &Value) -> Option<Evaluation> {
     })
 }
 
-/// Evaluate a study's jobs (problem index, design) as the source says; `None` after writing
-/// a shard's part file (the study then stops: `design merge` reports it).
-fn run_jobs(
-    study: &str,
-    a: &StudyArgs,
-    problems: &[DesignProblem],
-    jobs: &[(usize, Vec<f64>)],
-    src: Source,
-    dir: &Path,
-) -> Result<Option<Vec<Evaluation>>> {
-    let eval_range = |range: std::ops::Range<usize>| evaluate_jobs(problems, &jobs[range], study);
+/// Evaluate a sweep's jobs as the source says; `None` after writing a shard's part file
+/// (the study then stops: `design merge` reports it).
+fn run_jobs(study: &str, a: &StudyArgs, sweep: &SweepJobs, src: Source, dir: &Path) -> Result<Option<Vec<Evaluation>>> {
+    let jobs = &sweep.jobs;
+    let eval_range = |range: std::ops::Range<usize>| evaluate(&sweep.problems, &jobs[range], study);
     match src {
         Source::Compute => Ok(Some(eval_range(0..jobs.len()))),
         Source::Merged(e) if e.len() == jobs.len() => Ok(Some(e)),
@@ -384,8 +342,7 @@ fn run_jobs(
         }
     }
 }
-
-fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
+fn merge(setup: &StudySetup, m: &MergeArgs) -> Result<()> {
     let mut parts = Vec::new();
     for p in &m.parts {
         let text = std::fs::read_to_string(p).map_err(|e| anyhow!("cannot read {}: {e}", p.display()))?;
@@ -394,7 +351,7 @@ fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
     }
     let study = parts[0].1["study"].as_str().unwrap_or("").to_string();
     if parts[0].1["kind"] == "swarm" {
-        return merge_swarms(robot, m, &study, &parts);
+        return merge_swarms(setup, m, &study, &parts);
     }
     let points = parts[0].1["points"].as_u64().unwrap_or(0) as usize;
     let total = parts[0].1["total"].as_u64().unwrap_or(0) as usize;
@@ -442,9 +399,9 @@ fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
         out: m.out.clone(),
     };
     match study.as_str() {
-        "stiffness" => stiffness(robot, &a, Source::Merged(all)),
-        "timing" => timing(robot, &a, Source::Merged(all)),
-        "pulley" => pulley(robot, &a, Source::Merged(all)),
+        "stiffness" => stiffness(setup, &a, Source::Merged(all)),
+        "timing" => timing(setup, &a, Source::Merged(all)),
+        "pulley" => pulley(setup, &a, Source::Merged(all)),
         other => Err(anyhow!(
             "part files name the study {other:?}: expected stiffness, timing or pulley"
         )),
@@ -453,7 +410,7 @@ fn merge(robot: &Robot, m: &MergeArgs) -> Result<()> {
 
 /// Combine swarm part files: every restart once; the best restart's design is re-scored and
 /// the study writes its outputs as if it had run them all.
-fn merge_swarms(robot: &Robot, m: &MergeArgs, study: &str, parts: &[(String, Value)]) -> Result<()> {
+fn merge_swarms(setup: &StudySetup, m: &MergeArgs, study: &str, parts: &[(String, Value)]) -> Result<()> {
     let head = &parts[0].1;
     let get = |v: &Value, k: &str| v[k].as_u64().ok_or_else(|| anyhow!("part file without {k}"));
     let (particles, iterations, seed, restarts) = (
@@ -508,12 +465,24 @@ fn merge_swarms(robot: &Robot, m: &MergeArgs, study: &str, parts: &[(String, Val
             runs.len()
         ));
     }
-    let total: usize = runs.iter().map(|(_, o)| o.evaluations).sum();
-    let (_, mut best) = runs
-        .into_iter()
-        .min_by(|x, y| x.1.eval.cost.total_cmp(&y.1.eval.cost).then(x.0.cmp(&y.0)))
-        .ok_or_else(|| anyhow!("no runs"))?;
-    best.evaluations = total;
+    let mut best = best_restart(runs)?;
+    let p = match study {
+        "cam" => CamStudy::problem(setup)?,
+        "combined" => CombinedStudy::problem(setup)?,
+        other => {
+            return Err(anyhow!(
+                "swarm part files name the study {other:?}: expected cam or combined"
+            ));
+        }
+    };
+    if best.best.len() != p.variables.len() {
+        return Err(anyhow!(
+            "the best design of the parts has {} values but the {study} study has {} variables",
+            best.best.len(),
+            p.variables.len()
+        ));
+    }
+    best.eval = p.evaluate(&mut p.scratch(), &best.best);
     let a = PsoArgs {
         particles: particles as usize,
         iterations: iterations as usize,
@@ -523,29 +492,16 @@ fn merge_swarms(robot: &Robot, m: &MergeArgs, study: &str, parts: &[(String, Val
         resume: None,
         restarts: restarts as usize,
         shard: None,
-        merged: None,
-    };
-    let p = match study {
-        "cam" => problem(robot, TRUE_STIFFNESS, cam_variables())?,
-        "combined" => problem(robot, TRUE_STIFFNESS, combined_variables())?,
-        other => {
-            return Err(anyhow!(
-                "swarm part files name the study {other:?}: expected cam or combined"
-            ));
-        }
-    };
-    best.eval = p.evaluate(&mut p.scratch(), &best.best);
-    let a = PsoArgs {
         merged: Some(best),
-        ..a
     };
     match study {
-        "cam" => cam(robot, &a),
-        _ => combined(robot, &a),
+        "cam" => cam(setup, &a),
+        _ => combined(setup, &a),
     }
 }
 
-fn evaluation_csv(problem: &DesignProblem, points: &[Vec<f64>], evals: &[Evaluation]) -> String {
+/// One row per evaluation: the design's variables, then what the jump did.
+fn evaluation_csv(problem: &DesignProblem, jobs: &[(usize, Vec<f64>)], evals: &[Evaluation]) -> String {
     let mut s: Vec<String> = problem.variables.iter().map(DesignVariable::column).collect();
     s.extend(
         [
@@ -562,7 +518,7 @@ fn evaluation_csv(problem: &DesignProblem, points: &[Vec<f64>], evals: &[Evaluat
     );
     let mut text = s.join(",");
     text.push('\n');
-    for (x, e) in points.iter().zip(evals) {
+    for ((_, x), e) in jobs.iter().zip(evals) {
         for v in x {
             let _ = write!(text, "{v},");
         }
@@ -581,29 +537,38 @@ fn evaluation_csv(problem: &DesignProblem, points: &[Vec<f64>], evals: &[Evaluat
     text
 }
 
-fn var(parameter: Parameter, group: JointGroup, bound: Bound) -> DesignVariable {
-    DesignVariable {
-        parameter,
-        group,
-        bound,
+/// A swarm's progress: (iteration, best so far) per line.
+fn history_csv(header: &str, history: &[(f64, f64)]) -> String {
+    let mut csv = format!("{header}\n");
+    for (i, h) in history {
+        let _ = writeln!(csv, "{i},{h}");
     }
+    csv
 }
 
-fn problem(robot: &Robot, k: f64, variables: Vec<DesignVariable>) -> Result<DesignProblem> {
-    Ok(DesignProblem {
-        base: study_jump(robot, k)?,
-        variables,
-        objective: Objective::JumpHeight,
-        constraints: Constraints::default(),
-    })
+/// The library's findings as summary.json entries (`value` null when there is none).
+fn findings_json(findings: &[Finding]) -> Value {
+    findings
+        .iter()
+        .map(|f| {
+            json!({"study": f.study, "finding": f.finding, "thesis": f.thesis, "ours": f.ours,
+                   "value": f.value.filter(|v| v.is_finite()), "verdict": f.verdict()})
+        })
+        .collect()
 }
 
-fn height(e: &Evaluation) -> f64 {
-    if e.lifted_off { e.jump_height } else { f64::NAN }
+/// "82 N/cm tendons": the robot's own tendon stiffness, as the plots name it.
+fn own_tendons(setup: &StudySetup) -> String {
+    format!("{:.0} N/cm tendons", setup.true_stiffness() / 100.0)
 }
 
-fn verdict(agrees: bool) -> &'static str {
-    if agrees { "agrees" } else { "differs" }
+/// The study jump's source pressure, kPa gauge.
+fn source_kpa(setup: &StudySetup) -> f64 {
+    setup
+        .scenario
+        .source_pressure
+        .map_or(f64::NAN, pamkit::units::abs_to_gauge)
+        * 1e-3
 }
 
 fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> Result<()> {
@@ -620,283 +585,174 @@ fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> R
     Ok(())
 }
 
-fn stiffness(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
+fn stiffness(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "stiffness")?;
-    let b = Bound::log(1e3, MAX_TENDON_STIFFNESS);
-    let variables = vec![
-        var(Parameter::TendonStiffness, JointGroup::Hips, b),
-        var(Parameter::TendonStiffness, JointGroup::Knees, b),
-    ];
-    let p = problem(robot, MAX_TENDON_STIFFNESS, variables)?;
-    let axis = grid_1d(&b, a.points.max(2));
-    let points = grid(&[axis.clone(), axis.clone()]);
-    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
-    let Some(evals) = run_jobs("stiffness", a, std::slice::from_ref(&p), &jobs, src, &dir)? else {
+    let jobs = StiffnessStudy::jobs(setup, a.points)?;
+    let Some(evals) = run_jobs("stiffness", a, &jobs, src, &dir)? else {
         return Ok(());
     };
-    let n = axis.len();
+    let st = StiffnessStudy::analyze(setup, &jobs, evals);
+    let n = st.axis.len();
+    let to_n_cm = |k: f64| k / 100.0;
     // z[iy][ix]: x = hip stiffness, y = knee stiffness (the grid varies hip slowest).
     let z: Vec<Vec<f64>> = (0..n)
-        .map(|iy| (0..n).map(|ix| height(&evals[ix * n + iy])).collect())
+        .map(|iy| (0..n).map(|ix| st.heights[ix * n + iy]).collect())
         .collect();
-    let best = (0..evals.len())
-        .filter(|&i| evals[i].lifted_off)
-        .max_by(|&i, &j| evals[i].jump_height.total_cmp(&evals[j].jump_height));
-    let to_n_cm = |k: f64| k / 100.0;
-    let diag: Vec<f64> = (0..n).map(|i| height(&evals[i * n + i])).collect();
-    let diag_monotone = diag
-        .windows(2)
-        .all(|w| w[1].is_nan() && w[0].is_nan() || w[1] >= w[0] - 1e-9 || w[0].is_nan());
-    // Jump height on the diagonal at stiffness k, interpolated in log k between grid points.
-    let at = |k: f64| {
-        let i = axis.iter().position(|&x| x >= k * (1.0 - 1e-9))?;
-        if i == 0 || (axis[i] - k).abs() < 1e-9 * k {
-            return Some(height(&evals[i * n + i]));
-        }
-        let (a, b) = (height(&evals[(i - 1) * n + i - 1]), height(&evals[i * n + i]));
-        let w = (k.ln() - axis[i - 1].ln()) / (axis[i].ln() - axis[i - 1].ln());
-        Some(a + w * (b - a))
-    };
-    let (h100, h10000) = (at(1e4), at(1e6));
-    let ratio = match (h100, h10000) {
-        (Some(a), Some(b)) if a > 0.0 => Some(b / a),
-        _ => None,
-    };
-    let lifts_at_10 = evals[0].lifted_off;
+    let axis_n_cm: Vec<f64> = st.axis.iter().map(|&k| to_n_cm(k)).collect();
     let mut plot = ContourPlot::new(
-        "Jump height over hip and knee tendon stiffness (4.5 cm pulleys, 550 kPa)",
+        &format!(
+            "Jump height over hip and knee tendon stiffness ({:.1} cm pulleys, {:.0} kPa)",
+            setup.pulley_radius * 100.0,
+            source_kpa(setup)
+        ),
         "hip tendon stiffness (N/cm)",
         "knee tendon stiffness (N/cm)",
         "jump height (m)",
-        axis.iter().map(|&k| to_n_cm(k)).collect(),
-        axis.iter().map(|&k| to_n_cm(k)).collect(),
+        axis_n_cm.clone(),
+        axis_n_cm,
         z,
     )
     .x_scale(Scale::Log10)
     .y_scale(Scale::Log10);
-    if let Some(i) = best {
-        plot = plot.marker(Marker::new(to_n_cm(points[i][0]), to_n_cm(points[i][1]), "maximum"));
+    if let Some(i) = st.best {
+        plot = plot.marker(Marker::new(
+            to_n_cm(st.points[i][0]),
+            to_n_cm(st.points[i][1]),
+            "maximum",
+        ));
     }
-    let optimum = best.map(|i| {
-        json!({"hip_N_cm": to_n_cm(points[i][0]), "knee_N_cm": to_n_cm(points[i][1]), "jump_height_m": evals[i].jump_height})
+    let optimum = st.best.map(|i| {
+        json!({"hip_N_cm": to_n_cm(st.points[i][0]), "knee_N_cm": to_n_cm(st.points[i][1]), "jump_height_m": st.heights[i]})
     });
-    let at_max_corner = best
-        .is_some_and(|i| points[i][0] >= 0.99 * MAX_TENDON_STIFFNESS && points[i][1] >= 0.99 * MAX_TENDON_STIFFNESS);
     let summary = json!({
-        "study": "stiffness", "grid": [n, n], "evaluations": evals.len(), "optimum": optimum,
-        "findings": [
-            {"finding": "highest jump at the highest hip and knee stiffness", "thesis": "10,000 N/cm at both (Fig. 6.7)",
-             "ours": optimum, "verdict": verdict(at_max_corner)},
-            {"finding": "jump height at 10,000 N/cm over that at 100 N/cm", "thesis": 2.4, "ours": ratio,
-             "verdict": verdict(ratio.is_some_and(|r| (r - 2.4).abs() < 0.5))},
-            {"finding": "no liftoff with 10 N/cm tendons", "thesis": "does not leave the ground", "ours": if lifts_at_10 { "lifts off" } else { "does not lift off" },
-             "verdict": verdict(!lifts_at_10)},
-            {"finding": "jump height never decreases along the stiffness diagonal", "thesis": "monotone (Fig. 6.7)", "ours": diag_monotone, "verdict": verdict(diag_monotone)},
-        ],
+        "study": "stiffness", "grid": [n, n], "evaluations": st.evals.len(), "optimum": optimum,
+        "findings": findings_json(&st.findings()),
     });
     finish(
         &dir,
         "stiffness",
-        evaluation_csv(&p, &points, &evals),
+        evaluation_csv(&jobs.problems[0], &jobs.jobs, &st.evals),
         plot.to_svg(),
         summary,
     )
 }
 
-fn timing(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
+fn timing(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "timing")?;
-    let offset = Bound::linear(-0.1, 0.1);
-    let offsets = grid_1d(&offset, a.points.max(2));
-    let points: Vec<Vec<f64>> = offsets.iter().map(|&o| vec![o]).collect();
-    let variables = |_: ()| vec![var(Parameter::HipOffset, JointGroup::All, offset)];
+    let jobs = TimingStudy::jobs(setup, a.points)?;
+    let Some(evals) = run_jobs("timing", a, &jobs, src, &dir)? else {
+        return Ok(());
+    };
+    let st = TimingStudy::analyze(setup, &jobs, evals);
     let mut plot = LinePlot::new(
         "Jump height against hip activation offset (150 ms inflation)",
         "hip activation offset (ms; negative: hips first)",
         "jump height (m)",
     );
     let mut csv = String::new();
-    let mut results = Vec::new();
-    let cases = [
-        ("10,000 N/cm tendons", MAX_TENDON_STIFFNESS),
-        ("robot's 82 N/cm tendons", TRUE_STIFFNESS),
-    ];
-    let problems: Vec<DesignProblem> = cases
-        .iter()
-        .map(|&(_, k)| problem(robot, k, variables(())))
-        .collect::<Result<_>>()?;
-    let jobs: Vec<(usize, Vec<f64>)> = (0..cases.len())
-        .flat_map(|c| points.iter().map(move |x| (c, x.clone())))
-        .collect();
-    let Some(all) = run_jobs("timing", a, &problems, &jobs, src, &dir)? else {
-        return Ok(());
-    };
-    for (c, &(label, k)) in cases.iter().enumerate() {
-        let p = &problems[c];
-        let evals = &all[c * points.len()..(c + 1) * points.len()];
-        let series: Vec<(f64, f64)> = offsets.iter().zip(evals).map(|(&o, e)| (o * 1e3, height(e))).collect();
-        let best = series
-            .iter()
-            .copied()
-            .filter(|s| s.1.is_finite())
-            .max_by(|x, y| x.1.total_cmp(&y.1));
-        // Offsets within 2 % of the best height (the thesis' "window", Fig. 6.10).
-        let window: Vec<f64> = best
-            .map(|(_, hb)| series.iter().filter(|s| s.1 >= 0.98 * hb).map(|s| s.0).collect())
-            .unwrap_or_default();
-        results.push(
-            json!({"tendons": label, "tendon_stiffness_N_m": k, "best_offset_ms": best.map(|b| b.0),
-            "best_jump_height_m": best.map(|b| b.1),
-            "within_2_percent_ms": [window.first(), window.last()]}),
-        );
-        let _ = writeln!(csv, "# {label}");
-        csv.push_str(&evaluation_csv(p, &points, evals));
-        plot = plot.series(Series::new(label, series));
+    let n = st.offsets.len();
+    for (c, case) in st.cases.iter().enumerate() {
+        let _ = writeln!(csv, "# {}", case.label);
+        csv.push_str(&evaluation_csv(
+            &jobs.problems[c],
+            &jobs.jobs[c * n..(c + 1) * n],
+            &case.evals,
+        ));
+        plot = plot.series(Series::new(&case.label, case.series.clone()));
     }
-    let best_stiff = results[0]["best_offset_ms"].as_f64();
+    let results: Vec<Value> = st
+        .cases
+        .iter()
+        .map(|c| {
+            json!({"tendons": c.label, "tendon_stiffness_N_m": c.tendon_stiffness, "best_offset_ms": c.best.map(|b| b.0),
+                   "best_jump_height_m": c.best.map(|b| b.1),
+                   "within_2_percent_ms": [c.window.map(|w| w.0), c.window.map(|w| w.1)]})
+        })
+        .collect();
     let summary = json!({
-        "study": "timing", "offsets_ms": offsets.iter().map(|o| o * 1e3).collect::<Vec<_>>(), "results": results,
-        "findings": [
-            {"finding": "best hip activation offset with stiff tendons", "thesis": "+5 ms (knees 5 ms before hips), within 2 % from −5 to +15 ms (Fig. 6.10)",
-             "ours": results[0]["best_offset_ms"], "ours_within_2_percent_ms": results[0]["within_2_percent_ms"],
-             "verdict": verdict(best_stiff.is_some_and(|b| (-15.0..=25.0).contains(&b)))},
-            {"finding": "with the robot's own tendons the 2 % window is broader", "thesis": "similar, with a broader window (Fig. 6.14)",
-             "ours_within_2_percent_ms": results[1]["within_2_percent_ms"], "ours_best_offset_ms": results[1]["best_offset_ms"],
-             "verdict": verdict(width(&results[1]) > width(&results[0]))},
-        ],
+        "study": "timing", "offsets_ms": st.offsets.iter().map(|o| o * 1e3).collect::<Vec<_>>(), "results": results,
+        "findings": findings_json(&st.findings()),
     });
     finish(&dir, "timing", csv, plot.to_svg(), summary)
 }
 
-/// Width (ms) of a timing result's 2 % window.
-fn width(r: &Value) -> f64 {
-    let w = &r["within_2_percent_ms"];
-    match (w[0].as_f64(), w[1].as_f64()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    }
-}
-
-fn pulley(robot: &Robot, a: &StudyArgs, src: Source) -> Result<()> {
+fn pulley(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "pulley")?;
-    let b = Bound::linear(0.01, 0.08);
-    let p = problem(
-        robot,
-        TRUE_STIFFNESS,
-        vec![var(Parameter::PulleyRadius, JointGroup::All, b)],
-    )?;
-    let points: Vec<Vec<f64>> = grid_1d(&b, a.points.max(2)).into_iter().map(|r| vec![r]).collect();
-    let jobs: Vec<(usize, Vec<f64>)> = points.iter().map(|x| (0, x.clone())).collect();
-    let Some(evals) = run_jobs("pulley", a, std::slice::from_ref(&p), &jobs, src, &dir)? else {
+    let jobs = PulleyStudy::jobs(setup, a.points)?;
+    let Some(evals) = run_jobs("pulley", a, &jobs, src, &dir)? else {
         return Ok(());
     };
-    let series: Vec<(f64, f64)> = points
-        .iter()
-        .zip(&evals)
-        .map(|(x, e)| (x[0] * 100.0, height(e)))
-        .collect();
-    let best = series
-        .iter()
-        .copied()
-        .filter(|s| s.1.is_finite())
-        .max_by(|x, y| x.1.total_cmp(&y.1));
+    let st = PulleyStudy::analyze(setup, &jobs, evals);
     let mut plot = LinePlot::new(
-        "Jump height against pulley radius (all joints, 82 N/cm tendons)",
+        &format!("Jump height against pulley radius (all joints, {})", own_tendons(setup)),
         "pulley radius (cm)",
         "jump height (m)",
     )
-    .series(Series::new("jump height", series));
-    if let Some((r, h)) = best {
+    .series(Series::new("jump height", st.series.clone()));
+    if let Some((r, h)) = st.best {
         plot = plot.marker(Marker::new(r, h, "best"));
     }
     let summary = json!({
-        "study": "pulley", "evaluations": evals.len(),
-        "best_radius_cm": best.map(|b| b.0), "best_jump_height_m": best.map(|b| b.1),
-        "findings": [{"finding": "best single pulley radius", "thesis": "4.5 cm (Fig. 6.15)", "ours_cm": best.map(|b| b.0),
-            "verdict": verdict(best.is_some_and(|b| (b.0 - 4.5).abs() <= 1.0))}],
+        "study": "pulley", "evaluations": st.evals.len(),
+        "best_radius_cm": st.best.map(|b| b.0), "best_jump_height_m": st.best.map(|b| b.1),
+        "findings": findings_json(&st.findings()),
     });
     finish(
         &dir,
         "pulley",
-        evaluation_csv(&p, &points, &evals),
+        evaluation_csv(&jobs.problems[0], &jobs.jobs, &st.evals),
         plot.to_svg(),
         summary,
     )
 }
 
-fn cam(robot: &Robot, a: &PsoArgs) -> Result<()> {
+fn cam(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "cam")?;
-    let variables = cam_variables();
-    let p = problem(robot, TRUE_STIFFNESS, variables)?;
+    let p = CamStudy::problem(setup)?;
+    let Some(outcome) = swarm(&p, a, "cam PSO", "cam")? else {
+        return Ok(());
+    };
+    // The best single pulley for comparison (thesis Fig. 6.15).
+    let pulleys = CamStudy::pulley_jobs(setup)?;
+    let pe = evaluate(&pulleys.problems, &pulleys.jobs, "pulley reference");
+    let st = CamStudy::analyze(setup, outcome, &pulleys, &pe);
     let SwarmOutcome {
         best,
-        eval: best_eval,
+        eval,
         history,
         evaluations,
         stopped_early,
-    } = match swarm(&p, a, "cam PSO", "cam")? {
-        Some(o) => o,
-        None => return Ok(()),
-    };
-    // The best single pulley for comparison (thesis Fig. 6.15).
-    let pp = problem(
-        robot,
-        TRUE_STIFFNESS,
-        vec![var(Parameter::PulleyRadius, JointGroup::All, Bound::linear(0.01, 0.08))],
-    )?;
-    let radii: Vec<Vec<f64>> = grid_1d(&Bound::linear(0.01, 0.08), 71)
-        .into_iter()
-        .map(|r| vec![r])
-        .collect();
-    let pe = sweep(&pp, &radii, "pulley reference");
-    let best_pulley = pe
-        .iter()
-        .zip(&radii)
-        .filter(|(e, _)| e.lifted_off)
-        .max_by(|x, y| x.0.jump_height.total_cmp(&y.0.jump_height));
-    let improvement = best_pulley.map(|(e, _)| 100.0 * (best_eval.jump_height / e.jump_height - 1.0));
+    } = &st.swarm;
     let plot = LinePlot::new(
         "Cam particle swarm: best jump height per iteration",
         "iteration",
         "best jump height (m)",
     )
     .series(Series::new("best so far", history.clone()));
-    let csv = {
-        let mut t = String::from("iteration,best_jump_height_m\n");
-        for (i, h) in &history {
-            let _ = writeln!(t, "{i},{h}");
-        }
-        t
-    };
     let summary = json!({
         "study": "cam", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
         "stopped_early": stopped_early, "restarts": a.restarts.max(1),
         "best": {"hip_r0_cm": best[0] * 100.0, "hip_slope_cm_per_rad": best[1] * 100.0, "knee_r0_cm": best[2] * 100.0,
-                 "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": best_eval.jump_height},
-        "best_pulley": best_pulley.map(|(e, r)| json!({"radius_cm": r[0] * 100.0, "jump_height_m": e.jump_height})),
-        "findings": [
-            {"finding": "optimal cams start small and grow with rotation (positive slope)", "thesis": "hip r0 0.0 cm, m 3.0 cm/rad; knee r0 1.3 cm, m 3.8 cm/rad (Table 6.1)",
-             "ours": {"hip": [best[0] * 100.0, best[1] * 100.0], "knee": [best[2] * 100.0, best[3] * 100.0]},
-             "verdict": verdict(best[1] > 0.0 && best[3] > 0.0 && best[0] < 0.02 && best[2] < 0.03)},
-            {"finding": "improvement of the cams over the best single pulley", "thesis_percent": 8.6, "ours_percent": improvement,
-             "verdict": verdict(improvement.is_some_and(|x| (x - 8.6).abs() <= 5.0))},
-        ],
+                 "knee_slope_cm_per_rad": best[3] * 100.0, "jump_height_m": eval.jump_height},
+        "best_pulley": st.best_pulley.map(|(r, h)| json!({"radius_cm": r * 100.0, "jump_height_m": h})),
+        "findings": findings_json(&st.findings()),
     });
-    finish(&dir, "cam", csv, plot.to_svg(), summary)
+    finish(
+        &dir,
+        "cam",
+        history_csv("iteration,best_jump_height_m", history),
+        plot.to_svg(),
+        summary,
+    )
 }
 
-/// What a swarm run found.
-#[derive(Clone, Debug)]
-pub struct SwarmOutcome {
-    /// Best design (SI values, one per variable).
-    best: Vec<f64>,
-    /// Its evaluation.
-    eval: Evaluation,
-    /// (iteration, best jump height so far).
-    history: Vec<(f64, f64)>,
-    /// Simulations run.
-    evaluations: usize,
-    /// Stopped by Ctrl-C before the last iteration.
-    stopped_early: bool,
+fn swarm_settings(particles: usize, iterations: usize, seed: u64) -> PsoSettings {
+    PsoSettings {
+        particles,
+        iterations,
+        seed,
+        ..PsoSettings::default()
+    }
 }
 
 /// Run the study's swarms: one, several independent restarts (the best wins), or one shard of
@@ -918,22 +774,21 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
     };
     let mut runs = Vec::new();
     for r in range.clone() {
-        let seeded = PsoArgs {
-            seed: a.seed + r as u64,
-            merged: None,
-            shard: None,
-            restarts: 1,
-            checkpoint: a.checkpoint.clone(),
-            resume: a.resume.clone(),
-            out: None,
-            ..*a
-        };
+        let settings = swarm_settings(a.particles, a.iterations, a.seed + r as u64);
         let label = if restarts > 1 {
             format!("{what} (restart {r})")
         } else {
             what.to_string()
         };
-        runs.push((r, swarm_once(p, &seeded, &label, study)?));
+        let outcome = swarm_once(
+            p,
+            &settings,
+            a.checkpoint.as_deref(),
+            a.resume.as_deref(),
+            &label,
+            study,
+        )?;
+        runs.push((r, outcome));
     }
     if let Some((i, n)) = shard {
         let dir = out_dir(&a.out, study)?;
@@ -951,204 +806,158 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
         );
         return Ok(None);
     }
+    best_restart(runs).map(Some)
+}
+
+/// The lowest-cost restart (the lower restart on a tie), counting every restart's simulations.
+fn best_restart<R: Ord>(runs: Vec<(R, SwarmOutcome)>) -> Result<SwarmOutcome> {
     let total: usize = runs.iter().map(|(_, o)| o.evaluations).sum();
     let (_, mut best) = runs
         .into_iter()
         .min_by(|x, y| x.1.eval.cost.total_cmp(&y.1.eval.cost).then(x.0.cmp(&y.0)))
         .ok_or_else(|| anyhow!("no swarm ran"))?;
     best.evaluations = total;
-    Ok(Some(best))
+    Ok(best)
 }
 
-/// One swarm with a progress bar, checkpoints and Ctrl-C (which stops after the current
-/// iteration; the outcome is then the best design so far).
-fn swarm_once(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<SwarmOutcome> {
+/// One swarm of the library's runner with a progress bar, checkpoints and Ctrl-C (which stops
+/// after the current iteration; the outcome is then the best design so far).
+fn swarm_once(
+    p: &DesignProblem,
+    settings: &PsoSettings,
+    checkpoint: Option<&Path>,
+    resume: Option<&Path>,
+    what: &str,
+    study: &str,
+) -> Result<SwarmOutcome> {
     catch_ctrl_c();
-    let bounds: Vec<Bound> = p.variables.iter().map(|v| v.bound).collect();
-    let settings = PsoSettings {
-        particles: a.particles,
-        iterations: a.iterations,
-        seed: a.seed,
-        ..PsoSettings::default()
-    };
-    let start = match &a.resume {
-        Some(path) => Some(state_from_json(path, study, &settings)?),
-        None => None,
-    };
-    let pb = bar((a.particles * a.iterations) as u64, what);
-    let mut history = Vec::new();
+    let start = resume.map(|path| state_from_json(path, study, settings)).transpose()?;
+    let pb = bar((settings.particles * settings.iterations) as u64, what);
     let mut checkpoint_error = None;
-    let state = pso_run(
-        &settings,
-        &bounds,
-        start,
-        &|| p.scratch(),
-        &|s, x| p.evaluate(s, x).cost,
-        |st| {
-            pb.set_position(st.evaluations as u64);
-            history.push((st.iteration as f64, -st.global_best_value));
-            if let Some(path) = &a.checkpoint
-                && let Err(e) = write_json(path, &state_json(study, &settings, st))
-            {
-                checkpoint_error = Some(e);
-                return false;
-            }
-            !STOP.load(std::sync::atomic::Ordering::SeqCst)
-        },
-    )
+    let outcome = run_swarm(p, settings, start, |st| {
+        pb.set_position(st.evaluations as u64);
+        if let Some(path) = checkpoint
+            && let Err(e) = write_json(path, &state_json(study, settings, st))
+        {
+            checkpoint_error = Some(e);
+            return false;
+        }
+        !STOP.load(std::sync::atomic::Ordering::SeqCst)
+    })
     .map_err(|e| anyhow!("{e}"))?;
     pb.finish_and_clear();
     if let Some(e) = checkpoint_error {
         return Err(e.context("--checkpoint"));
     }
-    let best = state.best_design(&bounds);
-    let eval = p.evaluate(&mut p.scratch(), &best);
-    Ok(SwarmOutcome {
-        best,
-        eval,
-        history,
-        evaluations: state.evaluations,
-        stopped_early: state.iteration < a.iterations,
-    })
+    Ok(outcome)
 }
 
-fn cam_variables() -> Vec<DesignVariable> {
-    let r0 = Bound::linear(0.0, 0.08);
-    let m = Bound::linear(-0.08, 0.08);
-    vec![
-        var(Parameter::CamR0, JointGroup::Hips, r0),
-        var(Parameter::CamSlope, JointGroup::Hips, m),
-        var(Parameter::CamR0, JointGroup::Knees, r0),
-        var(Parameter::CamSlope, JointGroup::Knees, m),
-    ]
-}
-
-fn muscle_length(robot: &Robot, a: &PsoArgs) -> Result<()> {
+fn muscle_length(setup: &StudySetup, a: &MuscleLengthArgs) -> Result<()> {
     let dir = out_dir(&a.out, "muscle-length")?;
-    let scales = [1.0, 1.5, 2.0, 3.0, 4.0, 5.0];
-    let radius = Bound::linear(0.01, 0.15);
+    let settings = swarm_settings(a.particles, a.iterations, a.seed);
     let mut rows = Vec::new();
     let mut csv = String::from(
         "length_scale,best_pulley_radius_m,pulley_jump_height_m,hip_r0_m,hip_slope_m_per_rad,knee_r0_m,knee_slope_m_per_rad,cam_jump_height_m,cam_gain_percent\n",
     );
-    for &scale in &scales {
-        let base = problem(
-            robot,
-            TRUE_STIFFNESS,
-            vec![var(Parameter::LengthScale, JointGroup::All, Bound::linear(1.0, 5.0))],
+    for &scale in &MUSCLE_LENGTH_SCALES {
+        let p = MuscleLengthStudy::problems(setup, scale)?;
+        let pe = evaluate(&p.pulleys.problems, &p.pulleys.jobs, &format!("{scale}× pulleys"));
+        let cams = swarm_once(
+            &p.cams,
+            &settings,
+            None,
+            None,
+            &format!("{scale}× cams"),
+            "muscle-length",
         )?;
-        let mut scaled = base.base.clone();
-        pamkit::design::apply_design(&base.base, &mut scaled, &base.variables, &[scale]).map_err(|e| anyhow!("{e}"))?;
-        let pulleys = DesignProblem {
-            base: scaled.clone(),
-            variables: vec![var(Parameter::PulleyRadius, JointGroup::All, radius)],
-            objective: Objective::JumpHeight,
-            constraints: Constraints::default(),
-        };
-        let radii: Vec<Vec<f64>> = grid_1d(&radius, 57).into_iter().map(|r| vec![r]).collect();
-        let pe = sweep(&pulleys, &radii, &format!("{scale}× pulleys"));
-        let (pr, ph) = pe
-            .iter()
-            .zip(&radii)
-            .filter(|(e, _)| e.lifted_off)
-            .max_by(|x, y| x.0.jump_height.total_cmp(&y.0.jump_height))
-            .map_or((f64::NAN, f64::NAN), |(e, r)| (r[0], e.jump_height));
-        let cams = DesignProblem {
-            base: scaled,
-            variables: cam_variables(),
-            objective: Objective::JumpHeight,
-            constraints: Constraints::default(),
-        };
-        let SwarmOutcome { best, eval, .. } = swarm_once(&cams, a, &format!("{scale}× cams"), "muscle-length")?;
-        let gain = 100.0 * (eval.jump_height / ph - 1.0);
+        let row = MuscleLengthStudy::row(setup, &p, &pe, &cams);
+        let (b, h) = (&row.cams.0, row.cams.1);
         let _ = writeln!(
             csv,
-            "{scale},{pr},{ph},{},{},{},{},{},{gain}",
-            best[0], best[1], best[2], best[3], eval.jump_height
+            "{scale},{},{},{},{},{},{},{h},{}",
+            row.pulley.0,
+            row.pulley.1,
+            b[0],
+            b[1],
+            b[2],
+            b[3],
+            row.gain()
         );
-        rows.push((scale, ph, eval.jump_height, gain));
+        rows.push(row);
     }
-    let h1 = rows[0].2;
-    let ratio = |s: f64| rows.iter().find(|r| r.0 == s).map(|r| r.2 / h1);
-    let gain = |s: f64| rows.iter().find(|r| r.0 == s).map(|r| r.3);
     let plot = LinePlot::new(
-        "Jump height against muscle length (82 N/cm tendons, 550 kPa)",
+        &format!(
+            "Jump height against muscle length ({}, {:.0} kPa)",
+            own_tendons(setup),
+            source_kpa(setup)
+        ),
         "muscle length (× nominal 21 cm)",
         "jump height (m)",
     )
-    .series(Series::new("best pulley", rows.iter().map(|r| (r.0, r.1)).collect()))
-    .series(Series::new("best cams", rows.iter().map(|r| (r.0, r.2)).collect()));
-    let best_scale = rows.iter().max_by(|x, y| x.2.total_cmp(&y.2)).map(|r| r.0);
+    .series(Series::new(
+        "best pulley",
+        rows.iter().map(|r| (r.scale, r.pulley.1)).collect(),
+    ))
+    .series(Series::new(
+        "best cams",
+        rows.iter().map(|r| (r.scale, r.cams.1)).collect(),
+    ));
+    let results: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            json!({"length_scale": r.scale, "pulley_jump_height_m": r.pulley.1, "cam_jump_height_m": r.cams.1,
+                   "cam_gain_percent": r.gain()})
+        })
+        .collect();
+    let st = MuscleLengthStudy { rows };
     let summary = json!({
         "study": "muscle-length", "particles": a.particles, "iterations": a.iterations, "seed": a.seed,
-        "results": rows.iter().map(|r| json!({"length_scale": r.0, "pulley_jump_height_m": r.1, "cam_jump_height_m": r.2, "cam_gain_percent": r.3})).collect::<Vec<_>>(),
-        "findings": [
-            {"finding": "cam gain over pulleys at 1.5× and 2× length", "thesis_percent": [12.5, 14.7], "ours_percent": [gain(1.5), gain(2.0)],
-             "verdict": verdict(gain(1.5).zip(gain(2.0)).is_some_and(|(a, b)| (a - 12.5).abs() < 5.0 && (b - 14.7).abs() < 5.0))},
-            {"finding": "jump height relative to nominal muscles at 1.5× and 2× (cams)", "thesis": [1.8, 2.3], "ours": [ratio(1.5), ratio(2.0)],
-             "verdict": verdict(ratio(1.5).zip(ratio(2.0)).is_some_and(|(a, b)| (a - 1.8).abs() < 0.3 && (b - 2.3).abs() < 0.4))},
-            {"finding": "longer muscles help up to about 4–5× nominal length", "thesis": "marginal gains to 4–5×", "ours_best_scale": best_scale,
-             "verdict": verdict(best_scale.is_some_and(|s| s >= 3.0))},
-        ],
+        "results": results, "findings": findings_json(&st.findings()),
     });
     finish(&dir, "muscle_length", csv, plot.to_svg(), summary)
 }
 
-fn combined_variables() -> Vec<DesignVariable> {
-    let k = Bound::log(1e3, MAX_TENDON_STIFFNESS);
-    let mut variables = vec![
-        var(Parameter::TendonStiffness, JointGroup::Hips, k),
-        var(Parameter::TendonStiffness, JointGroup::Knees, k),
-    ];
-    variables.extend(cam_variables());
-    variables.push(var(Parameter::HipOffset, JointGroup::All, Bound::linear(-0.1, 0.1)));
-    variables
-}
-
-fn combined(robot: &Robot, a: &PsoArgs) -> Result<()> {
+fn combined(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "combined")?;
-    let p = problem(robot, TRUE_STIFFNESS, combined_variables())?;
+    let p = CombinedStudy::problem(setup)?;
+    let Some(outcome) = swarm(&p, a, "combined PSO", "combined")? else {
+        return Ok(());
+    };
+    let st = CombinedStudy::analyze(setup, outcome);
     let SwarmOutcome {
         best,
         eval,
         history,
         evaluations,
         stopped_early,
-    } = match swarm(&p, a, "combined PSO", "combined")? {
-        Some(o) => o,
-        None => return Ok(()),
-    };
+    } = &st.swarm;
     let plot = LinePlot::new(
         "Combined particle swarm: best jump height per iteration",
         "iteration",
         "best jump height (m)",
     )
     .series(Series::new("best so far", history.clone()));
-    let mut csv = String::from("iteration,best_jump_height_m\n");
-    for (i, h) in &history {
-        let _ = writeln!(csv, "{i},{h}");
-    }
-    let stiff = best[0] >= 0.5 * MAX_TENDON_STIFFNESS && best[1] >= 0.5 * MAX_TENDON_STIFFNESS;
-    let cams_grow = best[3] > 0.0 && best[5] > 0.0 && best[2] < 0.02 && best[4] < 0.03;
-    let offset_ms = best[6] * 1e3;
     let summary = json!({
         "study": "combined", "particles": a.particles, "iterations": a.iterations, "seed": a.seed, "evaluations": evaluations,
         "stopped_early": stopped_early, "restarts": a.restarts.max(1),
         "best": {"hip_stiffness_N_cm": best[0] / 100.0, "knee_stiffness_N_cm": best[1] / 100.0,
                  "hip_cam_cm": [best[2] * 100.0, best[3] * 100.0], "knee_cam_cm": [best[4] * 100.0, best[5] * 100.0],
-                 "hip_offset_ms": offset_ms, "jump_height_m": eval.jump_height},
-        "findings": [
-            {"finding": "maximum series stiffness", "thesis": "maximum", "ours_N_cm": [best[0] / 100.0, best[1] / 100.0], "verdict": verdict(stiff)},
-            {"finding": "moment arm grows from a small initial radius", "thesis": "increasing, small r0", "ours_cm": [best[2] * 100.0, best[3] * 100.0, best[4] * 100.0, best[5] * 100.0], "verdict": verdict(cams_grow)},
-            {"finding": "minimal hip–knee activation offset", "thesis": "minimal offset", "ours_ms": offset_ms, "verdict": verdict(offset_ms.abs() <= 20.0)},
-        ],
+                 "hip_offset_ms": best[6] * 1e3, "jump_height_m": eval.jump_height},
+        "findings": findings_json(&st.findings()),
     });
-    finish(&dir, "combined", csv, plot.to_svg(), summary)
+    finish(
+        &dir,
+        "combined",
+        history_csv("iteration,best_jump_height_m", history),
+        plot.to_svg(),
+        summary,
+    )
 }
 
 /// The general swarm: a study file names the variables, bounds, objective and constraints.
-fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
+fn pso_file(setup: &StudySetup, a: &PsoFileArgs) -> Result<()> {
     use pamkit::units::{self, Dimension};
+    let robot = &setup.robot;
     let name = a.study.display().to_string();
     let text = std::fs::read_to_string(&a.study).map_err(|e| anyhow!("cannot read {name}: {e}"))?;
     let root: toml::Table = text
@@ -1186,7 +995,7 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
     let study = root.get("name").and_then(|v| v.as_str()).unwrap_or("pso").to_string();
     let k = match root.get("tendon_stiffness") {
         Some(v) => quantity(v, "tendon_stiffness", Dimension::Stiffness)?,
-        None => TRUE_STIFFNESS,
+        None => setup.true_stiffness(),
     };
     let objective = match root.get("objective").and_then(|v| v.as_str()).unwrap_or("jump_height") {
         "jump_height" => Objective::JumpHeight,
@@ -1234,17 +1043,11 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
                 .ok_or_else(|| err(&format!("swarm.{key}"), "expected a positive whole number".into())),
         }
     };
-    let args = PsoArgs {
-        particles: int("particles", 5000)? as usize,
-        iterations: int("iterations", 50)? as usize,
-        seed: int("seed", 1)?,
-        out: a.out.clone(),
-        checkpoint: a.checkpoint.clone(),
-        resume: a.resume.clone(),
-        restarts: 1,
-        shard: None,
-        merged: None,
-    };
+    let settings = swarm_settings(
+        int("particles", 5000)? as usize,
+        int("iterations", 50)? as usize,
+        int("seed", 1)?,
+    );
     let list = root
         .get("variable")
         .and_then(|v| v.as_array())
@@ -1293,14 +1096,13 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         let log = t.get("log").and_then(|x| x.as_bool()).unwrap_or(false);
         let bound = if log { Bound::log(lo, hi) } else { Bound::linear(lo, hi) };
         bound.validate(i).map_err(|e| err(&key, e.to_string()))?;
-        variables.push(var(parameter, group, bound));
+        variables.push(studies::var(parameter, group, bound));
     }
     let dir = out_dir(&a.out, &study)?;
     let p = DesignProblem {
-        base: study_jump(robot, k)?,
-        variables,
         objective,
         constraints,
+        ..setup.problem(k, variables)?
     };
     let SwarmOutcome {
         best,
@@ -1308,17 +1110,21 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         history,
         evaluations,
         stopped_early,
-    } = swarm_once(&p, &args, &format!("{study} PSO"), &study)?;
+    } = swarm_once(
+        &p,
+        &settings,
+        a.checkpoint.as_deref(),
+        a.resume.as_deref(),
+        &format!("{study} PSO"),
+        &study,
+    )?;
     let plot = LinePlot::new(
         &format!("{study}: best objective per iteration"),
         "iteration",
         "best −cost (the jump height in m, by default)",
     )
     .series(Series::new("best so far", history.clone()));
-    let mut csv = String::from("iteration,best_objective\n");
-    for (i, h) in &history {
-        let _ = writeln!(csv, "{i},{h}");
-    }
+    let csv = history_csv("iteration,best_objective", &history);
     let design: serde_json::Map<String, Value> = p
         .variables
         .iter()
@@ -1326,8 +1132,8 @@ fn pso_file(robot: &Robot, a: &PsoFileArgs) -> Result<()> {
         .map(|(v, x)| (v.column(), json!(x)))
         .collect();
     let summary = json!({
-        "study": study, "objective": objective.name(), "particles": args.particles, "iterations": args.iterations,
-        "seed": args.seed, "evaluations": evaluations, "stopped_early": stopped_early, "best_design": design,
+        "study": study, "objective": objective.name(), "particles": settings.particles, "iterations": settings.iterations,
+        "seed": settings.seed, "evaluations": evaluations, "stopped_early": stopped_early, "best_design": design,
         "best": {"cost": eval.cost, "feasible": eval.feasible, "jump_height_m": eval.jump_height, "com_rise_m": eval.com_rise,
                  "liftoff_time_s": eval.liftoff_time, "air_used_kg": eval.air_used, "peak_pressure_kPa": eval.peak_pressure_gauge * 1e-3},
         "findings": [],
@@ -1386,35 +1192,12 @@ fn knee_exo(a: &KneeExoArgs) -> Result<()> {
         json!({"design": c.label, "mean_torque_20_to_0_N_m": c.mean_torque_20_to_0, "peak_torque_N_m": c.peak_torque,
         "peak_flexion_deg": c.peak_flexion_deg, "muscles_never_stretched": c.keeps_muscle_unstretched()})
     };
-    let lever = |c: &ExoCurve| match c.transmission {
-        pamkit::design::ExoTransmission::Lever {
-            length, mounting_angle, ..
-        } => Some((length, mounting_angle)),
-        _ => None,
-    };
-    let lever0 = st
-        .by_angle
-        .iter()
-        .chain(&st.by_length)
-        .find(|c| lever(c).is_some_and(|(b, a)| (b - 0.05).abs() < 1e-9 && a.abs() < 1e-9));
-    let best_angle = st
-        .by_angle
-        .iter()
-        .filter(|c| c.keeps_muscle_unstretched())
-        .max_by(|x, y| x.mean_torque_20_to_0.total_cmp(&y.mean_torque_20_to_0));
     let summary = json!({
         "study": "knee-exo", "pressure_kPa_gauge": g * 1e-3,
         "assumptions": "mesh muscles, two in series (one chain = length scale 2) and two chains in parallel, attached unpressurized at 90° flexion, inextensible, muscle anchor 0.3 m up the thigh",
         "pulley": row(&st.pulley), "by_angle": st.by_angle.iter().map(row).collect::<Vec<_>>(), "by_length": st.by_length.iter().map(row).collect::<Vec<_>>(),
         "best": row(&st.best), "best_if_muscles_may_stretch": row(&st.best_unconstrained),
-        "findings": [
-            {"finding": "with a pulley the torque follows the force–contraction curve, largest at 90°", "thesis": "largest at 90° (Fig. 6.4)",
-             "ours_peak_flexion_deg": st.pulley.peak_flexion_deg, "verdict": verdict(st.pulley.peak_flexion_deg >= 89.0)},
-            {"finding": "mounting angle that maximises the 20–0° mean for a 5 cm lever", "thesis": "0° (Fig. 6.4a)",
-             "ours": best_angle.map(|c| c.label.clone()), "verdict": verdict(best_angle.and_then(lever).is_some_and(|(_, a)| a.abs() < 1e-9))},
-            {"finding": "best lever length for the 20–0° mean at 0°", "thesis": "4–5 cm (Fig. 6.4b)", "ours": st.best.label,
-             "ours_5cm_0deg_mean_N_m": lever0.map(|c| c.mean_torque_20_to_0), "verdict": verdict(lever(&st.best).is_some_and(|(b, _)| (0.04..=0.05).contains(&b)))},
-        ],
+        "findings": findings_json(&knee_exo_findings(&st)),
     });
     write_atomic(&dir.join("knee_exo_by_angle.svg"), by_angle.to_svg().as_bytes())?;
     finish(&dir, "knee_exo", csv, by_length.to_svg(), summary)

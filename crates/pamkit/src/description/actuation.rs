@@ -580,4 +580,29 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
         assert!(err(&twice).contains("second actuator"));
     }
+
+    #[test]
+    fn springs_engage_at_an_absolute_angle_and_the_old_key_is_refused() {
+        let with = |spring: &str| format!("{BASE}spring = {spring}\n");
+        let a = parse_actuation(
+            &with(r#"{ stiffness = "2.1 N·m/rad", engage_angle = "-10 deg" }"#),
+            "t.toml",
+        )
+        .unwrap();
+        assert_relative_eq!(a.actuators[0].loads.spring_stiffness, 2.1);
+        assert_relative_eq!(a.actuators[0].loads.spring_engage_angle, (-10f64).to_radians());
+        let e = err(&with(r#"{ stiffness = "2.1 N·m/rad", engage = "0 deg" }"#));
+        assert!(
+            e.contains("actuator[0].spring.engage") && e.contains("engage_angle") && e.contains("absolute"),
+            "{e}"
+        );
+        let e = err(&with(r#"{ stiffness = "2.1 N·m/rad" }"#));
+        assert!(
+            e.contains("actuator[0].spring.engage_angle") && e.contains("missing"),
+            "{e}"
+        );
+        // The ch. 6 text's stiffness unit parses.
+        let k = parse_actuation(&BASE.replace("\"80 N/cm\"", "\"80 kN/cm\""), "t.toml").unwrap();
+        assert_relative_eq!(k.actuators[0].tendon_stiffness, 8e6);
+    }
 }

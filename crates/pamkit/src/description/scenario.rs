@@ -416,5 +416,16 @@ mod tests {
         assert!(e("[end]\ntimelimit = \"1 s\"").contains("end.timelimit"));
         assert!(e("[sauce]\npressure = 1").contains("sauce"));
         assert!(e("[source]\npressure = \"65 psx\"").contains("psx"));
+        let bad = e("[contact]\nfriction = \"slippery\"");
+        assert!(bad.contains("contact.friction") && bad.contains("pinned"), "{bad}");
+        assert!(e("[contact]\nfriction = -0.1").contains("≥ 0"));
+    }
+
+    #[test]
+    fn contact_is_coulomb_by_default_or_pinned() {
+        let f = |t: &str| parse_scenario(t, "s.toml").unwrap().scenario.friction;
+        assert_eq!(f(""), Friction::Coulomb(DEFAULT_FRICTION));
+        assert_eq!(f("[contact]\nfriction = 0.4"), Friction::Coulomb(0.4));
+        assert_eq!(f("[contact]\nfriction = \"pinned\""), Friction::Pinned);
     }
 }
