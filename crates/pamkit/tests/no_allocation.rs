@@ -36,15 +36,26 @@ static GLOBAL: Counting = Counting;
 /// The counter is global: tests that measure it must not run at the same time.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-/// Count this thread's allocations from now on.
-fn count_this_thread() {
+/// Counts this thread's allocations while alive. Declared after the `SERIAL` guard, it drops
+/// first, so the harness's own work on this thread after the test (while another test already
+/// measures) is not counted.
+struct CountThisThread;
+
+impl Drop for CountThisThread {
+    fn drop(&mut self) {
+        COUNTED.with(|c| c.set(false));
+    }
+}
+
+fn count_this_thread() -> CountThisThread {
     COUNTED.with(|c| c.set(true));
+    CountThisThread
 }
 
 #[test]
 fn dynamics_and_actuation_do_not_allocate() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    count_this_thread();
+    let _counting = count_this_thread();
     let model = jumping::model().unwrap();
     let mut ws = Workspace::new(&model);
     let config = jumping::crouch(&model, &mut ws, 0.8).unwrap();
@@ -102,7 +113,7 @@ fn dynamics_and_actuation_do_not_allocate() {
 #[test]
 fn a_design_evaluation_allocates_nothing_once_warm() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    count_this_thread();
+    let _counting = count_this_thread();
     use pamkit::design::*;
     let robot = pamkit::model::Robot::jumping_robot().unwrap();
     let p = DesignProblem {
@@ -157,7 +168,7 @@ fn a_design_evaluation_allocates_nothing_once_warm() {
 #[test]
 fn a_warm_coulomb_jump_allocates_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    count_this_thread();
+    let _counting = count_this_thread();
     use pamkit::sim::*;
     let robot = pamkit::model::Robot::jumping_robot().unwrap();
     let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();

@@ -7,12 +7,12 @@
 //! `J M⁻¹ Jᵀ`. Redundant rows (both feet of a planar robot pinned in 3-D) are
 //! handled by a pivoted factorisation; in-plane forces stay unique.
 
-use super::forward::{DynamicsError, factor_mass_matrix};
+use super::forward::{DynamicsError, factor_mass_matrix, free_accelerations};
 use super::kinematics::{acceleration_pass, forward_velocity, jacobian_columns, point_acceleration};
 use super::model::{Configuration, ContactKind, Model};
 use super::rnea::bias_forces;
 use super::workspace::Workspace;
-use crate::linalg::{backward_substitute, cholesky_solve, forward_substitute, semidefinite_solve};
+use crate::linalg::{backward_substitute, forward_substitute, semidefinite_solve};
 use crate::spatial::{Twist, angular, linear};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -135,17 +135,8 @@ pub fn constrained_forward_dynamics<'w>(
     tau: &[f64],
     active: &[usize],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
-    assert_eq!(tau.len(), model.nv, "τ has the wrong length");
-    if tau.iter().chain(v).chain(&config.q).any(|x| !x.is_finite()) {
-        return Err(DynamicsError::NotFinite("state or torque"));
-    }
     let nv = model.nv;
-    bias_forces(model, ws, config, v);
-    factor_mass_matrix(model, ws)?;
-    for k in 0..nv {
-        ws.qdd[k] = tau[k] - ws.bias[k];
-    }
-    cholesky_solve(&ws.mass_chol, nv, ws.qdd.as_mut_slice());
+    free_accelerations(model, ws, config, v, tau)?;
     if active.is_empty() {
         ws.contact_rows = 0;
         return Ok(&ws.qdd);

@@ -26,6 +26,19 @@ pub fn forward_dynamics<'w>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    free_accelerations(model, ws, config, v, tau)?;
+    Ok(&ws.qdd)
+}
+
+/// The contact-free part every forward dynamics shares: check the inputs, compute the bias
+/// forces and the factored mass matrix, and leave `q̈₀ = M⁻¹(τ − h)` in `ws.qdd`.
+pub(crate) fn free_accelerations(
+    model: &Model,
+    ws: &mut Workspace,
+    config: &Configuration,
+    v: &[f64],
+    tau: &[f64],
+) -> Result<(), DynamicsError> {
     assert_eq!(tau.len(), model.nv, "τ has the wrong length");
     if tau.iter().chain(v).chain(&config.q).any(|x| !x.is_finite()) {
         return Err(DynamicsError::NotFinite("state or torque"));
@@ -37,7 +50,7 @@ pub fn forward_dynamics<'w>(
         ws.qdd[k] = tau[k] - ws.bias[k];
     }
     cholesky_solve(&ws.mass_chol, nv, ws.qdd.as_mut_slice());
-    Ok(&ws.qdd)
+    Ok(())
 }
 
 /// Mass matrix from the current `ws.x_parent`, and its Cholesky factor in `ws.mass_chol`.

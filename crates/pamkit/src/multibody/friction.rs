@@ -9,12 +9,11 @@
 //! phase: exact for planar slip along one tangent, which is every robot pamkit ships.
 
 use super::contact::{constrained_forward_dynamics, contact_jacobian};
-use super::forward::{DynamicsError, factor_mass_matrix};
+use super::forward::{DynamicsError, factor_mass_matrix, free_accelerations};
 use super::kinematics::forward_velocity;
 use super::model::{Configuration, ContactKind, Model};
-use super::rnea::bias_forces;
 use super::workspace::Workspace;
-use crate::linalg::{backward_substitute, cholesky_solve, forward_substitute, pivoted_solve};
+use crate::linalg::{backward_substitute, forward_substitute, pivoted_solve};
 use nalgebra::{DVector, Vector3};
 
 /// A held contact that slides on the ground.
@@ -50,17 +49,8 @@ pub fn frictional_forward_dynamics<'w>(
     if sliding.is_empty() {
         return constrained_forward_dynamics(model, ws, config, v, tau, stuck);
     }
-    assert_eq!(tau.len(), model.nv, "τ has the wrong length");
-    if tau.iter().chain(v).chain(&config.q).any(|x| !x.is_finite()) {
-        return Err(DynamicsError::NotFinite("state or torque"));
-    }
     let nv = model.nv;
-    bias_forces(model, ws, config, v);
-    factor_mass_matrix(model, ws)?;
-    for k in 0..nv {
-        ws.qdd[k] = tau[k] - ws.bias[k];
-    }
-    cholesky_solve(&ws.mass_chol, nv, ws.qdd.as_mut_slice());
+    free_accelerations(model, ws, config, v, tau)?;
     let m = mixed_rows(model, ws, v, stuck, sliding);
     // C λ-system: (C M⁻¹ Wᵀ) λ = −(Ċv + C q̈₀), then q̈ = q̈₀ + M⁻¹ Wᵀ λ.
     for r in 0..m {

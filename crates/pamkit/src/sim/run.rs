@@ -282,15 +282,7 @@ fn stop_inside_step(
     interpolate(run, sw, hs, at / hs, &mut y);
     sw.y_new.copy_from_slice(&y);
     sw.y_try = y;
-    let SimWorkspace {
-        rw,
-        y_new,
-        f_new,
-        modes,
-        ..
-    } = sw;
-    super::step::eval(run, rw, modes, t, y_new, f_new, stats)
-        .map_err(|source| SimError::Dynamics { time: t + at, source })
+    super::step::eval_new(run, sw, t, at, stats)
 }
 
 /// Whether the scenario stops at the first touchdown after a flight.

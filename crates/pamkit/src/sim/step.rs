@@ -48,14 +48,7 @@ pub(super) fn finish_step(
 ) -> Result<(), SimError> {
     run.layout.normalize(&mut sw.y_new);
     if run.fixed {
-        let SimWorkspace {
-            rw,
-            y_new,
-            f_new,
-            modes,
-            ..
-        } = sw;
-        eval(run, rw, modes, t, y_new, f_new, stats).map_err(|source| SimError::Dynamics { time: t + hs, source })
+        eval_new(run, sw, t, hs, stats)
     } else {
         sw.f_new.copy_from_slice(&sw.steps.k[6]);
         Ok(())
@@ -98,6 +91,24 @@ pub(super) fn interpolate(run: &Run, sw: &SimWorkspace, hs: f64, theta: f64, out
         dopri5_dense(&sw.y, &sw.y_new, &sw.steps, hs, theta, out);
     }
     run.layout.normalize(out);
+}
+
+/// Evaluate the dynamics at `sw.y_new` (the state `at` s into the step from `t`) into `sw.f_new`.
+pub(super) fn eval_new(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    at: f64,
+    stats: &mut IntegratorStats,
+) -> Result<(), SimError> {
+    let SimWorkspace {
+        rw,
+        y_new,
+        f_new,
+        modes,
+        ..
+    } = sw;
+    eval(run, rw, modes, t, y_new, f_new, stats).map_err(|source| SimError::Dynamics { time: t + at, source })
 }
 
 /// Evaluate the dynamics at the current state `sw.y` into `sw.f0` (after a mode or valve switch).
