@@ -280,7 +280,7 @@ fn ledger() -> Vec<Row> {
             reference: "measured crouch: knees 161.7°, hips −140.6°, torso 6.5 cm up, feet 0.875 m apart",
             pamkit: "a symmetric 60° crouch (torso 0.55 m up) for `simulate`, `plan` and `demo`",
             why: "pamkit's choice; the measured crouch is available as `start.joints`",
-            alternative: "the measured crouch",
+            alternative: "the measured crouch (torso 8.8 cm up in pamkit's geometry)",
             measure: Measure::Jump(measured_start),
         },
         Row {
@@ -298,7 +298,7 @@ fn ledger() -> Vec<Row> {
             reference: "the measured crouch (torso 6.5 cm up)",
             pamkit: "a symmetric crouch θ = 86.4° (torso 7 cm up, feet 0.55 m apart)",
             why: "the only pose the text specifies",
-            alternative: "the measured crouch (ch. 6 study jump)",
+            alternative: "the measured crouch (ch. 6 study jump; torso 8.8 cm up, feet 0.85 m apart)",
             measure: Measure::StudyJump(measured_start),
         },
         Row {
@@ -515,6 +515,13 @@ fn elements() -> Vec<Element> {
         Element {
             name: "springs from the crouch",
             change: springs_from_crouch,
+        },
+        Element {
+            name: "measured crouch and 550 kPa absolute (the reference's set-up, two elements)",
+            change: |s| {
+                with(measured_start)(s);
+                with(source_550_abs)(s);
+            },
         },
     ]
 }

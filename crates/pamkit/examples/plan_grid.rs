@@ -73,13 +73,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let slid: f64 = coulomb.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
     let loaded: f64 = coulomb.feet.iter().map(|f| f.loaded_slip_time).fold(0.0, f64::max);
     println!(
-        "  pinned feet need μ ≥ {:.2}; with {}: {} m ({}), feet slid {:.1} mm ({:.1} ms while loaded)",
+        "  pinned feet need μ ≥ {:.2}; with {}: {} ({}), feet slid {:.1} mm ({:.1} ms while loaded)",
         pinned.friction_demand(),
         job.scenario.friction.describe(),
-        if coulomb.liftoff_time().is_some() {
-            format!("{:.4}", coulomb.jump_height)
-        } else {
-            "no liftoff".into()
+        match (coulomb.end, coulomb.liftoff_time()) {
+            (pamkit::sim::EndReason::Fell, _) => "no jump".into(),
+            (_, Some(_)) => format!("{:.4} m", coulomb.jump_height),
+            (_, None) => "no liftoff".into(),
         },
         coulomb.end.name(),
         slid * 1e3,

@@ -446,3 +446,35 @@ fn the_delayed_valve_counter_movement_jump_slides_under_coulomb_friction() {
         pinned.jump_height
     );
 }
+
+#[test]
+fn pinned_feet_report_the_friction_they_need_while_loaded() {
+    let r = robot();
+    let mut sc = default_scenario(&r);
+    sc.friction = Friction::Pinned;
+    sc.output_interval = 1e-4;
+    let job = prepare(&r, &sc).unwrap();
+    let res = run(&job);
+    let weight = r.model.total_mass() * r.model.gravity.norm();
+    let floor = LOADED_FRACTION * weight;
+    let foot = res.feet[0];
+    // A finite demand (the ratio grows without bound only as F_n → 0, below the floor) ...
+    assert!(foot.friction_demand.is_finite() && foot.friction_demand > 1.0 && foot.friction_demand < 100.0);
+    // ... at least every sampled ratio while loaded ...
+    let sampled = observations(&job, &res)
+        .iter()
+        .filter(|o| o.contact_force[0].z > floor)
+        .map(|o| o.contact_force[0].x.hypot(o.contact_force[0].y) / o.contact_force[0].z)
+        .fold(0.0, f64::max);
+    assert!(foot.friction_demand >= sampled - 1e-9, "{} < {sampled}", foot.friction_demand);
+    // ... and found where the normal force comes down to the 2 % floor.
+    let mut until = sc.clone();
+    until.end = EndCondition::TimeLimit;
+    until.time_limit = foot.friction_demand_time;
+    until.output_interval = until.time_limit;
+    let j = prepare(&r, &until).unwrap();
+    let last = observations(&j, &run(&j)).pop().unwrap();
+    let f = last.contact_force[0];
+    assert!(f.z > floor && f.z < floor * 1.01, "normal force {} at the demand, floor {floor}", f.z);
+    assert!((f.x.hypot(f.y) / f.z - foot.friction_demand).abs() < 1e-3 * foot.friction_demand);
+}

@@ -555,7 +555,7 @@ fn friction_text(s: &mut String, robot: &Robot, job: &PreparedJump, res: &JumpRe
     for (c, f) in robot.model.contacts.iter().zip(&res.feet) {
         let demand = if f.friction_demand > 0.0 {
             format!(
-                "needed μ ≥ {:.3} while stuck (at {:.1} ms; normal force above {loaded} % of the weight)",
+                "|F_t|/F_n up to {:.3} while stuck (at {:.1} ms, normal force above {loaded} % of the weight)",
                 f.friction_demand,
                 f.friction_demand_time * 1e3
             )

@@ -1,23 +1,53 @@
 //! Guard functions of the hybrid simulation and the location of their zero crossings inside a
-//! step. Per contact c, guard 2c is the normal force (on the ground: liftoff at 0) or the
-//! height (airborne: touchdown at 0), and guard 2c+1 is, with Coulomb stick–slip, the
-//! friction-cone margin `μ·F_n − |F_t|` of a stuck foot (slip at 0) or the slip speed `v·d`
-//! of a sliding one (stick at 0). The last guard is the root's vertical velocity (apex).
+//! step. Each contact has three guards ([`GuardKind`]): its normal force (on the ground:
+//! liftoff at 0) or height (airborne: touchdown at 0); with Coulomb stick–slip, the friction
+//! cone margin `μ·F_n − |F_t|` of a stuck foot (slip at 0) or the slip speed `v·d` of a
+//! sliding one (stick at 0); and, for a stuck foot, its normal force less 2 % of the weight
+//! (a step ends there, so the friction demand is measured where the load rule stops counting).
+//! The last guard is the root's vertical velocity (apex).
 
 use super::contact_state::FootMode;
 use super::result::{IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace};
-use super::scenario::EndCondition;
+use super::scenario::{EndCondition, LOADED_FRACTION};
 use super::step::{eval, finish_step, interpolate, step_from};
 
 /// A stuck foot's cone margin is offset by this fraction of the weight, so that a foot the
 /// settling accepted as inside the cone ([`CONE_TOLERANCE`]) starts with a positive guard.
 pub(super) const CONE_TOLERANCE: f64 = 1e-12;
 
+/// Guards per contact.
+pub(super) const PER_CONTACT: usize = 3;
+
+/// What a guard watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum GuardKind {
+    /// Normal force (on the ground) or height (airborne) of a contact.
+    Normal(usize),
+    /// Friction cone margin (stuck) or slip speed (sliding) of a contact.
+    Friction(usize),
+    /// Normal force of a stuck contact above the friction-demand floor.
+    Load(usize),
+    /// The root's vertical velocity.
+    Apex,
+}
+
+/// The kind of guard `g` among `nc` contacts.
+pub(super) fn guard_kind(g: usize, nc: usize) -> GuardKind {
+    if g >= PER_CONTACT * nc {
+        return GuardKind::Apex;
+    }
+    match g % PER_CONTACT {
+        0 => GuardKind::Normal(g / PER_CONTACT),
+        1 => GuardKind::Friction(g / PER_CONTACT),
+        _ => GuardKind::Load(g / PER_CONTACT),
+    }
+}
+
 /// A guard that changed sign during a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Crossing {
-    /// Guard index (2c, 2c+1 for contact c; 2·nc for the apex).
+    /// Guard index (see [`guard_kind`]).
     pub guard: usize,
 }
 
@@ -32,6 +62,8 @@ pub(super) fn guards(run: &Run, sw: &mut SimWorkspace, old: bool) {
     } = sw;
     let out = if old { guards_old } else { guards_new };
     let nc = rw.contact_height.len();
+    // Located just past the crossing, i.e. within the force tolerance above the floor.
+    let floor = LOADED_FRACTION * run.weight + force_tolerance(run);
     for c in 0..nc {
         let f = rw.contact_force[c];
         let (normal, second) = match modes.mode(c) {
@@ -42,28 +74,30 @@ pub(super) fn guards(run: &Run, sw: &mut SimWorkspace, old: bool) {
             FootMode::Sliding { direction } if run.stick_slip() => (f.z, rw.contact_velocity[c].dot(&direction)),
             _ => (f.z, 1.0),
         };
-        out[2 * c] = normal;
-        out[2 * c + 1] = second;
+        let load = if modes.mode(c) == FootMode::Stuck {
+            f.z - floor
+        } else {
+            1.0
+        };
+        out[PER_CONTACT * c] = normal;
+        out[PER_CONTACT * c + 1] = second;
+        out[PER_CONTACT * c + 2] = load;
     }
-    out[2 * nc] = rw.root_vz;
+    out[PER_CONTACT * nc] = rw.root_vz;
 }
 
 /// The guard that crossed zero first in the step just taken (by linear estimate), if any.
 pub(super) fn first_crossing(run: &Run, sw: &SimWorkspace, had_flight: bool) -> Option<Crossing> {
     let nc = sw.armed.len();
     let mut best: Option<(usize, f64)> = None;
-    for g in 0..=2 * nc {
-        let active = if g == 2 * nc {
-            sw.modes.in_flight() && had_flight && run.scenario.end == EndCondition::Apex
-        } else {
-            let c = g / 2;
-            match (sw.modes.mode(c), g.is_multiple_of(2)) {
-                // Touchdown only once the foot has cleared the ground since it lifted off.
-                (FootMode::Airborne, true) => sw.armed[c] && sw.rw.contact_vz[c] < 0.0,
-                (FootMode::Airborne, false) => false,
-                (_, true) => true,
-                (_, false) => run.stick_slip(),
-            }
+    for g in 0..=PER_CONTACT * nc {
+        let active = match guard_kind(g, nc) {
+            GuardKind::Apex => sw.modes.in_flight() && had_flight && run.scenario.end == EndCondition::Apex,
+            // Touchdown only once the foot has cleared the ground since it lifted off.
+            GuardKind::Normal(c) if sw.modes.mode(c) == FootMode::Airborne => sw.armed[c] && sw.rw.contact_vz[c] < 0.0,
+            GuardKind::Normal(_) => true,
+            GuardKind::Friction(c) => sw.modes.on_ground(c) && run.stick_slip(),
+            GuardKind::Load(c) => sw.modes.mode(c) == FootMode::Stuck,
         };
         let (a, b) = (sw.guards_old[g], sw.guards_new[g]);
         if active && a > 0.0 && b <= 0.0 {
@@ -124,7 +158,7 @@ pub(super) fn locate_apex(
     hs: f64,
     stats: &mut IntegratorStats,
 ) -> Result<f64, SimError> {
-    let g = 2 * sw.armed.len();
+    let g = PER_CONTACT * sw.armed.len();
     let tol = guard_tolerance(run, sw, g);
     Ok(locate_on_dense_output(run, sw, t, hs, g, tol, stats)?.0)
 }
@@ -201,14 +235,17 @@ fn illinois(
 /// about 3e-4 N on 10 ms steps, so one real step usually suffices), 1e-9 m or m/s for heights,
 /// slip speeds, 1e-4 m/s for the apex (1e-5 s, so about 1e-10 m of height: second order).
 fn guard_tolerance(run: &Run, sw: &SimWorkspace, g: usize) -> f64 {
-    let nc = sw.armed.len();
-    if g == 2 * nc {
-        return 1e-4;
+    match guard_kind(g, sw.armed.len()) {
+        GuardKind::Apex => 1e-4,
+        GuardKind::Normal(c) if sw.modes.mode(c) == FootMode::Airborne => 1e-9,
+        GuardKind::Friction(c) if sw.modes.mode(c) != FootMode::Stuck => 1e-9,
+        _ => force_tolerance(run),
     }
-    match (sw.modes.mode(g / 2), g.is_multiple_of(2)) {
-        (FootMode::Airborne, _) | (FootMode::Sliding { .. }, false) => 1e-9,
-        _ => 5e-5 * run.weight,
-    }
+}
+
+/// Tolerance of a located force guard, N (5e-5 of the weight).
+fn force_tolerance(run: &Run) -> f64 {
+    5e-5 * run.weight
 }
 
 /// Guard `g` at `trial` s into the step, on the step's dense output.

@@ -4,7 +4,7 @@
 //! perfectly plastic impact; plus Coulomb stick–slip, see [`super::switching`]).
 
 use super::contact_state::ContactModes;
-use super::events::{Crossing, first_crossing, guards, locate_apex, locate_event};
+use super::events::{Crossing, PER_CONTACT, first_crossing, guards, locate_apex, locate_event};
 use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
@@ -59,8 +59,8 @@ impl SimWorkspace {
             modes: ContactModes::new(nc, 0.0),
             armed: vec![false; nc],
             anchor: vec![Vector3::zeros(); nc],
-            guards_old: vec![0.0; 2 * nc + 1],
-            guards_new: vec![0.0; 2 * nc + 1],
+            guards_old: vec![0.0; PER_CONTACT * nc + 1],
+            guards_new: vec![0.0; PER_CONTACT * nc + 1],
         }
     }
 }

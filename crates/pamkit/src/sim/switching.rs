@@ -13,7 +13,7 @@
 //! mode is inconsistent (pulling on the ground, or stuck outside the cone) is switched again.
 
 use super::contact_state::FootMode;
-use super::events::CONE_TOLERANCE;
+use super::events::{CONE_TOLERANCE, GuardKind, PER_CONTACT, guard_kind};
 use super::result::{ContactEvent, ContactEventKind, IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace, stops_at_landing};
 use super::step::eval_state;
@@ -60,12 +60,15 @@ pub(super) fn on_event(
     stats: &mut IntegratorStats,
 ) -> Result<Switched, SimError> {
     let nc = sw.armed.len();
-    if g == 2 * nc {
-        return Ok(Switched::Apex);
-    }
-    let c = g / 2;
     let event = |contact, kind| ContactEvent { time: t, contact, kind };
-    match (sw.modes.mode(c), g.is_multiple_of(2)) {
+    let (c, normal) = match guard_kind(g, nc) {
+        GuardKind::Apex => return Ok(Switched::Apex),
+        // The load floor only ends a step there (for the friction demand): no switch.
+        GuardKind::Load(_) => return Ok(Switched::Modes),
+        GuardKind::Normal(c) => (c, true),
+        GuardKind::Friction(c) => (c, false),
+    };
+    match (sw.modes.mode(c), normal) {
         (FootMode::Airborne, _) => {
             events.push(event(c, ContactEventKind::Touchdown));
             if stops_at_landing(run, had_flight) {
@@ -88,7 +91,7 @@ pub(super) fn on_event(
             // Start sliding, with any other stuck foot at the cone's edge too (symmetry).
             let edge = sw.guards_new[g].max(0.0) + 1e-6 * run.weight;
             for k in 0..nc {
-                if sw.modes.mode(k) == FootMode::Stuck && (k == c || sw.guards_new[2 * k + 1] <= edge) {
+                if sw.modes.mode(k) == FootMode::Stuck && (k == c || sw.guards_new[PER_CONTACT * k + 1] <= edge) {
                     let direction = slip_direction(sw, k);
                     sw.modes.set(k, FootMode::Sliding { direction });
                     events.push(event(k, ContactEventKind::SlipStart));
@@ -100,7 +103,7 @@ pub(super) fn on_event(
             let slow = 1e-9;
             for k in 0..nc {
                 let sliding = matches!(sw.modes.mode(k), FootMode::Sliding { .. });
-                if sliding && (k == c || sw.guards_new[2 * k + 1].abs() <= slow) {
+                if sliding && (k == c || sw.guards_new[PER_CONTACT * k + 1].abs() <= slow) {
                     sw.modes.set(k, FootMode::Stuck);
                     sw.anchor[k] = sw.rw.contact_position[k];
                     events.push(event(k, ContactEventKind::Stick));
