@@ -466,7 +466,11 @@ fn pinned_feet_report_the_friction_they_need_while_loaded() {
         .filter(|o| o.contact_force[0].z > floor)
         .map(|o| o.contact_force[0].x.hypot(o.contact_force[0].y) / o.contact_force[0].z)
         .fold(0.0, f64::max);
-    assert!(foot.friction_demand >= sampled - 1e-9, "{} < {sampled}", foot.friction_demand);
+    assert!(
+        foot.friction_demand >= sampled - 1e-9,
+        "{} < {sampled}",
+        foot.friction_demand
+    );
     // ... and found where the normal force comes down to the 2 % floor.
     let mut until = sc.clone();
     until.end = EndCondition::TimeLimit;
@@ -475,6 +479,10 @@ fn pinned_feet_report_the_friction_they_need_while_loaded() {
     let j = prepare(&r, &until).unwrap();
     let last = observations(&j, &run(&j)).pop().unwrap();
     let f = last.contact_force[0];
-    assert!(f.z > floor && f.z < floor * 1.01, "normal force {} at the demand, floor {floor}", f.z);
+    assert!(
+        f.z > floor && f.z < floor * 1.01,
+        "normal force {} at the demand, floor {floor}",
+        f.z
+    );
     assert!((f.x.hypot(f.y) / f.z - foot.friction_demand).abs() < 1e-3 * foot.friction_demand);
 }

@@ -107,6 +107,15 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// The first step to try, s: the fixed step, or a tenth of the largest (at most 0.1 ms).
+    fn first_step(&self) -> f64 {
+        if self.fixed {
+            self.max_step
+        } else {
+            (self.max_step * 0.1).min(1e-4)
+        }
+    }
+
     /// Whether stuck feet check the friction cone and sliding feet can stick (Coulomb, μ > 0).
     pub fn stick_slip(&self) -> bool {
         self.coulomb && self.mu > 0.0
@@ -146,39 +155,21 @@ pub fn simulate_into(
         0.0
     };
     let mut had_flight = sw.modes.in_flight();
-    let (mut t, mut h) = (
-        0.0,
-        if run.fixed {
-            run.max_step
-        } else {
-            (run.max_step * 0.1).min(1e-4)
-        },
-    );
+    let (mut t, mut h) = (0.0, run.first_step());
     let (mut end, mut apex_time) = (EndReason::TimeLimit, None);
     guards(&run, sw, true);
     while t < run.scenario.time_limit - 1e-12 {
         let t_switch = next_valve_switch(run.robot, t);
         let limit = (t_switch - t).min(run.scenario.time_limit - t);
-        let mut hs = accepted_step(&run, sw, t, &mut h, limit, &mut stats)?;
-        guards(&run, sw, false);
-        let crossing = first_crossing(&run, sw, had_flight);
-        let apex = crossing.is_some_and(|c| c.guard == sw.guards_new.len() - 1);
-        let mut end_at = hs;
-        match crossing {
-            Some(_) if apex => end_at = locate_apex(&run, sw, t, hs, &mut stats)?,
-            Some(Crossing { guard }) => {
-                hs = locate_event(&run, sw, t, hs, guard, &mut stats)?;
-                end_at = hs;
-            }
-            None => {}
-        }
+        let taken = accepted_step(&run, sw, t, &mut h, limit, &mut stats)?;
+        let cut = cut_at_event(&run, sw, t, taken, had_flight, &mut stats)?;
         if record {
-            next_out = record_step(&run, sw, &mut samples, t, hs, end_at, next_out);
+            next_out = record_step(&run, sw, &mut samples, t, cut.step, cut.until, next_out);
         }
-        if apex {
-            stop_inside_step(&run, sw, t, hs, end_at, &mut stats)?;
-            hs = end_at;
+        if cut.apex {
+            stop_inside_step(&run, sw, t, cut.step, cut.until, &mut stats)?;
         }
+        let (hs, crossing) = (cut.until, cut.crossing);
         t += hs;
         std::mem::swap(&mut sw.y, &mut sw.y_new);
         std::mem::swap(&mut sw.f0, &mut sw.f_new);
@@ -206,6 +197,47 @@ pub fn simulate_into(
     }
     metrics.finish(&run, job, sw, out, (end, t, apex_time), events, samples, stats);
     Ok(())
+}
+
+/// Where a step ends after looking for events in it.
+struct Cut {
+    /// The step whose dense output is current (the one taken, or the real step to an event), s.
+    step: f64,
+    /// Where the run continues from: the end of `step`, or the apex inside it, s.
+    until: f64,
+    /// The guard that crossed, if any.
+    crossing: Option<Crossing>,
+    /// Whether that guard is the apex (the run stops inside `step`, on its dense output).
+    apex: bool,
+}
+
+/// Look for a guard crossing in the step (t, t + `taken`) and locate it: a contact event by a
+/// real step to just past it, the apex on the dense output.
+fn cut_at_event(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    taken: f64,
+    had_flight: bool,
+    stats: &mut IntegratorStats,
+) -> Result<Cut, SimError> {
+    guards(run, sw, false);
+    let crossing = first_crossing(run, sw, had_flight);
+    let apex = crossing.is_some_and(|c| c.guard == sw.guards_new.len() - 1);
+    let (step, until) = match crossing {
+        Some(_) if apex => (taken, locate_apex(run, sw, t, taken, stats)?),
+        Some(Crossing { guard }) => {
+            let hs = locate_event(run, sw, t, taken, guard, stats)?;
+            (hs, hs)
+        }
+        None => (taken, taken),
+    };
+    Ok(Cut {
+        step,
+        until,
+        crossing,
+        apex,
+    })
 }
 
 /// Start state: the job's initial state, no warm starts (so a result never depends on what ran
