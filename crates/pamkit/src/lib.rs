@@ -2,9 +2,12 @@
 //! artificial muscles, after the thesis "Sensing, design optimization, and motion
 //! planning for agile pneumatic artificial muscle-driven robots".
 //!
-//! Layers (each imports only from those above it in this list): [`units`],
-//! [`spatial`] and [`linalg`] (math); [`multibody`] (physics); [`description`]
-//! (robot files); [`robots`] (built-in robots); [`plan`] (factor-graph planning, ch. 5).
+//! Layers, lowest first; a module imports only from modules before it (checked by
+//! `tests/layers.rs`, described in `ARCHITECTURE.md`): [`units`]; [`spatial`], [`linalg`]
+//! (math); [`multibody`], [`pneumatics`], [`muscle`], [`transmission`] (physics);
+//! [`actuation`] (muscle-driven joints); [`description`] (robot and scenario files);
+//! [`robots`] (built-in robots); [`model`] (a whole robot); [`sim`] (hybrid simulation);
+//! [`plan`] (ch. 5), [`design`] (ch. 6), [`calib`] (ch. 2–3).
 
 // Dense kernels index several arrays with one counter; iterators would obscure the maths.
 #![allow(clippy::needless_range_loop)]

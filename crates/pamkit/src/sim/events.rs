@@ -9,8 +9,8 @@
 use super::contact_state::FootMode;
 use super::result::{IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace};
-use super::scenario::{EndCondition, LOADED_FRACTION};
 use super::step::{eval, finish_step, interpolate, step_from};
+use crate::description::scenario::{EndCondition, LOADED_FRACTION};
 
 /// A stuck foot's cone margin is offset by this fraction of the weight, so that a foot the
 /// settling accepted as inside the cone ([`CONE_TOLERANCE`]) starts with a positive guard.

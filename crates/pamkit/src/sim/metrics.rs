@@ -5,7 +5,7 @@ use super::contact_state::FootMode;
 use super::prepare::PreparedJump;
 use super::result::{ContactEvent, EndReason, FootReport, IntegratorStats, JumpResult, MusclePeaks, Sample};
 use super::run::{Run, SimWorkspace};
-use super::scenario::LOADED_FRACTION;
+use crate::description::scenario::LOADED_FRACTION;
 use crate::model::RobotWorkspace;
 use crate::multibody::{center_of_mass, com_acceleration, com_velocity, forward_acceleration, forward_kinematics};
 use nalgebra::Vector3;

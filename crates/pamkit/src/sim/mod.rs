@@ -10,14 +10,15 @@ pub mod observe;
 pub mod prepare;
 pub mod result;
 pub mod run;
-pub mod scenario;
 mod step;
 mod switching;
 
+pub use crate::description::scenario::{
+    DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, LOADED_FRACTION, Scenario, StartPose,
+};
 pub use contact_state::*;
 pub use integrator::*;
 pub use observe::*;
 pub use prepare::*;
 pub use result::*;
 pub use run::*;
-pub use scenario::*;

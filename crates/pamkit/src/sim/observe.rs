@@ -2,7 +2,7 @@
 
 use super::contact_state::{ContactModes, FootMode};
 use super::result::Sample;
-use super::scenario::Scenario;
+use crate::description::scenario::Scenario;
 use crate::model::{Robot, RobotWorkspace, robot_derivative};
 use crate::multibody::{DynamicsError, center_of_mass, com_velocity, forward_acceleration, point_acceleration};
 use crate::spatial::{angular, linear};

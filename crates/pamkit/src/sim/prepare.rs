@@ -2,7 +2,7 @@
 //! there unpressurized, valve schedules and source pressure.
 
 use super::result::SimError;
-use super::scenario::{Scenario, StartPose};
+use crate::description::scenario::{Scenario, StartPose};
 use crate::model::{Robot, StateLayout};
 use crate::multibody::{Workspace, forward_kinematics, ground_anchors, place_on_anchors};
 use crate::robots::jumping;

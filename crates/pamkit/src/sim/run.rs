@@ -9,10 +9,10 @@ use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
 use super::result::{EndReason, IntegratorStats, JumpResult, Sample, SimError};
-use super::scenario::{EndCondition, Friction, IntegratorChoice, Scenario};
 use super::step::{accepted_step, eval_state, interpolate};
 use super::switching::{Switched, on_event, start_modes};
 use crate::actuation::ActuatorOutput;
+use crate::description::scenario::{EndCondition, Friction, IntegratorChoice, Scenario};
 use crate::model::{Robot, RobotWorkspace, StateLayout};
 use nalgebra::Vector3;
 

@@ -2,13 +2,13 @@
 //! pressure, the integrator and when to stop. Quantities are strings with units; a bare
 //! number is SI. Errors name the file, the key and the value.
 
+use super::{DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, Scenario, StartPose};
 use crate::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
-use crate::sim::{DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, Scenario, StartPose};
 use crate::units::{self, Dimension};
 use toml::{Table, Value};
 
 /// The built-in default scenario (`models/default_scenario.toml`).
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../../models/default_scenario.toml");
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../../../models/default_scenario.toml");
 
 /// A problem in a scenario file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

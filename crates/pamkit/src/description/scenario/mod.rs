@@ -1,8 +1,13 @@
 //! What to simulate: start pose, valve schedules, source pressure, integrator and the
-//! end condition, in SI (the TOML reader is `description::scenario`).
+//! end condition, in SI. The types sit below `sim` so the TOML reader ([`file`]) needs
+//! nothing from the simulator; `sim` re-exports them.
 
 use crate::actuation::Switching;
 use crate::pneumatics::ValveSchedule;
+
+pub mod file;
+
+pub use file::{DEFAULT_SCENARIO, FileRef, ScenarioError, ScenarioFile, parse_scenario, resolve_valves};
 
 /// The start pose.
 #[derive(Debug, Clone, PartialEq)]
