@@ -1,5 +1,7 @@
 //! `pamkit`: the command-line face of the pamkit library.
 
+#![forbid(unsafe_code)]
+
 mod commands;
 mod output;
 mod report;

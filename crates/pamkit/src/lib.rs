@@ -9,6 +9,9 @@
 //! [`robots`] (built-in robots); [`model`] (a whole robot); [`sim`] (hybrid simulation);
 //! [`plan`] (ch. 5), [`design`] (ch. 6), [`calib`] (ch. 2–3).
 
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 // Dense kernels index several arrays with one counter; iterators would obscure the maths.
 #![allow(clippy::needless_range_loop)]
 

@@ -138,36 +138,68 @@ use Dimension as D;
 pub enum UnitError {
     /// Nothing but whitespace.
     #[error("empty quantity string {input:?}: expected {} such as {}", .expected.described(), .expected.examples())]
-    Empty { input: String, expected: Dimension },
+    Empty {
+        /// The quantity string as given.
+        input: String,
+        /// The dimension the caller asked for.
+        expected: Dimension,
+    },
     /// The leading number is malformed (or missing).
     #[error("{input:?} is not a number: expected {} such as {}", .expected.described(), .expected.examples())]
-    BadNumber { input: String, expected: Dimension },
+    BadNumber {
+        /// The quantity string as given.
+        input: String,
+        /// The dimension the caller asked for.
+        expected: Dimension,
+    },
     /// A fraction such as "1/0" with a zero denominator.
     #[error("{input:?} has a zero denominator: expected {} such as {}", .expected.described(), .expected.examples())]
-    ZeroDenominator { input: String, expected: Dimension },
+    ZeroDenominator {
+        /// The quantity string as given.
+        input: String,
+        /// The dimension the caller asked for.
+        expected: Dimension,
+    },
     /// NaN, infinity, or a value that overflows once converted to SI.
     #[error("{input:?} is not a finite value: expected {} such as {}", .expected.described(), .expected.examples())]
-    NonFinite { input: String, expected: Dimension },
+    NonFinite {
+        /// The quantity string as given.
+        input: String,
+        /// The dimension the caller asked for.
+        expected: Dimension,
+    },
     /// The unit is not in the table at all.
     #[error("unknown unit {unit:?} in {input:?}: expected {} in {}", .expected.described(), .expected.units_list())]
     UnknownUnit {
+        /// The quantity string as given.
         input: String,
+        /// The unit as written.
         unit: String,
+        /// The dimension the caller asked for.
         expected: Dimension,
     },
     /// A known unit, but of another dimension (e.g. "3 kg" where a length is expected).
     #[error("unit {unit:?} in {input:?} measures {}: expected {} in {}", .found.name(), .expected.described(), .expected.units_list())]
     WrongDimension {
+        /// The quantity string as given.
         input: String,
+        /// The unit as written.
         unit: String,
+        /// The dimension that unit measures.
         found: Dimension,
+        /// The dimension the caller asked for.
         expected: Dimension,
     },
     /// The absolute pressure came out below zero (note plain "psi", "kPa", ... are gauge).
     #[error(
         "{input:?} is a negative absolute pressure ({value} Pa): absolute pressure must be >= 0 (plain psi, psig, Pa, kPa, MPa and bar are gauge, i.e. relative to 101325 Pa)"
     )]
-    NegativeAbsolutePressure { input: String, value: f64 },
+    NegativeAbsolutePressure {
+        /// The quantity string as given.
+        input: String,
+        /// The absolute pressure it came to, Pa.
+        value: f64,
+    },
 }
 
 /// Standard atmosphere, Pa (absolute).

@@ -1,5 +1,8 @@
 //! The dynamics and actuation algorithms allocate nothing once their buffers exist (hot loops).
 
+// The counting allocator is the one place pamkit implements `GlobalAlloc`.
+#![allow(unsafe_code)]
+
 use pamkit::actuation::{ActuatorOutput, Switching, actuation_update};
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, parse_actuation};
 use pamkit::multibody::*;

@@ -396,23 +396,21 @@ pub fn knee_exo_study_with(pressure_gauge: f64, muscle: &Muscle) -> Result<ExoSt
         .into_iter()
         .map(|b| curve(ExoTransmission::lever(b * 1e-2, 0.0)))
         .collect::<Result<Vec<_>, _>>()?;
-    let (mut best, mut best_unconstrained): (Option<ExoCurve>, Option<ExoCurve>) = (None, None);
-    let better =
-        |c: &ExoCurve, b: &Option<ExoCurve>| b.as_ref().is_none_or(|b| c.mean_torque_20_to_0 > b.mean_torque_20_to_0);
+    // The grid's first length at 0° (a 0° lever never stretches the muscle) starts both searches.
+    let first = curve(ExoTransmission::lever(KNEE_EXO_SEARCH_LENGTHS_CM.0 * 1e-2, 0.0))?;
+    let (mut best, mut best_unconstrained) = (first.clone(), first);
+    let better = |c: &ExoCurve, b: &ExoCurve| c.mean_torque_20_to_0 > b.mean_torque_20_to_0;
     for a in steps(KNEE_EXO_SEARCH_ANGLES_DEG) {
         for b in steps(KNEE_EXO_SEARCH_LENGTHS_CM) {
             let c = curve(ExoTransmission::lever(b * 1e-2, a.to_radians()))?;
             if c.keeps_muscle_unstretched() && better(&c, &best) {
-                best = Some(c.clone());
+                best = c.clone();
             }
             if better(&c, &best_unconstrained) {
-                best_unconstrained = Some(c);
+                best_unconstrained = c;
             }
         }
     }
-    // The grid includes 0° (always unstretched) and is never empty.
-    let best = best.expect("the search grid holds unstretched levers");
-    let best_unconstrained = best_unconstrained.expect("the search grid is not empty");
     Ok(ExoStudy {
         pulley,
         by_angle,

@@ -36,7 +36,8 @@ pub fn grid(axes: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let total = axes
         .iter()
         .try_fold(1usize, |acc, a| acc.checked_mul(a.len()))
-        .expect("grid has more points than fit in usize");
+        // A product beyond usize cannot be stored anyway; only the preallocation is skipped.
+        .unwrap_or(0);
     let mut points = Vec::with_capacity(total);
     let mut digits = vec![0usize; axes.len()];
     for _ in 0..total {

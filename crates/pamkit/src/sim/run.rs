@@ -1,7 +1,7 @@
 //! The hybrid jump simulation: integrate the robot in its current contact mode, split steps
 //! at valve switches, locate contact events inside a step, and switch modes (thesis §5.1.2:
 //! liftoff when a foot's normal force reaches zero, touchdown when its height does, with a
-//! perfectly plastic impact; plus Coulomb stick–slip, see [`super::switching`]).
+//! perfectly plastic impact; plus Coulomb stick–slip, see the `switching` step).
 
 use super::contact_state::ContactModes;
 use super::events::{Crossing, PER_CONTACT, first_crossing, guards, locate_apex, locate_event};

@@ -1,5 +1,5 @@
 //! What to simulate: start pose, valve schedules, source pressure, integrator and the
-//! end condition, in SI. The types sit below `sim` so the TOML reader ([`file`]) needs
+//! end condition, in SI. The types sit below `sim` so the TOML reader ([`mod@file`]) needs
 //! nothing from the simulator; `sim` re-exports them.
 
 use crate::actuation::Switching;

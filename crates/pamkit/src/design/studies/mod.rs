@@ -1,5 +1,5 @@
 //! The thesis' ch. 6 design studies as library code: each study's variables and evaluations
-//! on a [`StudySetup`], and its findings set beside the thesis'. Front ends (the CLI, the
+//! on a [`StudySetup`](crate::design::thesis_setup::StudySetup), and its findings set beside the thesis'. Front ends (the CLI, the
 //! fidelity report, Python) only run the evaluations — with their own progress, shards and
 //! checkpoints — and draw the results.
 
