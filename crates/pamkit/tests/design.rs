@@ -126,3 +126,34 @@ fn design_swarm_is_deterministic_across_thread_counts() {
     };
     assert_eq!(run(1), run(2));
 }
+
+#[test]
+fn an_event_found_at_the_start_of_a_step_does_not_stall_the_run() {
+    // A cam design with the raw x0 force model that tips over on one pinned foot: at 0.6154 s
+    // that foot's normal force sits within the located tolerance of the 2 %-of-weight floor at
+    // the start of a step, and the event refinement used to return a zero-length step there,
+    // forever (now `SimError::Stalled` after `MAX_STEPS` at worst, and the event is the step).
+    use pamkit::design::studies::cam::CamStudy;
+    use pamkit::muscle::{MeshSmooth, MuscleForce};
+    use pamkit::sim::{EndCondition, MAX_STEPS};
+    let mut setup = StudySetup::thesis(&robot());
+    for a in &mut setup.robot.actuation.actuators {
+        a.muscle.force = MuscleForce::MeshSmooth(MeshSmooth::new(false));
+    }
+    let p = CamStudy::problem(&setup).unwrap();
+    let x = [
+        0.07351343931838164,
+        0.025829830128561757,
+        0.009056145480719228,
+        0.05021020172528794,
+    ];
+    let mut job = p.base.clone();
+    apply_design(&p.base, &mut job, &p.variables, &x).unwrap();
+    job.scenario.end = EndCondition::TimeLimit;
+    job.scenario.time_limit = 0.616;
+    let mut sw = SimWorkspace::new(&job.robot);
+    let r = simulate(&job, &mut sw, false).unwrap();
+    assert!(r.stats.steps + r.stats.rejected < MAX_STEPS / 4, "{:?}", r.stats);
+    assert!(r.stats.min_step > 0.0, "a zero-length step was taken: {:?}", r.stats);
+    assert!((r.end_time - 0.616).abs() < 1e-12, "ended at {} s", r.end_time);
+}

@@ -146,6 +146,12 @@ pub(super) fn locate_event(
         }
         (h, gh) = (next, gn);
     }
+    if gh > 0.0 {
+        // The refinement did not get past the crossing (it can stall at the step's start when
+        // the guard is within tolerance there): the whole step, which crosses, is the event.
+        real(hs, stats)?;
+        h = hs;
+    }
     Ok(h)
 }
 

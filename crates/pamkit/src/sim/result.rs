@@ -17,7 +17,27 @@ pub enum SimError {
     /// The scenario does not fit the robot.
     #[error("{0}")]
     Scenario(String),
+    /// The integrator took [`MAX_STEPS`] steps without finishing (steps collapsed, e.g. at a
+    /// chattering contact): the run is abandoned rather than left to run for hours.
+    #[error(
+        "the integration stalled at t = {time:.6} s after {steps} steps (last step {step:.3e} s, \
+         {events} contact events): the dynamics are too stiff or chatter at that instant"
+    )]
+    Stalled {
+        /// Time reached, s.
+        time: f64,
+        /// Steps taken, accepted and rejected.
+        steps: usize,
+        /// The last step size, s.
+        step: f64,
+        /// Contact events so far.
+        events: usize,
+    },
 }
+
+/// Most integrator steps (accepted and rejected) a run may take: a default jump takes about
+/// 40 and stiff design-study runs (the raw x0 force model) about 10,000.
+pub const MAX_STEPS: usize = 50_000;
 
 /// Why the simulation stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,7 +8,7 @@ use super::events::{Crossing, PER_CONTACT, first_crossing, guards, locate_apex, 
 use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
-use super::result::{EndReason, IntegratorStats, JumpResult, Sample, SimError};
+use super::result::{EndReason, IntegratorStats, JumpResult, MAX_STEPS, Sample, SimError};
 use super::step::{accepted_step, eval_state, interpolate};
 use super::switching::{Switched, on_event, start_modes};
 use crate::actuation::ActuatorOutput;
@@ -161,6 +161,14 @@ pub fn simulate_into(
     while t < run.scenario.time_limit - 1e-12 {
         let t_switch = next_valve_switch(run.robot, t);
         let limit = (t_switch - t).min(run.scenario.time_limit - t);
+        if stats.steps + stats.rejected >= MAX_STEPS {
+            return Err(SimError::Stalled {
+                time: t,
+                steps: stats.steps + stats.rejected,
+                step: h,
+                events: events.len(),
+            });
+        }
         let taken = accepted_step(&run, sw, t, &mut h, limit, &mut stats)?;
         let cut = cut_at_event(&run, sw, t, taken, had_flight, &mut stats)?;
         if record {
