@@ -2,8 +2,8 @@
 //! scalars with 4000 factors (nonlinear measurements), and on a 200-pose SE(3) loop.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pamkit::plan::graph::problems::{pose_loop, smoothing_chain};
-use pamkit::plan::graph::{LmParams, LmSolver, optimize};
+use pamkit_graph::problems::{pose_loop, smoothing_chain};
+use pamkit_graph::{LmParams, LmSolver, optimize};
 use std::hint::black_box;
 
 /// Criterion benchmarks of LM on the smoothing chain and the pose loop.

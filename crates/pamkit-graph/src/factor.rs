@@ -39,6 +39,37 @@ pub trait FactorBase: Send + Sync {
     fn noise(&self) -> &Noise;
 }
 
+/// `impl FactorBase` for a factor struct with fields `keys` (an array or `Vec` of [`Key`]) and
+/// `noise: Noise`: `factor_base!(Type, "kind", dim)` for a fixed residual length, or
+/// `factor_base!(Type, "kind", noise)` to take it from the noise model; an optional last
+/// string documents the key order.
+#[macro_export]
+macro_rules! factor_base {
+    ($ty:ty, $kind:literal, noise $(, $keys_doc:literal)?) => {
+        $crate::factor_base!(@impl $ty, $kind, |f: &$ty| f.noise.dim() $(, $keys_doc)?);
+    };
+    ($ty:ty, $kind:literal, $dim:expr $(, $keys_doc:literal)?) => {
+        $crate::factor_base!(@impl $ty, $kind, |_: &$ty| $dim $(, $keys_doc)?);
+    };
+    (@impl $ty:ty, $kind:literal, $dim:expr $(, $keys_doc:literal)?) => {
+        impl $crate::FactorBase for $ty {
+            fn kind(&self) -> &'static str {
+                $kind
+            }
+            $(#[doc = $keys_doc])?
+            fn keys(&self) -> &[$crate::Key] {
+                &self.keys
+            }
+            fn residual_dim(&self) -> usize {
+                ($dim)(self)
+            }
+            fn noise(&self) -> &$crate::Noise {
+                &self.noise
+            }
+        }
+    };
+}
+
 /// A factor whose residual is written once, generic over the scalar (see the module docs).
 pub trait Factor: FactorBase {
     /// Sum of the tangent dimensions of `keys()` when fixed by the type (enables the one-pass

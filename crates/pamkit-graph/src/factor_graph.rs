@@ -111,8 +111,8 @@ impl Graph {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::Noise;
-    use crate::plan::graph::factors::{BetweenScalar, PriorScalar};
+    use crate::Noise;
+    use crate::factors::{BetweenScalar, PriorScalar};
 
     /// Graph error is ½Σ‖r/σ‖².
     #[test]

@@ -1,12 +1,12 @@
 //! SE(3) over a generic scalar, so pose residuals can be differentiated with dual numbers.
 //!
-//! Mirrors [`crate::spatial`] (Lynch & Park; twists `(ω, v)`, angular part first) with plain
+//! Mirrors [`pamkit_spatial`] (Lynch & Park; twists `(ω, v)`, angular part first) with plain
 //! arrays of [`AdScalar`]: a row-major 3×3 rotation and a translation. Every branch (small
 //! angle, angle near π) tests the *real part* only, so a value and its derivative follow the
 //! same formula; the small-angle series avoid `sqrt(0)`, whose derivative is infinite.
 
 use super::scalar::{AdScalar, c};
-use crate::spatial::Pose;
+use pamkit_spatial::Pose;
 
 /// A 3-vector of generic scalars.
 pub type Vec3<T> = [T; 3];
@@ -105,7 +105,7 @@ pub fn so3_exp<T: AdScalar>(w: &Vec3<T>) -> Mat3<T> {
     i_plus(&k, a, b)
 }
 
-/// Rotation vector ω = log(R) with |ω| ∈ [0, π], the generic twin of [`crate::spatial::so3_log`].
+/// Rotation vector ω = log(R) with |ω| ∈ [0, π], the generic twin of [`pamkit_spatial::so3_log`].
 pub fn so3_log<T: AdScalar>(r: &Mat3<T>) -> Vec3<T> {
     let vee = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
     // |vee|² = 4 sin²θ; cos θ = (tr R − 1)/2.
@@ -231,7 +231,7 @@ impl<T: AdScalar> PoseT<T> {
         }
     }
 
-    /// Twist ξ = (ω, v) with `exp([ξ]) = self`, |ω| ≤ π: the generic twin of [`crate::spatial::se3_log`].
+    /// Twist ξ = (ω, v) with `exp([ξ]) = self`, |ω| ≤ π: the generic twin of [`pamkit_spatial::se3_log`].
     pub fn log(&self) -> [T; 6] {
         let w = so3_log(&self.rot);
         let theta2 = dot(&w, &w);
@@ -258,9 +258,9 @@ impl<T: AdScalar> PoseT<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spatial::{se3_exp, se3_log};
     use nalgebra::{Vector3, Vector6};
     use num_dual::Dual64;
+    use pamkit_spatial::{se3_exp, se3_log};
 
     /// Test poses: identity, generic, near π (both branches) and a tiny rotation.
     fn poses() -> Vec<Pose> {
@@ -278,7 +278,7 @@ mod tests {
         ]
     }
 
-    /// The f64 instantiation agrees with `crate::spatial` on exp, log and inverse.
+    /// The f64 instantiation agrees with `pamkit_spatial` on exp, log and inverse.
     #[test]
     fn f64_instantiation_matches_spatial() {
         for t in poses() {

@@ -9,7 +9,7 @@ use super::factor_graph::Graph;
 use super::factors::{BetweenPose, BetweenScalar, Polynomial, PriorPose, PriorScalar};
 use super::noise::Noise;
 use super::variables::{PoseKey, ScalarKey, Values};
-use crate::spatial::{Pose, Twist, se3_exp};
+use pamkit_spatial::{Pose, Twist, se3_exp};
 
 /// A built problem: the graph, initial values, the variables' keys and their true values.
 #[derive(Debug)]

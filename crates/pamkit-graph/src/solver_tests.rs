@@ -7,7 +7,7 @@ use super::problems::{pose_loop, smoothing_chain};
 use super::scalar::c;
 use super::testing::assert_jacobians_match_fd;
 use super::*;
-use crate::spatial::se3_log;
+use pamkit_spatial::se3_log;
 
 /// Rosenbrock's function as residuals `[10(y − x²), 1 − x]`.
 struct Rosenbrock {
@@ -450,7 +450,7 @@ fn symbolic_analysis_is_done_once_and_reused() {
         BetweenPose::new(
             bigger.keys[0],
             bigger.keys[5],
-            crate::spatial::Pose::identity(),
+            pamkit_spatial::Pose::identity(),
             Noise::unit(6),
         )
         .unwrap(),
@@ -505,7 +505,7 @@ fn a_failed_fit_names_the_factor_kind_to_blame() {
     // One loop closure is wrong by a metre: the between factors carry the error and the
     // worst one is that closure.
     let mut problem = pose_loop(6, 5).unwrap();
-    let wrong = crate::spatial::Pose::from_translation(nalgebra::Vector3::new(1.0, 0.0, 0.0));
+    let wrong = pamkit_spatial::Pose::from_translation(nalgebra::Vector3::new(1.0, 0.0, 0.0));
     let bad = problem.graph.add(
         BetweenPose::new(
             problem.keys[0],

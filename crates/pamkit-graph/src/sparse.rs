@@ -384,10 +384,10 @@ impl NormalEquations {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::Noise;
-    use crate::plan::graph::factors::{BetweenPose, BetweenScalar, PriorScalar};
-    use crate::spatial::Pose;
+    use crate::Noise;
+    use crate::factors::{BetweenPose, BetweenScalar, PriorScalar};
     use nalgebra::DMatrix;
+    use pamkit_spatial::Pose;
 
     /// The sparse assembly equals the dense `JᵀJ` and `Jᵀr` of the stacked Jacobian.
     #[test]

@@ -121,9 +121,9 @@ pub fn assert_jacobians_match_fd<L: Linearize + ?Sized>(factor: &L, values: &Val
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::factor::FactorBase;
-    use crate::plan::graph::noise::Noise;
-    use crate::plan::graph::variables::{Key, ScalarKey};
+    use crate::factor::FactorBase;
+    use crate::noise::Noise;
+    use crate::variables::{Key, ScalarKey};
 
     /// An analytic factor `r = x²` whose Jacobian is deliberately right or wrong.
     struct Square {

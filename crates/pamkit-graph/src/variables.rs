@@ -1,12 +1,12 @@
 //! Variable kinds, their keys and the [`Values`] container.
 //!
 //! Three kinds of variable exist: a scalar, a fixed-size vector of `N ≤ MAX_VECTOR_DIM`
-//! components, and an SE(3) pose ([`Pose`], the convention of [`crate::spatial`]). Each has a
+//! components, and an SE(3) pose ([`Pose`], the convention of [`pamkit_spatial`]). Each has a
 //! tangent space of dimension 1, `N` and 6, and a retraction `x ⊞ δ`:
 //!
 //! - scalars and vectors: `x ⊞ δ = x + δ`;
 //! - poses: `T ⊞ δ = T · exp([δ])` with `δ = (ω, v)` a *body-frame* twist, angular part first
-//!   (right perturbation; [`se3_exp`] of [`crate::spatial`], Lynch & Park Prop. 3.25).
+//!   (right perturbation; [`se3_exp`] of [`pamkit_spatial`], Lynch & Park Prop. 3.25).
 //!
 //! Keys are typed indices ([`ScalarKey`], [`VectorKey`], [`PoseKey`]) handed out by
 //! [`Values`] when a variable is added; the untyped [`Key`] carries the kind with the index so
@@ -15,7 +15,7 @@
 use std::fmt;
 
 use super::error::GraphError;
-use crate::spatial::{Pose, se3_exp};
+use pamkit_spatial::{Pose, se3_exp};
 
 /// Largest supported vector variable (components).
 pub const MAX_VECTOR_DIM: usize = 12;
@@ -402,8 +402,8 @@ impl Values {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spatial::se3_log;
     use nalgebra::{Vector3, Vector6};
+    use pamkit_spatial::se3_log;
 
     /// Typed keys find their values; unknown keys and kind mismatches are typed errors.
     #[test]

@@ -4,6 +4,12 @@
 //! part first. A [`Pose`] `T_ab` is the configuration of frame {b} in frame {a}:
 //! it maps coordinates in {b} to coordinates in {a}.
 
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+// Dense kernels index several arrays with one counter; iterators would obscure the maths.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// A twist (ω, v): angular then linear velocity, rad/s and m/s.

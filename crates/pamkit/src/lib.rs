@@ -27,6 +27,8 @@ pub mod plan;
 pub mod pneumatics;
 pub mod robots;
 pub mod sim;
-pub mod spatial;
 pub mod transmission;
 pub mod units;
+
+/// Screw theory on SE(3), the `pamkit-spatial` crate (below every physics module).
+pub use pamkit_spatial as spatial;

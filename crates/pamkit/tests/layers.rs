@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-/// The top-level modules of `pamkit`, lowest first.
+/// The top-level modules of `pamkit`, lowest first (`spatial` is the `pamkit-spatial` crate,
+/// re-exported; `plan::graph` is `pamkit-graph`, which depends only on `pamkit-spatial`).
 const LAYERS: &[&str] = &[
     "units",
     "spatial",
@@ -152,8 +153,12 @@ fn every_module_of_the_library_has_a_layer() {
     let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).expect("lib.rs");
     let declared: Vec<&str> = lib
         .lines()
-        .filter_map(|l| l.trim().strip_prefix("pub mod "))
-        .map(|m| m.trim_end_matches(';'))
+        .filter_map(|l| {
+            let l = l.trim().trim_end_matches(';');
+            // A module, or a workspace crate re-exported as one (`pub use pamkit_spatial as spatial`).
+            l.strip_prefix("pub mod ")
+                .or_else(|| l.strip_prefix("pub use pamkit_").and_then(|r| r.split(" as ").nth(1)))
+        })
         .collect();
     let mut sorted_layers: Vec<&str> = LAYERS.to_vec();
     sorted_layers.sort_unstable();

@@ -1,13 +1,13 @@
 //! Relative measurements between two variables of the same kind.
 
 use super::check_noise;
-use crate::plan::graph::error::GraphError;
-use crate::plan::graph::factor::{Factor, FactorBase, Inputs};
-use crate::plan::graph::lie::PoseT;
-use crate::plan::graph::noise::Noise;
-use crate::plan::graph::scalar::AdScalar;
-use crate::plan::graph::variables::{Key, PoseKey, ScalarKey};
-use crate::spatial::Pose;
+use crate::error::GraphError;
+use crate::factor::{Factor, FactorBase, Inputs};
+use crate::lie::PoseT;
+use crate::noise::Noise;
+use crate::scalar::AdScalar;
+use crate::variables::{Key, PoseKey, ScalarKey};
+use pamkit_spatial::Pose;
 
 /// Relative pose measurement `Z ≈ A⁻¹ B`: `r = log(Z⁻¹ · A⁻¹ · B)` (body-frame twist of the
 /// discrepancy, (ω, v)); zero when B is exactly where Z says, seen from A.
@@ -122,10 +122,10 @@ impl Factor for BetweenScalar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::testing::assert_jacobians_match_fd;
-    use crate::plan::graph::variables::Values;
-    use crate::spatial::se3_exp;
+    use crate::testing::assert_jacobians_match_fd;
+    use crate::variables::Values;
     use nalgebra::{Vector3, Vector6};
+    use pamkit_spatial::se3_exp;
 
     /// Between-pose (generic and at zero residual) and between-scalar pass the FD check.
     #[test]

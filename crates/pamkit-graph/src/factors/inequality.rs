@@ -4,11 +4,11 @@
 //! there. The planner uses them for valve times `0 ≤ t_o < t_c ≤ T` (thesis §5.1.4).
 
 use super::check_noise;
-use crate::plan::graph::error::GraphError;
-use crate::plan::graph::factor::{Factor, FactorBase, Inputs};
-use crate::plan::graph::noise::Noise;
-use crate::plan::graph::scalar::{AdScalar, c};
-use crate::plan::graph::variables::{Key, ScalarKey};
+use crate::error::GraphError;
+use crate::factor::{Factor, FactorBase, Inputs};
+use crate::noise::Noise;
+use crate::scalar::{AdScalar, c};
+use crate::variables::{Key, ScalarKey};
 
 /// Bounds `lo ≤ x ≤ hi` on a scalar: `r = lo − x` below, `x − hi` above, 0 between.
 #[derive(Debug, Clone)]
@@ -137,9 +137,9 @@ impl Factor for Ordering {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::Linearize;
-    use crate::plan::graph::testing::assert_jacobians_match_fd;
-    use crate::plan::graph::variables::Values;
+    use crate::Linearize;
+    use crate::testing::assert_jacobians_match_fd;
+    use crate::variables::Values;
 
     /// Bounds and ordering pass the FD check below, inside and above, with the right hinge value.
     #[test]

@@ -16,8 +16,8 @@ pub use prior::{PriorPose, PriorScalar, PriorVector};
 use super::error::GraphError;
 use super::noise::Noise;
 
-/// Check that a factor's noise model has the residual's dimension.
-pub(crate) fn check_noise(factor: &'static str, noise: &Noise, residual_dim: usize) -> Result<(), GraphError> {
+/// Check that a factor's noise model has the residual's dimension (for factor constructors).
+pub fn check_noise(factor: &'static str, noise: &Noise, residual_dim: usize) -> Result<(), GraphError> {
     if noise.dim() == residual_dim {
         Ok(())
     } else {

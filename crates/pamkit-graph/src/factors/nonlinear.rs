@@ -1,11 +1,11 @@
 //! Generic nonlinear and linear residuals on scalars and vectors.
 
 use super::check_noise;
-use crate::plan::graph::error::GraphError;
-use crate::plan::graph::factor::{Factor, FactorBase, Inputs};
-use crate::plan::graph::noise::Noise;
-use crate::plan::graph::scalar::{AdScalar, c};
-use crate::plan::graph::variables::{Key, ScalarKey, VectorKey};
+use crate::error::GraphError;
+use crate::factor::{Factor, FactorBase, Inputs};
+use crate::noise::Noise;
+use crate::scalar::{AdScalar, c};
+use crate::variables::{Key, ScalarKey, VectorKey};
 
 /// A polynomial measurement of a scalar: `r = Σᵢ aᵢ xⁱ − z` (coefficients in ascending powers).
 #[derive(Debug, Clone)]
@@ -201,9 +201,9 @@ impl Factor for LinearScalar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::Linearize;
-    use crate::plan::graph::testing::assert_jacobians_match_fd;
-    use crate::plan::graph::variables::Values;
+    use crate::Linearize;
+    use crate::testing::assert_jacobians_match_fd;
+    use crate::variables::Values;
 
     /// Polynomial, range (one-pass and per-column) and linear factors pass the FD check.
     #[test]
@@ -226,7 +226,7 @@ mod tests {
         let a7 = v.add_vector([0.1, 0.2, -0.3, 0.4, 0.0, 1.0, -1.0]);
         let b7 = v.add_vector([1.0, -0.5, 0.4, 0.2, 0.3, -0.2, 0.5]);
         let range7 = Range::new(a7, b7, 2.0, Noise::unit(1)).unwrap();
-        assert!(range7.tangent_dim() > crate::plan::graph::MAX_STATIC_TANGENT);
+        assert!(range7.tangent_dim() > crate::MAX_STATIC_TANGENT);
         assert_jacobians_match_fd(&range7, &v, 1e-7);
 
         let lin = LinearScalar::new(&[s, t], &[2.0, -3.0], 1.0, Noise::unit(1)).unwrap();

@@ -1,13 +1,13 @@
 //! Unary priors: a variable should equal a given mean.
 
 use super::check_noise;
-use crate::plan::graph::error::GraphError;
-use crate::plan::graph::factor::{Factor, FactorBase, Inputs};
-use crate::plan::graph::lie::PoseT;
-use crate::plan::graph::noise::Noise;
-use crate::plan::graph::scalar::AdScalar;
-use crate::plan::graph::variables::{Key, PoseKey, ScalarKey, VectorKey};
-use crate::spatial::Pose;
+use crate::error::GraphError;
+use crate::factor::{Factor, FactorBase, Inputs};
+use crate::lie::PoseT;
+use crate::noise::Noise;
+use crate::scalar::AdScalar;
+use crate::variables::{Key, PoseKey, ScalarKey, VectorKey};
+use pamkit_spatial::Pose;
 
 /// Prior on a scalar: `r = x − μ`.
 #[derive(Debug, Clone)]
@@ -167,9 +167,9 @@ impl Factor for PriorPose {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::graph::testing::assert_jacobians_match_fd;
-    use crate::plan::graph::variables::Values;
-    use crate::plan::graph::{Linearize, Noise};
+    use crate::testing::assert_jacobians_match_fd;
+    use crate::variables::Values;
+    use crate::{Linearize, Noise};
     use nalgebra::Vector3;
 
     /// Scalar, vector and pose priors pass the FD Jacobian check.

@@ -13,5 +13,6 @@
 //! the `f64` model the simulator integrates.
 
 pub mod factors;
-pub mod graph;
+/// The factor-graph core, the `pamkit-graph` crate: general sparse nonlinear least squares.
+pub use pamkit_graph as graph;
 pub mod jump;

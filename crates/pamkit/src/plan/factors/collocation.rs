@@ -10,6 +10,7 @@
 //! masses in kg, so that the residual is in mg).
 
 use super::require_positive;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};
 

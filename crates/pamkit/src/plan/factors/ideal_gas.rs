@@ -5,6 +5,7 @@
 //! ideal gas law it names, and the simulator, use `p = m R_s T / V`.
 
 use super::{PRESSURE_UNIT, require_positive};
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};
 use crate::pneumatics::{Gas, Tank};

@@ -5,6 +5,7 @@
 
 use super::kinematics::kinematics;
 use crate::actuation::Actuator;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c as lift;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

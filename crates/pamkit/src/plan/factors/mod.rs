@@ -30,26 +30,6 @@
 //!
 //! [`Noise::constraint`]: crate::plan::graph::Noise::constraint
 
-/// `impl FactorBase` for a factor struct with fields `keys: [Key; N]` and `noise: Noise`.
-macro_rules! factor_base {
-    ($ty:ty, $kind:expr, $dim:expr) => {
-        impl $crate::plan::graph::FactorBase for $ty {
-            fn kind(&self) -> &'static str {
-                $kind
-            }
-            fn keys(&self) -> &[$crate::plan::graph::Key] {
-                &self.keys
-            }
-            fn residual_dim(&self) -> usize {
-                $dim
-            }
-            fn noise(&self) -> &$crate::plan::graph::Noise {
-                &self.noise
-            }
-        }
-    };
-}
-
 pub mod collocation;
 pub mod ideal_gas;
 pub mod joint_torque;

@@ -13,6 +13,7 @@
 use super::require_positive;
 use crate::muscle::mesh_smooth::{F0, K, X0};
 use crate::muscle::{McKibben, MeshSmooth, Muscle, MuscleForce, PolySurface};
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c as lift;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

@@ -6,6 +6,7 @@
 
 use super::{VOLUME_UNIT, require_positive};
 use crate::muscle::{McKibben, Muscle, MuscleVolume};
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c as lift;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

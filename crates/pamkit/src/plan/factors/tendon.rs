@@ -15,6 +15,7 @@
 use super::kinematics::kinematics;
 use super::require_positive;
 use crate::actuation::Actuator;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c as lift;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

@@ -16,6 +16,7 @@
 //! residual is strictly increasing in ṁ (φ grows with Re).
 
 use super::FLOW_UNIT;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

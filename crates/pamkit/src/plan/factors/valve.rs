@@ -15,6 +15,7 @@
 //! c = c_o = c_c.
 
 use super::{FLOW_UNIT, require_positive};
+use crate::plan::graph::factor_base;
 use crate::plan::graph::factors::check_noise;
 use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey};

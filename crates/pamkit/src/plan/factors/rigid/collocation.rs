@@ -15,6 +15,7 @@ use super::knot::KnotKeys;
 use super::spatial::{add6, scale6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
 use crate::plan::graph::{
     AdScalar, Factor, FactorBase, Graph, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey, VectorKey,
@@ -66,24 +67,7 @@ impl ScalarTrapezoid {
     }
 }
 
-impl FactorBase for ScalarTrapezoid {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "scalar_trapezoid"
-    }
-    /// x₀, x₁, ẋ₀, ẋ₁, Δt.
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// One residual.
-    fn residual_dim(&self) -> usize {
-        1
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(ScalarTrapezoid, "scalar_trapezoid", 1, "x₀, x₁, ẋ₀, ẋ₁, Δt.");
 
 impl Factor for ScalarTrapezoid {
     const TANGENT_DIM: usize = 5;
@@ -203,24 +187,7 @@ impl PoseTrapezoid {
     }
 }
 
-impl FactorBase for PoseTrapezoid {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "pose_trapezoid"
-    }
-    /// T₀, T₁, V₀, V₁, Δt.
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// Six residuals (ω, v).
-    fn residual_dim(&self) -> usize {
-        6
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(PoseTrapezoid, "pose_trapezoid", 6, "T₀, T₁, V₀, V₁, Δt.");
 
 impl Factor for PoseTrapezoid {
     const TANGENT_DIM: usize = 0;

@@ -12,8 +12,9 @@ use super::knot::KnotState;
 use super::spatial::{Vec3Ext, ang, lift3, lin};
 use super::{RigidError, check_noise};
 use crate::multibody::{ContactKind, Model, pin_normals};
+use crate::plan::graph::factor_base;
 use crate::plan::graph::lie::{Vec3, cross, dot, mat_vec};
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, VectorKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, PoseKey, VectorKey};
 use nalgebra::{Matrix3, Vector3};
 
 /// The pin axis of a pinned foot, in the world and in the link frame, with the two normals of
@@ -106,30 +107,6 @@ impl PinnedFoot {
     }
 }
 
-/// Common `FactorBase` boilerplate.
-macro_rules! factor_base {
-    ($ty:ty, $kind:literal, $doc_keys:literal) => {
-        impl FactorBase for $ty {
-            /// Kind name for reports.
-            fn kind(&self) -> &'static str {
-                $kind
-            }
-            #[doc = $doc_keys]
-            fn keys(&self) -> &[Key] {
-                &self.keys
-            }
-            /// Residual length.
-            fn residual_dim(&self) -> usize {
-                self.noise.dim()
-            }
-            /// The factor's noise.
-            fn noise(&self) -> &Noise {
-                &self.noise
-            }
-        }
-    };
-}
-
 /// Pinned-foot pose (Fig. 5.3, red pose factor): `r = (R p + t − anchor, e₁·R a_l, e₂·R a_l)`
 /// (5; 3 for a point contact): the point sits on its anchor and the pin axis keeps its world
 /// direction. Key: the foot link's pose.
@@ -154,7 +131,7 @@ impl FootPose {
     }
 }
 
-factor_base!(FootPose, "foot_pose", "The foot link's pose.");
+factor_base!(FootPose, "foot_pose", noise, "The foot link's pose.");
 
 impl Factor for FootPose {
     const TANGENT_DIM: usize = 6;
@@ -199,7 +176,7 @@ impl FootTwist {
     }
 }
 
-factor_base!(FootTwist, "foot_twist", "The foot link's twist.");
+factor_base!(FootTwist, "foot_twist", noise, "The foot link's twist.");
 
 impl Factor for FootTwist {
     const TANGENT_DIM: usize = 6;
@@ -248,6 +225,7 @@ impl FootAcceleration {
 factor_base!(
     FootAcceleration,
     "foot_acceleration",
+    noise,
     "The foot link's twist, then acceleration."
 );
 
@@ -303,7 +281,7 @@ impl PinMoment {
     }
 }
 
-factor_base!(PinMoment, "pin_moment", "The contact wrench.");
+factor_base!(PinMoment, "pin_moment", noise, "The contact wrench.");
 
 impl Factor for PinMoment {
     const TANGENT_DIM: usize = 6;
@@ -339,7 +317,7 @@ impl Aerial {
     }
 }
 
-factor_base!(Aerial, "aerial", "The contact wrench.");
+factor_base!(Aerial, "aerial", noise, "The contact wrench.");
 
 impl Factor for Aerial {
     const TANGENT_DIM: usize = 6;
@@ -376,7 +354,7 @@ impl LiftoffGuard {
     }
 }
 
-factor_base!(LiftoffGuard, "liftoff_guard", "Foot pose, then contact wrench.");
+factor_base!(LiftoffGuard, "liftoff_guard", noise, "Foot pose, then contact wrench.");
 
 impl Factor for LiftoffGuard {
     const TANGENT_DIM: usize = 12;
@@ -421,7 +399,7 @@ impl TouchdownGuard {
     }
 }
 
-factor_base!(TouchdownGuard, "touchdown_guard", "The foot link's pose.");
+factor_base!(TouchdownGuard, "touchdown_guard", noise, "The foot link's pose.");
 
 impl Factor for TouchdownGuard {
     const TANGENT_DIM: usize = 6;

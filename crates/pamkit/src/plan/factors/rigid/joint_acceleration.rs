@@ -5,8 +5,9 @@ use super::knot::KnotKeys;
 use super::spatial::{ad_twist, add6, inv_act_twist, scale6, sub6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
 
 /// Eq. 5.8, `V̇_i = [Ad_{T_{i,i−1}}] V̇_{i−1} + [ad_{V_i}] A_i θ̇_i + A_i θ̈_i`, with true body
 /// accelerations (no gravity; pamkit's [`crate::multibody::forward_acceleration`]):
@@ -71,24 +72,12 @@ impl JointAcceleration {
     }
 }
 
-impl FactorBase for JointAcceleration {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "joint_acceleration"
-    }
-    /// Parent acceleration (if any), child acceleration, child twist, θ, θ̇, θ̈.
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// Six residuals (ω̇, v̇).
-    fn residual_dim(&self) -> usize {
-        6
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(
+    JointAcceleration,
+    "joint_acceleration",
+    6,
+    "Parent acceleration (if any), child acceleration, child twist, θ, θ̇, θ̈."
+);
 
 impl Factor for JointAcceleration {
     const TANGENT_DIM: usize = 0;

@@ -4,8 +4,9 @@ use super::joint::JointModel;
 use super::knot::KnotKeys;
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey};
 
 /// Eq. 5.6, `T_{i,i−1}(θ_i) = e^{−[A_i]θ_i} M_{i,i−1}`, in pamkit's form
 /// `T_{0,i} = T_{0,λ} · M_{λ,i} e^{[A_i]θ_i}`:
@@ -64,24 +65,12 @@ impl JointPose {
     }
 }
 
-impl FactorBase for JointPose {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "joint_pose"
-    }
-    /// Parent pose (if any), child pose, θ (if any).
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// Six residuals (ω, v).
-    fn residual_dim(&self) -> usize {
-        6
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(
+    JointPose,
+    "joint_pose",
+    6,
+    "Parent pose (if any), child pose, θ (if any)."
+);
 
 impl Factor for JointPose {
     const TANGENT_DIM: usize = 0;

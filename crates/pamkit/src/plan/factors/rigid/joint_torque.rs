@@ -4,8 +4,9 @@ use super::joint::JointModel;
 use super::knot::KnotKeys;
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
 use crate::spatial::Twist;
 
 /// Eq. 5.10, `τ_i = F_iᵀ A_i`: `r = τ − A_iᵀ F_i` (1), with `F_i` the wrench through joint i in
@@ -55,24 +56,7 @@ impl JointTorque {
     }
 }
 
-impl FactorBase for JointTorque {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "joint_torque"
-    }
-    /// F_i, τ.
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// One residual.
-    fn residual_dim(&self) -> usize {
-        1
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(JointTorque, "joint_torque", 1, "F_i, τ.");
 
 impl Factor for JointTorque {
     const TANGENT_DIM: usize = 7;

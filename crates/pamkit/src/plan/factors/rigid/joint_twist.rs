@@ -5,8 +5,9 @@ use super::knot::KnotKeys;
 use super::spatial::{add6, inv_act_twist, scale6, sub6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, ScalarKey, VectorKey};
 
 /// Eq. 5.7, `V_i = [Ad_{T_{i,i−1}}] V_{i−1} + A_i θ̇_i`, with body twists (ω, v) and
 /// `T_{i,i−1} = T_{λ,i}(θ)⁻¹`: `r = V_i − [Ad_{T_{λ,i}(θ)⁻¹}] V_λ − A_i θ̇` (6).
@@ -67,24 +68,12 @@ impl JointTwist {
     }
 }
 
-impl FactorBase for JointTwist {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "joint_twist"
-    }
-    /// Parent twist (if any), child twist, θ and θ̇ (if any).
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// Six residuals (ω, v).
-    fn residual_dim(&self) -> usize {
-        6
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(
+    JointTwist,
+    "joint_twist",
+    6,
+    "Parent twist (if any), child twist, θ and θ̇ (if any)."
+);
 
 impl Factor for JointTwist {
     const TANGENT_DIM: usize = 0;

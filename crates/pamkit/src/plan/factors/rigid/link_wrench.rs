@@ -5,9 +5,10 @@ use super::knot::KnotKeys;
 use super::spatial::{Six, ad_transpose_wrench, add6, inv_coadjoint_wrench, lift3, momentum, sub6};
 use super::{RigidError, check_noise, key_at};
 use crate::multibody::Model;
+use crate::plan::graph::factor_base;
 use crate::plan::graph::lie::{mat_vec, transpose};
 use crate::plan::graph::scalar::c;
-use crate::plan::graph::{AdScalar, Factor, FactorBase, GraphError, Inputs, Key, Noise, PoseKey, ScalarKey, VectorKey};
+use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, PoseKey, ScalarKey, VectorKey};
 use crate::spatial::SpatialInertia;
 use nalgebra::Vector3;
 
@@ -147,24 +148,12 @@ impl LinkWrench {
     }
 }
 
-impl FactorBase for LinkWrench {
-    /// Kind name for reports.
-    fn kind(&self) -> &'static str {
-        "link_wrench"
-    }
-    /// Pose, twist, acceleration, own wrench (if any), (θ_c, F_c) per child, contact wrenches.
-    fn keys(&self) -> &[Key] {
-        &self.keys
-    }
-    /// Six residuals (moment, force).
-    fn residual_dim(&self) -> usize {
-        6
-    }
-    /// The factor's noise.
-    fn noise(&self) -> &Noise {
-        &self.noise
-    }
-}
+factor_base!(
+    LinkWrench,
+    "link_wrench",
+    6,
+    "Pose, twist, acceleration, own wrench (if any), (θ_c, F_c) per child, contact wrenches."
+);
 
 impl Factor for LinkWrench {
     const TANGENT_DIM: usize = 0;
