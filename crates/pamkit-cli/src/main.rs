@@ -4,7 +4,6 @@
 
 mod commands;
 mod output;
-mod report;
 mod robot_args;
 
 use clap::{Parser, Subcommand};

@@ -2,7 +2,6 @@
 //! Eqs. 4.15, 4.17), and generate bench data from the virtual test bench.
 
 use crate::output::{Csv, write_atomic, write_json};
-use crate::report::{LegendPos, LinePlot, LineStyle, Series};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, write_calibration};
@@ -14,6 +13,7 @@ use pamkit::calib::setpoint::pressure_for_tension;
 use pamkit::calib::table::{DataTable, TableColumn};
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::units::{self, Dimension};
+use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -2,11 +2,11 @@
 //! (thesis Eqs. 6.1–6.11, Figs. 6.5–6.6), beside the pulley of the same initial radius.
 
 use crate::output::{Csv, write_atomic};
-use crate::report::{LinePlot, LineStyle, Series};
 use anyhow::{Result, bail};
 use clap::Args;
 use pamkit::transmission::{ContactKind, LinearCam, Pulley, Transmission};
 use pamkit::units::{self, Dimension};
+use pamkit_report::{LinePlot, LineStyle, Series};
 use std::path::PathBuf;
 
 /// `pamkit cam`.

@@ -3,7 +3,6 @@
 //! CSV of every evaluation, an SVG plot and a summary that sets the thesis' finding beside ours.
 
 use crate::output::{write_atomic, write_json};
-use crate::report::{ContourPlot, LegendPos, LinePlot, Marker, Scale, Series};
 use anyhow::{Result, anyhow};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,6 +16,7 @@ use pamkit::design::{
     PsoState, StudySetup, shard_range,
 };
 use pamkit::model::Robot;
+use pamkit_report::{ContourPlot, LegendPos, LinePlot, Marker, Scale, Series};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

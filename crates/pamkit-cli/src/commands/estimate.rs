@@ -4,7 +4,6 @@
 
 use crate::commands::calib::read_table;
 use crate::output::{Csv, write_atomic, write_json};
-use crate::report::{LegendPos, LinePlot, LineStyle, Series};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use pamkit::calib::arm::Arm2Dof;
@@ -16,6 +15,7 @@ use pamkit::calib::estimate::{
 use pamkit::calib::filter::FirLowPass;
 use pamkit::calib::stats::ErrorStats;
 use pamkit::units::{self, Dimension};
+use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;

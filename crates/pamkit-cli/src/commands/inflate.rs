@@ -3,12 +3,12 @@
 
 use super::flow::{positive_length, pressure};
 use crate::output::{Csv, write_atomic};
-use crate::report::{LinePlot, LineStyle, Series};
 use anyhow::{Result, bail};
 use clap::Args;
 use pamkit::muscle::Muscle;
 use pamkit::pneumatics::{Gas, InflationSetup, Tank, Tube, inflation_step_response};
 use pamkit::units::{self, Dimension, abs_to_gauge};
+use pamkit_report::{LinePlot, LineStyle, Series};
 use std::path::PathBuf;
 
 /// `pamkit inflate`.

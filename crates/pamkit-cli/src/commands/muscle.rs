@@ -1,11 +1,11 @@
 //! `pamkit muscle force-map`: force against contraction at several pressures (Figs. 4.7, 6.2).
 
 use crate::output::{Csv, write_atomic};
-use crate::report::{LinePlot, Series};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use pamkit::muscle::{ForceModel, MeshSmooth, MuscleForce, PolySurface};
 use pamkit::units::{self, Dimension, abs_to_gauge};
+use pamkit_report::{LinePlot, Series};
 use std::path::PathBuf;
 
 /// Muscle model commands.

@@ -3,7 +3,6 @@
 
 use crate::commands::simulate::{SimulateArgs, build_job};
 use crate::output::{Csv, write_atomic, write_json};
-use crate::report::{LegendPos, LinePlot, LineStyle, Series};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -13,6 +12,7 @@ use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
 use pamkit::sim::{LOADED_FRACTION, observe};
 use pamkit::units::{self, Dimension, abs_to_gauge};
+use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

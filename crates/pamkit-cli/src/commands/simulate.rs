@@ -2,7 +2,6 @@
 //! the style of thesis Figs. 5.7–5.8 and 6.8–6.9, and a self-contained animation.
 
 use crate::output::{write_atomic, write_json};
-use crate::report::{Animation, AnimationFrame, LinePlot, LineStyle, Series, animation_html};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
@@ -16,6 +15,7 @@ use pamkit::sim::{
     simulate,
 };
 use pamkit::units::{self, Dimension};
+use pamkit_report::{Animation, AnimationFrame, LinePlot, LineStyle, Series, animation_html};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -586,7 +586,7 @@ fn friction_text(s: &mut String, robot: &Robot, job: &PreparedJump, res: &JumpRe
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::browser_tests::{chromium_available, load};
+    use pamkit_report::browser_test::{chromium_available, load};
 
     /// End to end: the real default jump's animation, opened in headless Chromium, draws
     /// the five links, and moving the scrubber changes the frame drawn, with no script errors.

@@ -142,7 +142,7 @@ fn script_json(v: &Value) -> String {
 /// Text for HTML element content (the title): the SVG writer's XML escaping (`&apos;` is
 /// valid HTML5 too); line breaks become spaces.
 fn html_escape(s: &str) -> String {
-    super::svg::esc(s)
+    crate::svg::esc(s)
 }
 
 /// From the doctype to the opening of `<title>`.
@@ -928,20 +928,17 @@ mod tests {
     }
 }
 
-/// Loads the page in headless Chromium (`/usr/bin/chromium`, Debian package `chromium`, installed
-/// by `.ci/install-chromium`) and reads the state the page writes on `<body>` from the dumped DOM.
-/// Skipped with a note when Chromium is missing, except under `CI`, where that is an error.
-/// `PAMKIT_BROWSER_OUT=<folder>` keeps the pages and a screenshot there.
+/// The page in headless Chromium, through [`crate::browser_test`]: drawing, scrubbing, keys,
+/// playback, an empty page and the error hooks. Skipped with a note when Chromium is missing,
+/// except under `CI`, where that is an error. `PAMKIT_BROWSER_OUT=<folder>` keeps the pages and a
+/// screenshot there.
 #[cfg(test)]
-pub(crate) mod browser_tests {
+mod browser_tests {
     use super::tests::jump_animation;
     use super::*;
-    use std::collections::BTreeMap;
-    use std::path::{Path, PathBuf};
-    use std::process::{Command, Stdio};
-    use std::time::{Duration, Instant};
-
-    const CHROMIUM: &str = "/usr/bin/chromium";
+    use crate::browser_test::{body_attributes, chromium, chromium_available, load, url};
+    use std::path::PathBuf;
+    use std::time::Instant;
 
     /// A fresh folder for one test run, removed on drop unless kept.
     struct Scratch {
@@ -955,126 +952,6 @@ pub(crate) mod browser_tests {
                 let _ = std::fs::remove_dir_all(&self.dir);
             }
         }
-    }
-
-    pub(crate) fn chromium_available() -> bool {
-        if Path::new(CHROMIUM).exists() {
-            return true;
-        }
-        if std::env::var_os("CI").is_some() {
-            panic!("{CHROMIUM} is missing although CI is set: .ci/install-chromium should have installed it");
-        }
-        eprintln!("note: {CHROMIUM} not found, skipping the browser test (install it with .ci/install-chromium)");
-        false
-    }
-
-    /// Runs headless Chromium with a fresh profile on `url` plus `args`; returns its stdout.
-    fn chromium(dir: &Path, tag: &str, url: &str, args: &[String]) -> String {
-        let profile = dir.join(format!("profile-{tag}"));
-        let out_path = dir.join(format!("{tag}.stdout"));
-        let err_path = dir.join(format!("{tag}.stderr"));
-        let mut child = Command::new(CHROMIUM)
-            .args([
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--disable-dev-shm-usage",
-                "--hide-scrollbars",
-                "--virtual-time-budget=2000",
-            ])
-            .arg(format!("--user-data-dir={}", profile.display()))
-            .args(args)
-            .arg(url)
-            .stdin(Stdio::null())
-            .stdout(std::fs::File::create(&out_path).unwrap())
-            .stderr(std::fs::File::create(&err_path).unwrap())
-            .spawn()
-            .expect("cannot start chromium");
-        let start = Instant::now();
-        let status = loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                break status;
-            }
-            if start.elapsed() > Duration::from_secs(90) {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!(
-                    "chromium ({tag}) did not finish within 90 s; see {}",
-                    err_path.display()
-                );
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        };
-        let _ = std::fs::remove_dir_all(&profile);
-        let stdout = std::fs::read_to_string(&out_path).unwrap();
-        assert!(
-            status.success(),
-            "chromium ({tag}) failed with {status}:\n{}",
-            std::fs::read_to_string(&err_path).unwrap_or_default()
-        );
-        stdout
-    }
-
-    /// The attributes of `<body>` in serialized HTML (values with `&quot;`, `&amp;`, `&lt;`,
-    /// `&gt;` decoded).
-    fn body_attributes(dom: &str) -> BTreeMap<String, String> {
-        let start = dom
-            .find("<body")
-            .unwrap_or_else(|| panic!("no <body> in the dumped DOM:\n{dom}"))
-            + 5;
-        let mut attrs = BTreeMap::new();
-        let mut rest = &dom[start..];
-        loop {
-            rest = rest.trim_start();
-            if rest.is_empty() || rest.starts_with('>') {
-                break;
-            }
-            let name_len = rest.find(['=', ' ', '>']).unwrap_or(rest.len());
-            let name = rest[..name_len].to_string();
-            rest = &rest[name_len..];
-            let mut value = String::new();
-            if let Some(r) = rest.strip_prefix("=\"") {
-                let end = r.find('"').expect("closing quote");
-                value = r[..end]
-                    .replace("&quot;", "\"")
-                    .replace("&lt;", "<")
-                    .replace("&gt;", ">")
-                    .replace("&nbsp;", "\u{a0}")
-                    .replace("&amp;", "&");
-                rest = &r[end + 1..];
-            }
-            attrs.insert(name, value);
-        }
-        attrs
-    }
-
-    fn url(page: &Path, hash: &str) -> String {
-        let path = page
-            .display()
-            .to_string()
-            .replace('%', "%25")
-            .replace(' ', "%20")
-            .replace('#', "%23");
-        format!("file://{path}#{hash}")
-    }
-
-    /// Loads `page#hash` and returns the attributes of `<body>`, after checking that the page got
-    /// ready without errors.
-    pub(crate) fn load(dir: &Path, page: &Path, tag: &str, hash: &str) -> BTreeMap<String, String> {
-        let dom = chromium(dir, tag, &url(page, hash), &["--dump-dom".to_string()]);
-        let a = body_attributes(&dom);
-        let get = |k: &str| a.get(k).map(String::as_str);
-        assert_eq!(get("data-errors"), Some(""), "{tag}: script errors: {a:?}");
-        assert_eq!(get("data-ready"), Some("1"), "{tag}: page not ready: {a:?}");
-        if !hash.is_empty() {
-            assert_eq!(get("data-hooks"), Some("done"), "{tag}: hash hooks did not run: {a:?}");
-        }
-        a
     }
 
     #[test]

@@ -39,8 +39,8 @@ pub(crate) struct LinearTicks {
 /// Ticks at multiples of a step `m * 10^k` (`m` in 1, 2, 5) that cover `[lo, hi]`: the first tick is
 /// at or below `lo`, the last at or above `hi`. Of the steps that give between 4 and 10 ticks (the
 /// band is widened to include `target`), the one whose tick count is closest to `target` wins; on a
-/// tie the larger step. A degenerate range is padded first (see [`pad_degenerate`]). Returns an
-/// empty list for non-finite input.
+/// tie the larger step. A degenerate range (nearly a single value) is widened first, by 10 % of the
+/// value or by 1 around zero. Returns an empty list for non-finite input.
 pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     nice_ticks_step(lo, hi, target, true)
         .map(|t| t.values)

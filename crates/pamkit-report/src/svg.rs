@@ -122,10 +122,6 @@ impl Text {
         self.dy = 0.35 * self.size;
         self
     }
-    pub fn dy(mut self, dy: f64) -> Self {
-        self.dy = dy;
-        self
-    }
     pub fn fill(mut self, c: &str) -> Self {
         self.fill = c.to_string();
         self

@@ -1,9 +1,9 @@
 //! Line plots: several series on linear or log axes, legend, reference lines, annotated points.
 
-use super::axes::{AxisMap, Frame, FrameSpec, axis_setup, generator_comment, to_axis};
-use super::svg::{Anchor, Svg, Text, num};
-use super::ticks::pad_degenerate;
-use super::{LineStyle, Marker, Scale, Series};
+use crate::axes::{AxisMap, Frame, FrameSpec, axis_setup, generator_comment, to_axis};
+use crate::svg::{Anchor, Svg, Text, num};
+use crate::ticks::pad_degenerate;
+use crate::{LineStyle, Marker, Scale, Series};
 
 /// Okabe–Ito colours (colour-blind safe), in the order series get them; yellow last (weak on white).
 pub(crate) const PALETTE: [&str; 8] = [
@@ -34,11 +34,17 @@ pub enum LegendPos {
 /// [`LinePlot::to_svg`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinePlot {
+    /// Title above the plot.
     pub title: String,
+    /// Label of the x axis (the quantity and its unit).
     pub x_label: String,
+    /// Label of the y axis (the quantity and its unit).
     pub y_label: String,
+    /// The curves, drawn in this order in the colours of the palette.
     pub series: Vec<Series>,
+    /// Scale of the x axis.
     pub x_scale: Scale,
+    /// Scale of the y axis.
     pub y_scale: Scale,
     /// Shown x range; `None`: the data range widened to the enclosing ticks.
     pub x_range: Option<(f64, f64)>,
@@ -48,7 +54,9 @@ pub struct LinePlot {
     pub vlines: Vec<(f64, String)>,
     /// Annotated points.
     pub markers: Vec<Marker>,
+    /// Figure width in pixels.
     pub width: u32,
+    /// Figure height in pixels.
     pub height: u32,
     /// Legend placement (only series with a non-empty label are listed).
     pub legend: LegendPos,
@@ -659,8 +667,8 @@ pub(crate) fn clip_polyline(pts: &[(f64, f64)], rect: (f64, f64, f64, f64)) -> V
 
 #[cfg(test)]
 mod tests {
-    use super::super::xml_check::check_xml;
     use super::*;
+    use crate::xml_check::check_xml;
 
     fn first_polyline_point(svg: &str) -> (f64, f64) {
         let i = svg.find("<polyline points=\"").expect("a polyline") + "<polyline points=\"".len();

@@ -2,13 +2,13 @@
 
 use std::collections::HashMap;
 
-use super::axes::{
+use crate::axes::{
     FRAME_COLOUR, Frame, FrameSpec, TICK_FONT, TICK_GAP, axis_setup, from_axis, generator_comment, to_axis,
 };
-use super::svg::{Anchor, Svg, Text, num};
-use super::svg_plot::draw_markers;
-use super::ticks::{fmt_linear, nice_ticks_step, pad_degenerate};
-use super::{AxisMap, Marker, Scale};
+use crate::svg::{Anchor, Svg, Text, num};
+use crate::svg_plot::draw_markers;
+use crate::ticks::{fmt_linear, nice_ticks_step, pad_degenerate};
+use crate::{AxisMap, Marker, Scale};
 
 /// Colour of cells whose value is not finite.
 const INFEASIBLE_GREY: &str = "#c4c4c4";
@@ -66,8 +66,11 @@ fn contrasting((r, g, b): (u8, u8, u8)) -> &'static str {
 /// A filled contour map of `z[iy][ix]` over the grid `x` (columns) by `y` (rows).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContourPlot {
+    /// Title above the map.
     pub title: String,
+    /// Label of the x axis (the quantity and its unit).
     pub x_label: String,
+    /// Label of the y axis (the quantity and its unit).
     pub y_label: String,
     /// Label of the colour bar (the quantity and its unit).
     pub z_label: String,
@@ -77,14 +80,17 @@ pub struct ContourPlot {
     pub y: Vec<f64>,
     /// Values, `z[iy][ix]`; non-finite values are drawn grey ("infeasible").
     pub z: Vec<Vec<f64>>,
-    /// Axis scales; on a log axis cells are placed by the logarithm of the grid values.
+    /// Scale of the x axis; on a log axis cells are placed by the logarithm of the grid values.
     pub x_scale: Scale,
+    /// Scale of the y axis, as for `x_scale`.
     pub y_scale: Scale,
     /// Wanted number of iso-lines (rounded to nice values; 0 for none).
     pub levels: usize,
     /// Annotated points, e.g. the optimum.
     pub markers: Vec<Marker>,
+    /// Figure width in pixels.
     pub width: u32,
+    /// Figure height in pixels.
     pub height: u32,
 }
 
@@ -676,8 +682,8 @@ fn place_label(l: &[(f64, f64)], w: f64, placed: &[LabelSpot], fr: &Frame) -> Op
 
 #[cfg(test)]
 mod tests {
-    use super::super::xml_check::check_xml;
     use super::*;
+    use crate::xml_check::check_xml;
 
     fn grid(n: usize, lo: f64, hi: f64) -> Vec<f64> {
         (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()

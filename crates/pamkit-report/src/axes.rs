@@ -1,8 +1,17 @@
 //! Axes shared by the figures: data-to-pixel maps, tick sets, margins, frame, grid and labels.
 
-use super::Scale;
-use super::svg::{Anchor, Svg, Text, esc, num};
-use super::ticks::{fmt_linear, fmt_log, log_ticks, nice_ticks_step, pad_degenerate, pow10};
+use crate::svg::{Anchor, Svg, Text, esc, num};
+use crate::ticks::{fmt_linear, fmt_log, log_ticks, nice_ticks_step, pad_degenerate, pow10};
+
+/// Axis scale.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Scale {
+    /// Linear axis.
+    #[default]
+    Linear,
+    /// Base-10 logarithmic axis (non-positive values are skipped).
+    Log10,
+}
 
 pub(crate) const TICK_FONT: f64 = 12.0;
 pub(crate) const LABEL_FONT: f64 = 14.0;
@@ -40,14 +49,20 @@ pub(crate) fn from_axis(t: f64, scale: Scale) -> f64 {
 /// pixel row, which is larger than `px_hi`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisMap {
+    /// Data value at `px_lo`.
     pub lo: f64,
+    /// Data value at `px_hi`.
     pub hi: f64,
+    /// Whether values are placed linearly or by their logarithm.
     pub scale: Scale,
+    /// Pixel of `lo`.
     pub px_lo: f64,
+    /// Pixel of `hi`.
     pub px_hi: f64,
 }
 
 impl AxisMap {
+    /// The map taking `lo` to `px_lo` and `hi` to `px_hi` on a `scale` axis.
     pub fn new(lo: f64, hi: f64, scale: Scale, px_lo: f64, px_hi: f64) -> Self {
         Self {
             lo,
