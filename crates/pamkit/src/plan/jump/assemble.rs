@@ -6,23 +6,14 @@ use super::PlanError;
 use super::goal::{TorsoHeight, VerticalVelocity};
 use super::initial::{KnotInit, Phase};
 use crate::model::Robot;
-use crate::multibody::JointKind;
 use crate::plan::factors::collocation::{AirConservation, KnotTime};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
 use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
 use crate::plan::factors::rigid::collocation::add_knot_collocation;
-use crate::plan::factors::rigid::contact::Aerial;
-use crate::plan::factors::rigid::contact::{
-    FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot,
-};
-use crate::plan::factors::rigid::joint_acceleration::JointAcceleration;
-use crate::plan::factors::rigid::joint_pose::JointPose;
-use crate::plan::factors::rigid::joint_torque::JointTorque as RigidJointTorque;
-use crate::plan::factors::rigid::joint_twist::JointTwist;
-use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys};
-use crate::plan::factors::rigid::link_wrench::LinkWrench;
+use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
+use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, PinLevels, add_knot_factors_with};
 use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::tube_flow::TubeFlow;
 use crate::plan::factors::valve_step::ValveStepMass;
@@ -131,8 +122,29 @@ pub fn valve_group(joint: &str, symmetric: bool) -> String {
     joint.to_string()
 }
 
-fn err<E: std::fmt::Display>(e: E) -> PlanError {
-    PlanError::Build(e.to_string())
+fn err<E: Into<BuildError>>(e: E) -> PlanError {
+    match e.into() {
+        BuildError::Graph(g) => PlanError::building(g),
+        BuildError::Rigid(r) => PlanError::Rigid(r),
+    }
+}
+
+/// The two kinds of failure while building: a graph error or a rigid-body factor error.
+enum BuildError {
+    Graph(crate::plan::graph::GraphError),
+    Rigid(crate::plan::factors::rigid::RigidError),
+}
+
+impl From<crate::plan::graph::GraphError> for BuildError {
+    fn from(e: crate::plan::graph::GraphError) -> Self {
+        BuildError::Graph(e)
+    }
+}
+
+impl From<crate::plan::factors::rigid::RigidError> for BuildError {
+    fn from(e: crate::plan::factors::rigid::RigidError) -> Self {
+        BuildError::Rigid(e)
+    }
 }
 
 /// Build the graph for `robot` from the initial phases and knots, valves starting at `windows`
@@ -248,36 +260,13 @@ pub fn assemble(
             })
             .collect();
         // Feet: the acceleration-level pin at every knot, position and velocity levels only
-        // where the pin starts (the first knot); trapezoidal integration then carries them,
-        // and imposing all three levels at every knot would over-determine the collocation.
-        for i in 0..model.n_links() {
-            if model.joints[i].kind != JointKind::Floating {
-                graph.add(JointPose::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
-                graph.add(JointTwist::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
-                graph.add(JointAcceleration::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
-                graph.add(RigidJointTorque::for_knot(model, i, &k.rigid, noise(1)?).map_err(err)?);
-            }
-            graph.add(LinkWrench::for_knot(model, i, &k.rigid, noise(6)?).map_err(err)?);
-        }
-        for (ci, mode) in modes.iter().enumerate() {
-            if let ContactMode::Aerial = mode {
-                graph.add(Aerial::new(k.rigid.contact_wrench[ci], noise(6)?).map_err(err)?);
-            }
-            if let ContactMode::Pinned(foot) = mode {
-                let link = foot.link;
-                let rows = foot.rows();
-                if n == 0 {
-                    graph.add(FootPose::new(*foot, k.rigid.pose[link], noise(rows)?).map_err(err)?);
-                    graph.add(FootTwist::new(*foot, k.rigid.twist[link], noise(rows)?).map_err(err)?);
-                }
-                graph.add(
-                    FootAcceleration::new(*foot, k.rigid.twist[link], k.rigid.accel[link], noise(rows)?)
-                        .map_err(err)?,
-                );
-                let m = if foot.pin.is_some() { 1 } else { 3 };
-                graph.add(PinMoment::new(*foot, k.rigid.contact_wrench[ci], noise(m)?).map_err(err)?);
-            }
-        }
+        // where the pin starts (the first knot); trapezoidal integration then carries them.
+        let levels = if n == 0 {
+            PinLevels::All
+        } else {
+            PinLevels::AccelerationOnly
+        };
+        add_knot_factors_with(&mut graph, model, &k.rigid, &modes, c, levels).map_err(err)?;
         // Boundary knot: the contacts that lift off there have zero normal force (guard).
         if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
             for &cidx in held {
@@ -402,7 +391,7 @@ impl TrajectoryGraph {
     /// The apex condition on the last knot: zero vertical torso velocity (σ in m/s). This ends
     /// the flight phase, so it fixes the flight duration.
     pub fn add_apex(&mut self, sigma: f64) -> Result<(), PlanError> {
-        let last = self.knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
+        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
         self.graph.add(
             VerticalVelocity::new(
                 last.rigid.pose[0],
@@ -417,7 +406,7 @@ impl TrajectoryGraph {
     /// The height goal (thesis §5.2): the last knot's torso at `height` (m above the ground
     /// frame's origin, i.e. standing height + jump height), σ in m.
     pub fn add_height_goal(&mut self, height: f64, sigma: f64) -> Result<(), PlanError> {
-        let last = self.knots.last().ok_or_else(|| PlanError::Build("no knots".into()))?;
+        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
         self.graph
             .add(TorsoHeight::new(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
         Ok(())

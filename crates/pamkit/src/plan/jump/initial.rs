@@ -102,7 +102,10 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
     fine.scenario.friction = Friction::Pinned;
     fine.scenario.output_interval = fine.scenario.output_interval.min(2.5e-4);
     let mut sw = SimWorkspace::new(robot);
-    let result = simulate(&fine, &mut sw, true).map_err(|e| PlanError::Initialization(e.to_string()))?;
+    let result = simulate(&fine, &mut sw, true).map_err(|source| PlanError::Simulation {
+        stage: "initial",
+        source,
+    })?;
     if result.end == EndReason::Fell {
         return Err(PlanError::Initialization("the initial simulation falls over".into()));
     }
@@ -122,12 +125,16 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
             } else {
                 &phase.held
             };
-            robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &[], &mut dy)
-                .map_err(|e| PlanError::Initialization(format!("dynamics at {:.1} ms: {e}", t * 1e3)))?;
+            robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &[], &mut dy).map_err(|source| {
+                PlanError::InitialDynamics {
+                    time_ms: t * 1e3,
+                    source,
+                }
+            })?;
             let forces: Vec<f64> = rw.ws.contact_force.as_slice().to_vec();
             let qdd: Vec<f64> = rw.ws.qdd.as_slice().to_vec();
-            let rigid = fill_knot(&robot.model, &mut ws, &rw.config, &rw.v, &qdd, held, &forces)
-                .map_err(|e| PlanError::Initialization(format!("knot at {:.1} ms: {e}", t * 1e3)))?;
+            let rigid =
+                fill_knot(&robot.model, &mut ws, &rw.config, &rw.v, &qdd, held, &forces).map_err(PlanError::Rigid)?;
             let tank_mass = y[rw.layout.tank()];
             knots.push(KnotInit {
                 time: t,

@@ -20,16 +20,142 @@ pub mod goal;
 pub mod initial;
 pub mod solve;
 
-/// Why a plan could not be made.
+use crate::multibody::DynamicsError;
+use crate::plan::factors::rigid::RigidError;
+use crate::plan::graph::GraphError;
+use crate::pneumatics::ValveError;
+use crate::sim::SimError;
+
+/// Why a plan could not be made. Variants wrapping another error keep it as their
+/// [`std::error::Error::source`], so a front end can print the whole chain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
-    /// The initial simulation could not seed the graph.
+    /// A setting is out of range.
+    #[error("{name} = {value} {unit}: expected {expected}")]
+    Setting {
+        /// Setting name.
+        name: &'static str,
+        /// The rejected value, SI.
+        value: f64,
+        /// Its SI unit.
+        unit: &'static str,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The initial jump cannot seed the graph (it never inflates, falls over, never lifts off…).
     #[error("initialization: {0}")]
     Initialization(String),
-    /// Building the graph failed.
-    #[error("building the trajectory graph: {0}")]
-    Build(String),
-    /// The solver failed.
-    #[error("solving the trajectory graph: {0}")]
-    Solve(String),
+    /// A simulation the planner runs (the initial guess or a verification) failed.
+    #[error("the {stage} simulation failed")]
+    Simulation {
+        /// "initial" or "verification".
+        stage: &'static str,
+        /// What failed.
+        #[source]
+        source: SimError,
+    },
+    /// The robot's dynamics could not be evaluated while sampling the initial knots.
+    #[error("initialization: the dynamics at {time_ms:.1} ms")]
+    InitialDynamics {
+        /// Time of the knot, ms.
+        time_ms: f64,
+        /// What failed.
+        #[source]
+        source: DynamicsError,
+    },
+    /// A rigid-body factor or knot could not be built.
+    #[error("building the trajectory graph's rigid-body factors")]
+    Rigid(#[source] RigidError),
+    /// The factor graph rejected a factor or a variable, or its solver failed.
+    #[error("{stage} the trajectory graph")]
+    Graph {
+        /// "building" or "solving".
+        stage: &'static str,
+        /// What failed.
+        #[source]
+        source: GraphError,
+    },
+    /// The graph has no knots (no phases to plan over).
+    #[error("the trajectory graph has no knots")]
+    NoKnots,
+    /// A planned valve window is not a valid schedule.
+    #[error("joint {joint}: the planned valve window")]
+    ValveWindow {
+        /// The actuated joint.
+        joint: String,
+        /// Why the window was rejected.
+        #[source]
+        source: ValveError,
+    },
+}
+
+impl PlanError {
+    /// A graph error while building.
+    pub fn building(source: GraphError) -> Self {
+        PlanError::Graph {
+            stage: "building",
+            source,
+        }
+    }
+
+    /// A graph error while solving.
+    pub fn solving(source: GraphError) -> Self {
+        PlanError::Graph {
+            stage: "solving",
+            source,
+        }
+    }
+}
+
+impl From<RigidError> for PlanError {
+    fn from(e: RigidError) -> Self {
+        PlanError::Rigid(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Robot;
+    use crate::plan::jump::assemble::PlanSettings;
+    use crate::plan::jump::solve::{plan_jump, planner_lm};
+    use crate::sim::{Scenario, prepare};
+    use std::error::Error as _;
+
+    #[test]
+    fn a_bad_target_is_a_setting_error_and_wrapped_errors_keep_their_source() {
+        let robot = Robot::jumping_robot().unwrap();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let job = prepare(&robot, &Scenario::default_jump(&joints)).unwrap();
+        for bad in [-0.1, 0.0, f64::NAN] {
+            let settings = PlanSettings {
+                target_height: bad,
+                ..PlanSettings::default()
+            };
+            let Err(e) = plan_jump(&job, &settings, planner_lm(1)) else {
+                panic!("target {bad} m was accepted");
+            };
+            assert!(
+                matches!(
+                    e,
+                    PlanError::Setting {
+                        name: "target height",
+                        unit: "m",
+                        ..
+                    }
+                ),
+                "{e:?}"
+            );
+            assert!(e.to_string().contains("target height"), "{e}");
+        }
+        let inner = GraphError::DimensionMismatch {
+            what: "noise model".into(),
+            expected: 6,
+            found: 3,
+        };
+        let e = PlanError::solving(inner.clone());
+        assert_eq!(e.to_string(), "solving the trajectory graph");
+        let source = e.source().expect("the graph error is the source");
+        assert_eq!(source.to_string(), inner.to_string());
+    }
 }

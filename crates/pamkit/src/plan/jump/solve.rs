@@ -131,7 +131,7 @@ fn project(
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
     tg.hold_valves(windows, HOLD_SIGMA)?;
     tg.add_apex(APEX_SIGMA)?;
-    optimize(&tg.graph, values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))
+    optimize(&tg.graph, values, lm.clone()).map_err(PlanError::solving)
 }
 
 /// Plan a jump of `settings.target_height` (thesis §5.2) by a feasible-path Gauss–Newton
@@ -174,10 +174,12 @@ pub fn plan_jump_with_progress(
     progress: &mut dyn FnMut(PlanProgress),
 ) -> Result<JumpPlan, PlanError> {
     if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
-        return Err(PlanError::Build(format!(
-            "target height {} m: expected a positive height",
-            settings.target_height
-        )));
+        return Err(PlanError::Setting {
+            name: "target height",
+            value: settings.target_height,
+            unit: "m",
+            expected: "a positive, finite height",
+        });
     }
     let started = std::time::Instant::now();
     let mut windows = scenario_windows(job, settings)?;
@@ -230,10 +232,10 @@ pub fn plan_jump_with_progress(
             }
         }
         // The Gauss–Newton step of the whole graph, limited on the controls.
-        let mut solver = LmSolver::new(&tg.graph, &values, lm.clone()).map_err(|e| PlanError::Solve(e.to_string()))?;
+        let mut solver = LmSolver::new(&tg.graph, &values, lm.clone()).map_err(PlanError::solving)?;
         solver
             .gauss_newton_step(&tg.graph, &values, STEP_DAMPING)
-            .map_err(|e| PlanError::Solve(e.to_string()))?;
+            .map_err(PlanError::solving)?;
         solves += 1;
         let largest = tg
             .valves
@@ -293,10 +295,7 @@ pub fn plan_jump_with_progress(
     report.time = started.elapsed();
     let mut phases = Vec::with_capacity(graph.phases.len());
     for (p, &d) in graph.phases.iter().zip(&graph.durations) {
-        phases.push((
-            p.held.clone(),
-            graph.values.scalar(d).map_err(|e| PlanError::Solve(e.to_string()))?,
-        ));
+        phases.push((p.held.clone(), graph.values.scalar(d).map_err(PlanError::solving)?));
     }
     Ok(JumpPlan {
         planned_height: apex_height(&graph, standing)?,
@@ -326,7 +325,7 @@ struct Candidate {
 
 /// The valve windows held in `values`, clamped to 0 ≤ t_o ≤ t_c − 2 ms, t_c ≤ `horizon`.
 fn clamp_windows(tg: &TrajectoryGraph, values: &Values, horizon: f64) -> Result<Vec<(f64, f64)>, PlanError> {
-    let get = |k| values.scalar(k).map_err(|e| PlanError::Solve(e.to_string()));
+    let get = |k| values.scalar(k).map_err(PlanError::solving);
     tg.valves
         .iter()
         .map(|&(o, c)| {
@@ -339,18 +338,16 @@ fn clamp_windows(tg: &TrajectoryGraph, values: &Values, horizon: f64) -> Result<
 /// Write `windows` into the valve-time variables.
 fn write_windows(tg: &TrajectoryGraph, values: &mut Values, windows: &[(f64, f64)]) -> Result<(), PlanError> {
     for (&(o, c), &(wo, wc)) in tg.valves.iter().zip(windows) {
-        values.set_scalar(o, wo).map_err(|e| PlanError::Solve(e.to_string()))?;
-        values.set_scalar(c, wc).map_err(|e| PlanError::Solve(e.to_string()))?;
+        values.set_scalar(o, wo).map_err(PlanError::solving)?;
+        values.set_scalar(c, wc).map_err(PlanError::solving)?;
     }
     Ok(())
 }
 
 /// The apex height of `values` in `tg`'s layout, m above standing.
 fn apex_of(tg: &TrajectoryGraph, values: &Values, standing: f64) -> Result<f64, PlanError> {
-    let last = tg.knots.last().ok_or_else(|| PlanError::Solve("no knots".into()))?;
-    let torso = values
-        .pose(last.rigid.pose[0])
-        .map_err(|e| PlanError::Solve(e.to_string()))?;
+    let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
+    let torso = values.pose(last.rigid.pose[0]).map_err(PlanError::solving)?;
     Ok(torso.trans.z - standing)
 }
 
@@ -424,8 +421,11 @@ pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError
 pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
     let mut j = job.clone();
     for (a, &(o, c)) in j.robot.actuation.actuators.iter_mut().zip(windows) {
-        a.valve = ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4))
-            .map_err(|e| PlanError::Solve(format!("joint {}: planned valve window: {e}", a.joint)))?;
+        a.valve =
+            ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4)).map_err(|source| PlanError::ValveWindow {
+                joint: a.joint.clone(),
+                source,
+            })?;
     }
     Ok(j)
 }
@@ -437,7 +437,10 @@ pub fn simulate_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<Ju
     let mut j = job_with_windows(job, windows)?;
     j.scenario.friction = Friction::Pinned;
     let mut sw = SimWorkspace::new(&j.robot);
-    simulate(&j, &mut sw, true).map_err(|e| PlanError::Solve(format!("verification simulation: {e}")))
+    simulate(&j, &mut sw, true).map_err(|source| PlanError::Simulation {
+        stage: "verification",
+        source,
+    })
 }
 
 /// Phases of a plan, for reports.

@@ -282,6 +282,29 @@ pub fn add_knot_factors(
     modes: &[ContactMode],
     sigma: f64,
 ) -> Result<usize, RigidError> {
+    add_knot_factors_with(graph, model, knot, modes, sigma, PinLevels::All)
+}
+
+/// Which levels of a pinned foot's constraint a knot carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PinLevels {
+    /// Position, velocity and acceleration ([`FootPose`], [`FootTwist`], [`FootAcceleration`]).
+    All,
+    /// The acceleration level only: in a collocated trajectory, where the pin started, the
+    /// integration carries position and velocity, and imposing them at every knot too would
+    /// over-determine the graph.
+    AccelerationOnly,
+}
+
+/// [`add_knot_factors`] with a choice of the pinned feet's constraint levels.
+pub fn add_knot_factors_with(
+    graph: &mut Graph,
+    model: &Model,
+    knot: &KnotKeys,
+    modes: &[ContactMode],
+    sigma: f64,
+    levels: PinLevels,
+) -> Result<usize, RigidError> {
     if modes.len() != model.contacts.len() {
         return Err(RigidError::Dimension {
             what: "contact modes (one per model contact)",
@@ -320,8 +343,10 @@ pub fn add_knot_factors(
                 let twist = key_at(&knot.twist, link, "knot twists")?;
                 let accel = key_at(&knot.accel, link, "knot accelerations")?;
                 let rows = foot.rows();
-                graph.add(FootPose::new(*foot, pose, noise(rows)?)?);
-                graph.add(FootTwist::new(*foot, twist, noise(rows)?)?);
+                if levels == PinLevels::All {
+                    graph.add(FootPose::new(*foot, pose, noise(rows)?)?);
+                    graph.add(FootTwist::new(*foot, twist, noise(rows)?)?);
+                }
                 graph.add(FootAcceleration::new(*foot, twist, accel, noise(rows)?)?);
                 let m = if foot.pin.is_some() { 1 } else { 3 };
                 graph.add(PinMoment::new(*foot, w, noise(m)?)?);
