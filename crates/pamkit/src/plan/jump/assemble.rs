@@ -5,7 +5,9 @@
 use super::PlanError;
 use super::goal::{TorsoHeight, VerticalVelocity};
 use super::initial::{KnotInit, Phase};
+use crate::actuation::Actuation;
 use crate::model::Robot;
+use crate::multibody::Model;
 use crate::plan::factors::collocation::{AirConservation, KnotTime};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
@@ -158,14 +160,43 @@ pub fn assemble(
     s: &PlanSettings,
 ) -> Result<TrajectoryGraph, PlanError> {
     let model = &robot.model;
-    let act = &robot.actuation;
-    let na = act.actuators.len();
     let mut values = Values::new();
     let mut graph = Graph::new();
-    let c = s.constraint_sigma;
-    let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
+    let (durations, valves) = decision_variables(&robot.actuation, phases, windows, s, &mut values, &mut graph)?;
+    let knots = knot_variables(robot, init, &mut values)?;
+    // Feet pinned where they stand at the start.
+    let feet: Vec<PinnedFoot> = (0..model.contacts.len())
+        .map(|c| PinnedFoot::at(model, c, &init[0].rigid))
+        .collect::<Result<_, _>>()
+        .map_err(err)?;
 
-    // Decision variables: phase durations and valve times.
+    for (n, k) in knots.iter().enumerate() {
+        rigid_knot_factors(model, phases, &knots, n, &feet, s.constraint_sigma, &mut graph)?;
+        actuator_knot_factors(robot, k, s.constraint_sigma, &mut graph)?;
+    }
+    collocation_factors(robot, &knots, &durations, &valves, phases, s, &mut graph)?;
+    start_priors(robot, &knots, init, &mut graph)?;
+    Ok(TrajectoryGraph {
+        graph,
+        values,
+        knots,
+        durations,
+        valves,
+        phases: phases.to_vec(),
+    })
+}
+
+/// Phase durations (bounded) and valve open/close times (bounded, ordered, a weak prior on
+/// each opening; one pair per valve group), with the groups' close times weakly tied.
+fn decision_variables(
+    act: &Actuation,
+    phases: &[Phase],
+    windows: &[(f64, f64)],
+    s: &PlanSettings,
+    values: &mut Values,
+    graph: &mut Graph,
+) -> Result<(Vec<ScalarKey>, Vec<(ScalarKey, ScalarKey)>), PlanError> {
+    let na = act.actuators.len();
     let durations: Vec<ScalarKey> = phases.iter().map(|p| values.add_scalar(p.span.1 - p.span.0)).collect();
     for &d in &durations {
         graph.add(Bounds::new(d, 1e-3, 2.0, Noise::constraint(1)).map_err(err)?);
@@ -205,10 +236,15 @@ pub fn assemble(
         );
     }
 
-    // Knot variables.
+    Ok((durations, valves))
+}
+
+/// Every knot's variables, initialized from the simulated knots.
+fn knot_variables(robot: &Robot, init: &[KnotInit], values: &mut Values) -> Result<Vec<KnotVars>, PlanError> {
+    let (model, act) = (&robot.model, &robot.actuation);
     let mut knots = Vec::with_capacity(init.len());
     for k in init {
-        let rigid = KnotKeys::insert(model, &k.rigid, &mut values).map_err(err)?;
+        let rigid = KnotKeys::insert(model, &k.rigid, values).map_err(err)?;
         let muscles = k
             .actuators
             .iter()
@@ -241,80 +277,104 @@ pub fn assemble(
         });
     }
 
-    // Feet pinned where they stand at the start.
-    let feet: Vec<PinnedFoot> = (0..model.contacts.len())
-        .map(|c| PinnedFoot::at(model, c, &init[0].rigid))
-        .collect::<Result<_, _>>()
-        .map_err(err)?;
+    Ok(knots)
+}
 
-    // Per knot: rigid-body and joint-torque sub-graphs.
-    for (n, k) in knots.iter().enumerate() {
-        let held = &phases[k.phase].held;
-        let modes: Vec<ContactMode> = (0..model.contacts.len())
-            .map(|c| {
-                if held.contains(&c) {
-                    ContactMode::Pinned(feet[c])
-                } else {
-                    ContactMode::Aerial
-                }
-            })
-            .collect();
-        // Feet: the acceleration-level pin at every knot, position and velocity levels only
-        // where the pin starts (the first knot); trapezoidal integration then carries them.
-        let levels = if n == 0 {
-            PinLevels::All
-        } else {
-            PinLevels::AccelerationOnly
-        };
-        add_knot_factors_with(&mut graph, model, &k.rigid, &modes, c, levels).map_err(err)?;
-        // Boundary knot: the contacts that lift off there have zero normal force (guard).
-        if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
-            for &cidx in held {
-                if !phases[k.phase + 1].held.contains(&cidx) {
-                    let link = model.contacts[cidx].link;
-                    graph.add(
-                        LiftoffGuard::new(k.rigid.pose[link], k.rigid.contact_wrench[cidx], noise(1)?).map_err(err)?,
-                    );
-                }
+/// Knot `n`'s rigid-body sub-graph (Fig. 5.3) with its contacts held or aerial by phase, and
+/// the liftoff guards where a phase ends.
+fn rigid_knot_factors(
+    model: &Model,
+    phases: &[Phase],
+    knots: &[KnotVars],
+    n: usize,
+    feet: &[PinnedFoot],
+    c: f64,
+    graph: &mut Graph,
+) -> Result<(), PlanError> {
+    let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
+    let k = &knots[n];
+    let held = &phases[k.phase].held;
+    let modes: Vec<ContactMode> = (0..model.contacts.len())
+        .map(|c| {
+            if held.contains(&c) {
+                ContactMode::Pinned(feet[c])
+            } else {
+                ContactMode::Aerial
             }
-        }
-        graph.add(TankGas::new(k.tank_pressure, k.tank_mass, &act.tank, &act.gas, noise(1)?).map_err(err)?);
-        let mut driven = vec![false; model.nq];
-        for (i, a) in act.actuators.iter().enumerate() {
-            let m = &k.muscles[i];
-            let j = robot.actuator_q[i];
-            driven[j] = true;
-            graph.add(
-                IdealGas::new(
-                    m.pressure,
-                    m.mass,
-                    m.volume,
-                    &act.gas,
-                    a.muscle.volume.volume(0.0).0,
-                    noise(1)?,
-                )
-                .map_err(err)?,
-            );
-            graph.add(
-                TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?,
-            );
-            graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
-            graph.add(
-                MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?)
-                    .map_err(err)?,
-            );
-            graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
-            graph.add(
-                ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?,
-            );
-        }
-        for (j, d) in driven.iter().enumerate() {
-            if !d {
-                graph.add(PriorScalar::new(k.rigid.tau[j], 0.0, Noise::constraint(1)).map_err(err)?);
+        })
+        .collect();
+    // Feet: the acceleration-level pin at every knot, position and velocity levels only
+    // where the pin starts (the first knot); trapezoidal integration then carries them.
+    let levels = if n == 0 {
+        PinLevels::All
+    } else {
+        PinLevels::AccelerationOnly
+    };
+    add_knot_factors_with(graph, model, &k.rigid, &modes, c, levels).map_err(err)?;
+    // Boundary knot: the contacts that lift off there have zero normal force (guard).
+    if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
+        for &cidx in held {
+            if !phases[k.phase + 1].held.contains(&cidx) {
+                let link = model.contacts[cidx].link;
+                graph.add(LiftoffGuard::new(k.rigid.pose[link], k.rigid.contact_wrench[cidx], noise(1)?).map_err(err)?);
             }
         }
     }
+    Ok(())
+}
 
+/// One knot's tank and per-muscle joint-torque sub-graph (Fig. 5.4); undriven joints get zero
+/// torque.
+fn actuator_knot_factors(robot: &Robot, k: &KnotVars, c: f64, graph: &mut Graph) -> Result<(), PlanError> {
+    let (model, act) = (&robot.model, &robot.actuation);
+    let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
+    graph.add(TankGas::new(k.tank_pressure, k.tank_mass, &act.tank, &act.gas, noise(1)?).map_err(err)?);
+    let mut driven = vec![false; model.nq];
+    for (i, a) in act.actuators.iter().enumerate() {
+        let m = &k.muscles[i];
+        let j = robot.actuator_q[i];
+        driven[j] = true;
+        graph.add(
+            IdealGas::new(
+                m.pressure,
+                m.mass,
+                m.volume,
+                &act.gas,
+                a.muscle.volume.volume(0.0).0,
+                noise(1)?,
+            )
+            .map_err(err)?,
+        );
+        graph.add(TubeFlow::new(m.open_flow, k.tank_pressure, m.pressure, &a.tube, &act.gas, noise(1)?).map_err(err)?);
+        graph.add(MuscleVolumeFactor::new(m.volume, m.contraction, &a.muscle, noise(1)?).map_err(err)?);
+        graph.add(
+            MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?,
+        );
+        graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
+        graph
+            .add(ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?);
+    }
+    for (j, d) in driven.iter().enumerate() {
+        if !d {
+            graph.add(PriorScalar::new(k.rigid.tau[j], 0.0, Noise::constraint(1)).map_err(err)?);
+        }
+    }
+    Ok(())
+}
+
+/// Collocation between consecutive knots of a phase: knot times, the rigid-body trapezoids,
+/// the valve step masses and air conservation.
+fn collocation_factors(
+    robot: &Robot,
+    knots: &[KnotVars],
+    durations: &[ScalarKey],
+    valves: &[(ScalarKey, ScalarKey)],
+    phases: &[Phase],
+    s: &PlanSettings,
+    graph: &mut Graph,
+) -> Result<(), PlanError> {
+    let (model, na, c) = (&robot.model, robot.actuation.actuators.len(), s.constraint_sigma);
+    let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
     // Collocation between consecutive knots of a phase (the boundary knot ends one phase and
     // starts the next).
     for n in 0..knots.len().saturating_sub(1) {
@@ -326,7 +386,7 @@ pub fn assemble(
         // Knot times are bookkeeping, not physics: held exactly, or the valve sigmoids could
         // be satisfied by sliding the clock instead of changing the valve times.
         graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
-        add_knot_collocation(&mut graph, model, [&a.rigid, &b.rigid], dt, 1.0 / steps as f64, c).map_err(err)?;
+        add_knot_collocation(graph, model, [&a.rigid, &b.rigid], dt, 1.0 / steps as f64, c).map_err(err)?;
         let mut masses = Vec::with_capacity(na);
         for i in 0..na {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
@@ -353,9 +413,16 @@ pub fn assemble(
         );
     }
 
-    // Start: the initial state as simulated (pose, rest, air masses, t = 0).
-    let k0 = &knots[0];
-    let s0 = &init[0];
+    Ok(())
+}
+
+/// Priors fixing the start: t = 0, the simulated pose at rest, the air masses.
+fn start_priors(robot: &Robot, knots: &[KnotVars], init: &[KnotInit], graph: &mut Graph) -> Result<(), PlanError> {
+    let (model, na) = (&robot.model, robot.actuation.actuators.len());
+    let (k0, s0) = (
+        knots.first().ok_or(PlanError::NoKnots)?,
+        init.first().ok_or(PlanError::NoKnots)?,
+    );
     graph.add(PriorScalar::new(k0.time, 0.0, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
     if model.is_floating() {
         graph.add(PriorPose::new(k0.rigid.pose[0], s0.rigid.pose[0], Noise::constraint(6)).map_err(err)?);
@@ -377,14 +444,7 @@ pub fn assemble(
     }
     graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-10).map_err(err)?).map_err(err)?);
 
-    Ok(TrajectoryGraph {
-        graph,
-        values,
-        knots,
-        durations,
-        valves,
-        phases: phases.to_vec(),
-    })
+    Ok(())
 }
 
 impl TrajectoryGraph {
