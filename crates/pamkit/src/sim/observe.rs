@@ -4,8 +4,10 @@ use super::contact_state::{ContactModes, FootMode};
 use super::result::Sample;
 use crate::description::scenario::Scenario;
 use crate::model::{Robot, RobotWorkspace, robot_derivative};
-use crate::multibody::{DynamicsError, center_of_mass, com_velocity, forward_acceleration, point_acceleration};
-use crate::spatial::{angular, linear};
+use crate::multibody::{
+    DynamicsError, Model, Workspace, center_of_mass, com_velocity, forward_acceleration, point_acceleration,
+};
+use crate::spatial::{Pose, angular, linear};
 use nalgebra::Vector3;
 
 /// One muscle at an instant.
@@ -100,59 +102,18 @@ pub fn observe(
             [config.q[k], v[iv], qdd[iv], rw.tau[iv]]
         })
         .collect();
-    let muscles = rw
-        .actuators
-        .iter()
-        .enumerate()
-        .map(|(i, a)| MuscleObservation {
-            pressure_gauge: a.balance.pressure - robot.actuation.gas.atmosphere,
-            air_mass: s.y[l.muscles() + i],
-            volume: a.balance.volume,
-            contraction: a.balance.contraction,
-            force: a.balance.force,
-            mass_flow: a.mass_rate,
-            tendon_stretch: a.balance.stretch,
-            moment_arm: a.transmission.moment_arm,
-        })
-        .collect();
+    let muscles = muscle_observations(robot, rw, s);
     let tank_mass = s.y[l.tank()];
     let tank_p = robot.actuation.tank.pressure(&robot.actuation.gas, tank_mass) - robot.actuation.gas.atmosphere;
     let root = ws.pose[0];
-    let r = root.rot;
-    let rpy = Vector3::new(
-        r[(2, 1)].atan2(r[(2, 2)]),
-        (-r[(2, 0)]).asin(),
-        r[(1, 0)].atan2(r[(0, 0)]),
-    );
+    let rpy = roll_pitch_yaw(&root);
     let tw = ws.twist[0];
     let com = center_of_mass(model, ws);
     let vcom = com_velocity(model, ws);
-    let mut acom = Vector3::zeros();
-    for (i, link) in model.links.iter().enumerate() {
-        acom += point_acceleration(&ws.pose[i], &ws.twist[i], &ws.accel[i], &link.inertia.com) * link.inertia.mass;
-    }
     let mtot = model.total_mass();
-    acom /= mtot;
+    let acom = com_acceleration_of(model, ws);
     let contact_position = rw.contact_position.clone();
-    // Each link drawn from its frame origin to its first child's origin, or its contact point.
-    let segments = (0..model.n_links())
-        .map(|i| {
-            let a = ws.pose[i].trans;
-            let b = if let Some(&c) = model.children[i].first() {
-                if i == 0 && model.children[i].len() > 1 {
-                    // The root spans its children's origins (the torso between the hips).
-                    let last = *model.children[i].last().unwrap_or(&c);
-                    return [ws.pose[c].trans, ws.pose[last].trans];
-                }
-                ws.pose[c].trans
-            } else if let Some(ct) = model.contacts.iter().find(|ct| ct.link == i) {
-                ws.pose[i].transform_point(&ct.point)
-            } else {
-                ws.pose[i].transform_point(&(model.links[i].inertia.com * 2.0))
-            };
-            [a, b]
-        })
-        .collect();
+    let segments = link_segments(model, ws);
     Ok(Observation {
         time: s.time,
         held: s.held(),
@@ -170,6 +131,67 @@ pub fn observe(
         com_power: mtot * acom.dot(&vcom),
         segments,
     })
+}
+
+/// Each muscle's state at the sample (gauge pressure, air, volume, contraction, force, flow).
+fn muscle_observations(robot: &Robot, rw: &RobotWorkspace, s: &Sample) -> Vec<MuscleObservation> {
+    let l = rw.layout;
+    rw.actuators
+        .iter()
+        .enumerate()
+        .map(|(i, a)| MuscleObservation {
+            pressure_gauge: a.balance.pressure - robot.actuation.gas.atmosphere,
+            air_mass: s.y[l.muscles() + i],
+            volume: a.balance.volume,
+            contraction: a.balance.contraction,
+            force: a.balance.force,
+            mass_flow: a.mass_rate,
+            tendon_stretch: a.balance.stretch,
+            moment_arm: a.transmission.moment_arm,
+        })
+        .collect()
+}
+
+/// Roll, pitch and yaw (x–y–z Euler angles) of a pose, rad.
+fn roll_pitch_yaw(root: &Pose) -> Vector3<f64> {
+    let r = root.rot;
+    Vector3::new(
+        r[(2, 1)].atan2(r[(2, 2)]),
+        (-r[(2, 0)]).asin(),
+        r[(1, 0)].atan2(r[(0, 0)]),
+    )
+}
+
+/// Acceleration of the centre of mass from the links' accelerations in `ws`, m/s².
+fn com_acceleration_of(model: &Model, ws: &Workspace) -> Vector3<f64> {
+    let mut acom = Vector3::zeros();
+    for (i, link) in model.links.iter().enumerate() {
+        acom += point_acceleration(&ws.pose[i], &ws.twist[i], &ws.accel[i], &link.inertia.com) * link.inertia.mass;
+    }
+    acom / model.total_mass()
+}
+
+/// Each link drawn from its frame origin to its first child's origin, or its contact point
+/// (the root spans its children's origins: the torso between the hips), x–z.
+fn link_segments(model: &Model, ws: &Workspace) -> Vec<[Vector3<f64>; 2]> {
+    (0..model.n_links())
+        .map(|i| {
+            let a = ws.pose[i].trans;
+            let b = if let Some(&c) = model.children[i].first() {
+                if i == 0 && model.children[i].len() > 1 {
+                    // The root spans its children's origins (the torso between the hips).
+                    let last = *model.children[i].last().unwrap_or(&c);
+                    return [ws.pose[c].trans, ws.pose[last].trans];
+                }
+                ws.pose[c].trans
+            } else if let Some(ct) = model.contacts.iter().find(|ct| ct.link == i) {
+                ws.pose[i].transform_point(&ct.point)
+            } else {
+                ws.pose[i].transform_point(&(model.links[i].inertia.com * 2.0))
+            };
+            [a, b]
+        })
+        .collect()
 }
 
 /// Angular and linear parts of a twist array (helpers for reports).

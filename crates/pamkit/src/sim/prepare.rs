@@ -4,7 +4,7 @@
 use super::result::SimError;
 use crate::description::scenario::{Scenario, StartPose};
 use crate::model::{Robot, StateLayout};
-use crate::multibody::{Workspace, forward_kinematics, ground_anchors, place_on_anchors};
+use crate::multibody::{Configuration, Model, Workspace, forward_kinematics, ground_anchors, place_on_anchors};
 use crate::robots::jumping;
 
 /// A robot prepared for one scenario: valves set, muscles attached at the start pose.
@@ -30,37 +30,7 @@ pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimEr
         StartPose::Crouch(th) => {
             jumping::crouch(model, &mut ws, *th).map_err(|e| SimError::Scenario(format!("start.crouch: {e}")))?
         }
-        StartPose::Joints(list) => {
-            let mut c = model.neutral();
-            for (name, angle) in list {
-                let k = model.joint_index(name).and_then(|j| model.q_index[j]).ok_or_else(|| {
-                    SimError::Scenario(format!(
-                        "start.joints.{name}: not a moving joint of the robot (joints: {})",
-                        model.q_names().join(", ")
-                    ))
-                })?;
-                c.q[k] = *angle;
-            }
-            // Centre the pose over the standing feet's places; the feet may stand wider or
-            // narrower than there, but all of them must reach the ground together.
-            let anchors = ground_anchors(model, &mut ws);
-            let all: Vec<usize> = (0..model.contacts.len()).collect();
-            place_on_anchors(model, &mut ws, &mut c, &all, &anchors);
-            forward_kinematics(model, &mut ws, &c);
-            let heights: Vec<f64> = model
-                .contacts
-                .iter()
-                .map(|k| ws.pose[k.link].transform_point(&k.point).z)
-                .collect();
-            let spread = heights.iter().fold(f64::NEG_INFINITY, |m, &z| m.max(z))
-                - heights.iter().fold(f64::INFINITY, |m, &z| m.min(z));
-            if spread > 1e-6 {
-                return Err(SimError::Scenario(format!(
-                    "start.joints: with the torso level this pose holds one foot {spread:.4} m above another; a jump starts with every foot on the ground"
-                )));
-            }
-            c
-        }
+        StartPose::Joints(list) => start_from_joints(model, &mut ws, list)?,
     };
     // Rest the feet exactly on z = 0.
     forward_kinematics(model, &mut ws, &config);
@@ -72,18 +42,7 @@ pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimEr
     if lowest.is_finite() {
         config.base.trans.z -= lowest;
     }
-    for (joint, schedule) in &scenario.valves {
-        let a = robot
-            .actuation
-            .actuators
-            .iter_mut()
-            .find(|a| &a.joint == joint)
-            .ok_or_else(|| SimError::Scenario(format!("valves.{joint}: no muscle drives a joint of that name")))?;
-        a.valve = schedule.clone();
-    }
-    if let Some(p) = scenario.source_pressure {
-        robot.actuation.source_pressure = p;
-    }
+    apply_scenario_actuation(&mut robot, scenario)?;
     robot.attach_at(&config);
     let layout = StateLayout::new(&robot.model, robot.actuation.actuators.len());
     let mut y0 = vec![0.0; layout.len()];
@@ -105,4 +64,53 @@ pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimEr
         scenario: scenario.clone(),
         start_held,
     })
+}
+
+/// The start pose from named joint angles, centred over the standing feet's places; the feet
+/// may stand wider or narrower than there, but all of them must reach the ground together.
+fn start_from_joints(model: &Model, ws: &mut Workspace, list: &[(String, f64)]) -> Result<Configuration, SimError> {
+    let mut c = model.neutral();
+    for (name, angle) in list {
+        let k = model.joint_index(name).and_then(|j| model.q_index[j]).ok_or_else(|| {
+            SimError::Scenario(format!(
+                "start.joints.{name}: not a moving joint of the robot (joints: {})",
+                model.q_names().join(", ")
+            ))
+        })?;
+        c.q[k] = *angle;
+    }
+    let anchors = ground_anchors(model, ws);
+    let all: Vec<usize> = (0..model.contacts.len()).collect();
+    place_on_anchors(model, ws, &mut c, &all, &anchors);
+    forward_kinematics(model, ws, &c);
+    let heights: Vec<f64> = model
+        .contacts
+        .iter()
+        .map(|k| ws.pose[k.link].transform_point(&k.point).z)
+        .collect();
+    let spread =
+        heights.iter().fold(f64::NEG_INFINITY, |m, &z| m.max(z)) - heights.iter().fold(f64::INFINITY, |m, &z| m.min(z));
+    if spread > 1e-6 {
+        return Err(SimError::Scenario(format!(
+            "start.joints: with the torso level this pose holds one foot {spread:.4} m above another; a jump starts with every foot on the ground"
+        )));
+    }
+    Ok(c)
+}
+
+/// The scenario's valve schedules (by joint) and source pressure, written into the robot.
+fn apply_scenario_actuation(robot: &mut Robot, scenario: &Scenario) -> Result<(), SimError> {
+    for (joint, schedule) in &scenario.valves {
+        let a = robot
+            .actuation
+            .actuators
+            .iter_mut()
+            .find(|a| &a.joint == joint)
+            .ok_or_else(|| SimError::Scenario(format!("valves.{joint}: no muscle drives a joint of that name")))?;
+        a.valve = schedule.clone();
+    }
+    if let Some(p) = scenario.source_pressure {
+        robot.actuation.source_pressure = p;
+    }
+    Ok(())
 }

@@ -186,6 +186,9 @@ pub fn assemble(
     })
 }
 
+/// Phase-duration keys, and (open, close) valve-time keys per actuator.
+type DecisionKeys = (Vec<ScalarKey>, Vec<(ScalarKey, ScalarKey)>);
+
 /// Phase durations (bounded) and valve open/close times (bounded, ordered, a weak prior on
 /// each opening; one pair per valve group), with the groups' close times weakly tied.
 fn decision_variables(
@@ -195,7 +198,7 @@ fn decision_variables(
     s: &PlanSettings,
     values: &mut Values,
     graph: &mut Graph,
-) -> Result<(Vec<ScalarKey>, Vec<(ScalarKey, ScalarKey)>), PlanError> {
+) -> Result<DecisionKeys, PlanError> {
     let na = act.actuators.len();
     let durations: Vec<ScalarKey> = phases.iter().map(|p| values.add_scalar(p.span.1 - p.span.0)).collect();
     for &d in &durations {
@@ -312,7 +315,7 @@ fn rigid_knot_factors(
     };
     add_knot_factors_with(graph, model, &k.rigid, &modes, c, levels).map_err(err)?;
     // Boundary knot: the contacts that lift off there have zero normal force (guard).
-    if k.phase + 1 < phases.len() && is_last_of_phase(&knots, n) {
+    if k.phase + 1 < phases.len() && is_last_of_phase(knots, n) {
         for &cidx in held {
             if !phases[k.phase + 1].held.contains(&cidx) {
                 let link = model.contacts[cidx].link;

@@ -173,14 +173,7 @@ pub fn plan_jump_with_progress(
     lm: LmParams,
     progress: &mut dyn FnMut(PlanProgress),
 ) -> Result<JumpPlan, PlanError> {
-    if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
-        return Err(PlanError::Setting {
-            name: "target height",
-            value: settings.target_height,
-            unit: "m",
-            expected: "a positive, finite height",
-        });
-    }
+    check_target(settings)?;
     let started = std::time::Instant::now();
     let mut windows = scenario_windows(job, settings)?;
     let mut sd = Rc::new(seed(job, &windows, settings.steps_per_phase)?);
@@ -198,32 +191,16 @@ pub fn plan_jump_with_progress(
         let converged = proj.final_error <= CONVERGED_ERROR;
         let height = apex_of(&tg, &values, standing)?;
         if converged {
-            // Every converged iterate is a plan: simulate it with hard valves (about a
-            // millisecond) and aim the graph at the target corrected by its discretization
-            // bias there, `goal = target − (simulated − planned)`.
-            let verification = simulate_windows(job, &windows)?;
-            progress(PlanProgress {
-                iteration: outer + 1,
-                simulated_height: verification.jump_height,
-            });
-            let miss = verification.jump_height - settings.target_height;
-            let next_goal = settings.target_height - (verification.jump_height - height);
-            let candidate = Candidate {
-                windows: windows.clone(),
-                values: values.clone(),
-                seed: Rc::clone(&sd),
+            let it = Iterate {
+                windows: &windows,
+                values: &values,
+                seed: &sd,
                 goal,
-                report: proj.clone(),
-                verification,
+                report: &proj,
+                planned: height,
             };
-            match &best {
-                Some((m, _)) if miss.abs() > m.abs() - STALL_GAIN => stalled += 1,
-                _ => stalled = 0,
-            }
-            if best.as_ref().is_none_or(|(m, _)| miss.abs() < m.abs()) {
-                best = Some((miss, candidate));
-            }
-            if miss.abs() <= ACCEPT_MISS || stalled >= STALL_ITERATIONS {
+            let (stop, next_goal) = record_converged(job, settings, it, &mut best, &mut stalled, outer, progress)?;
+            if stop {
                 break;
             }
             if (next_goal - goal).abs() > GOAL_TOLERANCE {
@@ -231,26 +208,8 @@ pub fn plan_jump_with_progress(
                 tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
             }
         }
-        // The Gauss–Newton step of the whole graph, limited on the controls.
-        let mut solver = LmSolver::new(&tg.graph, &values, lm.clone()).map_err(PlanError::solving)?;
-        solver
-            .gauss_newton_step(&tg.graph, &values, STEP_DAMPING)
-            .map_err(PlanError::solving)?;
+        let (next, moved) = control_step(&tg, &mut values, &lm, &windows, settings.horizon)?;
         solves += 1;
-        let largest = tg
-            .valves
-            .iter()
-            .flat_map(|&(o, c)| [solver.step_of(o), solver.step_of(c)])
-            .flatten()
-            .fold(0.0, |m: f64, d| m.max(d.abs()));
-        let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
-        solver.apply_step(&mut values, scale);
-        let next = clamp_windows(&tg, &values, settings.horizon)?;
-        write_windows(&tg, &mut values, &next)?;
-        let moved = next
-            .iter()
-            .zip(&windows)
-            .fold(0.0, |m: f64, (a, b)| m.max((a.0 - b.0).abs()).max((a.1 - b.1).abs()));
         windows = next;
         if moved < 1e-6 && converged {
             // The bounds stop the controls (the target is out of reach): keep what we have.
@@ -269,24 +228,125 @@ pub fn plan_jump_with_progress(
             solves += 1;
         }
     }
-    let (_, c) = match best {
-        Some(b) => b,
-        None => {
-            // The goal was never met (out of reach or not converged): report where we are.
-            let verification = simulate_windows(job, &windows)?;
-            (
-                verification.jump_height - settings.target_height,
-                Candidate {
-                    windows: windows.clone(),
-                    values: values.clone(),
-                    seed: Rc::clone(&sd),
-                    goal,
-                    report: proj.clone(),
-                    verification,
-                },
-            )
-        }
+    let c = match best {
+        Some((_, c)) => c,
+        // The goal was never met (out of reach or not converged): report where we are.
+        None => Candidate {
+            verification: simulate_windows(job, &windows)?,
+            windows,
+            values,
+            seed: sd,
+            goal,
+            report: proj,
+        },
     };
+    finish_plan(job, settings, c, standing, initial, (iterations, solves), started)
+}
+
+/// The target height must be positive and finite.
+fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
+    if settings.target_height.is_finite() && settings.target_height > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::Setting {
+            name: "target height",
+            value: settings.target_height,
+            unit: "m",
+            expected: "a positive, finite height",
+        })
+    }
+}
+
+/// A converged iterate of the planner, by reference.
+struct Iterate<'a> {
+    windows: &'a [(f64, f64)],
+    values: &'a Values,
+    seed: &'a Rc<Seed>,
+    goal: f64,
+    report: &'a SolveReport,
+    /// Its planned jump height, m.
+    planned: f64,
+}
+
+/// Every converged iterate is a plan: simulate it with hard valves (about a millisecond),
+/// keep it if it misses the target least, count stalls, and aim the graph at the target
+/// corrected by its discretization bias there, `goal = target − (simulated − planned)`.
+/// Returns whether to stop, and that next goal.
+fn record_converged(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    it: Iterate<'_>,
+    best: &mut Option<(f64, Candidate)>,
+    stalled: &mut usize,
+    outer: usize,
+    progress: &mut dyn FnMut(PlanProgress),
+) -> Result<(bool, f64), PlanError> {
+    let verification = simulate_windows(job, it.windows)?;
+    progress(PlanProgress {
+        iteration: outer + 1,
+        simulated_height: verification.jump_height,
+    });
+    let miss = verification.jump_height - settings.target_height;
+    let next_goal = settings.target_height - (verification.jump_height - it.planned);
+    let candidate = Candidate {
+        windows: it.windows.to_vec(),
+        values: it.values.clone(),
+        seed: Rc::clone(it.seed),
+        goal: it.goal,
+        report: it.report.clone(),
+        verification,
+    };
+    match best {
+        Some((m, _)) if miss.abs() > m.abs() - STALL_GAIN => *stalled += 1,
+        _ => *stalled = 0,
+    }
+    if best.as_ref().is_none_or(|(m, _)| miss.abs() < m.abs()) {
+        *best = Some((miss, candidate));
+    }
+    Ok((miss.abs() <= ACCEPT_MISS || *stalled >= STALL_ITERATIONS, next_goal))
+}
+
+/// The Gauss–Newton step of the whole graph, scaled so no valve time moves more than
+/// [`MAX_VALVE_STEP`], then clamped to valid windows: the new windows and how far they moved, s.
+fn control_step(
+    tg: &TrajectoryGraph,
+    values: &mut Values,
+    lm: &LmParams,
+    windows: &[(f64, f64)],
+    horizon: f64,
+) -> Result<(Vec<(f64, f64)>, f64), PlanError> {
+    let mut solver = LmSolver::new(&tg.graph, values, lm.clone()).map_err(PlanError::solving)?;
+    solver
+        .gauss_newton_step(&tg.graph, values, STEP_DAMPING)
+        .map_err(PlanError::solving)?;
+    let largest = tg
+        .valves
+        .iter()
+        .flat_map(|&(o, c)| [solver.step_of(o), solver.step_of(c)])
+        .flatten()
+        .fold(0.0, |m: f64, d| m.max(d.abs()));
+    let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
+    solver.apply_step(values, scale);
+    let next = clamp_windows(tg, values, horizon)?;
+    write_windows(tg, values, &next)?;
+    let moved = next
+        .iter()
+        .zip(windows)
+        .fold(0.0, |m: f64, (a, b)| m.max((a.0 - b.0).abs()).max((a.1 - b.1).abs()));
+    Ok((next, moved))
+}
+
+/// The plan of the chosen candidate: its graph rebuilt at its goal, the phase durations, the
+/// planned and simulated heights, and the totals `(LM iterations, solves)`.
+fn finish_plan(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    c: Candidate,
+    standing: f64,
+    initial: JumpResult,
+    (iterations, solves): (usize, usize),
+    started: std::time::Instant,
+) -> Result<JumpPlan, PlanError> {
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + c.goal)?;
     graph.values = c.values;
     let mut report = c.report;
