@@ -5,7 +5,7 @@ use super::result::Sample;
 use crate::description::scenario::Scenario;
 use crate::model::{Robot, RobotWorkspace, robot_derivative};
 use crate::multibody::{
-    DynamicsError, Model, Workspace, center_of_mass, com_velocity, forward_acceleration, point_acceleration,
+    DynamicsError, Model, Workspace, center_of_mass, com_acceleration, com_velocity, forward_acceleration,
 };
 use crate::spatial::{Pose, angular, linear};
 use nalgebra::Vector3;
@@ -111,7 +111,7 @@ pub fn observe(
     let com = center_of_mass(model, ws);
     let vcom = com_velocity(model, ws);
     let mtot = model.total_mass();
-    let acom = com_acceleration_of(model, ws);
+    let acom = com_acceleration(model, ws);
     let contact_position = rw.contact_position.clone();
     let segments = link_segments(model, ws);
     Ok(Observation {
@@ -160,15 +160,6 @@ fn roll_pitch_yaw(root: &Pose) -> Vector3<f64> {
         (-r[(2, 0)]).asin(),
         r[(1, 0)].atan2(r[(0, 0)]),
     )
-}
-
-/// Acceleration of the centre of mass from the links' accelerations in `ws`, m/s².
-fn com_acceleration_of(model: &Model, ws: &Workspace) -> Vector3<f64> {
-    let mut acom = Vector3::zeros();
-    for (i, link) in model.links.iter().enumerate() {
-        acom += point_acceleration(&ws.pose[i], &ws.twist[i], &ws.accel[i], &link.inertia.com) * link.inertia.mass;
-    }
-    acom / model.total_mass()
 }
 
 /// Each link drawn from its frame origin to its first child's origin, or its contact point

@@ -96,10 +96,5 @@ impl CamStudy {
 
 /// The best radius of a pulley sweep: (radius m, height m).
 pub(crate) fn best_radius(setup: &StudySetup, jobs: &SweepJobs, evals: &[Evaluation]) -> Option<(f64, f64)> {
-    jobs.jobs
-        .iter()
-        .zip(evals)
-        .map(|((_, x), e)| (x[0], setup.height(e)))
-        .filter(|s| s.1.is_finite())
-        .max_by(|x, y| x.1.total_cmp(&y.1))
+    super::highest(jobs.jobs.iter().zip(evals).map(|((_, x), e)| (x[0], setup.height(e))))
 }

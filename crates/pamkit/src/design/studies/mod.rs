@@ -104,3 +104,12 @@ pub fn best_of(evals: &[Evaluation]) -> Option<usize> {
         .filter(|&i| evals[i].lifted_off && evals[i].feasible)
         .min_by(|&i, &j| evals[i].cost.total_cmp(&evals[j].cost))
 }
+
+/// The highest finite point of a `(x, height)` series (NaN heights, from runs that never lift
+/// off or fail, are skipped).
+pub(crate) fn highest(points: impl IntoIterator<Item = (f64, f64)>) -> Option<(f64, f64)> {
+    points
+        .into_iter()
+        .filter(|s| s.1.is_finite())
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+}

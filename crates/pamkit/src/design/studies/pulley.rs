@@ -48,11 +48,7 @@ impl PulleyStudy {
             .zip(&evals)
             .map(|((_, x), e)| (x[0] * 100.0, setup.height(e)))
             .collect();
-        let best = series
-            .iter()
-            .copied()
-            .filter(|s| s.1.is_finite())
-            .max_by(|x, y| x.1.total_cmp(&y.1));
+        let best = super::highest(series.iter().copied());
         PulleyStudy { series, evals, best }
     }
 

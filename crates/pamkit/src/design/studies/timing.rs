@@ -86,11 +86,7 @@ impl TimingStudy {
                     .zip(&evals)
                     .map(|(&o, e)| (o * 1e3, setup.height(e)))
                     .collect();
-                let best = series
-                    .iter()
-                    .copied()
-                    .filter(|s| s.1.is_finite())
-                    .max_by(|x, y| x.1.total_cmp(&y.1));
+                let best = super::highest(series.iter().copied());
                 let window = best.and_then(|(_, hb)| {
                     let inside: Vec<f64> = series.iter().filter(|s| s.1 >= 0.98 * hb).map(|s| s.0).collect();
                     Some((*inside.first()?, *inside.last()?))
