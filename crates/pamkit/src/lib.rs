@@ -3,8 +3,8 @@
 //! planning for agile pneumatic artificial muscle-driven robots".
 //!
 //! Layers, lowest first; a module imports only from modules before it (checked by
-//! `tests/layers.rs`, described in `ARCHITECTURE.md`): [`keys`], [`units`] (the file
-//! boundary); [`spatial`], [`linalg`]
+//! `tests/layers.rs`, described in `ARCHITECTURE.md`): [`keys`], [`plausibility`], [`units`]
+//! (the file boundary); [`spatial`], [`linalg`]
 //! (math); [`multibody`], [`pneumatics`], [`muscle`], [`transmission`] (physics);
 //! [`actuation`] (muscle-driven joints); [`description`] (robot and scenario files);
 //! [`robots`] (built-in robots); [`model`] (a whole robot); [`sim`] (hybrid simulation);
@@ -26,6 +26,7 @@ pub mod model;
 pub mod multibody;
 pub mod muscle;
 pub mod plan;
+pub mod plausibility;
 pub mod pneumatics;
 pub mod robots;
 pub mod sim;

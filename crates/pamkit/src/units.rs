@@ -200,6 +200,20 @@ pub enum UnitError {
         /// The absolute pressure it came to, Pa.
         value: f64,
     },
+    /// A pressure without a unit: gauge or absolute cannot be guessed.
+    #[error("{input:?} is a pressure without a unit: give a unit (\"65 psi\" is gauge, \"448 kPa abs\" is absolute)")]
+    BarePressure {
+        /// The quantity as given.
+        input: String,
+    },
+    /// An absolute pressure below the plausible floor (1 kPa abs).
+    #[error("{input:?} is {value} Pa absolute: {}", crate::plausibility::check(crate::plausibility::Quantity::AbsolutePressure, *.value).err().unwrap_or_default())]
+    Vacuum {
+        /// The quantity as given.
+        input: String,
+        /// The absolute pressure it came to, Pa.
+        value: f64,
+    },
 }
 
 /// Standard atmosphere, Pa (absolute).
@@ -337,7 +351,8 @@ const fn spellings_of<const N: usize>(d: Dimension) -> [&'static str; N] {
 /// a fraction ("3/16") or a mixed number ("1 3/16" = 1.1875); whitespace before the unit is
 /// optional. For [`Dimension::Pressure`] the result is **absolute** Pa: plain "psi", "psig",
 /// "Pa", "kPa", "MPa", "bar" are gauge (atmospheric pressure is added), "psia", "… abs",
-/// "bara", "atm" are absolute, and a bare number is already absolute Pa.
+/// "bara", "atm" are absolute; a bare number is an error (gauge or absolute cannot be guessed),
+/// and so is an absolute pressure below 1 kPa ([`crate::plausibility`]).
 ///
 /// ```
 /// use pamkit::units::{parse, Dimension, ATMOSPHERIC_PRESSURE};
@@ -404,14 +419,31 @@ pub fn parse(input: &str, dim: Dimension) -> Result<f64, UnitError> {
             value: si,
         });
     }
+    if dim == D::Pressure && unit.is_empty() {
+        return Err(UnitError::BarePressure { input: owned() });
+    }
+    if dim == D::Pressure && crate::plausibility::check(crate::plausibility::Quantity::AbsolutePressure, si).is_err() {
+        return Err(UnitError::Vacuum {
+            input: owned(),
+            value: si,
+        });
+    }
     Ok(si)
 }
 
-/// A quantity in a TOML file: a string with units (see [`parse`]) or a bare SI number;
-/// the error says what was found and what was expected.
+/// A quantity in a TOML file: a string with units (see [`parse`]) or a bare SI number (not
+/// for pressures, whose gauge or absolute reading needs a unit); the error says what was
+/// found and what was expected.
 pub fn toml_quantity(v: &toml::Value, dim: Dimension) -> Result<f64, String> {
     let x = match v {
         toml::Value::String(s) => parse(s, dim).map_err(|e| e.to_string())?,
+        toml::Value::Integer(_) | toml::Value::Float(_) if dim == D::Pressure => {
+            let input = match v {
+                toml::Value::Integer(i) => i.to_string(),
+                _ => v.as_float().map(|f| f.to_string()).unwrap_or_default(),
+            };
+            return Err(UnitError::BarePressure { input }.to_string());
+        }
         toml::Value::Integer(i) => *i as f64,
         toml::Value::Float(f) => *f,
         other => {
@@ -733,7 +765,6 @@ mod tests {
             ("5 bar abs", D::Pressure, 500_000.0),
             ("5 bara", D::Pressure, 500_000.0),
             ("2 atm", D::Pressure, 202_650.0),
-            ("200000", D::Pressure, 200_000.0),
             ("-10 psi", D::Pressure, 101_325.0 - 10.0 * psi),
             // Mass
             ("1.2 kg", D::Mass, 1.2),
@@ -935,11 +966,29 @@ mod tests {
             assert!(!d.name().is_empty());
             // The SI unit is in the table with scale 1 (absolute form for pressure).
             if d != D::Dimensionless {
-                let si = if d == D::Pressure { "Pa abs" } else { d.si_unit() };
-                assert_eq!(parse(&format!("1 {si}"), d), Ok(1.0), "{d:?}");
+                let (si, x) = if d == D::Pressure {
+                    ("Pa abs", 1e5)
+                } else {
+                    (d.si_unit(), 1.0)
+                };
+                assert_eq!(parse(&format!("{x} {si}"), d), Ok(x), "{d:?}");
             }
         }
         assert_eq!(total, UNITS.len());
+    }
+
+    #[test]
+    fn a_pressure_needs_a_unit_and_at_least_one_kilopascal() {
+        let e = parse("65", D::Pressure).unwrap_err();
+        assert!(matches!(e, UnitError::BarePressure { .. }));
+        assert!(e.to_string().contains("\"65 psi\" is gauge"), "{e}");
+        let e = toml_quantity(&toml::Value::Integer(65), D::Pressure).unwrap_err();
+        assert!(e.contains("\"65\" is a pressure without a unit"), "{e}");
+        assert!(toml_quantity(&toml::Value::Float(0.5), D::Length).is_ok());
+        let e = parse("500 Pa abs", D::Pressure).unwrap_err();
+        assert!(e.to_string().contains("at least 1 kPa abs"), "{e}");
+        assert_eq!(parse("1 kPa abs", D::Pressure), Ok(1e3));
+        assert_eq!(parse("-100 kPa", D::Pressure), Ok(1325.0));
     }
 
     fn any_finite() -> impl Strategy<Value = f64> {
@@ -948,56 +997,60 @@ mod tests {
     }
 
     proptest! {
-           #[test]
-           fn arbitrary_strings_never_panic(s in ".{0,40}") {
-               for d in ALL {
-                   let _ = parse(&s, d);
-               }
-           }
+        #[test]
+        fn arbitrary_strings_never_panic(s in ".{0,40}") {
+            for d in ALL {
+                let _ = parse(&s, d);
+            }
+        }
 
-           #[test]
-           fn number_like_strings_never_panic(
-               s in "[-+]?[0-9]{0,4}[./ eE]?[-+]?[0-9]{0,4}[/ ]?[0-9]{0,3}[ ]?[a-zA-Z°³·*^/ \"%.0-9]{0,10}"
-           ) {
-               for d in ALL {
-                   let _ = parse(&s, d);
-               }
-           }
+        #[test]
+        fn number_like_strings_never_panic(
+            s in "[-+]?[0-9]{0,4}[./ eE]?[-+]?[0-9]{0,4}[/ ]?[0-9]{0,3}[ ]?[a-zA-Z°³·*^/ \"%.0-9]{0,10}"
+        ) {
+            for d in ALL {
+                let _ = parse(&s, d);
+            }
+        }
 
-           #[test]
-           fn formatted_values_round_trip(v in any_finite(), idx in 0..UNITS.len()) {
-               let (unit, dim, scale, offset) = UNITS[idx];
-               let want = match offset {
-                   Offset::None => v * scale,
-                   Offset::Gauge => v * scale + ATMOSPHERIC_PRESSURE,
-                   Offset::Celsius => v * scale + ZERO_CELSIUS,
-               };
-               for text in [format!("{v} {unit}"), format!("{v}{unit}"), format!("{v:e} {unit}")] {
-                   let got = parse(&text, dim);
-                   if !want.is_finite() {
-                       prop_assert!(matches!(got, Err(UnitError::NonFinite { .. })), "{text}: {got:?}");
-                   } else if dim == D::Pressure && want < 0.0 {
-                       let negative = matches!(got, Err(UnitError::NegativeAbsolutePressure { .. }));
-                       prop_assert!(negative, "{}: {:?}", text, got);
-                   } else {
-                       let got = got.map_err(|e| TestCaseError::fail(format!("{text}: {e}")))?;
-                       let tol = 1e-12 * want.abs();
-                       prop_assert!((got - want).abs() <= tol, "{text}: {got} vs {want}");
-                   }
-               }
-           }
+        #[test]
+        fn formatted_values_round_trip(v in any_finite(), idx in 0..UNITS.len()) {
+            let (unit, dim, scale, offset) = UNITS[idx];
+            let want = match offset {
+                Offset::None => v * scale,
+                Offset::Gauge => v * scale + ATMOSPHERIC_PRESSURE,
+                Offset::Celsius => v * scale + ZERO_CELSIUS,
+            };
+            for text in [format!("{v} {unit}"), format!("{v}{unit}"), format!("{v:e} {unit}")] {
+                let got = parse(&text, dim);
+                if !want.is_finite() {
+                    prop_assert!(matches!(got, Err(UnitError::NonFinite { .. })), "{text}: {got:?}");
+                } else if dim == D::Pressure && want < 0.0 {
+                    let negative = matches!(got, Err(UnitError::NegativeAbsolutePressure { .. }));
+                    prop_assert!(negative, "{}: {:?}", text, got);
+                } else if dim == D::Pressure && want < 1e3 {
+                    prop_assert!(matches!(got, Err(UnitError::Vacuum { .. })), "{}: {:?}", text, got);
+                } else {
+                    let got = got.map_err(|e| TestCaseError::fail(format!("{text}: {e}")))?;
+                    let tol = 1e-12 * want.abs();
+                    prop_assert!((got - want).abs() <= tol, "{text}: {got} vs {want}");
+                }
+            }
+        }
 
-           #[test]
-           fn bare_numbers_are_si(v in any_finite()) {
-               for d in ALL {
-                   let got = parse(&format!("{v:e}"), d);
-                   if d == D::Pressure && v < 0.0 {
-                       let negative = matches!(got, Err(UnitError::NegativeAbsolutePressure { .. }));
-    prop_assert!(negative, "{:?}", got);
-                   } else {
-                       prop_assert_eq!(got, Ok(v));
-                   }
-               }
-           }
-       }
+        #[test]
+        fn bare_numbers_are_si_except_pressures(v in any_finite()) {
+            for d in ALL {
+                let got = parse(&format!("{v:e}"), d);
+                if d == D::Pressure && v < 0.0 {
+                    let negative = matches!(got, Err(UnitError::NegativeAbsolutePressure { .. }));
+                    prop_assert!(negative, "{:?}", got);
+                } else if d == D::Pressure {
+                    prop_assert!(matches!(got, Err(UnitError::BarePressure { .. })), "{:?}", got);
+                } else {
+                    prop_assert_eq!(got, Ok(v));
+                }
+            }
+        }
+    }
 }

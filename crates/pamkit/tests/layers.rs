@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 /// re-exported; `plan::graph` is `pamkit-graph`, which depends only on `pamkit-spatial`).
 const LAYERS: &[&str] = &[
     "keys",
+    "plausibility",
     "units",
     "spatial",
     "linalg",

@@ -12,6 +12,7 @@ use pamkit::calib::quality::{FitQuality, FitWarning};
 use pamkit::calib::setpoint::pressure_for_tension;
 use pamkit::calib::table::{DataTable, TableColumn};
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
+use pamkit::plausibility::Quantity;
 use pamkit::units::{self, Dimension};
 use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use serde_json::json;
@@ -276,9 +277,14 @@ struct BlockedForceFit {
 /// Read a blocked-force CSV and fit F(c, p_gauge) over `terms`.
 fn fit_blocked_force(data: &Path, terms: &str) -> Result<BlockedForceFit> {
     let table = read_table(data)?;
-    let c = table.values("contraction", Dimension::Length)?.to_vec();
+    let c = table
+        .plausible("contraction", Dimension::Length, Quantity::Contraction)?
+        .to_vec();
+    table.plausible("pressure", Dimension::Pressure, Quantity::MusclePressure)?;
     let p = table.gauge("pressure")?;
-    let f = table.values("force", Dimension::Force)?.to_vec();
+    let f = table
+        .plausible("force", Dimension::Force, Quantity::MuscleForce)?
+        .to_vec();
     let terms = Terms::parse(terms).map_err(|e| anyhow!("--terms: {e}"))?;
     let fit = fit_surface(&c, &p, &f, &terms).with_context(|| format!("fitting {}", data.display()))?;
     Ok(BlockedForceFit { c, p, f, fit })

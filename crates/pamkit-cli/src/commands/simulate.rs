@@ -8,6 +8,7 @@ use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_fil
 use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, parse_scenario, parse_valve_windows, resolve_valves};
 use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::model::{Robot, RobotWorkspace};
+use pamkit::plausibility::{self, Quantity};
 use pamkit::robots::jumping;
 use pamkit::sim::outputs::{contact_phase, summary_json, trajectory_csv};
 use pamkit::sim::{
@@ -93,6 +94,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         if p < units::ATMOSPHERIC_PRESSURE {
             bail!("--source: {s:?} is below atmospheric pressure");
         }
+        let p = plausibility::check(Quantity::SourcePressure, p).map_err(|e| anyhow!("--source: {s:?}: {e}"))?;
         scenario.source_pressure = Some(p);
     }
     Ok(prepare(&robot, &scenario)?)

@@ -182,6 +182,23 @@ impl DataTable {
         Ok(&self.column(name, dim)?.values)
     }
 
+    /// The values of column `name` (SI), each inside the plausible range of `q`
+    /// ([`crate::plausibility`]); the error names the file, the line and the column.
+    pub fn plausible(
+        &self,
+        name: &str,
+        dim: Dimension,
+        q: crate::plausibility::Quantity,
+    ) -> Result<&[f64], TableError> {
+        let col = self.column(name, dim)?;
+        for (row, &v) in col.values.iter().enumerate() {
+            if let Err(m) = crate::plausibility::check(q, v) {
+                return Err(self.row_error(row, format!("{}: {m}", col.header)));
+            }
+        }
+        Ok(&col.values)
+    }
+
     /// A pressure column as **gauge** Pa (the file's plain "kPa" values, in Pa).
     pub fn gauge(&self, name: &str) -> Result<Vec<f64>, TableError> {
         Ok(self

@@ -4,6 +4,7 @@
 
 use crate::actuation::{Actuation, Actuator};
 use crate::muscle::{MeshSmooth, Muscle, MuscleForce, MuscleVolume, PolySurface, REFERENCE_STRETCH_STIFFNESS};
+use crate::plausibility::{self, Quantity};
 use crate::pneumatics::{Gas, Tank, Tube, ValveSchedule};
 use crate::transmission::{JointLoads, Lever, LinearCam, Pulley, Transmission};
 use crate::units::{self, Dimension};
@@ -73,9 +74,16 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         .ok_or_else(|| r.err("source", "missing: expected [source] with volume and pressure"))?;
     r.only(src, "source", &["volume", "pressure"])?;
     let tank = Tank {
-        volume: r.positive(src, "source", "volume", Dimension::Volume, None)?,
+        volume: r.plausible(src, "source", "volume", Dimension::Volume, None, Quantity::TankVolume)?,
     };
-    let source_pressure = r.quantity(src, "source", "pressure", Dimension::Pressure, None)?;
+    let source_pressure = r.plausible(
+        src,
+        "source",
+        "pressure",
+        Dimension::Pressure,
+        None,
+        Quantity::SourcePressure,
+    )?;
     if source_pressure < gas.atmosphere {
         return Err(r.err(
             "source.pressure",
@@ -141,14 +149,22 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             }
         };
         let transmission = r.transmission(get("transmission"), &format!("{path}.transmission"))?;
-        let tendon_stiffness = r.positive(
+        let tendon_stiffness = r.plausible(
             &merged("tendon_stiffness"),
             &path,
             "tendon_stiffness",
             Dimension::Stiffness,
             None,
+            Quantity::TendonStiffness,
         )?;
-        let damping = r.quantity(&merged("damping"), &path, "damping", Dimension::Damping, Some(0.0))?;
+        let damping = r.plausible(
+            &merged("damping"),
+            &path,
+            "damping",
+            Dimension::Damping,
+            Some(0.0),
+            Quantity::Damping,
+        )?;
         let (spring_k, spring_engage) = match get("spring") {
             None => (0.0, 0.0),
             Some(Value::Table(s)) => r.spring(s, &format!("{path}.spring"))?,
@@ -242,7 +258,7 @@ impl Reader<'_> {
         }
     }
 
-    /// A quantity: a string with units, or a bare number in SI.
+    /// A quantity: a string with units, or a bare number in SI (not for pressures).
     fn quantity(
         &self,
         t: &Table,
@@ -252,29 +268,29 @@ impl Reader<'_> {
         default: Option<f64>,
     ) -> Result<f64, ActuationError> {
         let full = Self::join(path, key);
-        let v = match t.get(key) {
-            None => {
-                return default
-                    .ok_or_else(|| self.err(&full, &format!("missing: expected {} in {}", dim.name(), dim.si_unit())));
-            }
-            Some(Value::String(s)) => units::parse(s, dim).map_err(|e| self.err(&full, &e.to_string()))?,
-            Some(Value::Integer(i)) => *i as f64,
-            Some(Value::Float(f)) => *f,
-            Some(other) => {
-                return Err(self.err(
+        match t.get(key) {
+            None => default.ok_or_else(|| {
+                self.err(
                     &full,
-                    &format!(
-                        "a {} is not a quantity: expected a number or a string such as {}",
-                        other.type_str(),
-                        example(dim)
-                    ),
-                ));
-            }
-        };
-        if !v.is_finite() {
-            return Err(self.err(&full, "is not finite"));
+                    &format!("missing: expected {} such as {}", dim.name(), example(dim)),
+                )
+            }),
+            Some(v) => units::toml_quantity(v, dim).map_err(|m| self.err(&full, &m)),
         }
-        Ok(v)
+    }
+
+    /// A quantity inside the plausible range of `q` ([`crate::plausibility::RULES`]).
+    fn plausible(
+        &self,
+        t: &Table,
+        path: &str,
+        key: &str,
+        dim: Dimension,
+        default: Option<f64>,
+        q: Quantity,
+    ) -> Result<f64, ActuationError> {
+        let v = self.quantity(t, path, key, dim, default)?;
+        plausibility::check(q, v).map_err(|m| self.err(&Self::join(path, key), &m))
     }
 
     fn positive(
@@ -306,7 +322,14 @@ impl Reader<'_> {
             ));
         }
         self.only(t, path, &["stiffness", "engage_angle"])?;
-        let k = self.quantity(t, path, "stiffness", Dimension::TorsionalStiffness, None)?;
+        let k = self.plausible(
+            t,
+            path,
+            "stiffness",
+            Dimension::TorsionalStiffness,
+            None,
+            Quantity::SpringStiffness,
+        )?;
         let engage = self.quantity(t, path, "engage_angle", Dimension::Angle, None)?;
         Ok((k, engage))
     }
@@ -314,19 +337,31 @@ impl Reader<'_> {
     fn tube(&self, t: &Table, path: &str, base: Option<&Tube>) -> Result<Tube, ActuationError> {
         self.only(t, path, &["length", "inner_diameter", "roughness"])?;
         let tube = Tube {
-            length: self.positive(t, path, "length", Dimension::Length, base.map(|b| b.length))?,
-            diameter: self.positive(t, path, "inner_diameter", Dimension::Length, base.map(|b| b.diameter))?,
-            roughness: self.quantity(
+            length: self.plausible(
+                t,
+                path,
+                "length",
+                Dimension::Length,
+                base.map(|b| b.length),
+                Quantity::PartLength,
+            )?,
+            diameter: self.plausible(
+                t,
+                path,
+                "inner_diameter",
+                Dimension::Length,
+                base.map(|b| b.diameter),
+                Quantity::TubeDiameter,
+            )?,
+            roughness: self.plausible(
                 t,
                 path,
                 "roughness",
                 Dimension::Length,
                 Some(base.map_or(1e-5, |b| b.roughness)),
+                Quantity::Roughness,
             )?,
         };
-        if tube.roughness < 0.0 {
-            return Err(self.err(&Self::join(path, "roughness"), "must not be negative"));
-        }
         Ok(tube)
     }
 
@@ -346,15 +381,24 @@ impl Reader<'_> {
         match kind {
             "pulley" => {
                 self.only(t, path, &["type", "radius"])?;
-                Ok(Pulley::new(self.quantity(t, path, "radius", Dimension::Length, None)?)
-                    .map_err(bad)?
-                    .into())
+                Ok(
+                    Pulley::new(self.plausible(t, path, "radius", Dimension::Length, None, Quantity::PartLength)?)
+                        .map_err(bad)?
+                        .into(),
+                )
             }
             "cam" => {
                 self.only(t, path, &["type", "r0", "slope", "link_length"])?;
-                let r0 = self.quantity(t, path, "r0", Dimension::Length, None)?;
+                let r0 = self.plausible(t, path, "r0", Dimension::Length, None, Quantity::PartLength)?;
                 let m = self.quantity(t, path, "slope", Dimension::Slope, None)?;
-                let d = self.quantity(t, path, "link_length", Dimension::Length, Some(0.55))?;
+                let d = self.plausible(
+                    t,
+                    path,
+                    "link_length",
+                    Dimension::Length,
+                    Some(0.55),
+                    Quantity::PartLength,
+                )?;
                 Ok(LinearCam::new(r0, m, d).map_err(bad)?.into())
             }
             "lever" => {
@@ -363,9 +407,16 @@ impl Reader<'_> {
                     path,
                     &["type", "length", "mounting_angle", "anchor_distance", "attach_flexion"],
                 )?;
-                let b = self.quantity(t, path, "length", Dimension::Length, None)?;
+                let b = self.plausible(t, path, "length", Dimension::Length, None, Quantity::PartLength)?;
                 let a = self.quantity(t, path, "mounting_angle", Dimension::Angle, Some(0.0))?;
-                let dd = self.quantity(t, path, "anchor_distance", Dimension::Length, Some(0.3))?;
+                let dd = self.plausible(
+                    t,
+                    path,
+                    "anchor_distance",
+                    Dimension::Length,
+                    Some(0.3),
+                    Quantity::PartLength,
+                )?;
                 let f = self.quantity(
                     t,
                     path,
@@ -466,11 +517,8 @@ impl Reader<'_> {
         let dead_volume = match t.get("dead_volume") {
             None => tube.volume(),
             Some(Value::String(s)) if s == "tube" => tube.volume(),
-            Some(_) => self.quantity(t, path, "dead_volume", Dimension::Volume, None)?,
+            Some(_) => self.plausible(t, path, "dead_volume", Dimension::Volume, None, Quantity::DeadVolume)?,
         };
-        if dead_volume < 0.0 {
-            return Err(self.err(&Self::join(path, "dead_volume"), "must not be negative"));
-        }
         Ok(Muscle {
             force,
             volume,
@@ -565,7 +613,7 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         let e = err(&BASE.replace("\"negative\"", "\"inward\""));
         assert!(e.contains("actuator[0].drives") && e.contains("inward"), "{e}");
         let e = err(&BASE.replace("length = \"74 in\"", "length = \"-74 in\""));
-        assert!(e.contains("tube.length") && e.contains("positive"), "{e}");
+        assert!(e.contains("tube.length") && e.contains("0.0001 to 10 m"), "{e}");
         let e = err(&BASE.replace(
             "{ type = \"pulley\", radius = \"4.5 cm\" }",
             "{ type = \"cam\", r0 = \"0 cm\", slope = \"-2 cm/rad\" }",

@@ -291,9 +291,15 @@ fn errors_name_line_element_and_expectation() {
         &["\"0.2x\" is not a number", "kg"],
     );
     let t = edit(SDF, "<mass>0.883</mass>", "<mass>-0.883</mass>");
-    fails(&t, "<mass>-0.883", "mass", None, &["-0.883", "not positive", "kg"]);
+    fails(
+        &t,
+        "<mass>-0.883",
+        "mass",
+        None,
+        &["-0.883", "plausible link mass", "0.001 to 1000 kg"],
+    );
     let t = edit(URDF, "<mass value=\"0.883\"/>", "<mass value=\"-1\"/>");
-    fails(&t, "<mass value=\"-1", "mass", Some("value"), &["not positive"]);
+    fails(&t, "<mass value=\"-1", "mass", Some("value"), &["plausible link mass"]);
     let t = edit(
         SDF,
         "name=\"knee_l\" type=\"revolute\"",

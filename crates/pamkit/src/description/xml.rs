@@ -110,17 +110,10 @@ impl Src<'_> {
         Ok(v / n)
     }
 
-    /// A positive mass.
+    /// A link mass in the plausible range ([`crate::plausibility`]).
     pub fn mass(&self, node: Node, attr: Option<&str>) -> Res<f64> {
         let m = self.number(node, attr, "the link mass in kg")?;
-        if m <= 0.0 {
-            return Err(self.err(
-                node,
-                attr,
-                format!("mass {m} is not positive: expected the link mass in kg (> 0)"),
-            ));
-        }
-        Ok(m)
+        crate::plausibility::check(crate::plausibility::Quantity::LinkMass, m).map_err(|e| self.err(node, attr, e))
     }
 
     /// The `type` of a joint as a kind and whether it may have position limits.

@@ -3,6 +3,7 @@
 //! number is SI. Errors name the file, the key and the value.
 
 use super::{DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, Scenario, StartPose};
+use crate::plausibility::{Quantity, check};
 use crate::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
 use crate::units::{self, Dimension};
 use toml::{Table, Value};
@@ -214,7 +215,10 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
     let src_t = table("source")?;
     only(src_t, "source", &["pressure"])?;
     let source_pressure = match src_t.get("pressure") {
-        Some(v) => Some(quantity(v, "source.pressure", Dimension::Pressure)?),
+        Some(v) => Some(
+            quantity(v, "source.pressure", Dimension::Pressure)
+                .and_then(|p| check(Quantity::SourcePressure, p).map_err(|m| err("source.pressure", m)))?,
+        ),
         None => None,
     };
     let mut valves = Vec::new();

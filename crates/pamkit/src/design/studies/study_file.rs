@@ -10,6 +10,7 @@ use crate::design::pso::{Bound, PsoSettings};
 use crate::design::thesis_setup::StudySetup;
 use crate::design::variables::{DesignVariable, JointGroup, Parameter};
 use crate::keys::unknown_key;
+use crate::plausibility::{Quantity, check};
 use crate::sim::SimError;
 use crate::units::{self, Dimension};
 use toml::{Table, Value};
@@ -128,7 +129,9 @@ fn constraints(v: Option<&Value>, err: &dyn Fn(&str, String) -> FormatError) -> 
     for (key, v) in t {
         match key.as_str() {
             "max_pressure" => {
-                let p = units::toml_quantity(v, Dimension::Pressure).map_err(|m| err("constraints.max_pressure", m))?;
+                let p = units::toml_quantity(v, Dimension::Pressure)
+                    .and_then(|p| check(Quantity::SourcePressure, p))
+                    .map_err(|m| err("constraints.max_pressure", m))?;
                 c.max_pressure_gauge = Some(units::abs_to_gauge(p));
             }
             "no_slip" => {
@@ -177,17 +180,27 @@ fn settings(v: Option<&Value>, err: &dyn Fn(&str, String) -> FormatError) -> Res
     })
 }
 
-fn parameter(name: &str) -> Option<(Parameter, Dimension)> {
+/// A study parameter's name → the parameter, its dimension and the plausible range its bounds
+/// must lie in (none for times, slopes and scales, which the bound checks cover).
+fn parameter(name: &str) -> Option<(Parameter, Dimension, Option<Quantity>)> {
     Some(match name {
-        "cam_r0" => (Parameter::CamR0, Dimension::Length),
-        "cam_slope" => (Parameter::CamSlope, Dimension::Slope),
-        "pulley_radius" => (Parameter::PulleyRadius, Dimension::Length),
-        "tendon_stiffness" => (Parameter::TendonStiffness, Dimension::Stiffness),
-        "valve_open" => (Parameter::ValveOpen, Dimension::Time),
-        "inflation_duration" => (Parameter::InflationDuration, Dimension::Time),
-        "hip_offset" => (Parameter::HipOffset, Dimension::Time),
-        "length_scale" => (Parameter::LengthScale, Dimension::Dimensionless),
-        "source_pressure" => (Parameter::SourcePressure, Dimension::Pressure),
+        "cam_r0" => (Parameter::CamR0, Dimension::Length, None),
+        "cam_slope" => (Parameter::CamSlope, Dimension::Slope, None),
+        "pulley_radius" => (Parameter::PulleyRadius, Dimension::Length, Some(Quantity::PartLength)),
+        "tendon_stiffness" => (
+            Parameter::TendonStiffness,
+            Dimension::Stiffness,
+            Some(Quantity::TendonStiffness),
+        ),
+        "valve_open" => (Parameter::ValveOpen, Dimension::Time, None),
+        "inflation_duration" => (Parameter::InflationDuration, Dimension::Time, None),
+        "hip_offset" => (Parameter::HipOffset, Dimension::Time, None),
+        "length_scale" => (Parameter::LengthScale, Dimension::Dimensionless, None),
+        "source_pressure" => (
+            Parameter::SourcePressure,
+            Dimension::Pressure,
+            Some(Quantity::SourcePressure),
+        ),
         _ => return None,
     })
 }
@@ -221,7 +234,7 @@ fn variable(
         return Err(err(&at(k), unknown_key(k, &VARIABLE)));
     }
     let name = t.get("parameter").and_then(Value::as_str).unwrap_or("");
-    let (parameter, dim) = parameter(name).ok_or_else(|| {
+    let (parameter, dim, range) = parameter(name).ok_or_else(|| {
         err(
             &at("parameter"),
             format!(
@@ -245,6 +258,10 @@ fn variable(
         t.get(k)
             .ok_or_else(|| err(&at(k), format!("missing: expected a {}", dim.name())))
             .and_then(|x| units::toml_quantity(x, dim).map_err(|m| err(&at(k), m)))
+            .and_then(|x| match range {
+                Some(q) => check(q, x).map_err(|m| err(&at(k), m)),
+                None => Ok(x),
+            })
     };
     let (lo, hi) = (bound_of("min")?, bound_of("max")?);
     let log = match t.get("log") {
