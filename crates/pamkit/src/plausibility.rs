@@ -59,7 +59,8 @@ pub struct Rule {
     pub why: &'static str,
 }
 
-/// Standard atmosphere, Pa (as [`crate::units::ATMOSPHERIC_PRESSURE`]; this module sits below `units`).
+/// Standard atmosphere, Pa (as `units::ATMOSPHERIC_PRESSURE`, which sits above this module;
+/// a test in `units` checks they agree).
 const ATM: f64 = 101_325.0;
 
 /// The plausible ranges, in the order the README lists them.
@@ -228,10 +229,13 @@ impl Rule {
     }
 }
 
-/// A number in short form: integers plainly, others with up to 4 significant digits.
+/// A number in short form: integers plainly, very large or small ones in exponent form,
+/// others rounded to 4 decimals.
 fn fmt(x: f64) -> String {
     if x == x.round() && x.abs() < 1e12 {
         format!("{x:.0}")
+    } else if x.abs() >= 1e12 || x.abs() < 1e-4 {
+        format!("{x:.3e}")
     } else {
         format!("{}", (x * 1e4).round() / 1e4)
     }
@@ -268,11 +272,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_atmosphere_is_the_units_one() {
-        assert_eq!(ATM, crate::units::ATMOSPHERIC_PRESSURE);
-    }
-
-    #[test]
     fn every_quantity_has_one_rule_with_a_sane_range() {
         for r in RULES {
             assert_eq!(
@@ -292,7 +291,10 @@ mod tests {
         let e = check(Quantity::SourcePressure, 65.0).unwrap_err();
         assert!(e.contains("0.065 kPa abs") && e.contains("1 to 10000 kPa abs"), "{e}");
         let e = check(Quantity::TankVolume, 1e305).unwrap_err();
-        assert!(e.contains("tank volume") && e.contains("0.001 to 1000 L"), "{e}");
+        assert!(
+            e.contains("1.000e308 L") && e.contains("tank volume") && e.contains("0.001 to 1000 L"),
+            "{e}"
+        );
         assert!(check(Quantity::Contraction, 5.0).is_err());
         assert!(check(Quantity::MuscleForce, 1.5e6).unwrap_err().contains("1500 kN"));
         assert!(check(Quantity::TankVolume, f64::NAN).is_err());

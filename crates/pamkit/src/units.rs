@@ -978,6 +978,12 @@ mod tests {
     }
 
     #[test]
+    fn plausibility_shows_gauge_from_the_same_atmosphere() {
+        let r = crate::plausibility::rule(crate::plausibility::Quantity::MusclePressure);
+        assert_eq!(r.display(ATMOSPHERIC_PRESSURE), 0.0);
+    }
+
+    #[test]
     fn a_pressure_needs_a_unit_and_at_least_one_kilopascal() {
         let e = parse("65", D::Pressure).unwrap_err();
         assert!(matches!(e, UnitError::BarePressure { .. }));

@@ -43,6 +43,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         source: None,
         actuation: None,
         out: args.out.clone(),
+        force: false,
     })?;
     println!(
         "pamkit demo — the built-in jumping robot ({} links, {:.3} kg), 60° crouch, tank at {:.0} kPa gauge",

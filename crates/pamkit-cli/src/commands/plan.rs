@@ -68,6 +68,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         source: None,
         actuation: a.actuation.clone(),
         out: a.out.clone(),
+        force: false,
     })?;
     let settings = PlanSettings {
         target_height: height,

@@ -4,6 +4,7 @@
 use crate::output::{write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
 use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, parse_scenario, parse_valve_windows, resolve_valves};
 use pamkit::description::{load_robot_file, parse_sdf};
@@ -12,8 +13,8 @@ use pamkit::plausibility::{self, Quantity};
 use pamkit::robots::jumping;
 use pamkit::sim::outputs::{contact_phase, summary_json, trajectory_csv};
 use pamkit::sim::{
-    ContactEventKind, Friction, JumpResult, LOADED_FRACTION, Observation, PreparedJump, SimWorkspace, observe, prepare,
-    simulate,
+    ContactEventKind, Friction, JumpResult, LOADED_FRACTION, Observation, PreparedJump, SimWorkspace, budget, observe,
+    prepare, simulate_into, simulate_with_progress,
 };
 use pamkit::units::{self, Dimension};
 use pamkit_report::{Animation, AnimationFrame, LinePlot, LineStyle, Series, animation_html};
@@ -41,17 +42,28 @@ pub struct SimulateArgs {
     /// Output folder.
     #[arg(long, default_value = "pamkit-out/simulate")]
     pub out: PathBuf,
+    /// Run even when the run-size guard refuses it (more than 10⁷ steps or 1 GB of output).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Run `pamkit simulate`.
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let job = build_job(a)?;
-    let text = run_and_write(&job, &a.out)?;
+    let text = run_and_write(&job, &a.out).with_context(|| scenario_label(a))?;
     print!("{text}");
     Ok(())
 }
 
-/// Read the scenario, robot and actuation, apply the command-line overrides, prepare.
+/// The scenario's name in messages: its path, or the built-in default's label.
+fn scenario_label(a: &SimulateArgs) -> String {
+    a.scenario
+        .as_ref()
+        .map_or("default scenario (built in)".to_string(), |p| p.display().to_string())
+}
+
+/// Read the scenario, robot and actuation, apply the command-line overrides, prepare, and
+/// check the run's size (refused past the guard's limits unless `--force`).
 pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     let (text, name, dir) = match &a.scenario {
         Some(p) => (
@@ -97,15 +109,27 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         let p = plausibility::check(Quantity::SourcePressure, p).map_err(|e| anyhow!("--source: {s:?}: {e}"))?;
         scenario.source_pressure = Some(p);
     }
-    Ok(prepare(&robot, &scenario)?)
+    let job = prepare(&robot, &scenario)?;
+    budget::estimate(&job)
+        .check(a.force)
+        .with_context(|| scenario_label(a))?;
+    Ok(job)
 }
 
 /// Simulate, write every output into `out`, and return the text summary.
+/// The run's size is only warned about here: [`build_job`] has refused what the guard
+/// refuses.
 pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
     let robot = &job.robot;
+    let size = budget::estimate(job);
+    let mut warnings = size.check(true)?;
+    warnings.extend(job.warnings());
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     let mut sw = SimWorkspace::new(robot);
     let started = std::time::Instant::now();
-    let res = simulate(job, &mut sw, true)?;
+    let res = simulate_with_bar(job, &mut sw, size.is_slow())?;
     let elapsed = started.elapsed();
     let mut rw = RobotWorkspace::new(robot);
     let obs: Vec<Observation> = res
@@ -123,9 +147,29 @@ pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
     )?;
     write_json(
         &out.join("summary.json"),
-        &summary_json(robot, job, &res, elapsed.as_secs_f64()),
+        &summary_json(robot, job, &res, elapsed.as_secs_f64(), &warnings),
     )?;
     Ok(summary_text(robot, job, &res, out, elapsed.as_secs_f64()))
+}
+
+/// Simulate with recorded samples, behind a progress bar over simulated time when `slow`.
+fn simulate_with_bar(job: &PreparedJump, sw: &mut SimWorkspace, slow: bool) -> Result<JumpResult> {
+    let mut res = JumpResult::empty();
+    if !slow {
+        simulate_into(job, sw, true, &mut res)?;
+        return Ok(res);
+    }
+    let limit_ms = (job.scenario.time_limit * 1e3).ceil() as u64;
+    let pb = ProgressBar::new(limit_ms);
+    pb.set_style(
+        ProgressStyle::with_template("simulating [{bar:40}] {pos}/{len} ms simulated, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let run = simulate_with_progress(job, sw, true, &mut res, &mut |t| pb.set_position((t * 1e3) as u64));
+    pb.finish_and_clear();
+    run?;
+    Ok(res)
 }
 
 fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
@@ -388,6 +432,7 @@ mod tests {
             source: None,
             actuation: None,
             out: dir.clone(),
+            force: false,
         })
         .unwrap();
         run_and_write(&job, &dir).unwrap();

@@ -2,8 +2,10 @@
 //! contact events (liftoff, touchdown, Coulomb slip and stick) located to sub-step accuracy,
 //! trajectory and jump metrics out.
 
+pub mod budget;
 pub mod contact_state;
 mod events;
+pub mod health;
 pub mod integrator;
 mod metrics;
 pub mod observe;

@@ -143,7 +143,13 @@ fn trajectory_row(robot: &Robot, o: &Observation, columns: usize, s: &mut String
 
 /// `summary.json` of a simulated jump: events, heights, air, peaks per muscle, the feet's
 /// friction report and the integrator's statistics; `seconds` is the wall time.
-pub fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds: f64) -> serde_json::Value {
+pub fn summary_json(
+    robot: &Robot,
+    job: &PreparedJump,
+    res: &JumpResult,
+    seconds: f64,
+    warnings: &[String],
+) -> serde_json::Value {
     let muscles: Vec<_> = robot
         .actuation
         .actuators
@@ -185,6 +191,7 @@ pub fn summary_json(robot: &Robot, job: &PreparedJump, res: &JumpResult, seconds
     };
     json!({
         "robot": robot.model.name,
+        "warnings": warnings,
         "end": res.end.name(),
         "end_time_s": res.end_time,
         "lifted_off": !liftoff.is_empty(),
@@ -263,7 +270,8 @@ mod tests {
     #[test]
     fn the_summary_reports_the_result() {
         let (job, res, _) = jump();
-        let s = summary_json(&job.robot, &job, &res, 0.5);
+        let s = summary_json(&job.robot, &job, &res, 0.5, &["a warning".to_string()]);
+        assert_eq!(s["warnings"][0], "a warning");
         assert_eq!(s["jump_height_m"], res.jump_height);
         assert_eq!(s["air_used_kg"], res.air_used);
         assert_eq!(s["lifted_off"], true);

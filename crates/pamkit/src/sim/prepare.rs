@@ -20,6 +20,39 @@ pub struct PreparedJump {
     pub start_held: u32,
 }
 
+impl PreparedJump {
+    /// What about the job is allowed but probably not meant: no valve ever inflates, or a valve
+    /// event falls after the time limit. Front ends print these and list them in their summaries.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let acts = &self.robot.actuation.actuators;
+        let inflates = |a: &crate::actuation::Actuator| {
+            a.valve
+                .events()
+                .iter()
+                .any(|e| e.action == crate::pneumatics::ValveAction::Inflate && e.time < self.scenario.time_limit)
+        };
+        if !acts.is_empty() && !acts.iter().any(inflates) {
+            out.push(
+                "valves: no valve inflates before the time limit, so no muscle pulls (an empty or missing [valves] table?)"
+                    .to_string(),
+            );
+        }
+        for a in acts {
+            if let Some(e) = a.valve.events().iter().find(|e| e.time >= self.scenario.time_limit) {
+                out.push(format!(
+                    "valves.{}: the {} at {} ms is at or after end.time_limit = {} ms and never happens",
+                    a.joint,
+                    e.action.name(),
+                    e.time * 1e3,
+                    self.scenario.time_limit * 1e3
+                ));
+            }
+        }
+        out
+    }
+}
+
 /// Set up `robot` for `scenario`: place the start pose on the ground, attach the muscles
 /// there unpressurized, set the valve schedules and the source pressure.
 pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimError> {

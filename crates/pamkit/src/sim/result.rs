@@ -33,6 +33,28 @@ pub enum SimError {
         /// Contact events so far.
         events: usize,
     },
+    /// A state entry became NaN or infinite: the step is too coarse or the model blew up.
+    #[error("{quantity} became non-finite at t = {time:.6} s: the integration blew up; try {suggestion}")]
+    NonFinite {
+        /// What became non-finite, e.g. "joint knee_l velocity".
+        quantity: String,
+        /// Time of the step it first appeared in, s.
+        time: f64,
+        /// A finer integrator setting.
+        suggestion: String,
+    },
+    /// A health check of the finished run failed (contact drift, air mass): its numbers
+    /// cannot be trusted.
+    #[error("the integration is too coarse: {check}; try {suggestion}")]
+    Inaccurate {
+        /// Which check failed, with its numbers.
+        check: String,
+        /// A finer integrator setting.
+        suggestion: String,
+    },
+    /// The run would be larger than the guard allows (see [`crate::sim::budget`]).
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 /// Most integrator steps (accepted and rejected) a run may take: a default jump takes about

@@ -5,6 +5,7 @@
 
 use super::contact_state::ContactModes;
 use super::events::{Crossing, PER_CONTACT, first_crossing, guards, locate_apex, locate_event};
+use super::health;
 use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
@@ -80,6 +81,9 @@ pub(super) struct Run<'a> {
     pub mu: f64,
     /// Whether feet may slide (Coulomb mode).
     pub coulomb: bool,
+    /// Steps (accepted and rejected) after which the run counts as stalled: [`MAX_STEPS`], or
+    /// twice a fixed-step run's own count if that is more.
+    pub max_steps: usize,
 }
 
 impl<'a> Run<'a> {
@@ -94,6 +98,7 @@ impl<'a> Run<'a> {
             Friction::Coulomb(mu) => (mu, true),
             Friction::Pinned => (0.0, false),
         };
+        let own = if fixed { 2.0 * sc.time_limit / max_step } else { 0.0 };
         Self {
             robot,
             scenario: sc,
@@ -104,6 +109,7 @@ impl<'a> Run<'a> {
             fixed,
             mu,
             coulomb,
+            max_steps: MAX_STEPS.max(own.min(1e12) as usize),
         }
     }
 
@@ -137,6 +143,21 @@ pub fn simulate_into(
     record: bool,
     out: &mut JumpResult,
 ) -> Result<(), SimError> {
+    simulate_with_progress(job, sw, record, out, &mut |_| {})
+}
+
+/// Steps between two calls of a run's progress callback.
+const PROGRESS_EVERY: usize = 256;
+
+/// [`simulate_into`], calling `progress` with the simulated time (s) every few hundred steps,
+/// for front ends that show a progress bar on long runs.
+pub fn simulate_with_progress(
+    job: &PreparedJump,
+    sw: &mut SimWorkspace,
+    record: bool,
+    out: &mut JumpResult,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(), SimError> {
     let run = Run::new(job, sw.rw.layout);
     let mut stats = IntegratorStats {
         min_step: f64::INFINITY,
@@ -161,7 +182,7 @@ pub fn simulate_into(
     while t < run.scenario.time_limit - 1e-12 {
         let t_switch = next_valve_switch(run.robot, t);
         let limit = (t_switch - t).min(run.scenario.time_limit - t);
-        if stats.steps + stats.rejected >= MAX_STEPS {
+        if stats.steps + stats.rejected >= run.max_steps {
             return Err(SimError::Stalled {
                 time: t,
                 steps: stats.steps + stats.rejected,
@@ -181,6 +202,7 @@ pub fn simulate_into(
         t += hs;
         std::mem::swap(&mut sw.y, &mut sw.y_new);
         std::mem::swap(&mut sw.f0, &mut sw.f_new);
+        checkpoint(&run, &sw.y, t, stats.steps, progress)?;
         metrics.after_step(&run, sw, hs, t, &mut stats);
         let mut stop = false;
         if let Some(c) = crossing {
@@ -204,6 +226,16 @@ pub fn simulate_into(
         }
     }
     metrics.finish(&run, job, sw, out, (end, t, apex_time), events, samples, stats);
+    health::check_run(&run, out)
+}
+
+/// After each step: the state is finite, and every [`PROGRESS_EVERY`] steps `progress` hears
+/// the time reached.
+fn checkpoint(run: &Run, y: &[f64], t: f64, steps: usize, progress: &mut dyn FnMut(f64)) -> Result<(), SimError> {
+    health::check_finite(run, y, t)?;
+    if steps % PROGRESS_EVERY == 0 {
+        progress(t);
+    }
     Ok(())
 }
 

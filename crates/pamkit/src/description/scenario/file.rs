@@ -217,7 +217,20 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
     let source_pressure = match src_t.get("pressure") {
         Some(v) => Some(
             quantity(v, "source.pressure", Dimension::Pressure)
-                .and_then(|p| check(Quantity::SourcePressure, p).map_err(|m| err("source.pressure", m)))?,
+                .and_then(|p| check(Quantity::SourcePressure, p).map_err(|m| err("source.pressure", m)))
+                .and_then(|p| {
+                    if p < units::ATMOSPHERIC_PRESSURE {
+                        Err(err(
+                            "source.pressure",
+                            format!(
+                                "{} kPa abs is below atmospheric pressure: the muscles would not inflate",
+                                p * 1e-3
+                            ),
+                        ))
+                    } else {
+                        Ok(p)
+                    }
+                })?,
         ),
         None => None,
     };
