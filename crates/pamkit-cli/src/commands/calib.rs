@@ -1,7 +1,7 @@
 //! `pamkit calib`: fit muscle force, volume and sensor models to bench data (thesis ch. 2–3,
 //! Eqs. 4.15, 4.17), and generate bench data from the virtual test bench.
 
-use crate::output::{Csv, write_atomic, write_json};
+use crate::output::{Csv, OutDir, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, write_calibration};
@@ -285,6 +285,7 @@ fn fit_blocked_force(data: &Path, terms: &str) -> Result<BlockedForceFit> {
 }
 
 fn fit_force(a: &FitForceArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let BlockedForceFit { c, p, f, fit } = fit_blocked_force(&a.data, &a.terms)?;
     let (c, f) = (&c[..], &f[..]);
     let axes = [
@@ -322,7 +323,7 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
             ..Default::default()
         },
     )?;
-    write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
+    write_atomic(&out.path("actuation.toml"), toml.as_bytes())?;
     let mut csv = Csv::new(&[
         "pressure_kPa",
         "contraction_mm",
@@ -334,9 +335,9 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
         let model = fit.polynomial.eval(c[i], p[i]);
         csv.push(vec![p[i] * 1e-3, c[i] * 1e3, f[i], model, f[i] - model]);
     }
-    csv.write(&a.out.join("force_fit.csv"))?;
+    csv.write(&out.path("force_fit.csv"))?;
     write_json(
-        &a.out.join("force_fit.json"),
+        &out.path("force_fit.json"),
         &json!({
             "data": a.data.display().to_string(),
             "model": "F = Σ coefficient · cⁱ · pʲ, c contraction, p gauge pressure",
@@ -346,9 +347,9 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
             "metrics": metrics_json(q, &axes, &out_axis),
         }),
     )?;
-    write_atomic(&a.out.join("force_fit.svg"), force_plot(&fit, c, &p, f).as_bytes())?;
+    write_atomic(&out.path("force_fit.svg"), force_plot(&fit, c, &p, f).as_bytes())?;
     write_atomic(
-        &a.out.join("force_residuals.svg"),
+        &out.path("force_residuals.svg"),
         residual_plot(
             "Force fit residuals",
             "contraction (mm)",
@@ -359,6 +360,7 @@ fn fit_force(a: &FitForceArgs) -> Result<()> {
         )
         .as_bytes(),
     )?;
+    out.commit()?;
     print!("{}", metrics_text("force surface", q, &axes, &out_axis));
     println!(
         "wrote {}: actuation.toml (use with `pamkit simulate` via a scenario's actuation key or --actuation), force_fit.json, force_fit.csv, force_fit.svg, force_residuals.svg",
@@ -410,6 +412,7 @@ fn force_plot(fit: &SurfaceFit, c: &[f64], p: &[f64], f: &[f64]) -> String {
 }
 
 fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let table = read_table(&a.data)?;
     let c = table.values("contraction", Dimension::Length)?;
     let v = table.values("volume", Dimension::Volume)?;
@@ -443,7 +446,7 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
             ..Default::default()
         },
     )?;
-    write_atomic(&a.out.join("actuation.toml"), toml.as_bytes())?;
+    write_atomic(&out.path("actuation.toml"), toml.as_bytes())?;
     let residual: Vec<f64> = c
         .iter()
         .zip(v)
@@ -458,9 +461,9 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
             residual[i],
         ]);
     }
-    csv.write(&a.out.join("volume_fit.csv"))?;
+    csv.write(&out.path("volume_fit.csv"))?;
     write_json(
-        &a.out.join("volume_fit.json"),
+        &out.path("volume_fit.json"),
         &json!({
             "data": a.data.display().to_string(),
             "model": "V = Σ coefficient · cᵏ (thesis Eq. 4.15)",
@@ -487,9 +490,9 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
     .series(Series::new(&format!("degree-{} fit", a.degree), curve))
     .legend(LegendPos::Best)
     .to_svg();
-    write_atomic(&a.out.join("volume_fit.svg"), svg.as_bytes())?;
+    write_atomic(&out.path("volume_fit.svg"), svg.as_bytes())?;
     write_atomic(
-        &a.out.join("volume_residuals.svg"),
+        &out.path("volume_residuals.svg"),
         residual_plot(
             "Volume fit residuals",
             "contraction (cm)",
@@ -500,6 +503,7 @@ fn fit_volume(a: &FitVolumeArgs) -> Result<()> {
         )
         .as_bytes(),
     )?;
+    out.commit()?;
     print!("{}", metrics_text("volume curve", q, &axes, &out_axis));
     println!(
         "wrote {}: actuation.toml, volume_fit.json, volume_fit.csv, volume_fit.svg, volume_residuals.svg",
@@ -522,6 +526,7 @@ fn default_muscle_name(path: &Path) -> String {
 }
 
 fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let names: Vec<String> = match &a.names {
         Some(s) => s.split(',').map(|x| x.trim().to_string()).collect(),
         None => a.data.iter().map(|p| default_muscle_name(p)).collect(),
@@ -644,14 +649,15 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
     parity_f = parity_f
         .series(Series::new("y = x", vec![(0.0, 0.0), (fmax, fmax)]).style(LineStyle::Dashed))
         .legend(LegendPos::TopLeft);
-    write_atomic(&a.out.join("calibration.toml"), write_calibration(&entries).as_bytes())?;
+    write_atomic(&out.path("calibration.toml"), write_calibration(&entries).as_bytes())?;
     write_json(
-        &a.out.join("sensor_fit.json"),
+        &out.path("sensor_fit.json"),
         &json!({ "terms": a.terms, "muscles": json_muscles }),
     )?;
-    write_atomic(&a.out.join("fit_metrics.txt"), report.as_bytes())?;
-    write_atomic(&a.out.join("contraction_parity.svg"), parity_c.to_svg().as_bytes())?;
-    write_atomic(&a.out.join("force_parity.svg"), parity_f.to_svg().as_bytes())?;
+    write_atomic(&out.path("fit_metrics.txt"), report.as_bytes())?;
+    write_atomic(&out.path("contraction_parity.svg"), parity_c.to_svg().as_bytes())?;
+    write_atomic(&out.path("force_parity.svg"), parity_f.to_svg().as_bytes())?;
+    out.commit()?;
     print!("{report}{warnings}");
     println!(
         "wrote {}: calibration.toml (for `pamkit estimate arm --calibration`), sensor_fit.json, fit_metrics.txt, contraction_parity.svg, force_parity.svg",
@@ -672,6 +678,7 @@ fn named_column<'t>(t: &'t DataTable, name: &str, flag: &str) -> Result<&'t Tabl
 }
 
 fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let t = read_table(&a.data)?;
     let (xc, yc) = (named_column(&t, &a.x, "--x")?, named_column(&t, &a.y, "--y")?);
     let fit = fit_curve(&xc.values, &yc.values, a.degree).with_context(|| format!("fitting {}", a.data.display()))?;
@@ -704,9 +711,9 @@ fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
         let m = fit.polynomial.eval(*x);
         csv.push(vec![(x - ox) / sx, (y - oy) / sy, (m - oy) / sy, (y - m) / sy]);
     }
-    csv.write(&a.out.join("curve_fit.csv"))?;
+    csv.write(&out.path("curve_fit.csv"))?;
     write_json(
-        &a.out.join("curve_fit.json"),
+        &out.path("curve_fit.json"),
         &json!({
             "data": a.data.display().to_string(),
             "model": format!("{} = Σ coefficient · {}ᵏ, in SI units ({} and {})", a.y, a.x,
@@ -737,7 +744,8 @@ fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
         .series(Series::new(&format!("degree-{} fit", a.degree), curve))
         .legend(LegendPos::Best)
         .to_svg();
-    write_atomic(&a.out.join("curve_fit.svg"), svg.as_bytes())?;
+    write_atomic(&out.path("curve_fit.svg"), svg.as_bytes())?;
+    out.commit()?;
     println!(
         "{} against {}: R² = {:.5}, RMSE = {:.4} {u}, max error = {:.4} {u}, {} points",
         yc.header,
@@ -761,6 +769,7 @@ fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
 }
 
 fn setpoints(a: &SetpointsArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let BlockedForceFit { c, p, fit, .. } = fit_blocked_force(&a.data, &a.terms)?;
     let tension = units::parse(&a.tension, Dimension::Force).map_err(|e| anyhow!("--tension: {e}"))?;
     if tension <= 0.0 {
@@ -775,7 +784,8 @@ fn setpoints(a: &SetpointsArgs) -> Result<()> {
             .collect::<Result<_>>()?,
         None => (0..=(c_max * 1e3).floor() as usize).map(|k| k as f64 * 1e-3).collect(),
     };
-    let mut csv = Csv::new(&["contraction_mm", "pressure_kPa"]);
+    // No pressure where none within the tested range pulls the tension.
+    let mut csv = Csv::new(&["contraction_mm", "pressure_kPa"]).optional(&["pressure_kPa"]);
     let mut curve = Vec::new();
     let mut text = format!(
         "pressure for {tension:.2} N (fit of {} within the tested 0–{:.1} kPa)\ncontraction (mm)  pressure (kPa gauge)\n",
@@ -801,7 +811,7 @@ fn setpoints(a: &SetpointsArgs) -> Result<()> {
             p_max * 1e-3
         );
     }
-    csv.write(&a.out.join("setpoints.csv"))?;
+    csv.write(&out.path("setpoints.csv"))?;
     let svg = LinePlot::new(
         &format!("Pressure for {tension:.2} N tension"),
         "contraction (mm)",
@@ -810,13 +820,15 @@ fn setpoints(a: &SetpointsArgs) -> Result<()> {
     .series(Series::new("set-point", curve).style(LineStyle::LineAndMarkers))
     .legend(LegendPos::Best)
     .to_svg();
-    write_atomic(&a.out.join("setpoints.svg"), svg.as_bytes())?;
+    write_atomic(&out.path("setpoints.svg"), svg.as_bytes())?;
+    out.commit()?;
     print!("{text}");
     println!("wrote {}: setpoints.csv, setpoints.svg", a.out.display());
     Ok(())
 }
 
 fn synth(a: &SynthArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let start = std::time::Instant::now();
     let sets = pamkit::calib::bench::synthesize_all(a.seed);
     let mut manifest = Vec::new();
@@ -828,18 +840,19 @@ fn synth(a: &SynthArgs) -> Result<()> {
             csv.push(d.columns.iter().map(|c| c.values[i]).collect());
         }
         let name = format!("{}.csv", d.file_stem);
-        csv.write(&a.out.join(&name))?;
+        csv.write(&out.path(&name))?;
         let _ = writeln!(listing, "  {name:<34} {:>7} rows  {}", d.rows(), header.join(", "));
         manifest.push(json!({ "file": name, "rows": d.rows(), "columns": header, "description": d.description }));
     }
     write_json(
-        &a.out.join("datasets.json"),
+        &out.path("datasets.json"),
         &json!({
             "seed": a.seed,
             "source": "pamkit virtual test bench (no lab data): see pamkit::calib::bench for every modelled effect",
             "datasets": manifest,
         }),
     )?;
+    out.commit()?;
     print!("{listing}");
     println!(
         "wrote {} datasets to {} in {:.1} s (seed {}); datasets.json describes each. Next:\n  pamkit calib fit-sensor {d}/muscle1_blocked_force.csv {d}/muscle2_blocked_force.csv {d}/muscle3_blocked_force.csv {d}/muscle4_blocked_force.csv\n  pamkit estimate arm {d}/arm_*.csv --calibration pamkit-out/fit-sensor/calibration.toml",
@@ -933,12 +946,16 @@ mod tests {
         let rows: Vec<Vec<f64>> = sp
             .lines()
             .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .map(|l| {
+                l.split(',')
+                    .map(|x| if x.is_empty() { f64::NAN } else { x.parse().unwrap() })
+                    .collect()
+            })
             .collect();
         // 7.5 = 2.2p − 25(1 + p/100) → p = 32.5/1.95 kPa; at 17.5 mm it would need 71.7 kPa,
-        // beyond the tested 55 kPa, so there is no set-point.
+        // beyond the tested 55 kPa, so there is no set-point: an empty cell, never "NaN".
         assert!((rows[0][1] - 32.5 / 1.95).abs() < 1e-6, "{sp}");
-        assert!(rows[1][1].is_nan(), "{sp}");
+        assert!(rows[1][1].is_nan() && sp.lines().nth(2).unwrap().ends_with(','), "{sp}");
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! `pamkit cam`: moment arm and muscle displacement of a linear cam against joint angle
 //! (thesis Eqs. 6.1–6.11, Figs. 6.5–6.6), beside the pulley of the same initial radius.
 
-use crate::output::{Csv, write_atomic};
+use crate::output::{Csv, OutDir, write_atomic};
 use anyhow::{Result, bail};
 use clap::Args;
 use pamkit::transmission::{ContactKind, LinearCam, Pulley, Transmission};
@@ -50,7 +50,9 @@ pub fn run(a: &CamArgs) -> Result<()> {
         "clamped",
         "pulley_moment_arm_cm",
         "pulley_displacement_cm",
-    ]);
+    ])
+    // No pulley of radius r0 when r0 is not positive.
+    .optional(&["pulley_moment_arm_cm", "pulley_displacement_cm"]);
     for i in 0..n {
         // Rotation from the attach pose in the muscle's pulling direction (θ = −rotation).
         let rot = range * i as f64 / (n - 1) as f64;
@@ -94,10 +96,11 @@ pub fn run(a: &CamArgs) -> Result<()> {
         arm = arm.series(Series::new(&format!("pulley r = {:.2} cm", r0 * 100.0), col(5)).style(LineStyle::Dashed));
         disp = disp.series(Series::new(&format!("pulley r = {:.2} cm", r0 * 100.0), col(6)).style(LineStyle::Dashed));
     }
-    std::fs::create_dir_all(&a.out)?;
-    csv.write(&a.out.join("cam.csv"))?;
-    write_atomic(&a.out.join("cam_moment_arm.svg"), arm.to_svg().as_bytes())?;
-    write_atomic(&a.out.join("cam_displacement.svg"), disp.to_svg().as_bytes())?;
+    let out = OutDir::create("--out", &a.out)?;
+    csv.write(&out.path("cam.csv"))?;
+    write_atomic(&out.path("cam_moment_arm.svg"), arm.to_svg().as_bytes())?;
+    write_atomic(&out.path("cam_displacement.svg"), disp.to_svg().as_bytes())?;
+    out.commit()?;
     let first = &csv.rows[0];
     let last = &csv.rows[n - 1];
     println!("{title}");

@@ -10,7 +10,7 @@ use super::dynamics::inverse_state;
 use super::model::describe;
 use super::plan::{HEIGHT_TOLERANCE, plan_with_bar, summary, write_plan};
 use super::simulate::{SimulateArgs, build_job, run_and_write};
-use crate::output::{ensure_writable_dir, write_json};
+use crate::output::{OutDir, write_json};
 use crate::robot_args::{build_state, load_robot};
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -29,7 +29,7 @@ pub struct DemoArgs {
 
 /// Run the demo.
 pub fn run(args: &DemoArgs) -> Result<()> {
-    ensure_writable_dir("--out", &args.out)?;
+    let out = OutDir::create("--out", &args.out)?;
     let robot = load_robot(None)?;
     let model = &robot.model;
     let mut ws = Workspace::new(model);
@@ -78,7 +78,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     };
     let plan = plan_with_bar(&job, &settings, planner_lm(40))?;
     let plan_dir = args.out.join("plan");
-    write_plan(&plan, &joints, &job, &plan_dir)?;
+    write_plan(&plan, &joints, &job, &out.path("plan"))?;
     println!();
     print!("{}", summary(&plan, &joints, job.scenario.friction.check_coefficient()));
     if (plan.simulated_height - target).abs() > HEIGHT_TOLERANCE {
@@ -88,13 +88,14 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         );
     }
     println!(
-        "wrote the plan to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves and the scenario's feet ({}):",
+        "the plan goes to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves and the scenario's feet ({}):",
         plan_dir.display(),
         job.scenario.friction.describe()
     );
-    let text = run_and_write(&job_with_windows(&job, &plan.windows)?, &args.out)?;
-    write_json(&args.out.join("model.json"), &model_json)?;
-    write_json(&args.out.join("crouch_hold.json"), &hold.json)?;
+    let text = run_and_write(&job_with_windows(&job, &plan.windows)?, &out)?;
+    write_json(&out.path("model.json"), &model_json)?;
+    write_json(&out.path("crouch_hold.json"), &hold.json)?;
+    out.commit()?;
     print!("{text}");
     println!(
         "also wrote {0}/model.json and {0}/crouch_hold.json (torques that hold the start crouch)",

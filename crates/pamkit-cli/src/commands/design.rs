@@ -2,7 +2,7 @@
 //! tendon stiffness, activation timing, pulley radius and linear cams — each writing a
 //! CSV of every evaluation, an SVG plot and a summary that sets the thesis' finding beside ours.
 
-use crate::output::{write_atomic, write_json};
+use crate::output::{OutDir, ensure_writable_file, write_atomic, write_csv_text, write_json, write_json_text};
 use anyhow::{Result, anyhow};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -153,22 +153,6 @@ pub struct PsoArgs {
     pub merged: Option<SwarmOutcome>,
 }
 
-/// Set by Ctrl-C: swarms stop after the current iteration and report the best design so far.
-static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Install the Ctrl-C handler once (a second Ctrl-C ends the program at once).
-fn catch_ctrl_c() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let _ = ctrlc::set_handler(|| {
-            if STOP.swap(true, std::sync::atomic::Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-            eprintln!("\nstopping after this iteration (Ctrl-C again to quit now)…");
-        });
-    });
-}
-
 /// Run a design study.
 pub fn run(cmd: &DesignCommand) -> Result<()> {
     let setup = StudySetup::thesis(&Robot::jumping_robot()?);
@@ -185,12 +169,13 @@ pub fn run(cmd: &DesignCommand) -> Result<()> {
     }
 }
 
-fn out_dir(given: &Option<PathBuf>, study: &str) -> Result<PathBuf> {
+/// Open the study's output folder (`--out`, default `pamkit-out/design/<study>`): checked now,
+/// before any evaluation, and staged until `commit` (see `crate::output`).
+fn out_dir(given: &Option<PathBuf>, study: &str) -> Result<OutDir> {
     let d = given
         .clone()
         .unwrap_or_else(|| PathBuf::from("pamkit-out/design").join(study));
-    std::fs::create_dir_all(&d).map_err(|e| anyhow!("cannot create {}: {e}", d.display()))?;
-    Ok(d)
+    OutDir::create("--out", &d)
 }
 
 fn bar(len: u64, what: &str) -> ProgressBar {
@@ -226,7 +211,13 @@ fn source(a: &StudyArgs) -> Result<Source> {
 
 /// Evaluate a sweep's jobs as the source says; `None` after writing a shard's part file
 /// (the study then stops: `design merge` reports it).
-fn run_jobs(study: &str, a: &StudyArgs, sweep: &SweepJobs, src: Source, dir: &Path) -> Result<Option<Vec<Evaluation>>> {
+fn run_jobs(
+    study: &str,
+    a: &StudyArgs,
+    sweep: &SweepJobs,
+    src: Source,
+    dir: &OutDir,
+) -> Result<Option<Vec<Evaluation>>> {
     let jobs = &sweep.jobs;
     let eval_range = |range: std::ops::Range<usize>| evaluate(&sweep.problems, &jobs[range], study);
     match src {
@@ -241,11 +232,11 @@ fn run_jobs(study: &str, a: &StudyArgs, sweep: &SweepJobs, src: Source, dir: &Pa
             let range = shard.range(jobs.len()).map_err(|e| anyhow!("--shard: {e}"))?;
             let evals = eval_range(range.clone());
             let part = SweepPart::new(study, a.points, shard, range.clone(), jobs.len(), &evals);
-            let path = dir.join(shard.file_name(study, "part"));
-            write_atomic(&path, PartFile::Sweep(part).to_json().as_bytes())?;
+            let name = shard.file_name(study, "part");
+            write_json_text(&dir.path(&name), &PartFile::Sweep(part).to_json())?;
             println!(
                 "wrote {} ({} of {} evaluations); combine all parts with `pamkit design merge`",
-                path.display(),
+                dir.final_path(&name).display(),
                 range.len(),
                 jobs.len()
             );
@@ -313,17 +304,20 @@ fn source_kpa(setup: &StudySetup) -> f64 {
         * 1e-3
 }
 
-fn finish(dir: &Path, name: &str, csv: String, svg: String, summary: Value) -> Result<()> {
-    write_atomic(&dir.join(format!("{name}.csv")), csv.as_bytes())?;
-    write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())?;
-    write_json(&dir.join("summary.json"), &summary)?;
+/// Write a study's CSV, plot and summary, commit the folder, and show the findings.
+fn finish(dir: OutDir, name: &str, csv: String, svg: String, summary: Value) -> Result<()> {
+    write_csv_text(&dir.path(format!("{name}.csv")), &csv)?;
+    write_atomic(&dir.path(format!("{name}.svg")), svg.as_bytes())?;
+    write_json(&dir.path("summary.json"), &summary)?;
+    let shown_dir = dir.target().to_path_buf();
+    dir.commit()?;
     let shown = if summary["findings"].as_array().is_some_and(|f| !f.is_empty()) {
         &summary["findings"]
     } else {
         &summary["best"]
     };
     println!("{}", serde_json::to_string_pretty(shown)?);
-    println!("wrote {0}/{name}.csv, {name}.svg and summary.json", dir.display());
+    println!("wrote {0}/{name}.csv, {name}.svg and summary.json", shown_dir.display());
     Ok(())
 }
 
@@ -331,7 +325,7 @@ fn stiffness(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "stiffness")?;
     let jobs = StiffnessStudy::jobs(setup, a.points)?;
     let Some(evals) = run_jobs("stiffness", a, &jobs, src, &dir)? else {
-        return Ok(());
+        return dir.commit();
     };
     let st = StiffnessStudy::analyze(setup, &jobs, evals);
     let n = st.axis.len();
@@ -371,7 +365,7 @@ fn stiffness(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
         "findings": findings_json(&st.findings()),
     });
     finish(
-        &dir,
+        dir,
         "stiffness",
         evaluation_csv(&jobs.problems[0], &jobs.jobs, &st.evals),
         plot.to_svg(),
@@ -383,7 +377,7 @@ fn timing(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "timing")?;
     let jobs = TimingStudy::jobs(setup, a.points)?;
     let Some(evals) = run_jobs("timing", a, &jobs, src, &dir)? else {
-        return Ok(());
+        return dir.commit();
     };
     let st = TimingStudy::analyze(setup, &jobs, evals);
     let mut plot = LinePlot::new(
@@ -415,14 +409,14 @@ fn timing(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
         "study": "timing", "offsets_ms": st.offsets.iter().map(|o| o * 1e3).collect::<Vec<_>>(), "results": results,
         "findings": findings_json(&st.findings()),
     });
-    finish(&dir, "timing", csv, plot.to_svg(), summary)
+    finish(dir, "timing", csv, plot.to_svg(), summary)
 }
 
 fn pulley(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
     let dir = out_dir(&a.out, "pulley")?;
     let jobs = PulleyStudy::jobs(setup, a.points)?;
     let Some(evals) = run_jobs("pulley", a, &jobs, src, &dir)? else {
-        return Ok(());
+        return dir.commit();
     };
     let st = PulleyStudy::analyze(setup, &jobs, evals);
     let mut plot = LinePlot::new(
@@ -440,7 +434,7 @@ fn pulley(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
         "findings": findings_json(&st.findings()),
     });
     finish(
-        &dir,
+        dir,
         "pulley",
         evaluation_csv(&jobs.problems[0], &jobs.jobs, &st.evals),
         plot.to_svg(),
@@ -451,8 +445,8 @@ fn pulley(setup: &StudySetup, a: &StudyArgs, src: Source) -> Result<()> {
 fn cam(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "cam")?;
     let p = CamStudy::problem(setup)?;
-    let Some(outcome) = swarm(&p, a, "cam PSO", "cam")? else {
-        return Ok(());
+    let Some(outcome) = swarm(&p, a, "cam PSO", "cam", &dir)? else {
+        return dir.commit();
     };
     // The best single pulley for comparison (thesis Fig. 6.15).
     let pulleys = CamStudy::pulley_jobs(setup)?;
@@ -480,7 +474,7 @@ fn cam(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
         "findings": findings_json(&st.findings()),
     });
     finish(
-        &dir,
+        dir,
         "cam",
         history_csv("iteration,best_jump_height_m", history),
         plot.to_svg(),
@@ -498,8 +492,8 @@ fn swarm_settings(particles: usize, iterations: usize, seed: u64) -> PsoSettings
 }
 
 /// Run the study's swarms: one, several independent restarts (the best wins), or one shard of
-/// the restarts (then `None` after writing a part file). A merged outcome short-cuts all that.
-fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Option<SwarmOutcome>> {
+/// the restarts (then `None` after writing a part file into `dir`). A merged outcome short-cuts all that.
+fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str, dir: &OutDir) -> Result<Option<SwarmOutcome>> {
     if let Some(m) = &a.merged {
         return Ok(Some(m.clone()));
     }
@@ -533,8 +527,7 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
         runs.push((r, outcome));
     }
     if let Some(shard) = shard {
-        let dir = out_dir(&a.out, study)?;
-        let path = dir.join(shard.file_name(study, "swarm-part"));
+        let name = shard.file_name(study, "swarm-part");
         let part = SwarmPart::new(
             study,
             (a.particles, a.iterations, a.seed),
@@ -543,10 +536,10 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
             range.clone(),
             &runs,
         );
-        write_atomic(&path, PartFile::Swarm(part).to_json().as_bytes())?;
+        write_json_text(&dir.path(&name), &PartFile::Swarm(part).to_json())?;
         println!(
             "wrote {} (restarts {}..{} of {restarts}); combine all parts with `pamkit design merge`",
-            path.display(),
+            dir.final_path(&name).display(),
             range.start,
             range.end
         );
@@ -556,7 +549,9 @@ fn swarm(p: &DesignProblem, a: &PsoArgs, what: &str, study: &str) -> Result<Opti
 }
 
 /// One swarm of the library's runner with a progress bar, checkpoints and Ctrl-C (which stops
-/// after the current iteration; the outcome is then the best design so far).
+/// after the current iteration; the outcome is then the best design so far). The checkpoint
+/// is written straight to its path (atomically), not staged: an interrupted run must leave it
+/// for `--resume`.
 fn swarm_once(
     p: &DesignProblem,
     settings: &PsoSettings,
@@ -565,7 +560,10 @@ fn swarm_once(
     what: &str,
     study: &str,
 ) -> Result<SwarmOutcome> {
-    catch_ctrl_c();
+    crate::output::stop_on_ctrl_c();
+    if let Some(path) = checkpoint {
+        ensure_writable_file("--checkpoint", path)?;
+    }
     let start = resume
         .map(|path| load_checkpoint(path, study, settings))
         .transpose()
@@ -575,12 +573,12 @@ fn swarm_once(
     let outcome = run_swarm(p, settings, start, |st| {
         pb.set_position(st.evaluations as u64);
         if let Some(path) = checkpoint
-            && let Err(e) = write_atomic(path, checkpoint_json(study, settings, st).as_bytes())
+            && let Err(e) = write_json_text(path, &checkpoint_json(study, settings, st))
         {
             checkpoint_error = Some(e);
             return false;
         }
-        !STOP.load(std::sync::atomic::Ordering::SeqCst)
+        !crate::output::stop_requested()
     })
     .map_err(|e| anyhow!("{e}"))?;
     pb.finish_and_clear();
@@ -652,14 +650,14 @@ fn muscle_length(setup: &StudySetup, a: &MuscleLengthArgs) -> Result<()> {
         "study": "muscle-length", "particles": a.particles, "iterations": a.iterations, "seed": a.seed,
         "results": results, "findings": findings_json(&st.findings()),
     });
-    finish(&dir, "muscle_length", csv, plot.to_svg(), summary)
+    finish(dir, "muscle_length", csv, plot.to_svg(), summary)
 }
 
 fn combined(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
     let dir = out_dir(&a.out, "combined")?;
     let p = CombinedStudy::problem(setup)?;
-    let Some(outcome) = swarm(&p, a, "combined PSO", "combined")? else {
-        return Ok(());
+    let Some(outcome) = swarm(&p, a, "combined PSO", "combined", &dir)? else {
+        return dir.commit();
     };
     let st = CombinedStudy::analyze(setup, outcome);
     let SwarmOutcome {
@@ -684,7 +682,7 @@ fn combined(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
         "findings": findings_json(&st.findings()),
     });
     finish(
-        &dir,
+        dir,
         "combined",
         history_csv("iteration,best_jump_height_m", history),
         plot.to_svg(),
@@ -732,7 +730,7 @@ fn pso_file(setup: &StudySetup, a: &PsoFileArgs) -> Result<()> {
                  "liftoff_time_s": eval.liftoff_time, "air_used_kg": eval.air_used, "peak_pressure_kPa": eval.peak_pressure_gauge * 1e-3},
         "findings": [],
     });
-    finish(&dir, study, csv, plot.to_svg(), summary)
+    finish(dir, study, csv, plot.to_svg(), summary)
 }
 
 fn knee_exo(a: &KneeExoArgs) -> Result<()> {
@@ -793,6 +791,6 @@ fn knee_exo(a: &KneeExoArgs) -> Result<()> {
         "best": row(&st.best), "best_if_muscles_may_stretch": row(&st.best_unconstrained),
         "findings": findings_json(&knee_exo_findings(&st)),
     });
-    write_atomic(&dir.join("knee_exo_by_angle.svg"), by_angle.to_svg().as_bytes())?;
-    finish(&dir, "knee_exo", csv, by_length.to_svg(), summary)
+    write_atomic(&dir.path("knee_exo_by_angle.svg"), by_angle.to_svg().as_bytes())?;
+    finish(dir, "knee_exo", csv, by_length.to_svg(), summary)
 }

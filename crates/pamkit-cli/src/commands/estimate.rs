@@ -3,7 +3,7 @@
 //! in the form of Tables 3.2–3.3 where the log has ground truth.
 
 use crate::commands::calib::read_table;
-use crate::output::{Csv, write_atomic, write_json};
+use crate::output::{Csv, OutDir, write_atomic, write_json};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use pamkit::calib::arm::Arm2Dof;
@@ -81,6 +81,7 @@ pub fn load_arm(path: &Option<PathBuf>) -> Result<Arm2Dof> {
 }
 
 fn arm(a: &ArmArgs) -> Result<()> {
+    let out = OutDir::create("--out", &a.out)?;
     let arm = load_arm(&a.arm)?;
     let cal_text = std::fs::read_to_string(&a.calibration)
         .with_context(|| format!("cannot read calibration {}", a.calibration.display()))?;
@@ -128,7 +129,7 @@ fn arm(a: &ArmArgs) -> Result<()> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "log".into());
-        write_outputs(a, &stem, &log, &est)?;
+        write_outputs(&out, &stem, &log, &est)?;
         if !est.singular_samples.is_empty() {
             eprintln!(
                 "warning: {}: {} samples with the elbow within 0.06° of straight or folded: no end-effector force there (Eq. 3.2 is singular)",
@@ -181,11 +182,12 @@ fn arm(a: &ArmArgs) -> Result<()> {
         };
         let _ = writeln!(text, "(torques and forces smoothed by {how})");
     }
-    write_atomic(&a.out.join("errors.txt"), text.as_bytes())?;
+    write_atomic(&out.path("errors.txt"), text.as_bytes())?;
     write_json(
-        &a.out.join("errors.json"),
+        &out.path("errors.json"),
         &json!({ "calibration": a.calibration.display().to_string(), "logs": summary }),
     )?;
+    out.commit()?;
     print!("{text}");
     println!(
         "wrote {}: errors.txt, errors.json and per log <log>_estimates.csv, <log>_path.svg, <log>_angles.svg (+ <log>_forces.svg with F/T data)",
@@ -247,7 +249,8 @@ fn every(n_samples: usize, n: usize) -> Vec<usize> {
     (0..n_samples).step_by(step).collect()
 }
 
-fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Result<()> {
+/// Write one log's `<stem>_estimates.csv` and plots into the staged output folder.
+fn write_outputs(out: &OutDir, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Result<()> {
     let deg = 180.0 / std::f64::consts::PI;
     let nan = f64::NAN;
     let mut csv = Csv::new(&[
@@ -277,6 +280,19 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
         "m2_force_N",
         "m3_force_N",
         "m4_force_N",
+    ])
+    // No truth without encoders or the F/T sensor, and no force at a singular elbow.
+    .optional(&[
+        "q1_true_deg",
+        "q2_true_deg",
+        "x_true_cm",
+        "y_true_cm",
+        "tau1_true_Nm",
+        "tau2_true_Nm",
+        "fx_N",
+        "fy_N",
+        "fx_true_N",
+        "fy_true_N",
     ]);
     let get = |v: &Option<Vec<[f64; 2]>>, i: usize, d: usize| v.as_ref().map_or(nan, |v| v[i][d]);
     for i in 0..log.len() {
@@ -304,7 +320,7 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
         row.extend(est.muscle_force[i]);
         csv.push(row);
     }
-    csv.write(&a.out.join(format!("{stem}_estimates.csv")))?;
+    csv.write(&out.path(format!("{stem}_estimates.csv")))?;
     let idx = every(log.len(), 4000);
     let xy = |v: &[[f64; 2]]| {
         idx.iter()
@@ -317,7 +333,7 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
         path = path.series(Series::new("true (encoders)", xy(t)).style(LineStyle::Markers));
     }
     write_atomic(
-        &a.out.join(format!("{stem}_path.svg")),
+        &out.path(format!("{stem}_path.svg")),
         path.legend(LegendPos::Best).to_svg().as_bytes(),
     )?;
     // Time series: the trials laid end to end on a sample-time axis.
@@ -347,7 +363,7 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
             .series(series(t, 1, deg, "q2 encoder", LineStyle::Dashed));
     }
     write_atomic(
-        &a.out.join(format!("{stem}_angles.svg")),
+        &out.path(format!("{stem}_angles.svg")),
         angles.legend(LegendPos::OutsideRight).to_svg().as_bytes(),
     )?;
     if let (Some(tf), true) = (&est.true_force, has_contact(log)) {
@@ -357,7 +373,7 @@ fn write_outputs(a: &ArmArgs, stem: &str, log: &ArmLog, est: &ArmEstimate) -> Re
             .series(series(tf, 0, 1.0, "fx F/T sensor", LineStyle::Dashed))
             .series(series(tf, 1, 1.0, "fy F/T sensor", LineStyle::Dashed))
             .legend(LegendPos::OutsideRight);
-        write_atomic(&a.out.join(format!("{stem}_forces.svg")), forces.to_svg().as_bytes())?;
+        write_atomic(&out.path(format!("{stem}_forces.svg")), forces.to_svg().as_bytes())?;
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! valve opens at t = 0 (thesis Figs. 4.5–4.6).
 
 use super::flow::{positive_length, pressure};
-use crate::output::{Csv, write_atomic};
+use crate::output::{Csv, OutDir, write_atomic};
 use anyhow::{Result, bail};
 use clap::Args;
 use pamkit::muscle::Muscle;
@@ -136,9 +136,10 @@ pub fn run(a: &InflateArgs) -> Result<()> {
             )
             .style(LineStyle::Dashed),
         );
-    std::fs::create_dir_all(&a.out)?;
-    csv.write(&a.out.join("inflate.csv"))?;
-    write_atomic(&a.out.join("inflate.svg"), plot.to_svg().as_bytes())?;
+    let out = OutDir::create("--out", &a.out)?;
+    csv.write(&out.path("inflate.csv"))?;
+    write_atomic(&out.path("inflate.svg"), plot.to_svg().as_bytes())?;
+    out.commit()?;
     println!(
         "muscle at {:.1} cm contraction ({:.1} cm³ with dead volume), tank {:.3} L at {:.1} kPa gauge",
         c * 100.0,

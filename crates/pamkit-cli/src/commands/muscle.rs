@@ -1,6 +1,6 @@
 //! `pamkit muscle force-map`: force against contraction at several pressures (Figs. 4.7, 6.2).
 
-use crate::output::{Csv, write_atomic};
+use crate::output::{Csv, OutDir, write_atomic};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use pamkit::muscle::{ForceModel, MeshSmooth, MuscleForce, PolySurface};
@@ -67,10 +67,7 @@ fn force_map(a: &ForceMapArgs) -> Result<()> {
     let cs: Vec<f64> = (0..n).map(|i| c_max * i as f64 / (n - 1) as f64).collect();
     let mut header = vec!["contraction_cm".to_string()];
     header.extend(pressures.iter().map(|p| format!("force_N_at_{:.0}_kPa", p * 1e-3)));
-    let mut csv = Csv {
-        header,
-        rows: Vec::new(),
-    };
+    let mut csv = Csv::with_header(header);
     for &c in &cs {
         let mut row = vec![c * 100.0];
         row.extend(pressures.iter().map(|&p| model.eval(p, c).force));
@@ -87,9 +84,10 @@ fn force_map(a: &ForceMapArgs) -> Result<()> {
             csv.rows.iter().map(|r| (r[0], r[k + 1])).collect(),
         ));
     }
-    std::fs::create_dir_all(&a.out)?;
-    csv.write(&a.out.join("force_map.csv"))?;
-    write_atomic(&a.out.join("force_map.svg"), plot.to_svg().as_bytes())?;
+    let out = OutDir::create("--out", &a.out)?;
+    csv.write(&out.path("force_map.csv"))?;
+    write_atomic(&out.path("force_map.svg"), plot.to_svg().as_bytes())?;
+    out.commit()?;
     for (k, p) in pressures.iter().enumerate() {
         let f0 = csv.rows[0][k + 1];
         let free = csv.rows.iter().find(|r| r[k + 1] <= 0.0).map(|r| r[0]);

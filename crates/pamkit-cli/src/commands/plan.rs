@@ -2,7 +2,7 @@
 //! factor-graph trajectory optimization, verified by simulation.
 
 use crate::commands::simulate::{SimulateArgs, build_job};
-use crate::output::{ensure_writable_dir, write_atomic, write_json};
+use crate::output::{OutDir, write_atomic, write_csv_text, write_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -60,7 +60,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             a.knots_per_phase
         );
     }
-    ensure_writable_dir("--out", &a.out)?;
+    let out = OutDir::create("--out", &a.out)?;
     let job = build_job(&SimulateArgs {
         scenario: a.scenario.clone(),
         valves: None,
@@ -77,7 +77,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     };
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
     let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
-    write_plan(&plan, &joints, &job, &a.out)?;
+    write_plan(&plan, &joints, &job, out.dir())?;
+    // Committed even if the plan misses its target below: the best attempt is worth a look.
+    out.commit()?;
     let text = summary(&plan, &joints, job.scenario.friction.check_coefficient());
     print!("{text}");
     let miss = (plan.simulated_height - height).abs();
@@ -166,7 +168,8 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     s
 }
 
-/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots into `out`.
+/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots into
+/// the folder `out` (an [`OutDir`]'s staging folder or a subfolder of it).
 pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
     write_json(&out.join("plan.json"), &plan_json(plan, joints, job))?;
     let schedules = joints
@@ -181,7 +184,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
     write_atomic(&out.join("schedule.toml"), sched.as_bytes())?;
     // Planned trajectory per knot, and the verification run for comparison.
     let planned = PlannedTrajectory::of(plan, job)?;
-    write_atomic(&out.join("planned_trajectory.csv"), planned.csv(joints).as_bytes())?;
+    write_csv_text(&out.join("planned_trajectory.csv"), &planned.csv(joints))?;
     let standing = plan.initial.max_root_height - plan.initial.jump_height;
     let ms = |k: usize| planned.time[k] * 1e3;
     let knots = 0..planned.time.len();

@@ -1,7 +1,7 @@
 //! `pamkit simulate`: one jump from a scenario — trajectory CSV, summary JSON, plots in
 //! the style of thesis Figs. 5.7–5.8 and 6.8–6.9, and a self-contained animation.
 
-use crate::output::{write_atomic, write_json};
+use crate::output::{OutDir, write_atomic, write_csv_text, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
@@ -45,7 +45,9 @@ pub struct SimulateArgs {
 /// Run `pamkit simulate`.
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let job = build_job(a)?;
-    let text = run_and_write(&job, &a.out)?;
+    let out = OutDir::create("--out", &a.out)?;
+    let text = run_and_write(&job, &out)?;
+    out.commit()?;
     print!("{text}");
     Ok(())
 }
@@ -98,8 +100,8 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     Ok(prepare(&robot, &scenario)?)
 }
 
-/// Simulate, write every output into `out`, and return the text summary.
-pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
+/// Simulate, write every output into `out` (committed by the caller), and return the text summary.
+pub fn run_and_write(job: &PreparedJump, out: &OutDir) -> Result<String> {
     let robot = &job.robot;
     let mut sw = SimWorkspace::new(robot);
     let started = std::time::Instant::now();
@@ -112,18 +114,17 @@ pub fn run_and_write(job: &PreparedJump, out: &Path) -> Result<String> {
         .map(|s| observe(robot, &mut rw, s, &job.scenario))
         .collect::<Result<_, _>>()
         .map_err(|e| anyhow!("{e}"))?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_atomic(&out.join("trajectory.csv"), trajectory_csv(robot, &obs).as_bytes())?;
-    write_plots(robot, &res, &obs, out)?;
+    write_csv_text(&out.path("trajectory.csv"), &trajectory_csv(robot, &obs))?;
+    write_plots(robot, &res, &obs, out.dir())?;
     write_atomic(
-        &out.join("animation.html"),
+        &out.path("animation.html"),
         animation_html(&animation(robot, &res, &obs)).as_bytes(),
     )?;
     write_json(
-        &out.join("summary.json"),
+        &out.path("summary.json"),
         &summary_json(robot, job, &res, elapsed.as_secs_f64()),
     )?;
-    Ok(summary_text(robot, job, &res, out, elapsed.as_secs_f64()))
+    Ok(summary_text(robot, job, &res, out.target(), elapsed.as_secs_f64()))
 }
 
 fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
@@ -388,7 +389,9 @@ mod tests {
             out: dir.clone(),
         })
         .unwrap();
-        run_and_write(&job, &dir).unwrap();
+        let out = OutDir::create("--out", &dir).unwrap();
+        run_and_write(&job, &out).unwrap();
+        out.commit().unwrap();
         let page = dir.join("animation.html");
         let start = load(&dir, &page, "e2e-start", "frame=0");
         let scrubbed = load(&dir, &page, "e2e-scrub", "scrub=300");
