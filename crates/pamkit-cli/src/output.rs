@@ -46,8 +46,28 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 static WRITTEN: AtomicU64 = AtomicU64::new(0);
 /// Commit moves made so far, for the rename-failure test hook.
 static MOVES: AtomicU64 = AtomicU64::new(0);
-/// Staging folders alive, with the folders their `OutDir` created: Ctrl-C removes them.
-static LIVE: Mutex<Vec<(PathBuf, Vec<PathBuf>)>> = Mutex::new(Vec::new());
+/// The staging folders alive: Ctrl-C removes them, messages name their files by the target.
+static LIVE: Mutex<Vec<Live>> = Mutex::new(Vec::new());
+
+/// One live staging folder, as [`LIVE`] keeps it.
+struct Live {
+    /// The staging folder.
+    staging: PathBuf,
+    /// The output folder it is for.
+    target: PathBuf,
+    /// The folders its `OutDir` created.
+    created: Vec<PathBuf>,
+}
+
+/// `path` as messages show it: a staged file by its final place in the output folder.
+fn shown(path: &Path) -> PathBuf {
+    let live = LIVE.lock().ok();
+    let found = live.as_ref().and_then(|l| {
+        l.iter()
+            .find_map(|x| path.strip_prefix(&x.staging).ok().map(|rel| x.target.join(rel)))
+    });
+    found.unwrap_or_else(|| path.to_path_buf())
+}
 /// Whether the running command stops by itself on Ctrl-C (a swarm finishing its iteration).
 static GRACEFUL: AtomicBool = AtomicBool::new(false);
 /// Set by the first Ctrl-C when [`GRACEFUL`]: see [`stop_requested`].
@@ -91,10 +111,9 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     }
     let tmp = temp_beside(path);
     let done = write_file(&tmp, contents)
-        .with_context(|| format!("cannot write {}", path.display()))
+        .with_context(|| format!("cannot write {}", shown(path).display()))
         .and_then(|()| {
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+            std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} into place", shown(path).display()))
         });
     if done.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -150,14 +169,14 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
 /// JSON text made elsewhere (the library's part files), checked by [`check_json_text`] and
 /// written atomically.
 pub fn write_json_text(path: &Path, text: &str) -> Result<()> {
-    check_json_text(text).map_err(|e| anyhow!("refusing to write {}: {e}", path.display()))?;
+    check_json_text(text).map_err(|e| anyhow!("refusing to write {}: {e}", shown(path).display()))?;
     write_atomic(path, text.as_bytes())
 }
 
 /// CSV text made elsewhere (the library's tables), checked by [`check_csv_text`] and written
 /// atomically.
 pub fn write_csv_text(path: &Path, text: &str) -> Result<()> {
-    check_csv_text(text).map_err(|e| anyhow!("refusing to write {}: {e}", path.display()))?;
+    check_csv_text(text).map_err(|e| anyhow!("refusing to write {}: {e}", shown(path).display()))?;
     write_atomic(path, text.as_bytes())
 }
 
@@ -354,7 +373,7 @@ impl Csv {
             if let Some(c) = bad {
                 bail!(
                     "refusing to write {}: row {} (line {}), column {}: {} is not a finite number",
-                    path.display(),
+                    shown(path).display(),
                     r + 1,
                     r + 2,
                     self.header.get(c).map_or("?", String::as_str),
@@ -378,8 +397,8 @@ fn install_ctrl_c() {
                 return;
             }
             if let Ok(live) = LIVE.lock() {
-                for (staging, created) in live.iter() {
-                    remove_staging(staging, created);
+                for x in live.iter() {
+                    remove_staging(&x.staging, &x.created);
                 }
             }
             std::process::exit(130);
@@ -478,7 +497,11 @@ impl OutDir {
         }
         install_ctrl_c();
         if let Ok(mut live) = LIVE.lock() {
-            live.push((out.staging.clone(), out.created.clone()));
+            live.push(Live {
+                staging: out.staging.clone(),
+                target: out.target.clone(),
+                created: out.created.clone(),
+            });
         }
         Ok(out)
     }
@@ -565,7 +588,7 @@ impl OutDir {
     fn finish(&mut self) {
         self.committed = true;
         if let Ok(mut live) = LIVE.lock() {
-            live.retain(|(s, _)| s != &self.staging);
+            live.retain(|x| x.staging != self.staging);
         }
     }
 }

@@ -17,7 +17,14 @@ const MEASURES: [&str; 7] = [
     "cost",
 ];
 
-/// One CSV row per (job, evaluation): the design's variables in SI, then what the jump did.
+/// One CSV cell: the number, or empty for NaN, the evaluations' "no value" (no liftoff, or
+/// a design that could not be simulated) — a CSV output never holds NaN.
+fn cell(x: f64) -> String {
+    if x.is_nan() { String::new() } else { format!("{x}") }
+}
+
+/// One CSV row per (job, evaluation): the design's variables in SI, then what the jump did
+/// (empty cells where a measure has no value).
 pub fn evaluation_csv(problem: &DesignProblem, jobs: &[(usize, Vec<f64>)], evals: &[Evaluation]) -> String {
     let mut header: Vec<String> = problem.variables.iter().map(DesignVariable::column).collect();
     header.extend(MEASURES.iter().map(|m| m.to_string()));
@@ -31,12 +38,12 @@ pub fn evaluation_csv(problem: &DesignProblem, jobs: &[(usize, Vec<f64>)], evals
             text,
             "{},{},{},{},{},{},{}",
             u8::from(e.lifted_off),
-            e.jump_height,
-            e.com_rise,
-            e.liftoff_time,
-            e.air_used,
-            e.peak_pressure_gauge * 1e-3,
-            e.cost
+            cell(e.jump_height),
+            cell(e.com_rise),
+            cell(e.liftoff_time),
+            cell(e.air_used),
+            cell(e.peak_pressure_gauge * 1e-3),
+            cell(e.cost)
         );
     }
     text
@@ -72,6 +79,13 @@ mod tests {
             history_csv("iteration,best", &[(0.0, 0.1), (1.0, 0.25)]),
             "iteration,best\n0,0.1\n1,0.25\n"
         );
+    }
+
+    #[test]
+    fn a_measure_without_value_is_an_empty_cell_never_nan() {
+        assert_eq!(cell(f64::NAN), "");
+        assert_eq!(cell(0.25), "0.25");
+        assert_eq!(cell(-1000.0), "-1000");
     }
 
     #[test]
