@@ -231,15 +231,20 @@ fn ctrl_c_removes_the_staging_folder() {
         .unwrap();
     let staging = root.join(format!(".stiffness.staging-{}", child.id()));
     let started = std::time::Instant::now();
-    while !staging.exists() {
-        assert!(started.elapsed().as_secs() < 60, "no staging folder appeared");
+    while !staging.exists() && started.elapsed().as_secs() < 60 {
         std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    if !staging.exists() {
+        let _ = child.kill();
+        let _ = child.wait();
+        panic!("no staging folder appeared");
     }
     // Give the handler time to be installed (it is, right after the staging folder).
     std::thread::sleep(std::time::Duration::from_millis(300));
     let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
     if !killed.is_ok_and(|s| s.success()) {
         let _ = child.kill();
+        let _ = child.wait();
         return; // no `kill` here: nothing to test
     }
     let status = child.wait().unwrap();
