@@ -452,8 +452,8 @@ mod tests {
 }
 
 /// The page in headless Chromium, through [`crate::browser_test`]: drawing, scrubbing, keys,
-/// playback, an empty page and the error hooks. Skipped with a note when Chromium is missing,
-/// except under `CI`, where that is an error. `PAMKIT_BROWSER_OUT=<folder>` keeps the pages and a
+/// playback, an empty page and the error hooks. Skipped with a visible note when Chromium is
+/// missing, except under `PAMKIT_REQUIRE_BROWSER=1` (set by `.ci/run`), where that is an error. `PAMKIT_BROWSER_OUT=<folder>` keeps the pages and a
 /// screenshot there.
 #[cfg(test)]
 mod browser_tests {
@@ -479,7 +479,7 @@ mod browser_tests {
 
     #[test]
     fn page_draws_scrubs_and_plays_in_chromium() {
-        if !chromium_available() {
+        if !chromium_available("page_draws_scrubs_and_plays_in_chromium") {
             return;
         }
         let started = Instant::now();

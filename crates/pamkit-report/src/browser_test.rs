@@ -4,7 +4,9 @@
 //!
 //! Compiled for this crate's tests and, with the `browser-test` feature, for other crates' tests
 //! (the CLI's end-to-end test of a simulated jump enables it as a dev-dependency). Every function
-//! panics on failure, as a test does: a missing or failing Chromium, a page with script errors.
+//! panics on failure, as a test does: a failing Chromium, a page with script errors, and a missing
+//! Chromium when `PAMKIT_REQUIRE_BROWSER=1` (`.ci/run` sets it); without that variable a missing
+//! Chromium skips the test with a `SKIPPED …` line in `cargo test`'s output.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -14,17 +16,79 @@ use std::time::{Duration, Instant};
 /// Where the browser tests expect Chromium.
 pub const CHROMIUM: &str = "/usr/bin/chromium";
 
-/// Whether [`CHROMIUM`] exists. When it does not, a browser test is skipped with a note, except
-/// under `CI` (the environment variable set), where this panics: CI installs it.
-pub fn chromium_available() -> bool {
-    if Path::new(CHROMIUM).exists() {
-        return true;
+/// The environment variable that makes a missing browser a test failure. `.ci/run` sets it to
+/// `1`; unset, empty or `0`, a browser test without Chromium is skipped with a visible note.
+pub const REQUIRE_BROWSER: &str = "PAMKIT_REQUIRE_BROWSER";
+
+/// What a browser test does about its tool (Chromium, or `node` for the script check).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Availability {
+    /// The tool is there: run the test.
+    Run,
+    /// The tool is missing and not required: skip, with a visible note.
+    Skip,
+    /// The tool is missing and [`REQUIRE_BROWSER`] requires it: fail.
+    Fail,
+}
+
+/// Whether a value of [`REQUIRE_BROWSER`] requires the browser: set and neither empty nor `0`.
+pub fn required_by(value: Option<&str>) -> bool {
+    value.is_some_and(|v| !v.trim().is_empty() && v.trim() != "0")
+}
+
+/// The decision for a tool that is `present` or not, under `required`.
+pub fn availability(present: bool, required: bool) -> Availability {
+    match (present, required) {
+        (true, _) => Availability::Run,
+        (false, false) => Availability::Skip,
+        (false, true) => Availability::Fail,
     }
-    if std::env::var_os("CI").is_some() {
-        panic!("{CHROMIUM} is missing although CI is set: .ci/install-chromium should have installed it");
+}
+
+/// Whether this process' environment requires the browser tests ([`REQUIRE_BROWSER`]).
+pub fn browser_required() -> bool {
+    required_by(std::env::var(REQUIRE_BROWSER).ok().as_deref())
+}
+
+/// Prints `SKIPPED <test>: <why>` straight to the process' standard error. The test harness
+/// captures `eprintln!` and shows it only for failing tests, so a skip printed that way would
+/// look like any passing test; a direct write is shown in `cargo test`'s output.
+pub fn print_skip(test: &str, why: &str) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(
+        err,
+        "SKIPPED {test}: {why}; set {REQUIRE_BROWSER}=1 to make this a failure"
+    );
+}
+
+/// Whether [`CHROMIUM`] exists, for the browser test `test`. When it does not, the test is
+/// skipped with a visible note ([`print_skip`]), except under [`REQUIRE_BROWSER`], where this
+/// panics: `.ci/run` installs Chromium and requires it.
+pub fn chromium_available(test: &str) -> bool {
+    proceed(
+        test,
+        CHROMIUM,
+        "install it with .ci/install-chromium",
+        Path::new(CHROMIUM).exists(),
+        browser_required(),
+    )
+}
+
+/// Whether the test `test` should go on, given whether its `tool` is `present` and whether it is
+/// `required`: true when present; a visible skip note and false when missing and not required; a
+/// panic naming the tool when missing and required. `hint` says how to get the tool.
+pub fn proceed(test: &str, tool: &str, hint: &str, present: bool, required: bool) -> bool {
+    match availability(present, required) {
+        Availability::Run => true,
+        Availability::Skip => {
+            print_skip(test, &format!("{tool} not found ({hint})"));
+            false
+        }
+        Availability::Fail => {
+            panic!("{test}: {tool} not found, and {REQUIRE_BROWSER} requires the browser tests ({hint})")
+        }
     }
-    eprintln!("note: {CHROMIUM} not found, skipping the browser test (install it with .ci/install-chromium)");
-    false
 }
 
 /// Creates `path` for a child's output, or panics naming it.
@@ -147,4 +211,38 @@ pub fn load(dir: &Path, page: &Path, tag: &str, hash: &str) -> BTreeMap<String, 
         assert_eq!(get("data-hooks"), Some("done"), "{tag}: hash hooks did not run: {a:?}");
     }
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_browser_fails_only_when_required() {
+        assert_eq!(availability(true, false), Availability::Run);
+        assert_eq!(availability(true, true), Availability::Run);
+        assert_eq!(availability(false, false), Availability::Skip);
+        assert_eq!(availability(false, true), Availability::Fail);
+    }
+
+    #[test]
+    fn the_variable_requires_unless_unset_empty_or_zero() {
+        assert!(required_by(Some("1")));
+        assert!(required_by(Some("yes")));
+        assert!(!required_by(None));
+        assert!(!required_by(Some("")));
+        assert!(!required_by(Some("0")));
+    }
+
+    #[test]
+    fn a_present_tool_runs_even_when_required() {
+        assert!(proceed("t", "/nonexistent/chromium", "", true, true));
+        assert!(proceed("t", "/nonexistent/chromium", "", true, false));
+    }
+
+    #[test]
+    #[should_panic(expected = "/nonexistent/chromium not found, and PAMKIT_REQUIRE_BROWSER requires")]
+    fn a_missing_required_tool_fails_the_test() {
+        proceed("t", "/nonexistent/chromium", "", false, true);
+    }
 }

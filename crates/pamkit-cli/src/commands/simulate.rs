@@ -374,7 +374,7 @@ mod tests {
     /// the five links, and moving the scrubber changes the frame drawn, with no script errors.
     #[test]
     fn simulated_jump_animation_draws_and_scrubs_in_chromium() {
-        if !chromium_available() {
+        if !chromium_available("simulated_jump_animation_draws_and_scrubs_in_chromium") {
             return;
         }
         let dir = std::env::temp_dir().join(format!("pamkit-e2e-anim-{}", std::process::id()));
