@@ -6,7 +6,9 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
-use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, parse_scenario, parse_valve_windows, resolve_valves};
+use pamkit::description::scenario::{
+    DEFAULT_SCENARIO, FileRef, parse_scenario, parse_schedule_file, parse_valve_windows, resolve_valves,
+};
 use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::model::{Robot, RobotWorkspace};
 use pamkit::plausibility::{self, Quantity};
@@ -94,8 +96,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     let mut keys = file.valves.clone();
     if let Some(path) = &a.schedule {
         let t = std::fs::read_to_string(path).with_context(|| format!("cannot read schedule {}", path.display()))?;
-        let s = parse_scenario(&t, &path.display().to_string())?;
-        keys.extend(s.valves);
+        keys.extend(parse_schedule_file(&t, &path.display().to_string())?);
     }
     if let Some(spec) = &a.valves {
         keys.extend(parse_valve_windows(spec).map_err(|e| anyhow!("--valves: {e}"))?);

@@ -193,6 +193,18 @@ pub enum EstimateError {
         /// Window length, s.
         baseline: f64,
     },
+    /// A nominal-pose window that holds a whole trial: nothing would be left to estimate.
+    #[error(
+        "baseline {baseline} s covers all of trial {trial} ({duration:.3} s of samples): the nominal-pose window must end before the motion it baselines"
+    )]
+    BaselineCoversTrial {
+        /// Trial number.
+        trial: f64,
+        /// Window length, s.
+        baseline: f64,
+        /// The trial's duration, s.
+        duration: f64,
+    },
     /// An arm computation failed.
     #[error(transparent)]
     Arm(#[from] ArmError),
@@ -239,6 +251,13 @@ pub fn estimate_arm(
             return Err(EstimateError::EmptyBaseline {
                 trial: log.trial[range.start],
                 baseline: opt.baseline,
+            });
+        }
+        if window.len() == range.len() {
+            return Err(EstimateError::BaselineCoversTrial {
+                trial: log.trial[range.start],
+                baseline: opt.baseline,
+                duration: log.time[range.end - 1] - t0,
             });
         }
         let mean = |f: &dyn Fn(usize) -> f64| window.iter().map(|&i| f(i)).sum::<f64>() / window.len() as f64;
@@ -539,6 +558,19 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, EstimateError::EmptyBaseline { .. }));
+        // A window longer than the trial leaves nothing to estimate (it wrote empty tables).
+        let e = estimate_arm(
+            &arm,
+            &cals(),
+            &l,
+            &EstimateOptions {
+                baseline: 1e9,
+                ..Default::default()
+            },
+        )
+        .unwrap_err();
+        assert!(matches!(e, EstimateError::BaselineCoversTrial { .. }), "{e}");
+        assert!(e.to_string().contains("covers all of trial"), "{e}");
     }
 
     #[test]

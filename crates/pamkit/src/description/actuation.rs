@@ -116,6 +116,14 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         let t = v.as_table().ok_or_else(|| r.err(&path, "must be a table"))?;
         r.only(t, &path, ACTUATOR_KEYS)?;
         let get = |key: &str| t.get(key).or_else(|| defaults.get(key));
+        // Where a value came from, for messages: this actuator's table, or [defaults].
+        let at = |key: &str| {
+            if t.contains_key(key) {
+                path.clone()
+            } else {
+                "defaults".to_string()
+            }
+        };
         let joint = match t.get("joint") {
             Some(Value::String(s)) => s.clone(),
             _ => {
@@ -148,10 +156,10 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
                 ));
             }
         };
-        let transmission = r.transmission(get("transmission"), &format!("{path}.transmission"))?;
+        let transmission = r.transmission(get("transmission"), &format!("{}.transmission", at("transmission")))?;
         let tendon_stiffness = r.plausible(
             &merged("tendon_stiffness"),
-            &path,
+            &at("tendon_stiffness"),
             "tendon_stiffness",
             Dimension::Stiffness,
             None,
@@ -159,7 +167,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         )?;
         let damping = r.plausible(
             &merged("damping"),
-            &path,
+            &at("damping"),
             "damping",
             Dimension::Damping,
             Some(0.0),
@@ -167,7 +175,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         )?;
         let (spring_k, spring_engage) = match get("spring") {
             None => (0.0, 0.0),
-            Some(Value::Table(s)) => r.spring(s, &format!("{path}.spring"))?,
+            Some(Value::Table(s)) => r.spring(s, &format!("{}.spring", at("spring")))?,
             Some(_) => {
                 return Err(r.err(
                     &format!("{path}.spring"),
@@ -177,7 +185,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         };
         let loads = JointLoads::new(spring_k, spring_engage, damping).map_err(|e| r.err(&path, &e.to_string()))?;
         let tube = match get("tube") {
-            Some(Value::Table(tt)) => r.tube(tt, &format!("{path}.tube"), Some(&tube))?,
+            Some(Value::Table(tt)) => r.tube(tt, &format!("{}.tube", at("tube")), Some(&tube))?,
             Some(_) => return Err(r.err(&format!("{path}.tube"), "expected a table like [tube]")),
             None => tube,
         };
@@ -185,7 +193,8 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         if let Some(v) = get("length_scale") {
             let mut m = Table::new();
             m.insert("length_scale".into(), v.clone());
-            muscle.length_scale = r.positive(&m, &path, "length_scale", Dimension::Dimensionless, None)?;
+            muscle.length_scale =
+                r.positive(&m, &at("length_scale"), "length_scale", Dimension::Dimensionless, None)?;
         }
         actuators.push(Actuator {
             joint,
@@ -619,6 +628,9 @@ transmission = { type = "pulley", radius = "4.5 cm" }
             "{ type = \"cam\", r0 = \"0 cm\", slope = \"-2 cm/rad\" }",
         ));
         assert!(e.contains("actuator[0].transmission") && e.contains("cam"), "{e}");
+        // A bad value in [defaults] is reported there, not at the first actuator using it.
+        let e = err(&BASE.replace("[[actuator]]", "[defaults]\ndamping = \"3 furlong\"\n\n[[actuator]]"));
+        assert!(e.contains("defaults.damping") && !e.contains("actuator[0]"), "{e}");
         let e = err("[source\nvolume = 1");
         assert!(e.starts_with("t.toml: toml:"), "{e}");
         let e = err(&BASE.replace("pressure = \"550 kPa\"", "pressure = \"50 kPa abs\""));

@@ -341,6 +341,33 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
     })
 }
 
+/// A schedule file (`pamkit simulate --schedule`, `pamkit plan`'s `schedule.toml`): only a
+/// `[valves]` table, as in a scenario; any other table is an error, since a schedule file
+/// cannot set the start pose, the source or the integrator.
+pub fn parse_schedule_file(text: &str, source_name: &str) -> Result<Vec<(String, ValveSchedule)>, ScenarioError> {
+    let err = |key: &str, message: String| ScenarioError {
+        source_name: source_name.into(),
+        key: key.into(),
+        message,
+    };
+    let root: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| err("toml", e.to_string().trim().replace('\n', " ")))?;
+    if let Some(k) = root.keys().find(|k| k.as_str() != "valves") {
+        return Err(err(
+            k,
+            format!(
+                "{}; a schedule file holds only a [valves] table (put other settings in a scenario file)",
+                crate::keys::unknown_key(k, &["valves"])
+            ),
+        ));
+    }
+    if !root.contains_key("valves") {
+        return Err(err("valves", "missing: a schedule file holds a [valves] table".into()));
+    }
+    Ok(parse_scenario(text, source_name)?.valves)
+}
+
 /// A `[valves]` table that [`parse_scenario`] reads back (e.g. as `pamkit simulate --schedule`):
 /// one line per joint, `{ open, close }` for a single inflate-and-seal window, else the event
 /// list. Times in ms, written so they parse back to the same seconds within 1e-15 s.
@@ -476,6 +503,18 @@ mod tests {
                 .unwrap_err()
                 .contains("empty group")
         );
+    }
+
+    #[test]
+    fn a_schedule_file_holds_only_valves() {
+        let ok = "[valves]\nall = { open = \"0 s\", close = \"150 ms\" }\n";
+        assert_eq!(parse_schedule_file(ok, "s.toml").unwrap().len(), 1);
+        let e = parse_schedule_file(&format!("{ok}[start]\ncrouch = \"50 deg\"\n"), "s.toml").unwrap_err();
+        assert_eq!((e.source_name.as_str(), e.key.as_str()), ("s.toml", "start"), "{e}");
+        assert!(e.message.contains("only a [valves] table"), "{e}");
+        let e = parse_schedule_file("[valve]\n", "s.toml").unwrap_err();
+        assert!(e.message.contains("did you mean `valves`"), "{e}");
+        assert_eq!(parse_schedule_file("", "s.toml").unwrap_err().key, "valves");
     }
 
     #[test]

@@ -88,6 +88,18 @@ pub fn evaluate_jobs(
     out
 }
 
+/// A sweep's points per axis, at least 2 (its two ends): fewer is an error naming the count,
+/// rather than a silent two-point run.
+pub fn sweep_points(points: usize) -> Result<usize, crate::sim::SimError> {
+    if points >= 2 {
+        Ok(points)
+    } else {
+        Err(crate::sim::SimError::Scenario(format!(
+            "points = {points}: a sweep needs at least 2 points per axis (its two ends)"
+        )))
+    }
+}
+
 /// A design variable.
 pub fn var(parameter: Parameter, group: JointGroup, bound: Bound) -> DesignVariable {
     DesignVariable {

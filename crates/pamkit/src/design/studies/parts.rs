@@ -234,7 +234,18 @@ impl PartFile {
         if v["kind"] == "swarm" {
             serde_json::from_value(v).map(PartFile::Swarm).map_err(bad)
         } else {
-            serde_json::from_value(v).map(PartFile::Sweep).map_err(bad)
+            let part: SweepPart = serde_json::from_value(v).map_err(bad)?;
+            if part.study.is_empty() || part.points < 2 || part.total == 0 {
+                return Err(FormatError::new(
+                    source_name,
+                    "study",
+                    format!(
+                        "study {:?} with {} points and {} evaluations: expected a study name, at least 2 points and at least 1 evaluation",
+                        part.study, part.points, part.total
+                    ),
+                ));
+            }
+            Ok(PartFile::Sweep(part))
         }
     }
 
@@ -306,14 +317,17 @@ pub fn merge_parts(parts: Vec<(String, PartFile)>) -> Result<Merged, FormatError
 
 fn merge_sweep(mut parts: Vec<(String, SweepPart)>) -> Result<MergedSweep, FormatError> {
     let (study, points, total) = (parts[0].1.study.clone(), parts[0].1.points, parts[0].1.total);
-    if let Some((name, _)) = parts
+    if let Some((name, p)) = parts
         .iter()
         .find(|(_, p)| p.study != study || p.points != points || p.total != total)
     {
         return Err(FormatError::new(
             name,
             "study",
-            format!("not a part of the same {study} study (points {points}, {total} evaluations)"),
+            format!(
+                "study {:?} with {} points and {} evaluations, but {} is study {study:?} with {points} points and {total} evaluations: parts of different runs",
+                p.study, p.points, p.total, parts[0].0
+            ),
         ));
     }
     parts.sort_by_key(|(_, p)| p.range[0]);

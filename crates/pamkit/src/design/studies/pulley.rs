@@ -33,7 +33,10 @@ impl PulleyStudy {
             setup.true_stiffness(),
             vec![var(Parameter::PulleyRadius, JointGroup::All, b)],
         )?;
-        let jobs = grid_1d(&b, points.max(2)).into_iter().map(|r| (0, vec![r])).collect();
+        let jobs = grid_1d(&b, super::sweep_points(points)?)
+            .into_iter()
+            .map(|r| (0, vec![r]))
+            .collect();
         Ok(SweepJobs {
             problems: vec![p],
             jobs,

@@ -44,7 +44,7 @@ impl StiffnessStudy {
             var(Parameter::TendonStiffness, JointGroup::Knees, b),
         ];
         let p = setup.problem(MAX_TENDON_STIFFNESS, variables)?;
-        let axis = grid_1d(&b, points.max(2));
+        let axis = grid_1d(&b, super::sweep_points(points)?);
         let jobs = grid(&[axis.clone(), axis]).into_iter().map(|x| (0, x)).collect();
         Ok(SweepJobs {
             problems: vec![p],

@@ -61,7 +61,7 @@ impl TimingStudy {
     /// The designs: `points` offsets for each tendon case.
     pub fn jobs(setup: &StudySetup, points: usize) -> Result<SweepJobs, SimError> {
         let b = Self::bound();
-        let offsets = grid_1d(&b, points.max(2));
+        let offsets = grid_1d(&b, super::sweep_points(points)?);
         let problems = Self::cases(setup)
             .iter()
             .map(|(_, k)| setup.problem(*k, vec![var(Parameter::HipOffset, JointGroup::All, b)]))
