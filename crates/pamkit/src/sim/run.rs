@@ -233,7 +233,7 @@ pub fn simulate_with_progress(
 /// the time reached.
 fn checkpoint(run: &Run, y: &[f64], t: f64, steps: usize, progress: &mut dyn FnMut(f64)) -> Result<(), SimError> {
     health::check_finite(run, y, t)?;
-    if steps % PROGRESS_EVERY == 0 {
+    if steps.is_multiple_of(PROGRESS_EVERY) {
         progress(t);
     }
     Ok(())
