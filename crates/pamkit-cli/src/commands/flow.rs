@@ -2,6 +2,7 @@
 
 use anyhow::{Result, bail};
 use clap::Args;
+use pamkit::plausibility;
 use pamkit::pneumatics::{Gas, Tube, tube_mass_flow};
 use pamkit::units::{self, Dimension};
 use serde_json::json;
@@ -43,6 +44,12 @@ pub fn pressure(flag: &str, s: &str) -> Result<f64> {
     units::parse(s, Dimension::Pressure).map_err(|e| anyhow::anyhow!("{flag}: {e}"))
 }
 
+/// Parse a source-pressure option to absolute Pa, inside the plausible range of a tank.
+pub fn source_pressure(flag: &str, s: &str) -> Result<f64> {
+    let p = pressure(flag, s)?;
+    plausibility::check(plausibility::Quantity::SourcePressure, p).map_err(|e| anyhow::anyhow!("{flag}: {s:?}: {e}"))
+}
+
 /// Run `pamkit flow`.
 pub fn run(a: &FlowArgs) -> Result<()> {
     let tube = Tube {
@@ -54,7 +61,10 @@ pub fn run(a: &FlowArgs) -> Result<()> {
         bail!("--roughness: {:?} must not be negative", a.roughness);
     }
     let gas = Gas::default();
-    let (pu, pd) = (pressure("--source", &a.source)?, pressure("--muscle", &a.muscle)?);
+    let (pu, pd) = (
+        source_pressure("--source", &a.source)?,
+        pressure("--muscle", &a.muscle)?,
+    );
     let f = tube_mass_flow(&tube, &gas, pu, pd, 0.0);
     let regime = if f.reynolds < pamkit::pneumatics::LAMINAR_RE {
         "laminar"

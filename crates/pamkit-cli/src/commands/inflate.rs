@@ -1,7 +1,7 @@
 //! `pamkit inflate`: muscle pressure step response at a fixed contraction after the
 //! valve opens at t = 0 (thesis Figs. 4.5–4.6).
 
-use super::flow::{positive_length, pressure};
+use super::flow::{positive_length, source_pressure};
 use crate::output::{Csv, OutDir, write_atomic};
 use anyhow::{Result, bail};
 use clap::Args;
@@ -62,7 +62,7 @@ pub fn run(a: &InflateArgs) -> Result<()> {
         diameter: positive_length("--tube-diameter", &a.tube_diameter)?,
         roughness: 1e-5,
     };
-    let source = pressure("--source", &a.source)?;
+    let source = source_pressure("--source", &a.source)?;
     let muscle_p0 = gas.atmosphere;
     if source <= muscle_p0 {
         bail!(

@@ -92,7 +92,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         (None, FileRef::Builtin) => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?,
         (None, FileRef::Path(p)) => load_actuation_file(&resolve(p))?,
     };
-    let robot = Robot::new(model, actuation)?;
+    let robot = Robot::new(model, actuation).context("the robot file and the actuation file do not fit together")?;
     let mut keys = file.valves.clone();
     if let Some(path) = &a.schedule {
         let t = std::fs::read_to_string(path).with_context(|| format!("cannot read schedule {}", path.display()))?;
@@ -103,7 +103,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     }
     let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.joint.as_str()).collect();
     let mut scenario = file.scenario;
-    scenario.valves = resolve_valves(&keys, &joints).map_err(|e| anyhow!("{e}"))?;
+    scenario.valves = resolve_valves(&keys, &joints).map_err(|e| anyhow!("{name}: {e}"))?;
     if let Some(s) = &a.source {
         let p = units::parse(s, Dimension::Pressure).map_err(|e| anyhow!("--source: {e}"))?;
         if p < units::ATMOSPHERIC_PRESSURE {
@@ -112,7 +112,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         let p = plausibility::check(Quantity::SourcePressure, p).map_err(|e| anyhow!("--source: {s:?}: {e}"))?;
         scenario.source_pressure = Some(p);
     }
-    let job = prepare(&robot, &scenario)?;
+    let job = prepare(&robot, &scenario).with_context(|| name.clone())?;
     budget::estimate(&job)
         .check(a.force)
         .with_context(|| scenario_label(a))?;
