@@ -134,6 +134,9 @@ pub fn run_and_write(job: &PreparedJump, out: &OutDir) -> Result<String> {
     let started = std::time::Instant::now();
     let res = simulate_with_bar(job, &mut sw, size.is_slow())?;
     let elapsed = started.elapsed();
+    if let Some(bad) = pamkit::sim::health::first_non_finite_summary(&res) {
+        bail!("the run's summary holds a non-finite number, {bad}: nothing is written");
+    }
     let mut rw = RobotWorkspace::new(robot);
     let obs: Vec<Observation> = res
         .samples

@@ -68,6 +68,49 @@ pub(super) fn check_run(run: &Run, out: &JumpResult) -> Result<(), SimError> {
     Ok(())
 }
 
+/// The first summary number of `res` that is not finite, by its `summary.json` name: the
+/// last check before a summary is written (serde_json would silently write it as null).
+pub fn first_non_finite_summary(res: &JumpResult) -> Option<String> {
+    let mut named: Vec<(String, f64)> = vec![
+        ("end_time_s".into(), res.end_time),
+        ("max_torso_height_m".into(), res.max_root_height),
+        ("jump_height_m".into(), res.jump_height),
+        ("com_rise_m".into(), res.com_rise),
+        ("peak_com_power_W".into(), res.peak_com_power),
+        ("air_used_kg".into(), res.air_used),
+        ("air_mass_start_end_kg[0]".into(), res.air_mass.0),
+        ("air_mass_start_end_kg[1]".into(), res.air_mass.1),
+        ("max_contact_drift_m".into(), res.max_contact_drift),
+    ];
+    if let Some(t) = res.apex_time {
+        named.push(("apex_time_s".into(), t));
+    }
+    for (i, p) in res.peaks.iter().enumerate() {
+        for (k, v) in [
+            ("peak_pressure_kPa", p.pressure_gauge),
+            ("peak_force_N", p.force),
+            ("peak_torque_N_m", p.torque),
+            ("peak_contraction_cm", p.contraction),
+        ] {
+            named.push((format!("muscles[{i}].{k}"), v));
+        }
+    }
+    for (i, f) in res.feet.iter().enumerate() {
+        for (k, v) in [
+            ("friction_demand", f.friction_demand),
+            ("slip_distance_m", f.slip_distance),
+            ("slip_time_s", f.slip_time),
+            ("loaded_slip_time_s", f.loaded_slip_time),
+        ] {
+            named.push((format!("feet[{i}].{k}"), v));
+        }
+    }
+    named
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(k, v)| format!("{k} = {v}"))
+}
+
 /// A finer integrator setting than the run's, as the scenario would spell it.
 fn suggestion(run: &Run) -> String {
     match run.scenario.integrator {
@@ -87,6 +130,20 @@ fn suggestion(run: &Run) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_non_finite_summary_number_is_named() {
+        let mut res = JumpResult::empty();
+        assert_eq!(first_non_finite_summary(&res), None);
+        res.peaks = vec![Default::default(); 2];
+        res.peaks[1].force = f64::NAN;
+        assert_eq!(
+            first_non_finite_summary(&res).as_deref(),
+            Some("muscles[1].peak_force_N = NaN")
+        );
+        res.jump_height = f64::INFINITY;
+        assert_eq!(first_non_finite_summary(&res).as_deref(), Some("jump_height_m = inf"));
+    }
 
     #[test]
     fn state_entries_are_named_after_what_they_hold() {
