@@ -76,16 +76,27 @@ impl Terms {
             let (a, b) = t.split_once(',')?;
             Some((a.trim().parse().ok()?, b.trim().parse().ok()?))
         };
+        // Degrees are checked before the term set is built: "4000000000,4000000000" would
+        // otherwise allocate billions of terms before the power check below.
+        let degrees = |(i, j): (u32, u32)| -> Result<(u32, u32), String> {
+            if i > MAX_POWER || j > MAX_POWER {
+                return Err(format!("\"{s}\": degrees {i},{j}: powers above {MAX_POWER} are not supported"));
+            }
+            Ok((i, j))
+        };
         let terms = match s {
             "eq4.17" | "eq_4_17" | "4.17" => Self::eq_4_17(),
             "cubic" => Self::per_dimension(3, 3),
             _ if s.starts_with("tensor") => {
                 let (i, j) = pair(s["tensor".len()..].trim())
-                    .ok_or_else(|| format!("\"{s}\": expected \"tensor I,J\", e.g. \"tensor 3,1\""))?;
+                    .ok_or_else(|| format!("\"{s}\": expected \"tensor I,J\", e.g. \"tensor 3,1\""))
+                    .and_then(degrees)?;
                 Self::tensor(i, j)
             }
             _ if s.contains(',') => {
-                let (i, j) = pair(s).ok_or_else(|| format!("\"{s}\": expected degrees \"I,J\", e.g. \"3,3\""))?;
+                let (i, j) = pair(s)
+                    .ok_or_else(|| format!("\"{s}\": expected degrees \"I,J\", e.g. \"3,3\""))
+                    .and_then(degrees)?;
                 Self::per_dimension(i, j)
             }
             _ => {
@@ -204,6 +215,12 @@ mod tests {
         assert!(Terms::parse("00 00").unwrap_err().contains("twice"));
         assert!(Terms::parse("").is_err());
         assert!(Terms::parse("12,1").unwrap_err().contains("above 9"));
+        // Found by the fuzz tests: huge degrees are refused before the term set is built
+        // (this used to allocate until the process ran out of memory).
+        for huge in ["4000000000,4000000000", "tensor 100000,100000"] {
+            let e = Terms::parse(huge).unwrap_err();
+            assert!(e.contains(huge) && e.contains("above 9"), "{e}");
+        }
     }
 
     #[test]
