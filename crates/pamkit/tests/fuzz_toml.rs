@@ -218,6 +218,26 @@ fn check_calibration(text: &str) {
 
 const EXPORT_NAME: &str = "fuzz/base_actuation.toml";
 
+/// The built-in actuation with a fitted surface muscle and volume curve written in (so the
+/// `surface_terms_cm_kPa` and `volume_cm3` readers get edits too).
+fn surface_actuation() -> &'static str {
+    static S: OnceLock<String> = OnceLock::new();
+    S.get_or_init(|| {
+        let force = Polynomial2 {
+            terms: vec![(0, 0, 1.0), (1, 0, -2.0e3), (0, 1, 1.0e-3), (1, 1, 0.5), (3, 0, 1e4)],
+        };
+        let volume = Polynomial1 {
+            coefficients: vec![1e-5, 2e-4, -1e-3],
+        };
+        let m = MuscleExport {
+            force: Some(&force),
+            volume: Some((&volume, 0.05)),
+            comment: String::new(),
+        };
+        actuation_with_muscle(JUMPING_ROBOT_ACTUATION, "built-in", &m).expect("the export loads")
+    })
+}
+
 /// The export properties: writing a fitted muscle into an edited base file never panics, its
 /// errors name the base file, and what it writes is an actuation file that loads.
 fn check_export(text: &str) {
@@ -254,6 +274,8 @@ fn the_mutation_machinery_works_on_every_built_in_file() {
     // the expected way (so the checks can fail).
     check_scenario(DEFAULT_SCENARIO);
     check_actuation(JUMPING_ROBOT_ACTUATION);
+    check_actuation(surface_actuation());
+    assert!(surface_actuation().contains("surface_terms_cm_kPa"));
     check_study(EXAMPLE_STUDY);
     check_arm(ARM_2DOF_TOML);
     check_calibration(CALIBRATION);
@@ -282,6 +304,11 @@ proptest! {
 
     #[test]
     fn actuation_structured(text in toml_mutations(JUMPING_ROBOT_ACTUATION, ACTUATION_WORDS, ACTUATION_KEYS, 4)) {
+        check_actuation(&text);
+    }
+
+    #[test]
+    fn actuation_surface_structured(text in toml_mutations(surface_actuation(), ACTUATION_WORDS, ACTUATION_KEYS, 3)) {
         check_actuation(&text);
     }
 

@@ -106,6 +106,7 @@ pub fn parse_calibration(text: &str, source_name: &str) -> Result<Vec<MuscleCali
     let list = root
         .get("muscle")
         .and_then(Value::as_array)
+        .filter(|a| !a.is_empty())
         .ok_or_else(|| err("muscle", "missing: expected one or more [[muscle]] entries".into()))?;
     let mut out: Vec<MuscleCalibration> = Vec::new();
     for (n, m) in list.iter().enumerate() {
@@ -228,6 +229,8 @@ mod tests {
         let e = parse_calibration("[[muscle]]\nname = \"m1\"\nforse_N = 1\n", "cal.toml").unwrap_err();
         assert_eq!(e.key, "muscle[1].forse_N");
         assert!(parse_calibration("x = 1", "c.toml").unwrap_err().key == "x");
+        // Found by the fuzz tests: an empty list of muscles is refused like a missing one.
+        assert_eq!(parse_calibration("muscle = []", "c.toml").unwrap_err().key, "muscle");
         assert!(parse_calibration("[[muscle", "c.toml").is_err());
     }
 }

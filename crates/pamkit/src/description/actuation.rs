@@ -108,6 +108,14 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         let t = v.as_table().ok_or_else(|| r.err(&path, "must be a table"))?;
         r.only(t, &path, ACTUATOR_KEYS)?;
         let get = |key: &str| t.get(key).or_else(|| defaults.get(key));
+        // Where a key's value was written: this entry, or `[defaults]` (errors name that table).
+        let from = |key: &str| {
+            if t.contains_key(key) || !defaults.contains_key(key) {
+                path.clone()
+            } else {
+                "defaults".to_string()
+            }
+        };
         let joint = match t.get("joint") {
             Some(Value::String(s)) => s.clone(),
             _ => {
@@ -131,45 +139,45 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             Some("negative") => 1.0,
             Some("positive") => -1.0,
             Some(other) => {
-                return Err(r.err(&format!("{path}.drives"), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
+                return Err(r.err(&format!("{}.drives", from("drives")), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
             }
             None => {
                 return Err(r.err(
-                    &format!("{path}.drives"),
+                    &format!("{}.drives", from("drives")),
                     "missing: expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)",
                 ));
             }
         };
-        let transmission = r.transmission(get("transmission"), &format!("{path}.transmission"))?;
+        let transmission = r.transmission(get("transmission"), &format!("{}.transmission", from("transmission")))?;
         let tendon_stiffness = r.positive(
             &merged("tendon_stiffness"),
-            &path,
+            &from("tendon_stiffness"),
             "tendon_stiffness",
             Dimension::Stiffness,
             None,
         )?;
-        let damping = r.quantity(&merged("damping"), &path, "damping", Dimension::Damping, Some(0.0))?;
+        let damping = r.quantity(&merged("damping"), &from("damping"), "damping", Dimension::Damping, Some(0.0))?;
         let (spring_k, spring_engage) = match get("spring") {
             None => (0.0, 0.0),
-            Some(Value::Table(s)) => r.spring(s, &format!("{path}.spring"))?,
+            Some(Value::Table(s)) => r.spring(s, &format!("{}.spring", from("spring")))?,
             Some(_) => {
                 return Err(r.err(
-                    &format!("{path}.spring"),
+                    &format!("{}.spring", from("spring")),
                     "expected a table { stiffness = \"2.1 N·m/rad\", engage_angle = \"0 deg\" }",
                 ));
             }
         };
         let loads = JointLoads::new(spring_k, spring_engage, damping).map_err(|e| r.err(&path, &e.to_string()))?;
         let tube = match get("tube") {
-            Some(Value::Table(tt)) => r.tube(tt, &format!("{path}.tube"), Some(&tube))?,
-            Some(_) => return Err(r.err(&format!("{path}.tube"), "expected a table like [tube]")),
+            Some(Value::Table(tt)) => r.tube(tt, &format!("{}.tube", from("tube")), Some(&tube))?,
+            Some(_) => return Err(r.err(&format!("{}.tube", from("tube")), "expected a table like [tube]")),
             None => tube,
         };
         let mut muscle = r.muscle(muscle_t, "muscle", &tube)?;
         if let Some(v) = get("length_scale") {
             let mut m = Table::new();
             m.insert("length_scale".into(), v.clone());
-            muscle.length_scale = r.positive(&m, &path, "length_scale", Dimension::Dimensionless, None)?;
+            muscle.length_scale = r.positive(&m, &from("length_scale"), "length_scale", Dimension::Dimensionless, None)?;
         }
         actuators.push(Actuator {
             joint,
@@ -327,6 +335,15 @@ impl Reader<'_> {
         if tube.roughness < 0.0 {
             return Err(self.err(&Self::join(path, "roughness"), "must not be negative"));
         }
+        if !tube.volume().is_finite() {
+            return Err(self.err(
+                &Self::join(path, "inner_diameter"),
+                &format!(
+                    "{} m by {} m long holds an infinite volume: expected a tube's size",
+                    tube.diameter, tube.length
+                ),
+            ));
+        }
         Ok(tube)
     }
 
@@ -425,12 +442,14 @@ impl Reader<'_> {
                         let i = a[0].as_integer().filter(|&x| (0..=9).contains(&x))?;
                         let j = a[1].as_integer().filter(|&x| (0..=9).contains(&x))?;
                         let c = a[2].as_float().or_else(|| a[2].as_integer().map(|x| x as f64))?;
-                        Some((i as u32, j as u32, c))
+                        // Finite in SI too (c in m, p in Pa): NaN or 1e308 at c⁹ would not be.
+                        let si = c * 100f64.powi(i as i32) * 1e-3f64.powi(j as i32);
+                        si.is_finite().then_some((i as u32, j as u32, c))
                     });
                     out.push(parsed.ok_or_else(|| {
                         self.err(
                             &format!("{key}[{k}]"),
-                            "expected [c_power, p_power, coefficient] with powers 0–9",
+                            "expected [c_power, p_power, coefficient] with powers 0–9 and a finite coefficient",
                         )
                     })?);
                 }
@@ -450,10 +469,16 @@ impl Reader<'_> {
                     .iter()
                     .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
                     .collect();
-                let coeffs = coeffs.filter(|c| !c.is_empty()).ok_or_else(|| {
+                // Finite in SI too (m³ per mᵏ): NaN, or 0 × 100ᵏ overflowing for k > 153, would not be.
+                let finite = |c: &Vec<f64>| {
+                    c.iter()
+                        .enumerate()
+                        .all(|(k, b)| (b * 1e-6 * 100f64.powi(k as i32)).is_finite())
+                };
+                let coeffs = coeffs.filter(|c| !c.is_empty() && finite(c)).ok_or_else(|| {
                     self.err(
                         &Self::join(path, "volume_cm3"),
-                        "expected polynomial coefficients [β0, β1, ...] in cm³ per cmᵏ",
+                        "expected finite polynomial coefficients [β0, β1, ...] in cm³ per cmᵏ",
                     )
                 })?;
                 MuscleVolume::polynomial_cm(
@@ -468,8 +493,11 @@ impl Reader<'_> {
             Some(Value::String(s)) if s == "tube" => tube.volume(),
             Some(_) => self.quantity(t, path, "dead_volume", Dimension::Volume, None)?,
         };
-        if dead_volume < 0.0 {
-            return Err(self.err(&Self::join(path, "dead_volume"), "must not be negative"));
+        if !(dead_volume >= 0.0 && dead_volume.is_finite()) {
+            return Err(self.err(
+                &Self::join(path, "dead_volume"),
+                &format!("{dead_volume} m³ must be finite and not negative (\"tube\": the tube's inner volume)"),
+            ));
         }
         Ok(Muscle {
             force,
@@ -575,6 +603,29 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         assert!(e.starts_with("t.toml: toml:"), "{e}");
         let e = err(&BASE.replace("pressure = \"550 kPa\"", "pressure = \"50 kPa abs\""));
         assert!(e.contains("source.pressure") && e.contains("below atmospheric"), "{e}");
+        // Found by the fuzz tests: coefficients that are not finite (in SI) are refused.
+        let e = err(&format!("{BASE}[muscle]\nvolume_cm3 = [42.43, nan]\n"));
+        assert!(e.contains("muscle.volume_cm3") && e.contains("finite"), "{e}");
+        let zeros = vec!["0"; 160].join(", ");
+        assert!(err(&format!("{BASE}[muscle]\nvolume_cm3 = [{zeros}]\n")).contains("muscle.volume_cm3"));
+        let e = err(&format!(
+            "{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, 1.0], [9, 0, 1e300]]\n"
+        ));
+        assert!(e.contains("muscle.surface_terms_cm_kPa[1]") && e.contains("finite"), "{e}");
+        assert!(err(&format!("{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, nan]]\n")).contains("finite"));
+        let e = err(&BASE.replace("inner_diameter = \"0.1575 in\"", "inner_diameter = 1e308"));
+        assert!(e.contains("tube.inner_diameter") && e.contains("infinite volume"), "{e}");
+        let e = err(&format!("{BASE}[muscle]\ndead_volume = -1\n"));
+        assert!(e.contains("muscle.dead_volume") && e.contains("not negative"), "{e}");
+        // Found by the fuzz tests: a bad value from [defaults] is reported there, not at an
+        // actuator entry that does not hold it.
+        let e = err(&BASE.replace(
+            "transmission = { type = \"pulley\", radius = \"4.5 cm\" }",
+            "[defaults]\ntransmission = { type = \"pulley\", radius = \"4.5 cm\", x = 1 }",
+        ));
+        assert!(e.contains("t.toml: defaults.transmission.x: unknown key"), "{e}");
+        let e = err(&BASE.replace("tendon_stiffness = \"80 N/cm\"", "[defaults]\ntendon_stiffness = \"-80 N/cm\""));
+        assert!(e.contains("defaults.tendon_stiffness") && e.contains("positive"), "{e}");
         let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
         assert!(err(&twice).contains("second actuator"));
     }

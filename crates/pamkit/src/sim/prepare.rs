@@ -51,6 +51,21 @@ pub fn prepare(robot: &Robot, scenario: &Scenario) -> Result<PreparedJump, SimEr
         y0[layout.muscles() + i] = robot.actuation.initial_muscle_mass(i);
     }
     y0[layout.tank()] = robot.actuation.initial_tank_mass();
+    // Finite inputs can still overflow here (a 1e308 m³ tank holds infinite air): refuse them
+    // rather than integrate infinities.
+    if let Some(k) = y0.iter().position(|x| !x.is_finite()) {
+        let what = if k == layout.tank() {
+            "the tank's air mass (from the source volume and pressure)"
+        } else if k >= layout.muscles() {
+            "a muscle's air mass (from its volume and dead volume)"
+        } else {
+            "the start pose"
+        };
+        return Err(SimError::Scenario(format!(
+            "{what} is {} at the start: check the actuation and scenario values",
+            y0[k]
+        )));
+    }
     let nc = robot.model.contacts.len();
     if nc > 32 {
         return Err(SimError::Scenario(format!(
@@ -113,4 +128,22 @@ fn apply_scenario_actuation(robot: &mut Robot, scenario: &Scenario) -> Result<()
         robot.actuation.source_pressure = p;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_start_state_that_overflows_is_an_error() {
+        // Found by the fuzz tests: `[source] volume = 1e308` read fine but held infinite air.
+        let mut robot = Robot::jumping_robot().unwrap();
+        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+        let names: Vec<&str> = joints.iter().map(String::as_str).collect();
+        let scenario = Scenario::default_jump(&names);
+        assert!(prepare(&robot, &scenario).is_ok());
+        robot.actuation.tank.volume = 1e308;
+        let e = prepare(&robot, &scenario).unwrap_err().to_string();
+        assert!(e.contains("tank") && e.contains("inf"), "{e}");
+    }
 }

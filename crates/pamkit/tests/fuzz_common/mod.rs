@@ -108,20 +108,21 @@ pub fn key_segments(key: &str) -> Vec<Seg> {
 /// Whether the dotted key `rest` leads through `node` to (at most) one last segment that need
 /// not exist (a missing key): table keys may themselves hold dots, so every split is tried.
 pub fn key_leads_somewhere<T: Tree>(node: &T, rest: &str, index_base: usize) -> bool {
-    let rest = rest.strip_prefix('.').unwrap_or(rest);
-    if !rest.contains('.') && !rest[rest.find('[').map_or(rest.len(), |i| i + 1)..].contains('[') {
-        return true;
-    }
-    node.steps().iter().any(|s| {
-        let tok = match s {
-            Seg::Key(k) => k.clone(),
-            Seg::Idx(i) => format!("[{}]", i + index_base),
-        };
-        rest.strip_prefix(tok.as_str()).is_some_and(|after| {
-            (after.is_empty() || after.starts_with(['.', '[']))
-                && node.child(s).is_some_and(|c| key_leads_somewhere(c, after, index_base))
+    let single = !rest.contains('.') && !rest[rest.find('[').map_or(rest.len(), |i| i + 1)..].contains('[');
+    single
+        || node.steps().iter().any(|s| {
+            let tok = match s {
+                Seg::Key(k) => k.clone(),
+                Seg::Idx(i) => format!("[{}]", i + index_base),
+            };
+            let Some(after) = rest.strip_prefix(tok.as_str()) else { return false };
+            let next = match after.strip_prefix('.') {
+                Some(a) => a,
+                None if after.is_empty() || after.starts_with('[') => after,
+                None => return false,
+            };
+            after.is_empty() || node.child(s).is_some_and(|c| key_leads_somewhere(c, next, index_base))
         })
-    })
 }
 
 /// Checks the error of a keyed (TOML) loader: the message names `source_name` and the key;
@@ -129,9 +130,12 @@ pub fn key_leads_somewhere<T: Tree>(node: &T, rest: &str, index_base: usize) -> 
 /// it but the last exists in the document (array indices counted from `index_base`).
 pub fn check_keyed_error(text: &str, source_name: &str, key: &str, shown: &str, syntax_key: &str, index_base: usize) {
     assert!(shown.contains(source_name), "error does not name the file {source_name:?}: {shown}");
-    assert!(!key.is_empty(), "error names no key: {shown}");
     assert!(shown.contains(key), "error does not show its key {key:?}: {shown}");
     let doc = text.parse::<toml::Table>();
+    assert!(
+        !key.is_empty() || doc.as_ref().is_ok_and(|t| t.contains_key("")),
+        "error names no key: {shown}"
+    );
     assert_eq!(
         key == syntax_key,
         doc.is_err(),
@@ -504,7 +508,7 @@ pub fn int_value() -> impl Strategy<Value = i64> + Clone {
 /// Floats for TOML files: ordinary, zero, negative, huge, tiny, NaN and infinities.
 pub fn float_value() -> impl Strategy<Value = f64> + Clone {
     prop_oneof![
-        2 => select(vec![
+        3 => select(vec![
             0.0, -0.0, 1.0, -1.0, 0.9, 1e-5, 1e308, -1e308, 5e-324, 1e-300, f64::NAN, f64::INFINITY,
             f64::NEG_INFINITY, f64::MAX, f64::MIN_POSITIVE,
         ]),

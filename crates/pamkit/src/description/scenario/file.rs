@@ -347,9 +347,28 @@ pub fn schedule_toml(comment: &str, schedules: &[(String, ValveSchedule)]) -> St
                 format!("[{}]", list.join(", "))
             }
         };
-        out.push_str(&format!("{joint} = {line}\n"));
+        out.push_str(&format!("{} = {line}\n", toml_key(joint)));
     }
     out
+}
+
+/// A TOML key: bare when it can be, else a quoted basic string (joint names come from robot
+/// files and may hold spaces, dots or quotes).
+fn toml_key(k: &str) -> String {
+    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        return k.to_string();
+    }
+    let mut q = String::from("\"");
+    for c in k.chars() {
+        match c {
+            '"' => q.push_str("\\\""),
+            '\\' => q.push_str("\\\\"),
+            c if c.is_control() => q.push_str(&format!("\\u{:04X}", c as u32)),
+            c => q.push(c),
+        }
+    }
+    q.push('"');
+    q
 }
 
 /// A schedule: an array of `{ at = "150 ms", action = "seal" }`, or `{ open = .., close = .. }`.
@@ -482,6 +501,10 @@ mod tests {
             ("knee_r".to_string(), ValveSchedule::window(0.0123456789, 0.15).unwrap()),
             ("hip_l".to_string(), vent),
         ];
+        // Found by the fuzz tests: joint names that are not bare TOML keys are quoted.
+        let odd = vec![("knee r.\"x\"\\\t".to_string(), ValveSchedule::window(0.0, 0.1).unwrap())];
+        let back = parse_scenario(&schedule_toml("", &odd), "odd.toml").unwrap().valves;
+        assert_eq!(back, odd);
         let text = schedule_toml("planned\nby a test", &written);
         assert!(text.starts_with("# planned\n# by a test\n[valves]\n"));
         assert!(
