@@ -335,7 +335,7 @@ fn the_xml_writer_round_trips_and_the_built_in_files_pass() {
     }
     check_sdf(SDF);
     check_urdf(URDF);
-    let bad = std::panic::catch_unwind(|| check("<a/>", "f", parse_sdf("<a/>", "g")));
+    let bad = std::panic::catch_unwind(|| check("<a/>", "zz-elsewhere", parse_sdf("<a/>", "g")));
     assert!(bad.is_err(), "an error without the file name is refused");
 }
 

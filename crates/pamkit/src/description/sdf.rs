@@ -57,10 +57,8 @@ fn pose(src: Src, node: Node, frame: &str) -> Res<Pose> {
         }
     }
     let v = src.numbers(p, None, 6, "x y z in m, then roll pitch yaw in rad")?;
-    Ok(Pose::from_xyz_rpy(
-        Vector3::new(v[0], v[1], v[2]),
-        Vector3::new(v[3], v[4], v[5]),
-    ))
+    let pose = Pose::from_xyz_rpy(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]));
+    src.finite_rotation(p, None, pose)
 }
 
 /// The link's `<inertial>`: mass, COM and inertia rotated into the link frame.

@@ -49,10 +49,8 @@ fn origin(src: Src, node: Node) -> Res<Pose> {
         Some(_) => src.vec3(o, Some(a), what),
         None => Ok(Vector3::zeros()),
     };
-    Ok(Pose::from_xyz_rpy(
-        part("xyz", "x y z in m")?,
-        part("rpy", "roll pitch yaw in rad")?,
-    ))
+    let pose = Pose::from_xyz_rpy(part("xyz", "x y z in m")?, part("rpy", "roll pitch yaw in rad")?);
+    src.finite_rotation(o, Some("rpy"), pose)
 }
 
 /// The link's `<inertial>`: mass, COM and inertia rotated into the link frame.

@@ -110,6 +110,19 @@ impl Src<'_> {
         Ok(v / n)
     }
 
+    /// `pose` if its rotation is finite: angles beyond about 1e154 rad overflow the
+    /// rotation's exponential map into NaN.
+    pub fn finite_rotation(&self, node: Node, attr: Option<&str>, pose: Pose) -> Res<Pose> {
+        if pose.rot.iter().all(|x| x.is_finite()) {
+            return Ok(pose);
+        }
+        Err(self.err(
+            node,
+            attr,
+            "roll pitch yaw give no finite rotation: expected angles in rad (|angle| < 1e150)",
+        ))
+    }
+
     /// A positive mass.
     pub fn mass(&self, node: Node, attr: Option<&str>) -> Res<f64> {
         let m = self.number(node, attr, "the link mass in kg")?;
