@@ -130,10 +130,7 @@ fn header_text() -> impl Strategy<Value = String> + Clone {
             }
         }
     }
-    let units: Vec<String> = unit_spellings()
-        .into_iter()
-        .filter(|u| !u.contains(' '))
-        .collect();
+    let units: Vec<String> = unit_spellings().into_iter().filter(|u| !u.contains(' ')).collect();
     prop_oneof![
         6 => (select(names), select(units)).prop_map(|(n, u)| if u.is_empty() { n } else { format!("{n}_{u}") }),
         1 => select(vec!["", "_", "_kPa", "force_", "a_b_c", "force_N_N", "\"force_N\"", "# x", "trial", "time"])
@@ -174,7 +171,9 @@ fn csv_mutations() -> impl Strategy<Value = String> {
 
 /// Raw edits of one of the samples, or arbitrary bytes.
 fn csv_raw() -> impl Strategy<Value = Vec<u8>> {
-    let tokens = &[",", "\n", "\r\n", "\"", "#", "_kPa", "_", "nan", "1e400", "-", "\r", ";"];
+    let tokens = &[
+        ",", "\n", "\r\n", "\"", "#", "_kPa", "_", "nan", "1e400", "-", "\r", ";",
+    ];
     let all: Vec<BoxedStrategy<Vec<u8>>> = samples().iter().map(|s| raw_mutations(s, tokens).boxed()).collect();
     proptest::strategy::Union::new(all)
 }
@@ -245,8 +244,10 @@ fn check(text: &str) {
     {
         assert_finite("force surface", &fit.polynomial);
     }
-    if let (Some(c), Some(v)) = (lookup("contraction", Dimension::Length), lookup("volume", Dimension::Volume))
-        && let Ok(fit) = fit_curve(&c, &v, 3)
+    if let (Some(c), Some(v)) = (
+        lookup("contraction", Dimension::Length),
+        lookup("volume", Dimension::Volume),
+    ) && let Ok(fit) = fit_curve(&c, &v, 3)
     {
         assert_finite("volume curve", &fit.polynomial);
     }
@@ -278,7 +279,10 @@ fn check(text: &str) {
 
 #[test]
 fn the_samples_load_and_the_edits_change_them() {
-    assert!(samples().len() >= 8, "the bench has blocked-force, volume, sensor and arm datasets");
+    assert!(
+        samples().len() >= 8,
+        "the bench has blocked-force, volume, sensor and arm datasets"
+    );
     for s in samples() {
         let t = DataTable::parse(s, NAME).unwrap_or_else(|e| panic!("a bench sample loads: {e}\n{s}"));
         assert_eq!(t.rows(), ROWS.min(t.rows()));

@@ -31,7 +31,10 @@ fn checkpoint() -> &'static str {
             iterations: 2,
             ..settings()
         };
-        let st = pso_run(&s, &bounds(), None, &|| (), &|_, x: &[f64]| x[0] * x[0] + x[1], |_| true).unwrap();
+        let st = pso_run(&s, &bounds(), None, &|| (), &|_, x: &[f64]| x[0] * x[0] + x[1], |_| {
+            true
+        })
+        .unwrap();
         checkpoint_json("cam", &settings(), &st)
     })
 }
@@ -92,9 +95,30 @@ fn parts() -> &'static [(String, String)] {
 
 const JSON_WORDS: &[&str] = &["cam", "combined", "pulley", "stiffness", "timing", "swarm", "sweep", ""];
 const JSON_KEYS: &[&str] = &[
-    "study", "kind", "particles", "iterations", "seed", "iteration", "evaluations", "positions", "velocities",
-    "best_positions", "best_values", "global_best", "global_best_value", "points", "shard", "range", "total", "runs",
-    "restart", "best", "cost", "history", "stopped_early", "restarts",
+    "study",
+    "kind",
+    "particles",
+    "iterations",
+    "seed",
+    "iteration",
+    "evaluations",
+    "positions",
+    "velocities",
+    "best_positions",
+    "best_values",
+    "global_best",
+    "global_best_value",
+    "points",
+    "shard",
+    "range",
+    "total",
+    "runs",
+    "restart",
+    "best",
+    "cost",
+    "history",
+    "stopped_early",
+    "restarts",
 ];
 
 /// Structure-aware edits of a JSON text.
@@ -132,7 +156,12 @@ fn check_checkpoint(text: &str) {
         "checkpoint",
         &(&st.positions, &st.velocities, &st.best_positions, &st.global_best),
     );
-    assert!(st.best_values.iter().chain([&st.global_best_value]).all(|v| !v.is_nan()));
+    assert!(
+        st.best_values
+            .iter()
+            .chain([&st.global_best_value])
+            .all(|v| !v.is_nan())
+    );
     if st.iteration < settings().iterations {
         let f = |_: &mut (), x: &[f64]| x[0] * x[0] + x[1];
         if let Ok(end) = pso_run(&settings(), &bounds(), Some(st), &|| (), &f, |_| true) {
@@ -159,14 +188,22 @@ fn check_part(text: &str, index: usize) {
         PartFile::Sweep(p) => assert_finite("sweep part", &(&p.shard, &p.range)),
         PartFile::Swarm(p) => {
             let runs: Vec<&RestartRun> = p.runs.iter().collect();
-            assert_finite("swarm part", &runs.iter().map(|r| (&r.best, r.cost, &r.history)).collect::<Vec<_>>());
+            assert_finite(
+                "swarm part",
+                &runs.iter().map(|r| (&r.best, r.cost, &r.history)).collect::<Vec<_>>(),
+            );
         }
     }
     let all = parts();
     let group = if index < 2 { 0..2 } else { 2..4 };
     let mut set: Vec<(String, PartFile)> = group
         .filter(|&k| k != index)
-        .map(|k| (all[k].0.clone(), PartFile::parse(&all[k].1, &all[k].0).expect("a written part")))
+        .map(|k| {
+            (
+                all[k].0.clone(),
+                PartFile::parse(&all[k].1, &all[k].0).expect("a written part"),
+            )
+        })
         .collect();
     set.push((name.to_string(), part));
     let names: Vec<String> = set.iter().map(|(n, _)| n.clone()).collect();
@@ -194,8 +231,10 @@ fn the_written_files_load_and_merge() {
         apply_tree_ops(&mut doc, &[TreeOp::Delete(0)]);
         assert_ne!(doc, root, "a delete changes the part");
     }
-    let sweep: Vec<(String, PartFile)> =
-        parts()[..2].iter().map(|(n, t)| (n.clone(), PartFile::parse(t, n).unwrap())).collect();
+    let sweep: Vec<(String, PartFile)> = parts()[..2]
+        .iter()
+        .map(|(n, t)| (n.clone(), PartFile::parse(t, n).unwrap()))
+        .collect();
     assert!(matches!(merge_parts(sweep), Ok(Merged::Sweep(m)) if m.evaluations.len() == 5));
 }
 

@@ -32,12 +32,18 @@ fn check_quantity(input: &str) {
         match units::parse(input, dim) {
             Ok(x) => {
                 assert!(x.is_finite(), "{input:?} as {dim:?} gave {x}");
-                assert!(dim != Dimension::Pressure || x >= 0.0, "{input:?}: negative absolute pressure {x}");
+                assert!(
+                    dim != Dimension::Pressure || x >= 0.0,
+                    "{input:?}: negative absolute pressure {x}"
+                );
                 assert_eq!(units::toml_quantity(&toml::Value::String(input.into()), dim), Ok(x));
             }
             Err(e) => {
                 let shown = message(&e);
-                assert!(shown.contains(&format!("{input:?}")), "error does not quote the input: {shown}");
+                assert!(
+                    shown.contains(&format!("{input:?}")),
+                    "error does not quote the input: {shown}"
+                );
                 assert!(units::toml_quantity(&toml::Value::String(input.into()), dim).is_err());
             }
         }
@@ -46,9 +52,17 @@ fn check_quantity(input: &str) {
 
 /// `--valves` specs: groups of group=open:close joined by commas, with odd groups and times.
 fn valves_input() -> impl Strategy<Value = String> {
-    let group = select(vec!["knee", "hip", "all", "knee_r", "hip_l", "elbow", "", " ", "k=", "a b"]);
+    let group = select(vec![
+        "knee", "hip", "all", "knee_r", "hip_l", "elbow", "", " ", "k=", "a b",
+    ]);
     let time = prop_oneof![3 => quantity_text(), 2 => number_text(), 1 => Just(String::new())];
-    let item = (group, time.clone(), time, select(vec![":", "::", "", ";", ":0:"]), select(vec!["=", "==", ""]))
+    let item = (
+        group,
+        time.clone(),
+        time,
+        select(vec![":", "::", "", ";", ":0:"]),
+        select(vec!["=", "==", ""]),
+    )
         .prop_map(|(g, o, c, colon, eq)| format!("{g}{eq}{o}{colon}{c}"));
     prop_oneof![
         5 => (proptest::collection::vec(item, 1..4), select(vec![",", ", ", ",,"])).prop_map(|(v, s)| v.join(s)),
@@ -65,7 +79,10 @@ fn check_valves(spec: &str) {
         Ok(v) => {
             assert_finite("valve windows", &v);
             for (i, (k, s)) in v.iter().enumerate() {
-                assert!(!k.is_empty() && v[..i].iter().all(|(o, _)| o != k), "{spec:?}: group {k:?}");
+                assert!(
+                    !k.is_empty() && v[..i].iter().all(|(o, _)| o != k),
+                    "{spec:?}: group {k:?}"
+                );
                 let ev = s.events();
                 assert!(ev.iter().all(|e| e.time >= 0.0), "{spec:?}: {ev:?}");
                 assert!(ev.windows(2).all(|w| w[0].time <= w[1].time), "{spec:?}: {ev:?}");
@@ -83,7 +100,10 @@ fn check_valves(spec: &str) {
                     let key = item.split_once('=').map_or(item, |(k, _)| k.trim());
                     (!item.is_empty() && m.contains(item)) || (!key.is_empty() && m.contains(key))
                 });
-            assert!(named, "error names neither the spec, an item nor a group: {m} (spec {spec:?})");
+            assert!(
+                named,
+                "error names neither the spec, an item nor a group: {m} (spec {spec:?})"
+            );
         }
     }
 }
@@ -91,8 +111,19 @@ fn check_valves(spec: &str) {
 /// `--shard` specs.
 fn shard_input() -> impl Strategy<Value = String> {
     let n = prop_oneof![
-        select(vec!["0", "1", "3", "-1", "", " 2 ", "18446744073709551615", "18446744073709551616", "1e3", "+1"])
-            .prop_map(str::to_string),
+        select(vec![
+            "0",
+            "1",
+            "3",
+            "-1",
+            "",
+            " 2 ",
+            "18446744073709551615",
+            "18446744073709551616",
+            "1e3",
+            "+1"
+        ])
+        .prop_map(str::to_string),
         any::<u64>().prop_map(|x| x.to_string()),
         (0u64..10).prop_map(|x| x.to_string()),
     ];
@@ -138,7 +169,10 @@ fn check_terms(spec: &str) {
     match Terms::parse(spec) {
         Ok(t) => {
             assert!(!t.0.is_empty(), "{spec:?}: no terms");
-            assert!(t.0.iter().all(|&(i, j)| i <= MAX_POWER && j <= MAX_POWER), "{spec:?}: {t:?}");
+            assert!(
+                t.0.iter().all(|&(i, j)| i <= MAX_POWER && j <= MAX_POWER),
+                "{spec:?}: {t:?}"
+            );
             for (k, x) in t.0.iter().enumerate() {
                 assert!(!t.0[..k].contains(x), "{spec:?}: term {x:?} twice");
             }

@@ -59,13 +59,56 @@ fn joints(r: &Robot) -> Vec<&str> {
 
 /// Words the scenario loader knows, for structure-aware values.
 const SCENARIO_WORDS: &[&str] = &[
-    "builtin", "pinned", "apex", "landing", "time", "rk4", "dopri5", "euler", "inflate", "seal", "vent", "open",
-    "close", "exhaust", "all", "knee", "hip", "knee_r", "hip_l", "elbow", "models/jumping_robot.sdf",
+    "builtin",
+    "pinned",
+    "apex",
+    "landing",
+    "time",
+    "rk4",
+    "dopri5",
+    "euler",
+    "inflate",
+    "seal",
+    "vent",
+    "open",
+    "close",
+    "exhaust",
+    "all",
+    "knee",
+    "hip",
+    "knee_r",
+    "hip_l",
+    "elbow",
+    "models/jumping_robot.sdf",
 ];
 const SCENARIO_KEYS: &[&str] = &[
-    "robot", "actuation", "start", "crouch", "joints", "source", "pressure", "valves", "integrator", "method",
-    "rtol", "max_step", "step", "output", "interval", "end", "condition", "time_limit", "contact", "friction", "at",
-    "action", "open", "close", "knee_r", "hip_l", "all",
+    "robot",
+    "actuation",
+    "start",
+    "crouch",
+    "joints",
+    "source",
+    "pressure",
+    "valves",
+    "integrator",
+    "method",
+    "rtol",
+    "max_step",
+    "step",
+    "output",
+    "interval",
+    "end",
+    "condition",
+    "time_limit",
+    "contact",
+    "friction",
+    "at",
+    "action",
+    "open",
+    "close",
+    "knee_r",
+    "hip_l",
+    "all",
 ];
 
 /// Whether the integrator settings make a short run (so the fuzz suite stays fast).
@@ -130,15 +173,65 @@ fn check_scenario(text: &str) {
 
 const ACTUATION_NAME: &str = "fuzz/actuation.toml";
 const ACTUATION_WORDS: &[&str] = &[
-    "negative", "positive", "inward", "pulley", "cam", "lever", "gear", "mesh_smooth", "mesh_smooth_raw",
-    "reference_cubic", "surface", "tube", "knee_r", "hip_r", "hip_l", "knee_l", "elbow",
+    "negative",
+    "positive",
+    "inward",
+    "pulley",
+    "cam",
+    "lever",
+    "gear",
+    "mesh_smooth",
+    "mesh_smooth_raw",
+    "reference_cubic",
+    "surface",
+    "tube",
+    "knee_r",
+    "hip_r",
+    "hip_l",
+    "knee_l",
+    "elbow",
 ];
 const ACTUATION_KEYS: &[&str] = &[
-    "gas", "gas_constant", "temperature", "viscosity", "atmosphere", "source", "volume", "pressure", "tube", "length",
-    "inner_diameter", "roughness", "valves", "sigmoid_time_constant", "muscle", "force_model", "surface_terms_cm_kPa",
-    "stretch_stiffness", "volume_cm3", "volume_valid_to", "dead_volume", "length_scale", "defaults", "actuator",
-    "joint", "drives", "transmission", "type", "radius", "r0", "slope", "link_length", "mounting_angle",
-    "anchor_distance", "attach_flexion", "tendon_stiffness", "damping", "spring", "stiffness", "engage_angle",
+    "gas",
+    "gas_constant",
+    "temperature",
+    "viscosity",
+    "atmosphere",
+    "source",
+    "volume",
+    "pressure",
+    "tube",
+    "length",
+    "inner_diameter",
+    "roughness",
+    "valves",
+    "sigmoid_time_constant",
+    "muscle",
+    "force_model",
+    "surface_terms_cm_kPa",
+    "stretch_stiffness",
+    "volume_cm3",
+    "volume_valid_to",
+    "dead_volume",
+    "length_scale",
+    "defaults",
+    "actuator",
+    "joint",
+    "drives",
+    "transmission",
+    "type",
+    "radius",
+    "r0",
+    "slope",
+    "link_length",
+    "mounting_angle",
+    "anchor_distance",
+    "attach_flexion",
+    "tendon_stiffness",
+    "damping",
+    "spring",
+    "stiffness",
+    "engage_angle",
     "engage",
 ];
 
@@ -159,13 +252,45 @@ fn check_actuation(text: &str) {
 
 const STUDY_NAME: &str = "fuzz/study.toml";
 const STUDY_WORDS: &[&str] = &[
-    "jump_height", "com_rise", "liftoff_time", "peak_power", "air_used", "fun", "all", "hips", "knees", "knee_r",
-    "elbows", "cam_r0", "cam_slope", "pulley_radius", "tendon_stiffness", "valve_open", "inflation_duration",
-    "hip_offset", "length_scale", "source_pressure", "a/b",
+    "jump_height",
+    "com_rise",
+    "liftoff_time",
+    "peak_power",
+    "air_used",
+    "fun",
+    "all",
+    "hips",
+    "knees",
+    "knee_r",
+    "elbows",
+    "cam_r0",
+    "cam_slope",
+    "pulley_radius",
+    "tendon_stiffness",
+    "valve_open",
+    "inflation_duration",
+    "hip_offset",
+    "length_scale",
+    "source_pressure",
+    "a/b",
 ];
 const STUDY_KEYS: &[&str] = &[
-    "name", "tendon_stiffness", "objective", "constraints", "max_pressure", "no_slip", "swarm", "particles",
-    "iterations", "seed", "variable", "parameter", "joints", "min", "max", "log",
+    "name",
+    "tendon_stiffness",
+    "objective",
+    "constraints",
+    "max_pressure",
+    "no_slip",
+    "swarm",
+    "particles",
+    "iterations",
+    "seed",
+    "variable",
+    "parameter",
+    "joints",
+    "min",
+    "max",
+    "log",
 ];
 
 /// The study-file properties: no panic; errors name the file and an existing key; accepted
@@ -183,8 +308,18 @@ fn check_study(text: &str) {
 const ARM_NAME: &str = "fuzz/arm_2dof.toml";
 const ARM_WORDS: &[&str] = &["m1", "m2", "m3", "m4", " "];
 const ARM_KEYS: &[&str] = &[
-    "pretension", "nominal_contraction", "joint1", "joint2", "joint3", "link_length", "pulley_radius",
-    "nominal_angle", "range", "muscles", "left", "right",
+    "pretension",
+    "nominal_contraction",
+    "joint1",
+    "joint2",
+    "joint3",
+    "link_length",
+    "pulley_radius",
+    "nominal_angle",
+    "range",
+    "muscles",
+    "left",
+    "right",
 ];
 
 /// The arm-file properties: no panic; errors name the file and an existing key; accepted
@@ -195,13 +330,23 @@ fn check_arm(text: &str) {
         Ok(a) => a,
     };
     assert_finite("arm file", &arm);
-    assert!(arm.link_lengths.iter().chain(&arm.pulley_radius).all(|&x| x > 0.0), "{arm:?}");
+    assert!(
+        arm.link_lengths.iter().chain(&arm.pulley_radius).all(|&x| x > 0.0),
+        "{arm:?}"
+    );
 }
 
 const CALIBRATION_NAME: &str = "fuzz/calibration.toml";
 const CALIBRATION_KEYS: &[&str] = &[
-    "muscle", "name", "data", "contraction_m", "force_N", "contraction_r_squared", "contraction_rmse",
-    "force_r_squared", "force_rmse",
+    "muscle",
+    "name",
+    "data",
+    "contraction_m",
+    "force_N",
+    "contraction_r_squared",
+    "contraction_rmse",
+    "force_r_squared",
+    "force_rmse",
 ];
 
 /// The calibration-file properties: no panic; errors name the file and an existing key
@@ -267,7 +412,13 @@ fn check_export(text: &str) {
 
 #[test]
 fn the_mutation_machinery_works_on_every_built_in_file() {
-    for text in [DEFAULT_SCENARIO, JUMPING_ROBOT_ACTUATION, EXAMPLE_STUDY, ARM_2DOF_TOML, CALIBRATION] {
+    for text in [
+        DEFAULT_SCENARIO,
+        JUMPING_ROBOT_ACTUATION,
+        EXAMPLE_STUDY,
+        ARM_2DOF_TOML,
+        CALIBRATION,
+    ] {
         self_test_toml(text);
     }
     // The unmutated files pass their own properties, and a few hand-made bad ones fail them

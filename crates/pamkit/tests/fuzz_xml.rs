@@ -46,8 +46,16 @@ impl El {
         El {
             name,
             attrs,
-            text: node.children().filter(|c| c.is_text()).filter_map(|c| c.text()).collect(),
-            kids: node.children().filter(|c| c.is_element()).map(|c| El::from(c, false)).collect(),
+            text: node
+                .children()
+                .filter(|c| c.is_text())
+                .filter_map(|c| c.text())
+                .collect(),
+            kids: node
+                .children()
+                .filter(|c| c.is_element())
+                .map(|c| El::from(c, false))
+                .collect(),
         }
     }
 
@@ -114,7 +122,11 @@ impl El {
             i -= n;
         }
         let (j, i) = at?;
-        if i == 0 { Some((self, j)) } else { self.kids[j].parent_of(i) }
+        if i == 0 {
+            Some((self, j))
+        } else {
+            self.kids[j].parent_of(i)
+        }
     }
 
     fn vocabulary(&self, names: &mut Vec<String>, attrs: &mut Vec<String>, values: &mut Vec<String>) {
@@ -238,7 +250,19 @@ fn xml_mutations(text: &str) -> impl Strategy<Value = String> {
     let root = El::from(doc.root_element(), true);
     let (mut names, mut attrs, mut values) = (Vec::new(), Vec::new(), Vec::new());
     root.vocabulary(&mut names, &mut attrs, &mut values);
-    names.extend(["pamkit:contact", "pamkit:spring", "model", "robot", "sdf", "frame", "pose", "origin"].map(String::from));
+    names.extend(
+        [
+            "pamkit:contact",
+            "pamkit:spring",
+            "model",
+            "robot",
+            "sdf",
+            "frame",
+            "pose",
+            "origin",
+        ]
+        .map(String::from),
+    );
     attrs.extend(["relative_to", "frame", "expressed_in", "xmlns:pamkit", "version"].map(String::from));
     let name = select(names);
     let attr = select(attrs);
@@ -263,8 +287,26 @@ fn xml_mutations(text: &str) -> impl Strategy<Value = String> {
 }
 
 const XML_TOKENS: &[&str] = &[
-    "<", ">", "/>", "</", "<link>", "</link>", "<joint", "&", "&amp;", "&#0;", "<!--", "-->", "<![CDATA[", "]]>",
-    "nan", "1e400", "-", "\"", "xmlns:x=\"u\" ", "<!DOCTYPE x [<!ENTITY a \"b\">]>",
+    "<",
+    ">",
+    "/>",
+    "</",
+    "<link>",
+    "</link>",
+    "<joint",
+    "&",
+    "&amp;",
+    "&#0;",
+    "<!--",
+    "-->",
+    "<![CDATA[",
+    "]]>",
+    "nan",
+    "1e400",
+    "-",
+    "\"",
+    "xmlns:x=\"u\" ",
+    "<!DOCTYPE x [<!ENTITY a \"b\">]>",
 ];
 
 /// The description properties: no panic; an error names the file, and its line and element
@@ -278,11 +320,18 @@ fn check(text: &str, name: &str, result: Result<Model, DescriptionError>) {
             let lines = text.lines().count().max(1) as u32;
             assert!(e.line <= lines + 1, "line {} of a {lines}-line text: {shown}", e.line);
             if e.element == "xml" {
-                assert!(roxmltree::Document::parse(text).is_err(), "a syntax error for valid XML: {shown}");
+                assert!(
+                    roxmltree::Document::parse(text).is_err(),
+                    "a syntax error for valid XML: {shown}"
+                );
             } else {
                 assert!(e.line > 0, "no line: {shown}");
                 let local = e.element.rsplit(':').next().unwrap_or(&e.element);
-                assert!(text.contains(local), "element <{}> is not in the text: {shown}", e.element);
+                assert!(
+                    text.contains(local),
+                    "element <{}> is not in the text: {shown}",
+                    e.element
+                );
                 if let Some(a) = &e.attribute {
                     assert!(shown.contains(a.as_str()), "{shown}");
                 }
@@ -293,7 +342,10 @@ fn check(text: &str, name: &str, result: Result<Model, DescriptionError>) {
             assert_finite("model", &(&m.links, &m.screws, &m.contacts, &moving, m.gravity));
             for j in &m.joints {
                 if let Some(l) = &j.limits {
-                    assert!(l.lower <= l.upper && !l.effort.is_nan() && !l.velocity.is_nan(), "{l:?}");
+                    assert!(
+                        l.lower <= l.upper && !l.effort.is_nan() && !l.velocity.is_nan(),
+                        "{l:?}"
+                    );
                 }
             }
             let Ok(a) = parse_actuation(JUMPING_ROBOT_ACTUATION, "built-in actuation") else {

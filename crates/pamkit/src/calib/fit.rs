@@ -49,6 +49,22 @@ pub enum FitError {
     /// The least-squares problem itself.
     #[error(transparent)]
     Lsq(#[from] LsqError),
+    /// The fitted coefficients overflowed (inputs spanning hundreds of decades).
+    #[error("fitted coefficient {index} came out {value}: the data span too many decades to fit (values near 1e300?)")]
+    Overflow {
+        /// Index of the coefficient.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// The fitted coefficients, or [`FitError::Overflow`] naming the first that is not finite.
+fn finite_coefficients(c: impl IntoIterator<Item = f64>) -> Result<(), FitError> {
+    match c.into_iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, value)) => Err(FitError::Overflow { index, value }),
+        None => Ok(()),
+    }
 }
 
 /// A fitted curve and its quality.
@@ -152,6 +168,7 @@ pub fn fit_curve(x: &[f64], y: &[f64], degree: u32) -> Result<CurveFit, FitError
             coefficients[k] += b * e;
         }
     }
+    finite_coefficients(coefficients.iter().copied())?;
     let polynomial = Polynomial1 { coefficients };
     let fitted: Vec<f64> = x.iter().map(|&v| polynomial.eval(v)).collect();
     let quality = FitQuality::assess(y, &fitted, &[x], n, sol.condition);
@@ -190,6 +207,7 @@ pub fn fit_surface(x: &[f64], y: &[f64], z: &[f64], terms: &Terms) -> Result<Sur
             }
         }
     }
+    finite_coefficients(raw.iter().map(|t| t.2))?;
     let polynomial = Polynomial2 { terms: raw };
     let fitted: Vec<f64> = x.iter().zip(y).map(|(&u, &v)| polynomial.eval(u, v)).collect();
     let quality = FitQuality::assess(z, &fitted, &[x, y], n, sol.condition);
@@ -206,6 +224,26 @@ mod tests {
     fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
         let (u, v): (f64, f64) = (rng.random(), rng.random());
         (-2.0 * (1.0 - u).ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+
+    #[test]
+    fn fits_that_overflow_are_errors() {
+        // Found by the fuzz tests: one contraction of 1e305 m (a sensor log's row) gave NaN
+        // coefficients, and Ok.
+        let x = [
+            0.344, 0.3664, 0.348, 0.3658, 0.3333, 0.3539, 0.3529, 0.3491, 0.3869, 0.3694, 0.3615, 0.3644, 0.3974,
+            0.3694,
+        ];
+        let y = [
+            2.7951, 2.7888, 2.8192, 2.7246, 2.7606, 2.7642, 2.7824, 2.7701, 2.821, 2.7322, 2.785, 2.8142, 2.7352,
+            2.7258,
+        ];
+        let z: Vec<f64> = (0..14).map(|k| if k == 0 { 1e305 } else { k as f64 * 1e-4 }).collect();
+        let e = fit_surface(&x, &y, &z, &Terms::per_dimension(3, 3)).unwrap_err();
+        assert!(matches!(e, FitError::Overflow { .. }), "{e}");
+        assert!(e.to_string().contains("decades"), "{e}");
+        let z: Vec<f64> = z.iter().map(|v| v * 1e3).collect();
+        assert!(matches!(fit_curve(&x, &z, 3), Err(FitError::Overflow { .. })));
     }
 
     #[test]

@@ -80,7 +80,9 @@ impl Terms {
         // otherwise allocate billions of terms before the power check below.
         let degrees = |(i, j): (u32, u32)| -> Result<(u32, u32), String> {
             if i > MAX_POWER || j > MAX_POWER {
-                return Err(format!("\"{s}\": degrees {i},{j}: powers above {MAX_POWER} are not supported"));
+                return Err(format!(
+                    "\"{s}\": degrees {i},{j}: powers above {MAX_POWER} are not supported"
+                ));
             }
             Ok((i, j))
         };

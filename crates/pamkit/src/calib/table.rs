@@ -137,7 +137,15 @@ impl DataTable {
                         format!("{what} in column \"{}\" is not a finite number", c.header),
                     )
                 })?;
-                c.values.push(c.conversion.map_or(value, |u| u.to_si(value)));
+                let si = c.conversion.map_or(value, |u| u.to_si(value));
+                if !si.is_finite() {
+                    return Err(err(
+                        Some(line),
+                        Some(k + 1),
+                        format!("\"{field}\" in column \"{}\" overflows to {si} in SI units", c.header),
+                    ));
+                }
+                c.values.push(si);
             }
             lines.push(line);
         }
@@ -309,6 +317,10 @@ mod tests {
         );
         let e = DataTable::parse("pressure_kPa,force_N\n5,nan\n", "bf.csv").unwrap_err();
         assert_eq!((e.line, e.column), (Some(2), Some(2)));
+        // Found by the fuzz tests: a value finite in the file's unit but not in SI.
+        let e = DataTable::parse("pressure_kPa,force_N\n1e308,1\n", "bf.csv").unwrap_err();
+        assert_eq!((e.line, e.column), (Some(2), Some(1)), "{e}");
+        assert!(e.to_string().contains("overflows"), "{e}");
         let e = DataTable::parse("pressure_kPa,force_N\n5,\n", "bf.csv").unwrap_err();
         assert!(e.to_string().contains("empty field"), "{e}");
     }

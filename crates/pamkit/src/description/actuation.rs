@@ -156,7 +156,13 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             Dimension::Stiffness,
             None,
         )?;
-        let damping = r.quantity(&merged("damping"), &from("damping"), "damping", Dimension::Damping, Some(0.0))?;
+        let damping = r.quantity(
+            &merged("damping"),
+            &from("damping"),
+            "damping",
+            Dimension::Damping,
+            Some(0.0),
+        )?;
         let (spring_k, spring_engage) = match get("spring") {
             None => (0.0, 0.0),
             Some(Value::Table(s)) => r.spring(s, &format!("{}.spring", from("spring")))?,
@@ -177,7 +183,13 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         if let Some(v) = get("length_scale") {
             let mut m = Table::new();
             m.insert("length_scale".into(), v.clone());
-            muscle.length_scale = r.positive(&m, &from("length_scale"), "length_scale", Dimension::Dimensionless, None)?;
+            muscle.length_scale = r.positive(
+                &m,
+                &from("length_scale"),
+                "length_scale",
+                Dimension::Dimensionless,
+                None,
+            )?;
         }
         actuators.push(Actuator {
             joint,
@@ -611,10 +623,21 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         let e = err(&format!(
             "{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, 1.0], [9, 0, 1e300]]\n"
         ));
-        assert!(e.contains("muscle.surface_terms_cm_kPa[1]") && e.contains("finite"), "{e}");
-        assert!(err(&format!("{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, nan]]\n")).contains("finite"));
+        assert!(
+            e.contains("muscle.surface_terms_cm_kPa[1]") && e.contains("finite"),
+            "{e}"
+        );
+        assert!(
+            err(&format!(
+                "{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, nan]]\n"
+            ))
+            .contains("finite")
+        );
         let e = err(&BASE.replace("inner_diameter = \"0.1575 in\"", "inner_diameter = 1e308"));
-        assert!(e.contains("tube.inner_diameter") && e.contains("infinite volume"), "{e}");
+        assert!(
+            e.contains("tube.inner_diameter") && e.contains("infinite volume"),
+            "{e}"
+        );
         let e = err(&format!("{BASE}[muscle]\ndead_volume = -1\n"));
         assert!(e.contains("muscle.dead_volume") && e.contains("not negative"), "{e}");
         // Found by the fuzz tests: a bad value from [defaults] is reported there, not at an
@@ -624,7 +647,10 @@ transmission = { type = "pulley", radius = "4.5 cm" }
             "[defaults]\ntransmission = { type = \"pulley\", radius = \"4.5 cm\", x = 1 }",
         ));
         assert!(e.contains("t.toml: defaults.transmission.x: unknown key"), "{e}");
-        let e = err(&BASE.replace("tendon_stiffness = \"80 N/cm\"", "[defaults]\ntendon_stiffness = \"-80 N/cm\""));
+        let e = err(&BASE.replace(
+            "tendon_stiffness = \"80 N/cm\"",
+            "[defaults]\ntendon_stiffness = \"-80 N/cm\"",
+        ));
         assert!(e.contains("defaults.tendon_stiffness") && e.contains("positive"), "{e}");
         let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
         assert!(err(&twice).contains("second actuator"));

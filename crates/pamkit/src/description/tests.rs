@@ -556,8 +556,22 @@ proptest! {
 #[test]
 fn huge_angles_are_refused_not_turned_into_nan() {
     // Found by the fuzz tests: rpy = 1e200 rad read as a finite number but its rotation was NaN.
-    let t = edit(URDF, "<origin xyz=\"0 0 -0.275\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 -0.275\" rpy=\"0 1e200 0\"/>");
-    fails(&t, "<origin xyz=\"0 0 -0.275\" rpy=\"0 1e200", "origin", Some("rpy"), &["finite rotation"]);
-    let t = edit(SDF, "<pose>0 0 -0.275 0 0 0</pose>", "<pose>0 0 -0.275 1e200 0 0</pose>");
+    let t = edit(
+        URDF,
+        "<origin xyz=\"0 0 -0.275\" rpy=\"0 0 0\"/>",
+        "<origin xyz=\"0 0 -0.275\" rpy=\"0 1e200 0\"/>",
+    );
+    fails(
+        &t,
+        "<origin xyz=\"0 0 -0.275\" rpy=\"0 1e200",
+        "origin",
+        Some("rpy"),
+        &["finite rotation"],
+    );
+    let t = edit(
+        SDF,
+        "<pose>0 0 -0.275 0 0 0</pose>",
+        "<pose>0 0 -0.275 1e200 0 0</pose>",
+    );
     fails(&t, "<pose>0 0 -0.275 1e200", "pose", None, &["finite rotation"]);
 }

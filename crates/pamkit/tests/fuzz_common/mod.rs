@@ -85,7 +85,10 @@ pub fn debug_has_nonfinite(debug: &str) -> bool {
 /// Panics when `value`'s `Debug` rendering holds a non-finite number.
 pub fn assert_finite(what: &str, value: &impl std::fmt::Debug) {
     let d = format!("{value:?}");
-    assert!(!debug_has_nonfinite(&d), "{what} accepted with a non-finite number: {d}");
+    assert!(
+        !debug_has_nonfinite(&d),
+        "{what} accepted with a non-finite number: {d}"
+    );
 }
 
 /// A dotted key path such as `actuator[2].transmission.radius` as segments.
@@ -97,7 +100,12 @@ pub fn key_segments(key: &str) -> Vec<Seg> {
             out.push(Seg::Key(name.to_string()));
         }
         for idx in rest.split('[') {
-            if let Some(i) = idx.trim_end_matches(']').parse::<usize>().ok().filter(|_| !idx.is_empty()) {
+            if let Some(i) = idx
+                .trim_end_matches(']')
+                .parse::<usize>()
+                .ok()
+                .filter(|_| !idx.is_empty())
+            {
                 out.push(Seg::Idx(i));
             }
         }
@@ -115,7 +123,9 @@ pub fn key_leads_somewhere<T: Tree>(node: &T, rest: &str, index_base: usize) -> 
                 Seg::Key(k) => k.clone(),
                 Seg::Idx(i) => format!("[{}]", i + index_base),
             };
-            let Some(after) = rest.strip_prefix(tok.as_str()) else { return false };
+            let Some(after) = rest.strip_prefix(tok.as_str()) else {
+                return false;
+            };
             let next = match after.strip_prefix('.') {
                 Some(a) => a,
                 None if after.is_empty() || after.starts_with('[') => after,
@@ -129,7 +139,10 @@ pub fn key_leads_somewhere<T: Tree>(node: &T, rest: &str, index_base: usize) -> 
 /// the key is `syntax_key` exactly when the text is not TOML, and otherwise every segment of
 /// it but the last exists in the document (array indices counted from `index_base`).
 pub fn check_keyed_error(text: &str, source_name: &str, key: &str, shown: &str, syntax_key: &str, index_base: usize) {
-    assert!(shown.contains(source_name), "error does not name the file {source_name:?}: {shown}");
+    assert!(
+        shown.contains(source_name),
+        "error does not name the file {source_name:?}: {shown}"
+    );
     assert!(shown.contains(key), "error does not show its key {key:?}: {shown}");
     let doc = text.parse::<toml::Table>();
     assert!(
@@ -357,7 +370,12 @@ pub fn apply_tree_ops<T: Tree>(root: &mut T, ops: &[TreeOp<T>]) {
             }
             TreeOp::Insert(i, key, v) => {
                 let containers: Vec<Vec<Seg>> = std::iter::once(Vec::new())
-                    .chain(paths.iter().filter(|p| node(root, p).is_some_and(T::is_container)).cloned())
+                    .chain(
+                        paths
+                            .iter()
+                            .filter(|p| node(root, p).is_some_and(T::is_container))
+                            .cloned(),
+                    )
                     .collect();
                 let p = &containers[i % containers.len()];
                 if let Some(n) = node_mut(root, p) {
@@ -467,8 +485,29 @@ pub fn unit_spellings() -> Vec<String> {
         .flat_map(|d| d.known_units().iter().map(|s| s.to_string()))
         .collect();
     for s in [
-        "", "furlong", "kpa", "PSI", "degF", "N m", "N*m/rad", "cm^3", "cm3", "in3", "abs", "psi abs", "kPa abs abs",
-        "%%", "mm/s", "Hz", "°", "µm", "N·m·s", "m/s", "1/s", "e", "e5",
+        "",
+        "furlong",
+        "kpa",
+        "PSI",
+        "degF",
+        "N m",
+        "N*m/rad",
+        "cm^3",
+        "cm3",
+        "in3",
+        "abs",
+        "psi abs",
+        "kPa abs abs",
+        "%%",
+        "mm/s",
+        "Hz",
+        "°",
+        "µm",
+        "N·m·s",
+        "m/s",
+        "1/s",
+        "e",
+        "e5",
     ] {
         u.push(s.to_string());
     }
@@ -492,7 +531,11 @@ pub fn number_text() -> impl Strategy<Value = String> + Clone {
 
 /// Quantity strings: a number text, optional space, a unit spelling (right, wrong or unknown).
 pub fn quantity_text() -> impl Strategy<Value = String> + Clone {
-    (number_text(), select(vec!["", " ", "  ", "\t"]), select(unit_spellings()))
+    (
+        number_text(),
+        select(vec!["", " ", "  ", "\t"]),
+        select(unit_spellings()),
+    )
         .prop_map(|(n, s, u)| format!("{n}{s}{u}"))
 }
 
@@ -542,7 +585,18 @@ pub fn toml_value(words: Vec<String>, keys: Vec<String>) -> impl Strategy<Value 
 /// arrays and objects of those.
 pub fn json_value(words: Vec<String>, keys: Vec<String>) -> impl Strategy<Value = serde_json::Value> + Clone {
     let num = prop_oneof![
-        select(vec![0.0, -0.0, 1.0, -1.0, 0.5, 2.0, 1e308, -1e308, 1e-320, 9007199254740993.0]),
+        select(vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            2.0,
+            1e308,
+            -1e308,
+            1e-320,
+            9007199254740993.0
+        ]),
         any::<f64>().prop_filter("finite", |x| x.is_finite()),
         -5.0..5.0f64,
     ]
@@ -579,7 +633,12 @@ pub fn toml_vocabulary(root: &toml::Value, extra_words: &[&str]) -> (Vec<String>
 }
 
 /// Structure-aware TOML edits of `text` (up to `max` per case) and the edited text.
-pub fn toml_mutations(text: &str, extra_words: &[&str], extra_keys: &[&str], max: usize) -> impl Strategy<Value = String> {
+pub fn toml_mutations(
+    text: &str,
+    extra_words: &[&str],
+    extra_keys: &[&str],
+    max: usize,
+) -> impl Strategy<Value = String> {
     let root = toml::Value::Table(text.parse().expect("a valid built-in TOML file"));
     let (mut keys, words) = toml_vocabulary(&root, extra_words);
     keys.extend(extra_keys.iter().map(|k| k.to_string()));
@@ -742,7 +801,12 @@ pub fn apply_text_ops(text: &str, ops: &[TextOp]) -> Vec<u8> {
 pub fn raw_mutations(text: &str, tokens: &[&str]) -> impl Strategy<Value = Vec<u8>> {
     let text = text.to_string();
     let mut toks: Vec<String> = tokens.iter().map(|s| s.to_string()).collect();
-    toks.extend(["\n", "\"", "'", "=", ",", "[", "]", "{", "}", "#", "\\", "\0", "é", "\u{feff}", " "].map(String::from));
+    toks.extend(
+        [
+            "\n", "\"", "'", "=", ",", "[", "]", "{", "}", "#", "\\", "\0", "é", "\u{feff}", " ",
+        ]
+        .map(String::from),
+    );
     let op = prop_oneof![
         3 => (any::<usize>(), any::<u8>()).prop_map(|(i, n)| TextOp::Delete(i, n % 16)),
         2 => (any::<usize>(), proptest::collection::vec(any::<u8>(), 1..8)).prop_map(|(i, x)| TextOp::Insert(i, x)),
