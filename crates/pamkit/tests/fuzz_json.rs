@@ -205,13 +205,29 @@ fn check_part(text: &str, index: usize) {
             )
         })
         .collect();
-    set.push((name.to_string(), part));
+    // The edited part first: merging takes the study's header from the first part.
+    set.insert(0, (name.to_string(), part));
     let names: Vec<String> = set.iter().map(|(n, _)| n.clone()).collect();
+    let alone = vec![set[0].clone()];
+    for set in [alone, set] {
+        check_merge(set, &names);
+    }
+}
+
+/// Merging gives the whole result with finite costs, or an error naming a part or the study.
+fn check_merge(set: Vec<(String, PartFile)>, names: &[String]) {
+    let studies: Vec<String> = set
+        .iter()
+        .map(|(_, p)| match p {
+            PartFile::Sweep(p) => p.study.clone(),
+            PartFile::Swarm(p) => p.study.clone(),
+        })
+        .collect();
     match merge_parts(set) {
         Err(e) => {
             let shown = message(&e);
             assert!(
-                names.iter().any(|n| shown.contains(n.as_str())) || ["pulley", "cam"].iter().any(|s| shown.contains(s)),
+                names.iter().chain(&studies).any(|n| shown.contains(n.as_str())),
                 "a merge error names no part and no study: {shown}"
             );
         }
@@ -231,6 +247,11 @@ fn the_written_files_load_and_merge() {
         apply_tree_ops(&mut doc, &[TreeOp::Delete(0)]);
         assert_ne!(doc, root, "a delete changes the part");
     }
+    // A part claiming a huge sweep is an error, not an allocation of that size.
+    let huge = parts()[0].1.replace("\"total\": 5", "\"total\": 18446744073709551615");
+    assert_ne!(huge, parts()[0].1);
+    let p = PartFile::parse(&huge, "huge.json").unwrap();
+    assert!(merge_parts(vec![("huge.json".into(), p)]).is_err());
     let sweep: Vec<(String, PartFile)> = parts()[..2]
         .iter()
         .map(|(n, t)| (n.clone(), PartFile::parse(t, n).unwrap()))

@@ -373,7 +373,8 @@ pub fn pso_iterate<W: Send, I: Fn() -> W + Sync, F: Fn(&mut W, &[f64]) -> f64 + 
             },
         )
         .collect();
-    state.evaluations += n;
+    // Saturating: a resumed checkpoint's count is read from a file.
+    state.evaluations = state.evaluations.saturating_add(n);
 
     // Personal and global bests, sequentially in particle order.
     for i in 0..n {

@@ -602,9 +602,9 @@ pub fn json_value(words: Vec<String>, keys: Vec<String>) -> impl Strategy<Value 
     ]
     .prop_map(|x| serde_json::json!(x));
     let int = prop_oneof![
-        select(vec![0i64, 1, -1, 2, 3, 7, i64::MAX, i64::MIN]).prop_map(|x| serde_json::json!(x)),
-        select(vec![u64::MAX, u64::MAX - 1, 1 << 53]).prop_map(|x| serde_json::json!(x)),
-        (0i64..20).prop_map(|x| serde_json::json!(x)),
+        2 => select(vec![0i64, 1, -1, 2, 3, 7, i64::MAX, i64::MIN]).prop_map(|x| serde_json::json!(x)),
+        2 => select(vec![u64::MAX, u64::MAX - 1, 1 << 53, 1 << 40]).prop_map(|x| serde_json::json!(x)),
+        1 => (0i64..20).prop_map(|x| serde_json::json!(x)),
     ];
     let leaf = prop_oneof![
         3 => num,

@@ -317,7 +317,8 @@ fn merge_sweep(mut parts: Vec<(String, SweepPart)>) -> Result<MergedSweep, Forma
         ));
     }
     parts.sort_by_key(|(_, p)| p.range[0]);
-    let mut all = Vec::with_capacity(total);
+    // Not `with_capacity(total)`: `total` is read from the file (u64::MAX would abort).
+    let mut all = Vec::new();
     for (name, p) in parts {
         if p.range[0] != all.len() {
             return Err(FormatError::new(
@@ -510,6 +511,15 @@ mod tests {
         }
         assert_eq!(merge_parts(foreign).unwrap_err().source_name, "p1");
         assert_eq!(PartFile::parse("[1, 2]", "x.json").unwrap_err().key, "json");
+        // Found by the fuzz tests: a part claiming 2⁶⁴ − 1 evaluations is an error, not a
+        // capacity-overflow panic.
+        let mut huge = sweep_parts(5, 1).remove(0);
+        if let PartFile::Sweep(p) = &mut huge.1 {
+            p.total = usize::MAX;
+        }
+        let text = huge.1.to_json();
+        let back = PartFile::parse(&text, "huge.json").unwrap();
+        assert_eq!(merge_parts(vec![("huge.json".into(), back)]).unwrap_err().key, "parts");
     }
 
     fn outcome(cost: f64, evaluations: usize) -> SwarmOutcome {

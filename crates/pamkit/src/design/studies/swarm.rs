@@ -54,7 +54,8 @@ pub fn run_swarm(
 /// The lowest-cost of (restart, outcome) runs (the lower restart on a tie), its `evaluations`
 /// counting every restart's simulations; `None` without runs.
 pub fn best_of_restarts(runs: Vec<(usize, SwarmOutcome)>) -> Option<SwarmOutcome> {
-    let total: usize = runs.iter().map(|(_, o)| o.evaluations).sum();
+    // Saturating: the counts may come from part files (an overflow would panic in debug builds).
+    let total = runs.iter().fold(0usize, |t, (_, o)| t.saturating_add(o.evaluations));
     let (_, mut best) = runs
         .into_iter()
         .min_by(|x, y| x.1.eval.cost.total_cmp(&y.1.eval.cost).then(x.0.cmp(&y.0)))?;
