@@ -10,6 +10,9 @@ use toml::{Table, Value};
 /// The built-in default scenario (`models/default_scenario.toml`).
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../../../models/default_scenario.toml");
 
+/// Most trajectory rows a scenario may ask for (time limit / output interval).
+pub const MAX_OUTPUT_ROWS: f64 = 1e6;
+
 /// A problem in a scenario file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name}: {key}: {message}")]
@@ -278,6 +281,18 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
         "end.time_limit",
         "s",
     )?;
+    // A recorded run keeps one row per interval: a tiny interval never finished (below the
+    // time's resolution the output time stopped advancing) or filled the memory.
+    if time_limit / output_interval > MAX_OUTPUT_ROWS {
+        return Err(err(
+            "output.interval",
+            format!(
+                "{output_interval} s gives {:.3e} rows over the {time_limit} s time limit: expected at most {MAX_OUTPUT_ROWS:.0} rows (an interval ≥ {:e} s)",
+                time_limit / output_interval,
+                time_limit / MAX_OUTPUT_ROWS
+            ),
+        ));
+    }
     let contact_t = table("contact")?;
     only(contact_t, "contact", &["friction"])?;
     let friction = match contact_t.get("friction") {
@@ -575,6 +590,11 @@ mod tests {
         let bad = e("[contact]\nfriction = \"slippery\"");
         assert!(bad.contains("contact.friction") && bad.contains("pinned"), "{bad}");
         assert!(e("[contact]\nfriction = -0.1").contains("≥ 0"));
+        // Found while writing the fuzz tests: a recorded run with a 1e-20 s interval never finished.
+        let tiny = e("[output]\ninterval = \"1e-20 s\"");
+        assert!(tiny.contains("output.interval") && tiny.contains("rows"), "{tiny}");
+        assert!(parse_scenario("[output]\ninterval = \"5e-7 s\"\n[end]\ntime_limit = \"1 s\"", "s").is_err());
+        assert!(parse_scenario("[output]\ninterval = \"1 ms\"\n[end]\ntime_limit = \"1000 s\"", "s").is_ok());
     }
 
     #[test]
