@@ -11,7 +11,12 @@ use pamkit::design::studies::parse_checkpoint;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let settings = PsoSettings { particles: 3, iterations: 4, seed: 7, ..PsoSettings::default() };
+    let settings = PsoSettings {
+        particles: 3,
+        iterations: 4,
+        seed: 7,
+        ..PsoSettings::default()
+    };
     let name = "fuzz/cam.checkpoint.json";
     match parse_checkpoint(text, name, "cam", &settings) {
         Err(e) => check::names(&e, name),

@@ -16,7 +16,11 @@ fuzz_target!(|data: &[u8]| {
         Ok(f) => {
             check::finite(&f);
             let back = parse_scenario(&schedule_toml("fuzz", &f.valves), "schedule.toml");
-            assert_eq!(back.map(|b| b.valves).ok(), Some(f.valves), "written schedules read back");
+            assert_eq!(
+                back.map(|b| b.valves).ok(),
+                Some(f.valves),
+                "written schedules read back"
+            );
         }
     }
 });

@@ -12,8 +12,14 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     for dim in check::DIMENSIONS {
         match units::parse(text, dim) {
-            Err(e) => assert!(e.to_string().contains(&format!("{text:?}")), "the error quotes the input: {e}"),
-            Ok(x) => assert!(x.is_finite() && (dim != Dimension::Pressure || x >= 0.0), "{text:?} gave {x}"),
+            Err(e) => assert!(
+                e.to_string().contains(&format!("{text:?}")),
+                "the error quotes the input: {e}"
+            ),
+            Ok(x) => assert!(
+                x.is_finite() && (dim != Dimension::Pressure || x >= 0.0),
+                "{text:?} gave {x}"
+            ),
         }
     }
 });

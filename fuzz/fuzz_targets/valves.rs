@@ -12,6 +12,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     if let Ok(v) = parse_valve_windows(text) {
         check::finite(&v);
-        assert!(v.iter().all(|(k, s)| !k.is_empty() && s.events().iter().all(|e| e.time >= 0.0)));
+        assert!(
+            v.iter()
+                .all(|(k, s)| !k.is_empty() && s.events().iter().all(|e| e.time >= 0.0))
+        );
     }
 });
