@@ -303,16 +303,18 @@ fn the_samples_load_and_the_edits_change_them() {
     );
 }
 
-proptest! {
-    #![proptest_config(config())]
+#[test]
+fn csv_structured() {
+    fuzz("csv_structured", csv_mutations(), 0.005, 0.05, |text| {
+        check(text);
+        DataTable::parse(text, NAME).is_ok()
+    });
+}
 
-    #[test]
-    fn csv_structured(text in csv_mutations()) {
-        check(&text);
-    }
-
-    #[test]
-    fn csv_raw_edits(bytes in csv_raw()) {
-        check(&lossy(&bytes));
-    }
+#[test]
+fn csv_raw_edits() {
+    fuzz("csv_raw_edits", csv_raw(), 0.005, 0.05, |bytes| {
+        check(&lossy(bytes));
+        DataTable::parse(&lossy(bytes), NAME).is_ok()
+    });
 }

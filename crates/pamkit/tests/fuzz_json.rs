@@ -259,26 +259,69 @@ fn the_written_files_load_and_merge() {
     assert!(matches!(merge_parts(sweep), Ok(Merged::Sweep(m)) if m.evaluations.len() == 5));
 }
 
-proptest! {
-    #![proptest_config(config())]
+#[test]
+fn checkpoint_structured() {
+    fuzz(
+        "checkpoint_structured",
+        json_mutations(checkpoint()),
+        0.005,
+        0.05,
+        |text| {
+            check_checkpoint(text);
+            parse_checkpoint(text, "c", "cam", &settings()).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn checkpoint_structured(text in json_mutations(checkpoint())) {
-        check_checkpoint(&text);
-    }
+#[test]
+fn checkpoint_raw() {
+    fuzz(
+        "checkpoint_raw",
+        raw_mutations(
+            checkpoint(),
+            &["null", "1e400", "-1", "[]", "{}", ":", "0.5", "18446744073709551615"],
+        ),
+        0.005,
+        0.05,
+        |bytes| {
+            check_checkpoint(&lossy(bytes));
+            parse_checkpoint(&lossy(bytes), "c", "cam", &settings()).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn checkpoint_raw(bytes in raw_mutations(checkpoint(), &["null", "1e400", "-1", "[]", "{}", ":", "0.5", "18446744073709551615"])) {
-        check_checkpoint(&lossy(&bytes));
-    }
+#[test]
+fn part_structured() {
+    fuzz(
+        "part_structured",
+        (0..4usize).prop_flat_map(|k| (Just(k), json_mutations(&parts()[k].1))),
+        0.005,
+        0.05,
+        |(k, text)| {
+            check_part(text, *k);
+            PartFile::parse(text, "p").is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn part_structured((k, text) in (0..4usize).prop_flat_map(|k| (Just(k), json_mutations(&parts()[k].1)))) {
-        check_part(&text, k);
-    }
-
-    #[test]
-    fn part_raw((k, bytes) in (0..4usize).prop_flat_map(|k| (Just(k), raw_mutations(&parts()[k].1, &["null", "1e400", "-1", "[]", "{}", "\"swarm\"", "18446744073709551615"])))) {
-        check_part(&lossy(&bytes), k);
-    }
+#[test]
+fn part_raw() {
+    fuzz(
+        "part_raw",
+        (0..4usize).prop_flat_map(|k| {
+            (
+                Just(k),
+                raw_mutations(
+                    &parts()[k].1,
+                    &["null", "1e400", "-1", "[]", "{}", "\"swarm\"", "18446744073709551615"],
+                ),
+            )
+        }),
+        0.005,
+        0.05,
+        |(k, bytes)| {
+            check_part(&lossy(bytes), *k);
+            PartFile::parse(&lossy(bytes), "p").is_ok()
+        },
+    );
 }

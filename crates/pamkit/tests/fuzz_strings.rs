@@ -201,26 +201,34 @@ fn the_string_readers_pass_on_valid_input_and_the_checks_can_fail() {
     assert!(bad.is_ok(), "a NUL is an error quoting it");
 }
 
-proptest! {
-    #![proptest_config(config())]
+#[test]
+fn unit_strings() {
+    fuzz("unit_strings", quantity_input(), 0.005, 0.05, |input| {
+        check_quantity(input);
+        units::parse(input, Dimension::Length).is_ok()
+    });
+}
 
-    #[test]
-    fn unit_strings(input in quantity_input()) {
-        check_quantity(&input);
-    }
+#[test]
+fn valves_specs() {
+    fuzz("valves_specs", valves_input(), 0.005, 0.05, |spec| {
+        check_valves(spec);
+        parse_valve_windows(spec).is_ok()
+    });
+}
 
-    #[test]
-    fn valves_specs(spec in valves_input()) {
-        check_valves(&spec);
-    }
+#[test]
+fn shard_specs() {
+    fuzz("shard_specs", shard_input(), 0.005, 0.05, |spec| {
+        check_shard(spec);
+        Shard::parse(spec).is_ok()
+    });
+}
 
-    #[test]
-    fn shard_specs(spec in shard_input()) {
-        check_shard(&spec);
-    }
-
-    #[test]
-    fn terms_specs(spec in terms_input()) {
-        check_terms(&spec);
-    }
+#[test]
+fn terms_specs() {
+    fuzz("terms_specs", terms_input(), 0.005, 0.05, |spec| {
+        check_terms(spec);
+        Terms::parse(spec).is_ok()
+    });
 }

@@ -18,7 +18,7 @@ use pamkit::design::studies::study_file::StudyFile;
 use pamkit::model::Robot;
 use pamkit::robots::jumping;
 use pamkit::sim::{IntegratorChoice, Scenario, SimWorkspace, prepare, simulate};
-use proptest::prelude::*;
+
 use std::sync::OnceLock;
 
 const EXAMPLE_STUDY: &str = include_str!("../../../models/example_study.toml");
@@ -440,71 +440,227 @@ fn the_mutation_machinery_works_on_every_built_in_file() {
     assert!(bad.is_err(), "NaN is found");
 }
 
-proptest! {
-    #![proptest_config(config())]
+#[test]
+fn scenario_structured() {
+    fuzz(
+        "scenario_structured",
+        toml_mutations(DEFAULT_SCENARIO, SCENARIO_WORDS, SCENARIO_KEYS, 4),
+        0.005,
+        0.05,
+        |text| {
+            check_scenario(text);
+            let t: &str = text;
+            parse_scenario(t, SCENARIO_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn scenario_structured(text in toml_mutations(DEFAULT_SCENARIO, SCENARIO_WORDS, SCENARIO_KEYS, 4)) {
-        check_scenario(&text);
-    }
+#[test]
+fn scenario_raw() {
+    fuzz(
+        "scenario_raw",
+        raw_mutations(
+            DEFAULT_SCENARIO,
+            &[
+                "[valves]",
+                "[start]",
+                "ms",
+                "deg",
+                "nan",
+                "1e400",
+                "rk4",
+                "\"pinned\"",
+                "-",
+            ],
+        ),
+        0.005,
+        0.05,
+        |bytes| {
+            check_scenario(&lossy(bytes));
+            let t = &lossy(bytes);
+            parse_scenario(t, SCENARIO_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn scenario_raw(bytes in raw_mutations(DEFAULT_SCENARIO, &["[valves]", "[start]", "ms", "deg", "nan", "1e400", "rk4", "\"pinned\"", "-"])) {
-        check_scenario(&lossy(&bytes));
-    }
+#[test]
+fn actuation_structured() {
+    fuzz(
+        "actuation_structured",
+        toml_mutations(JUMPING_ROBOT_ACTUATION, ACTUATION_WORDS, ACTUATION_KEYS, 4),
+        0.005,
+        0.05,
+        |text| {
+            check_actuation(text);
+            let t: &str = text;
+            parse_actuation(t, ACTUATION_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn actuation_structured(text in toml_mutations(JUMPING_ROBOT_ACTUATION, ACTUATION_WORDS, ACTUATION_KEYS, 4)) {
-        check_actuation(&text);
-    }
+#[test]
+fn actuation_surface_structured() {
+    fuzz(
+        "actuation_surface_structured",
+        toml_mutations(surface_actuation(), ACTUATION_WORDS, ACTUATION_KEYS, 3),
+        0.005,
+        0.05,
+        |text| {
+            check_actuation(text);
+            let t: &str = text;
+            parse_actuation(t, ACTUATION_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn actuation_surface_structured(text in toml_mutations(surface_actuation(), ACTUATION_WORDS, ACTUATION_KEYS, 3)) {
-        check_actuation(&text);
-    }
+#[test]
+fn actuation_raw() {
+    fuzz(
+        "actuation_raw",
+        raw_mutations(
+            JUMPING_ROBOT_ACTUATION,
+            &["[[actuator]]", "[muscle]", "psi", "cm", "nan", "1e400", "-", "0"],
+        ),
+        0.005,
+        0.05,
+        |bytes| {
+            check_actuation(&lossy(bytes));
+            let t = &lossy(bytes);
+            parse_actuation(t, ACTUATION_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn actuation_raw(bytes in raw_mutations(JUMPING_ROBOT_ACTUATION, &["[[actuator]]", "[muscle]", "psi", "cm", "nan", "1e400", "-", "0"])) {
-        check_actuation(&lossy(&bytes));
-    }
+#[test]
+fn study_structured() {
+    fuzz(
+        "study_structured",
+        toml_mutations(EXAMPLE_STUDY, STUDY_WORDS, STUDY_KEYS, 4),
+        0.005,
+        0.05,
+        |text| {
+            check_study(text);
+            let t: &str = text;
+            StudyFile::parse(t, STUDY_NAME, setup()).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn study_structured(text in toml_mutations(EXAMPLE_STUDY, STUDY_WORDS, STUDY_KEYS, 4)) {
-        check_study(&text);
-    }
+#[test]
+fn study_raw() {
+    fuzz(
+        "study_raw",
+        raw_mutations(
+            EXAMPLE_STUDY,
+            &["[[variable]]", "[swarm]", "kPa", "cm", "nan", "-", "0", "true"],
+        ),
+        0.005,
+        0.05,
+        |bytes| {
+            check_study(&lossy(bytes));
+            let t = &lossy(bytes);
+            StudyFile::parse(t, STUDY_NAME, setup()).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn study_raw(bytes in raw_mutations(EXAMPLE_STUDY, &["[[variable]]", "[swarm]", "kPa", "cm", "nan", "-", "0", "true"])) {
-        check_study(&lossy(&bytes));
-    }
+#[test]
+fn arm_structured() {
+    fuzz(
+        "arm_structured",
+        toml_mutations(ARM_2DOF_TOML, ARM_WORDS, ARM_KEYS, 4),
+        0.005,
+        0.05,
+        |text| {
+            check_arm(text);
+            let t: &str = text;
+            Arm2Dof::from_toml_str(t, ARM_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn arm_structured(text in toml_mutations(ARM_2DOF_TOML, ARM_WORDS, ARM_KEYS, 4)) {
-        check_arm(&text);
-    }
+#[test]
+fn arm_raw() {
+    fuzz(
+        "arm_raw",
+        raw_mutations(ARM_2DOF_TOML, &["[joint1]", "deg", "cm", "N", "nan", "-", "0"]),
+        0.005,
+        0.05,
+        |bytes| {
+            check_arm(&lossy(bytes));
+            let t = &lossy(bytes);
+            Arm2Dof::from_toml_str(t, ARM_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn arm_raw(bytes in raw_mutations(ARM_2DOF_TOML, &["[joint1]", "deg", "cm", "N", "nan", "-", "0"])) {
-        check_arm(&lossy(&bytes));
-    }
+#[test]
+fn calibration_structured() {
+    fuzz(
+        "calibration_structured",
+        toml_mutations(CALIBRATION, &["m1", "m2", "m3"], CALIBRATION_KEYS, 4),
+        0.005,
+        0.05,
+        |text| {
+            check_calibration(text);
+            let t: &str = text;
+            parse_calibration(t, CALIBRATION_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn calibration_structured(text in toml_mutations(CALIBRATION, &["m1", "m2", "m3"], CALIBRATION_KEYS, 4)) {
-        check_calibration(&text);
-    }
+#[test]
+fn calibration_raw() {
+    fuzz(
+        "calibration_raw",
+        raw_mutations(CALIBRATION, &["[[muscle]]", "[0, 0, 1.0]", "nan", "-", "10", "1e400"]),
+        0.005,
+        0.05,
+        |bytes| {
+            check_calibration(&lossy(bytes));
+            let t = &lossy(bytes);
+            parse_calibration(t, CALIBRATION_NAME).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn calibration_raw(bytes in raw_mutations(CALIBRATION, &["[[muscle]]", "[0, 0, 1.0]", "nan", "-", "10", "1e400"])) {
-        check_calibration(&lossy(&bytes));
-    }
+#[test]
+fn export_structured() {
+    fuzz(
+        "export_structured",
+        toml_mutations(JUMPING_ROBOT_ACTUATION, ACTUATION_WORDS, ACTUATION_KEYS, 3),
+        0.005,
+        0.05,
+        |text| {
+            check_export(text);
+            let t: &str = text;
+            actuation_with_muscle(t, EXPORT_NAME, &MuscleExport::default()).is_ok()
+        },
+    );
+}
 
-    #[test]
-    fn export_structured(text in toml_mutations(JUMPING_ROBOT_ACTUATION, ACTUATION_WORDS, ACTUATION_KEYS, 3)) {
-        check_export(&text);
-    }
-
-    #[test]
-    fn export_raw(bytes in raw_mutations(JUMPING_ROBOT_ACTUATION, &["[muscle]", "[[muscle]]", "[muscle.x]", "[ muscle ]", "#", "'''", "\"\"\""])) {
-        check_export(&lossy(&bytes));
-    }
+#[test]
+fn export_raw() {
+    fuzz(
+        "export_raw",
+        raw_mutations(
+            JUMPING_ROBOT_ACTUATION,
+            &[
+                "[muscle]",
+                "[[muscle]]",
+                "[muscle.x]",
+                "[ muscle ]",
+                "#",
+                "'''",
+                "\"\"\"",
+            ],
+        ),
+        0.005,
+        0.05,
+        |bytes| {
+            check_export(&lossy(bytes));
+            let t = &lossy(bytes);
+            actuation_with_muscle(t, EXPORT_NAME, &MuscleExport::default()).is_ok()
+        },
+    );
 }

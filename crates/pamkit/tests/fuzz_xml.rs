@@ -391,26 +391,34 @@ fn the_xml_writer_round_trips_and_the_built_in_files_pass() {
     assert!(bad.is_err(), "an error without the file name is refused");
 }
 
-proptest! {
-    #![proptest_config(config())]
+#[test]
+fn sdf_structured() {
+    fuzz("sdf_structured", xml_mutations(SDF), 0.005, 0.05, |text| {
+        check_sdf(text);
+        parse_sdf(text, "x").is_ok()
+    });
+}
 
-    #[test]
-    fn sdf_structured(text in xml_mutations(SDF)) {
-        check_sdf(&text);
-    }
+#[test]
+fn sdf_raw() {
+    fuzz("sdf_raw", raw_mutations(SDF, XML_TOKENS), 0.005, 0.05, |bytes| {
+        check_sdf(&lossy(bytes));
+        parse_sdf(&lossy(bytes), "x").is_ok()
+    });
+}
 
-    #[test]
-    fn sdf_raw(bytes in raw_mutations(SDF, XML_TOKENS)) {
-        check_sdf(&lossy(&bytes));
-    }
+#[test]
+fn urdf_structured() {
+    fuzz("urdf_structured", xml_mutations(URDF), 0.005, 0.05, |text| {
+        check_urdf(text);
+        parse_urdf(text, "x").is_ok()
+    });
+}
 
-    #[test]
-    fn urdf_structured(text in xml_mutations(URDF)) {
-        check_urdf(&text);
-    }
-
-    #[test]
-    fn urdf_raw(bytes in raw_mutations(URDF, XML_TOKENS)) {
-        check_urdf(&lossy(&bytes));
-    }
+#[test]
+fn urdf_raw() {
+    fuzz("urdf_raw", raw_mutations(URDF, XML_TOKENS), 0.005, 0.05, |bytes| {
+        check_urdf(&lossy(bytes));
+        parse_urdf(&lossy(bytes), "x").is_ok()
+    });
 }

@@ -127,7 +127,7 @@ fn replace_table(text: &str, name: &str, section: &str) -> String {
         let t = l.trim();
         t.strip_prefix('[')
             .and_then(|r| r.split(']').next())
-            .is_some_and(|n| n.trim() == name && !t.starts_with("[["))
+            .is_some_and(|n| n.trim().trim_matches(['"', '\'']) == name && !t.starts_with("[["))
     };
     let lines: Vec<&str> = text.lines().collect();
     let Some(start) = lines.iter().position(|l| is_ours(l)) else {
@@ -289,6 +289,10 @@ mod tests {
 
     #[test]
     fn a_broken_base_file_is_reported_with_its_name() {
+        // Found by the fuzz tests: a quoted table header ["muscle"] is the same table.
+        let quoted = JUMPING_ROBOT_ACTUATION.replace("[muscle]", "[\"muscle\"]");
+        assert_ne!(quoted, JUMPING_ROBOT_ACTUATION);
+        assert!(actuation_with_muscle(&quoted, "q.toml", &MuscleExport::default()).is_ok());
         let e = actuation_with_muscle("[source\n", "bad.toml", &MuscleExport::default()).unwrap_err();
         assert!(e.to_string().contains("bad.toml"), "{e}");
     }

@@ -39,6 +39,49 @@ pub fn config() -> Config {
     }
 }
 
+/// Runs `check` on [`cases`] inputs of `strategy` (failures shrink and panic with the minimal
+/// input); `check` says whether the loader accepted the input. At least `min_accepted` and
+/// at most `1 − min_rejected` of the cases must be accepted, so both the error properties and
+/// the accepted-value properties are exercised (a fuzz test whose inputs were all refused
+/// would prove little).
+pub fn fuzz<S: Strategy>(
+    name: &str,
+    strategy: S,
+    min_accepted: f64,
+    min_rejected: f64,
+    check: impl Fn(&S::Value) -> bool,
+) where
+    S::Value: std::fmt::Debug,
+{
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let (accepted, total) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let mut runner = proptest::test_runner::TestRunner::new(config());
+    let result = runner.run(&strategy, |v| {
+        let ok = check(&v);
+        total.fetch_add(1, Ordering::Relaxed);
+        accepted.fetch_add(usize::from(ok), Ordering::Relaxed);
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{name}: {e}");
+    }
+    let (a, t) = (accepted.into_inner(), total.into_inner());
+    eprintln!("{name}: {a} of {t} cases accepted");
+    assert!(t >= cases() as usize, "{name}: only {t} cases ran");
+    // Short runs (debug builds) are too small for proportions.
+    if t >= 1000 {
+        assert!(
+            a as f64 >= min_accepted * t as f64,
+            "{name}: only {a} of {t} cases were accepted"
+        );
+        assert!(
+            (t - a) as f64 >= min_rejected * t as f64,
+            "{name}: only {} of {t} cases were refused",
+            t - a
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Checks
 // ---------------------------------------------------------------------------------------------
@@ -656,16 +699,49 @@ pub fn toml_mutations(
 // A small TOML writer (the workspace's `toml` has no serializer feature)
 // ---------------------------------------------------------------------------------------------
 
-/// A TOML document for `t`: one `key = value` line per top-level key, nested values inline.
+/// A TOML document for `t` as people write it: top-level values first, then each top-level
+/// table under a `[name]` header and each array of tables as `[[name]]` blocks; deeper
+/// values inline.
 pub fn toml_text(t: &toml::Table) -> String {
-    let mut out = String::new();
-    for (k, v) in t {
-        out.push_str(&toml_string(k));
+    let line = |k: &str, v: &toml::Value, out: &mut String| {
+        out.push_str(&toml_key(k));
         out.push_str(" = ");
-        toml_value_text(v, &mut out);
+        toml_value_text(v, out);
         out.push('\n');
+    };
+    let tables = |v: &toml::Value| match v {
+        toml::Value::Array(a) if !a.is_empty() && a.iter().all(toml::Value::is_table) => Some(a.clone()),
+        _ => None,
+    };
+    let mut out = String::new();
+    for (k, v) in t.iter().filter(|(_, v)| !v.is_table() && tables(v).is_none()) {
+        line(k, v, &mut out);
+    }
+    for (k, v) in t {
+        if let toml::Value::Table(inner) = v {
+            out.push_str(&format!("\n[{}]\n", toml_key(k)));
+            for (k2, v2) in inner {
+                line(k2, v2, &mut out);
+            }
+        } else if let Some(list) = tables(v) {
+            for entry in list {
+                out.push_str(&format!("\n[[{}]]\n", toml_key(k)));
+                for (k2, v2) in entry.as_table().into_iter().flatten() {
+                    line(k2, v2, &mut out);
+                }
+            }
+        }
     }
     out
+}
+
+/// A TOML key: bare when it can be, else quoted.
+pub fn toml_key(k: &str) -> String {
+    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        k.to_string()
+    } else {
+        toml_string(k)
+    }
 }
 
 /// A TOML basic string.
@@ -711,7 +787,7 @@ fn toml_value_text(v: &toml::Value, out: &mut String) {
             out.push('{');
             for (i, (k, x)) in t.iter().enumerate() {
                 out.push_str(if i > 0 { ", " } else { " " });
-                out.push_str(&toml_string(k));
+                out.push_str(&toml_key(k));
                 out.push_str(" = ");
                 toml_value_text(x, out);
             }
