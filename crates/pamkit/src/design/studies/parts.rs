@@ -511,7 +511,7 @@ mod tests {
         }
         assert_eq!(merge_parts(foreign).unwrap_err().source_name, "p1");
         assert_eq!(PartFile::parse("[1, 2]", "x.json").unwrap_err().key, "json");
-        // Found by the fuzz tests: a part claiming 2⁶⁴ − 1 evaluations is an error, not a
+        // Found while writing the fuzz tests: a part claiming 2⁶⁴ − 1 evaluations is an error, not a
         // capacity-overflow panic.
         let mut huge = sweep_parts(5, 1).remove(0);
         if let PartFile::Sweep(p) = &mut huge.1 {
