@@ -183,18 +183,15 @@ fn failed_runs_leave_no_empty_output_folders() {
 #[test]
 fn non_finite_numbers_are_refused_naming_file_and_column() {
     let root = scratch("nonfinite");
-    // Voltages of 1e200 V overflow the cubic fit's sums: its fitted values are NaN.
+    // Voltages of 1e200 V overflow the cubic fit's sums: the fit itself refuses them (before
+    // the writer's own check, which the output module's unit tests cover), naming the data.
     let data = root.join("huge.csv");
     std::fs::write(&data, "x_V,y_mm\n0,0\n1e200,1\n2e200,4\n3e200,9\n4e200,16\n").unwrap();
     let out = root.join("fit");
     let args = ["calib", "fit-curve", data.to_str().unwrap(), "--x", "x", "--y", "y"];
     let r = pamkit_env(&[&args[..], &["--out", out.to_str().unwrap()]].concat(), &[]);
-    // The message names the output file (not its staging copy), the row and the column.
-    let shown = format!(
-        "{}: row 1 (line 2), column fitted_y_mm: NaN",
-        out.join("curve_fit.csv").display()
-    );
-    assert_fails(&r, &shown);
+    assert_fails(&r, &format!("fitting {}", data.display()));
+    assert_fails(&r, "came out NaN");
     assert_eq!(names(&root), ["huge.csv"], "nothing written");
     // A cam of radius 0 has no pulley to compare: empty cells there, never NaN.
     let cam = root.join("cam");

@@ -247,10 +247,12 @@ pub fn check(quantity: Quantity, si: f64) -> Result<f64, String> {
     if si.is_finite() && si >= r.low && si <= r.high {
         Ok(si)
     } else {
+        let shown = match r.display(si) {
+            d if d.is_finite() => format!("{} {}", fmt(d), r.unit),
+            _ => format!("{si:e} (SI)"),
+        };
         Err(format!(
-            "{} {} is not a plausible {}: expected {} ({})",
-            fmt(r.display(si)),
-            r.unit,
+            "{shown} is not a plausible {}: expected {} ({})",
             r.name,
             r.range_text(),
             r.why
@@ -298,6 +300,12 @@ mod tests {
         assert!(check(Quantity::Contraction, 5.0).is_err());
         assert!(check(Quantity::MuscleForce, 1.5e6).unwrap_err().contains("1500 kN"));
         assert!(check(Quantity::TankVolume, f64::NAN).is_err());
+        // 1e308 m in mm overflows: shown in SI instead of "inf mm".
+        assert!(
+            check(Quantity::TubeDiameter, 1e308)
+                .unwrap_err()
+                .starts_with("1e308 (SI)")
+        );
         // 400 "psi" that was kPa data: 2.76 MPa gauge.
         assert!(check(Quantity::MusclePressure, 400.0 * 6894.757).is_err());
         // The thesis robot's values pass.

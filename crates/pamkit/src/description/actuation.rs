@@ -118,7 +118,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
         let get = |key: &str| t.get(key).or_else(|| defaults.get(key));
         // Where a value came from, for messages: this actuator's table, or [defaults].
         let at = |key: &str| {
-            if t.contains_key(key) {
+            if t.contains_key(key) || !defaults.contains_key(key) {
                 path.clone()
             } else {
                 "defaults".to_string()
@@ -147,11 +147,11 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             Some("negative") => 1.0,
             Some("positive") => -1.0,
             Some(other) => {
-                return Err(r.err(&format!("{path}.drives"), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
+                return Err(r.err(&format!("{}.drives", at("drives")), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
             }
             None => {
                 return Err(r.err(
-                    &format!("{path}.drives"),
+                    &format!("{}.drives", at("drives")),
                     "missing: expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)",
                 ));
             }
@@ -178,7 +178,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             Some(Value::Table(s)) => r.spring(s, &format!("{}.spring", at("spring")))?,
             Some(_) => {
                 return Err(r.err(
-                    &format!("{path}.spring"),
+                    &format!("{}.spring", at("spring")),
                     "expected a table { stiffness = \"2.1 N·m/rad\", engage_angle = \"0 deg\" }",
                 ));
             }
@@ -485,12 +485,14 @@ impl Reader<'_> {
                         let i = a[0].as_integer().filter(|&x| (0..=9).contains(&x))?;
                         let j = a[1].as_integer().filter(|&x| (0..=9).contains(&x))?;
                         let c = a[2].as_float().or_else(|| a[2].as_integer().map(|x| x as f64))?;
-                        Some((i as u32, j as u32, c))
+                        // Finite in SI too (c in m, p in Pa): NaN or 1e308 at c⁹ would not be.
+                        let si = c * 100f64.powi(i as i32) * 1e-3f64.powi(j as i32);
+                        si.is_finite().then_some((i as u32, j as u32, c))
                     });
                     out.push(parsed.ok_or_else(|| {
                         self.err(
                             &format!("{key}[{k}]"),
-                            "expected [c_power, p_power, coefficient] with powers 0–9",
+                            "expected [c_power, p_power, coefficient] with powers 0–9 and a finite coefficient",
                         )
                     })?);
                 }
@@ -510,10 +512,16 @@ impl Reader<'_> {
                     .iter()
                     .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
                     .collect();
-                let coeffs = coeffs.filter(|c| !c.is_empty()).ok_or_else(|| {
+                // Finite in SI too (m³ per mᵏ): NaN, or 0 × 100ᵏ overflowing for k > 153, would not be.
+                let finite = |c: &Vec<f64>| {
+                    c.iter()
+                        .enumerate()
+                        .all(|(k, b)| (b * 1e-6 * 100f64.powi(k as i32)).is_finite())
+                };
+                let coeffs = coeffs.filter(|c| !c.is_empty() && finite(c)).ok_or_else(|| {
                     self.err(
                         &Self::join(path, "volume_cm3"),
-                        "expected polynomial coefficients [β0, β1, ...] in cm³ per cmᵏ",
+                        "expected finite polynomial coefficients [β0, β1, ...] in cm³ per cmᵏ",
                     )
                 })?;
                 MuscleVolume::polynomial_cm(
@@ -635,6 +643,49 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         assert!(e.starts_with("t.toml: toml:"), "{e}");
         let e = err(&BASE.replace("pressure = \"550 kPa\"", "pressure = \"50 kPa abs\""));
         assert!(e.contains("source.pressure") && e.contains("below atmospheric"), "{e}");
+        // Found by the fuzz tests: coefficients that are not finite (in SI) are refused.
+        let e = err(&format!("{BASE}[muscle]\nvolume_cm3 = [42.43, nan]\n"));
+        assert!(e.contains("muscle.volume_cm3") && e.contains("finite"), "{e}");
+        let zeros = vec!["0"; 160].join(", ");
+        assert!(err(&format!("{BASE}[muscle]\nvolume_cm3 = [{zeros}]\n")).contains("muscle.volume_cm3"));
+        let e = err(&format!(
+            "{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, 1.0], [9, 0, 1e300]]\n"
+        ));
+        assert!(
+            e.contains("muscle.surface_terms_cm_kPa[1]") && e.contains("finite"),
+            "{e}"
+        );
+        assert!(
+            err(&format!(
+                "{BASE}[muscle]\nforce_model = \"surface\"\nsurface_terms_cm_kPa = [[0, 0, nan]]\n"
+            ))
+            .contains("finite")
+        );
+        let e = err(&BASE.replace("inner_diameter = \"0.1575 in\"", "inner_diameter = 1e308"));
+        assert!(
+            e.contains("tube.inner_diameter") && e.contains("plausible tube inner diameter"),
+            "{e}"
+        );
+        let e = err(&format!("{BASE}[muscle]\ndead_volume = -1\n"));
+        assert!(
+            e.contains("muscle.dead_volume") && e.contains("plausible dead volume"),
+            "{e}"
+        );
+        // Found by the fuzz tests: a bad value from [defaults] is reported there, not at an
+        // actuator entry that does not hold it.
+        let e = err(&BASE.replace(
+            "transmission = { type = \"pulley\", radius = \"4.5 cm\" }",
+            "[defaults]\ntransmission = { type = \"pulley\", radius = \"4.5 cm\", x = 1 }",
+        ));
+        assert!(e.contains("t.toml: defaults.transmission.x: unknown key"), "{e}");
+        let e = err(&BASE.replace(
+            "tendon_stiffness = \"80 N/cm\"",
+            "[defaults]\ntendon_stiffness = \"-80 N/cm\"",
+        ));
+        assert!(
+            e.contains("defaults.tendon_stiffness") && e.contains("plausible tendon stiffness"),
+            "{e}"
+        );
         let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
         assert!(err(&twice).contains("second actuator"));
     }

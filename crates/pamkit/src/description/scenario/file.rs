@@ -11,6 +11,9 @@ use toml::{Table, Value};
 /// The built-in default scenario (`models/default_scenario.toml`).
 pub const DEFAULT_SCENARIO: &str = include_str!("../../../../../models/default_scenario.toml");
 
+/// Most trajectory rows a scenario may ask for (time limit / output interval).
+pub const MAX_OUTPUT_ROWS: f64 = 1e6;
+
 /// A problem in a scenario file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name}: {key}: {message}")]
@@ -295,6 +298,18 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
         "end.time_limit",
         "s",
     )?;
+    // A recorded run keeps one row per interval: a tiny interval never finished (below the
+    // time's resolution the output time stopped advancing) or filled the memory.
+    if time_limit / output_interval > MAX_OUTPUT_ROWS {
+        return Err(err(
+            "output.interval",
+            format!(
+                "{output_interval} s gives {:.3e} rows over the {time_limit} s time limit: expected at most {MAX_OUTPUT_ROWS:.0} rows (an interval ≥ {:e} s)",
+                time_limit / output_interval,
+                time_limit / MAX_OUTPUT_ROWS
+            ),
+        ));
+    }
     let contact_t = table("contact")?;
     only(contact_t, "contact", &["friction"])?;
     let friction = match contact_t.get("friction") {
@@ -391,9 +406,28 @@ pub fn schedule_toml(comment: &str, schedules: &[(String, ValveSchedule)]) -> St
                 format!("[{}]", list.join(", "))
             }
         };
-        out.push_str(&format!("{joint} = {line}\n"));
+        out.push_str(&format!("{} = {line}\n", toml_key(joint)));
     }
     out
+}
+
+/// A TOML key: bare when it can be, else a quoted basic string (joint names come from robot
+/// files and may hold spaces, dots or quotes).
+fn toml_key(k: &str) -> String {
+    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        return k.to_string();
+    }
+    let mut q = String::from("\"");
+    for c in k.chars() {
+        match c {
+            '"' => q.push_str("\\\""),
+            '\\' => q.push_str("\\\\"),
+            c if c.is_control() => q.push_str(&format!("\\u{:04X}", c as u32)),
+            c => q.push(c),
+        }
+    }
+    q.push('"');
+    q
 }
 
 /// A schedule: an array of `{ at = "150 ms", action = "seal" }`, or `{ open = .., close = .. }`.
@@ -538,6 +572,10 @@ mod tests {
             ("knee_r".to_string(), ValveSchedule::window(0.0123456789, 0.15).unwrap()),
             ("hip_l".to_string(), vent),
         ];
+        // Found by the fuzz tests: joint names that are not bare TOML keys are quoted.
+        let odd = vec![("knee r.\"x\"\\\t".to_string(), ValveSchedule::window(0.0, 0.1).unwrap())];
+        let back = parse_scenario(&schedule_toml("", &odd), "odd.toml").unwrap().valves;
+        assert_eq!(back, odd);
         let text = schedule_toml("planned\nby a test", &written);
         assert!(text.starts_with("# planned\n# by a test\n[valves]\n"));
         assert!(
@@ -608,6 +646,11 @@ mod tests {
         let bad = e("[contact]\nfriction = \"slippery\"");
         assert!(bad.contains("contact.friction") && bad.contains("pinned"), "{bad}");
         assert!(e("[contact]\nfriction = -0.1").contains("≥ 0"));
+        // Found while writing the fuzz tests: a recorded run with a 1e-20 s interval never finished.
+        let tiny = e("[output]\ninterval = \"1e-20 s\"");
+        assert!(tiny.contains("output.interval") && tiny.contains("rows"), "{tiny}");
+        assert!(parse_scenario("[output]\ninterval = \"5e-7 s\"\n[end]\ntime_limit = \"1 s\"", "s").is_err());
+        assert!(parse_scenario("[output]\ninterval = \"1 ms\"\n[end]\ntime_limit = \"1000 s\"", "s").is_ok());
     }
 
     #[test]
