@@ -132,16 +132,25 @@ pub fn resolve_valves(
     Ok(out.into_iter().map(|(j, s, _)| (j, s)).collect())
 }
 
-/// Parse a scenario file.
-pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, ScenarioError> {
-    let err = |key: &str, message: String| ScenarioError {
+/// An error at `key` of the file `source_name`.
+fn error_at(source_name: &str, key: &str, message: String) -> ScenarioError {
+    ScenarioError {
         source_name: source_name.into(),
         key: key.into(),
         message,
-    };
-    let root: Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| err("toml", e.to_string().trim().replace('\n', " ")))?;
+    }
+}
+
+/// The file's top-level TOML table; a syntax error is reported at the key `toml`.
+fn toml_root(text: &str, source_name: &str) -> Result<Table, ScenarioError> {
+    text.parse()
+        .map_err(|e: toml::de::Error| error_at(source_name, "toml", e.to_string().trim().replace('\n', " ")))
+}
+
+/// Parse a scenario file.
+pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, ScenarioError> {
+    let err = |key: &str, message: String| error_at(source_name, key, message);
+    let root = toml_root(text, source_name)?;
     let allowed = [
         "robot",
         "actuation",
@@ -360,14 +369,8 @@ pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, Sce
 /// `[valves]` table, as in a scenario; any other table is an error, since a schedule file
 /// cannot set the start pose, the source or the integrator.
 pub fn parse_schedule_file(text: &str, source_name: &str) -> Result<Vec<(String, ValveSchedule)>, ScenarioError> {
-    let err = |key: &str, message: String| ScenarioError {
-        source_name: source_name.into(),
-        key: key.into(),
-        message,
-    };
-    let root: Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| err("toml", e.to_string().trim().replace('\n', " ")))?;
+    let err = |key: &str, message: String| error_at(source_name, key, message);
+    let root = toml_root(text, source_name)?;
     if let Some(k) = root.keys().find(|k| k.as_str() != "valves") {
         return Err(err(
             k,
