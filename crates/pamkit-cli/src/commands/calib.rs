@@ -46,7 +46,7 @@ pub enum CalibCommand {
 pub struct FitCurveArgs {
     /// CSV with both columns (units in the headers).
     pub data: PathBuf,
-    /// The input column's name without its unit, e.g. axial_sensor (for axial_sensor_V).
+    /// The input column's name without its unit, e.g. length_sensor (for length_sensor_V in `calib synth`'s characterization files).
     #[arg(long)]
     pub x: String,
     /// The output column's name without its unit, e.g. contraction (for contraction_mm).
