@@ -843,7 +843,13 @@ fn an_unreachable_jump_fails_with_the_best_height_found() {
             "--out",
             &out,
         ],
-        &["no plan reaches 0.500 m", "simulates to"],
+        &[
+            "no plan reaches 0.500 m",
+            "the closest reachable height is",
+            "whole planning horizon (0–400 ms)",
+            "simulates to",
+            "remaining error by factor family: goal",
+        ],
     );
     assert!(dir.join("plan.json").exists(), "the best attempt is still written");
     fails(&["plan", "--height", "-1"], &["--height"]);

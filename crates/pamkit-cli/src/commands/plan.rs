@@ -10,6 +10,7 @@ use pamkit::description::scenario::schedule_toml;
 use pamkit::model::RobotWorkspace;
 use pamkit::plan::graph::LmParams;
 use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::explain;
 use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json};
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::ValveSchedule;
@@ -91,10 +92,18 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
             .collect::<Vec<_>>()
             .join(", ");
+        let shares = explain::shares_text(&plan.explanation.shares);
+        if let Some((closest, why)) = &plan.explanation.limiting_bound {
+            bail!(
+                "no plan reaches {height:.3} m: the closest reachable height is {closest:.3} m ({why}); the best plan found \
+                 simulates to {:.3} m (valves open {windows}); remaining error by factor family: {shares}",
+                plan.simulated_height
+            );
+        }
         if plan.dynamics_satisfied {
             bail!(
                 "no plan reaches {height:.3} m: the closest the planner found simulates to {:.3} m (valves open {windows}); \
-                 the target is likely out of this robot's reach, try a lower --height",
+                 remaining error by factor family: {shares}; try a lower --height",
                 plan.simulated_height
             );
         }

@@ -16,6 +16,7 @@
 //! step, then a projection back onto the dynamics) and checks every iterate by simulation.
 
 pub mod assemble;
+pub mod explain;
 pub mod goal;
 pub mod initial;
 pub mod outputs;

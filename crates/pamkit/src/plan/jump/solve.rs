@@ -6,6 +6,7 @@ use std::rc::Rc;
 
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
+use super::explain::{Explanation, error_shares, limiting_bound};
 use super::initial::{KnotInit, Phase, initial_knots};
 use crate::plan::graph::{Damping, LmParams, LmSolver, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
@@ -50,6 +51,9 @@ pub struct JumpPlan {
     pub initial: JumpResult,
     /// The solved graph (for trajectories and plots).
     pub graph: TrajectoryGraph,
+    /// Where the remaining error of the goal-constrained graph lies, and the bound that limits
+    /// the jump (for plans that miss).
+    pub explanation: Explanation,
 }
 
 /// The solver settings the planner uses: Marquardt damping (the graph mixes kPa, g/s, N,
@@ -347,6 +351,7 @@ fn finish_plan(
     (iterations, solves): (usize, usize),
     started: std::time::Instant,
 ) -> Result<JumpPlan, PlanError> {
+    let explanation = explain(job, settings, &c, standing)?;
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + c.goal)?;
     graph.values = c.values;
     let mut report = c.report;
@@ -370,6 +375,34 @@ fn finish_plan(
         verification: c.verification,
         initial,
         graph,
+        explanation,
+    })
+}
+
+/// The error shares of the graph with its goal at the target itself (not the bias-shifted
+/// goal the iterate solved for), and the limiting valve bound.
+fn explain(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    c: &Candidate,
+    standing: f64,
+) -> Result<Explanation, PlanError> {
+    let tg = planning_graph(job, &c.seed, &c.windows, settings, standing + settings.target_height)?;
+    let mut values = c.values.clone();
+    let evaluation = LmParams {
+        max_iterations: 0,
+        ..LmParams::default()
+    };
+    let report = optimize(&tg.graph, &mut values, evaluation).map_err(PlanError::solving)?;
+    let n = c.windows.len();
+    let at = |close: f64| simulate_windows(job, &vec![(0.0, close); n]).map_or(0.0, |r| r.jump_height);
+    Ok(Explanation {
+        shares: error_shares(&report.by_kind),
+        limiting_bound: limiting_bound(
+            settings.target_height,
+            (at(settings.horizon), at(2e-3), c.verification.jump_height),
+            settings.horizon,
+        ),
     })
 }
 
@@ -698,6 +731,18 @@ mod tests {
             "best {} open to the horizon {open}",
             plan.simulated_height
         );
+        // It explains itself: the closest reachable height is the valves held open to the
+        // horizon (the bound), and the goal carries most of the remaining error.
+        let e = &plan.explanation;
+        let (closest, why) = e.limiting_bound.clone().expect("the horizon limits a 0.3 m jump");
+        assert_eq!(
+            closest,
+            open.max(plan.simulated_height),
+            "the better of the bound's and the plan's"
+        );
+        assert!(why.contains("whole planning horizon (0–400 ms)"), "{why}");
+        assert_eq!(e.shares.first().map(|s| s.0), Some("goal"), "{e:?}");
+        assert!(e.shares[0].1 > 0.5, "{e:?}");
     }
 
     #[test]

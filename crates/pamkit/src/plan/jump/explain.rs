@@ -1,0 +1,145 @@
+//! Why a plan stops short of its target: which factor families carry the remaining error of
+//! the goal-constrained graph, and which bound on the valve times limits the jump.
+
+use crate::plan::graph::KindSummary;
+
+/// A factor family: the groups a user reasons in, rather than the graph's factor kinds.
+pub fn family(kind: &str) -> &'static str {
+    match kind {
+        k if k.starts_with("goal_") => "goal",
+        "bounds" | "ordering" => "bounds",
+        "prior_scalar" | "between_scalar" | "prior_pose" | "prior_vector" => "start and tie-break priors",
+        "knot_time" | "scalar_trapezoid" | "vector_trapezoid" | "pose_trapezoid" | "valve_step_mass"
+        | "air_conservation" => "collocation",
+        _ => "dynamics",
+    }
+}
+
+/// Each family's share of the total error of a solve's `by_kind` report (fractions summing
+/// to 1, largest first; families without error left out). Empty when there is no error.
+pub fn error_shares(by_kind: &[KindSummary]) -> Vec<(&'static str, f64)> {
+    let total: f64 = by_kind.iter().map(|k| k.error).sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return Vec::new();
+    }
+    let mut shares: Vec<(&'static str, f64)> = Vec::new();
+    for k in by_kind {
+        let f = family(k.kind);
+        match shares.iter_mut().find(|s| s.0 == f) {
+            Some(s) => s.1 += k.error / total,
+            None => shares.push((f, k.error / total)),
+        }
+    }
+    shares.retain(|s| s.1 > 0.0);
+    shares.sort_by(|a, b| b.1.total_cmp(&a.1));
+    shares
+}
+
+/// Shares as text, e.g. `goal 61 %, bounds 30 %, collocation 9 %` (families under 0.5 %
+/// left out).
+pub fn shares_text(shares: &[(&'static str, f64)]) -> String {
+    let shown: Vec<String> = shares
+        .iter()
+        .filter(|s| s.1 >= 0.005)
+        .map(|(f, s)| format!("{f} {:.0} %", s * 100.0))
+        .collect();
+    if shown.is_empty() {
+        "none".to_string()
+    } else {
+        shown.join(", ")
+    }
+}
+
+/// Why a plan stopped where it did, for its report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explanation {
+    /// Share of the remaining error of the graph with the goal at the target, per family.
+    pub shares: Vec<(&'static str, f64)>,
+    /// The closest reachable height (m) and the valve-time bound that limits it, when the
+    /// target is out of the bounds' reach.
+    pub limiting_bound: Option<(f64, String)>,
+}
+
+/// The closest reachable height and the valve-time bound that limits it, from the jumps
+/// simulated at the bounds: `upper` with every valve open over the whole planning horizon,
+/// `lower` with the shortest window (2 ms), and `best`, the plan's own. The jump is not
+/// monotone in the close time (closing earlier can jump higher), so the closest height is
+/// the better of the bound's and the plan's. `None`: the target lies between them, so a miss
+/// is the solver's, not the bounds'.
+pub fn limiting_bound(target: f64, (upper, lower, best): (f64, f64, f64), horizon: f64) -> Option<(f64, String)> {
+    if target > upper.max(best) {
+        Some((
+            upper.max(best),
+            format!(
+                "every valve open over the whole planning horizon (0–{:.0} ms) jumps {upper:.3} m and the best plan \
+                 {best:.3} m: the valve-time bounds allow no more; a higher jump needs a higher source pressure, a \
+                 deeper crouch or a later horizon",
+                horizon * 1e3
+            ),
+        ))
+    } else if target < lower.min(best) {
+        Some((
+            lower.min(best),
+            format!(
+                "the shortest valve window (2 ms) jumps {lower:.3} m and the best plan {best:.3} m: the valve-time \
+                 bounds allow no less; a lower jump needs a lower source pressure"
+            ),
+        ))
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kind(kind: &'static str, error: f64) -> KindSummary {
+        KindSummary {
+            kind,
+            factors: 1,
+            error,
+            max_abs_whitened: error.sqrt(),
+            worst_factor: 0,
+            worst_keys: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn shares_add_up_by_family_and_read_as_the_issue_asks() {
+        let by_kind = vec![
+            kind("goal_torso_height", 61.0),
+            kind("bounds", 20.0),
+            kind("ordering", 10.0),
+            kind("scalar_trapezoid", 5.0),
+            kind("pose_trapezoid", 4.0),
+            kind("joint_pose", 0.0),
+        ];
+        let s = error_shares(&by_kind);
+        assert_eq!(
+            s.iter().map(|x| x.0).collect::<Vec<_>>(),
+            ["goal", "bounds", "collocation"]
+        );
+        assert!((s.iter().map(|x| x.1).sum::<f64>() - 1.0).abs() < 1e-12);
+        assert_eq!(shares_text(&s), "goal 61 %, bounds 30 %, collocation 9 %");
+        assert!(error_shares(&[kind("bounds", 0.0)]).is_empty());
+        assert_eq!(family("link_wrench"), "dynamics");
+        assert_eq!(family("goal_vertical_velocity"), "goal");
+    }
+
+    #[test]
+    fn the_limiting_bound_is_the_side_the_target_falls_out_of() {
+        let (h, why) = limiting_bound(0.3, (0.244, 0.01, 0.2), 0.4).unwrap();
+        assert_eq!(h, 0.244);
+        assert!(
+            why.starts_with("every valve open over the whole planning horizon (0–400 ms) jumps 0.244 m"),
+            "{why}"
+        );
+        // A plan that beats the bound's jump is the closest.
+        assert_eq!(limiting_bound(0.3, (0.244, 0.01, 0.246), 0.4).unwrap().0, 0.246);
+        let (h, why) = limiting_bound(0.005, (0.244, 0.01, 0.02), 0.4).unwrap();
+        assert_eq!(h, 0.01);
+        assert!(why.contains("shortest valve window"), "{why}");
+        assert!(limiting_bound(0.2, (0.244, 0.01, 0.19), 0.4).is_none());
+    }
+}
