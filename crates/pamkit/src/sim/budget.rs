@@ -66,7 +66,7 @@ impl RunSize {
             }
             warnings.push(msg);
         }
-        if self.bytes > MAX_OUTPUT_BYTES || (force && self.bytes > WARN_OUTPUT_BYTES) {
+        if self.bytes > WARN_OUTPUT_BYTES {
             let msg = format!(
                 "output.interval: up to {:.0} rows, about {:.0} MB of output: raise output.interval",
                 self.rows,
@@ -79,12 +79,6 @@ impl RunSize {
                 )));
             }
             warnings.push(msg);
-        } else if self.bytes > WARN_OUTPUT_BYTES {
-            warnings.push(format!(
-                "output.interval: up to {:.0} rows, about {:.0} MB of output",
-                self.rows,
-                self.bytes * 1e-6
-            ));
         }
         Ok(warnings)
     }
