@@ -1,7 +1,7 @@
 //! `pamkit simulate`: one jump from a scenario — trajectory CSV, summary JSON, plots in
 //! the style of thesis Figs. 5.7–5.8 and 6.8–6.9, and a self-contained animation.
 
-use crate::output::{OutDir, write_atomic, write_csv_text, write_json};
+use crate::output::{OutDir, write_atomic, write_csv_text};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,16 +10,15 @@ use pamkit::description::scenario::{
     DEFAULT_SCENARIO, FileRef, parse_scenario, parse_schedule_file, parse_valve_windows, resolve_valves,
 };
 use pamkit::description::{load_robot_file, parse_sdf};
-use pamkit::model::{Robot, RobotWorkspace};
+use pamkit::model::Robot;
 use pamkit::plausibility::{self, Quantity};
 use pamkit::robots::jumping;
-use pamkit::sim::outputs::{contact_phase, summary_json, trajectory_csv};
 use pamkit::sim::{
-    ContactEventKind, Friction, JumpResult, LOADED_FRACTION, Observation, PreparedJump, SimWorkspace, budget, observe,
-    prepare, simulate_into, simulate_with_progress,
+    Friction, JumpResult, LOADED_FRACTION, PreparedJump, SimWorkspace, budget, prepare, simulate_into,
+    simulate_with_progress,
 };
 use pamkit::units::{self, Dimension};
-use pamkit_report::{Animation, AnimationFrame, LinePlot, LineStyle, Series, animation_html};
+use pamkit_outputs::{FileKind, jump_files, observations};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -137,23 +136,13 @@ pub fn run_and_write(job: &PreparedJump, out: &OutDir) -> Result<String> {
     if let Some(bad) = pamkit::sim::health::first_non_finite_summary(&res) {
         bail!("the run's summary holds a non-finite number, {bad}: nothing is written");
     }
-    let mut rw = RobotWorkspace::new(robot);
-    let obs: Vec<Observation> = res
-        .samples
-        .iter()
-        .map(|s| observe(robot, &mut rw, s, &job.scenario))
-        .collect::<Result<_, _>>()
-        .map_err(|e| anyhow!("{e}"))?;
-    write_csv_text(&out.path("trajectory.csv"), &trajectory_csv(robot, &obs))?;
-    write_plots(robot, &res, &obs, out.dir())?;
-    write_atomic(
-        &out.path("animation.html"),
-        animation_html(&animation(robot, &res, &obs)).as_bytes(),
-    )?;
-    write_json(
-        &out.path("summary.json"),
-        &summary_json(robot, job, &res, elapsed.as_secs_f64(), &warnings),
-    )?;
+    let obs = observations(job, &res).map_err(|e| anyhow!("{e}"))?;
+    for f in jump_files(job, &res, &obs, elapsed.as_secs_f64(), &warnings) {
+        match f.kind {
+            FileKind::Csv => write_csv_text(&out.path(f.name), &f.text)?,
+            FileKind::Json | FileKind::Svg | FileKind::Html => write_atomic(&out.path(f.name), f.text.as_bytes())?,
+        }
+    }
     Ok(summary_text(robot, job, &res, out.target(), elapsed.as_secs_f64()))
 }
 
@@ -175,142 +164,6 @@ fn simulate_with_bar(job: &PreparedJump, sw: &mut SimWorkspace, slow: bool) -> R
     pb.finish_and_clear();
     run?;
     Ok(res)
-}
-
-fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
-    let mut seen = Vec::new();
-    for e in res.events.iter().filter(|e| e.kind == ContactEventKind::Liftoff) {
-        if !seen.iter().any(|&t: &f64| (t - e.time).abs() < 1e-6) {
-            seen.push(e.time);
-            p = p.vline(e.time * 1e3, "liftoff");
-        }
-    }
-    if let Some(t) = res.apex_time {
-        p = p.vline(t * 1e3, "apex");
-    }
-    p
-}
-
-fn write_plots(robot: &Robot, res: &JumpResult, obs: &[Observation], out: &Path) -> Result<()> {
-    let t: Vec<f64> = obs.iter().map(|o| o.time * 1e3).collect();
-    let per_muscle = |title: &str, y: &str, f: &dyn Fn(&pamkit::sim::MuscleObservation) -> f64| {
-        let mut p = LinePlot::new(title, "time (ms)", y);
-        for (i, a) in robot.actuation.actuators.iter().enumerate() {
-            let style = if a.joint.ends_with("_l") {
-                LineStyle::Dashed
-            } else {
-                LineStyle::Solid
-            };
-            p = p.series(
-                Series::from_xy(&a.joint, &t, &obs.iter().map(|o| f(&o.muscles[i])).collect::<Vec<_>>()).style(style),
-            );
-        }
-        with_events(p, res)
-    };
-    let pressures = per_muscle("Muscle pressures", "pressure (kPa gauge)", &|m| m.pressure_gauge * 1e-3).series(
-        Series::from_xy(
-            "source tank",
-            &t,
-            &obs.iter().map(|o| o.tank.0 * 1e-3).collect::<Vec<_>>(),
-        )
-        .style(LineStyle::Dotted),
-    );
-    let mut angles = LinePlot::new("Joint angles", "time (ms)", "angle (deg)");
-    for (k, name) in robot.model.q_names().iter().enumerate() {
-        let style = if name.ends_with("_l") {
-            LineStyle::Dashed
-        } else {
-            LineStyle::Solid
-        };
-        angles = angles.series(
-            Series::from_xy(
-                name,
-                &t,
-                &obs.iter().map(|o| o.joints[k][0].to_degrees()).collect::<Vec<_>>(),
-            )
-            .style(style),
-        );
-    }
-    let root = &robot.model.links[0].name;
-    let torso = with_events(
-        LinePlot::new("Torso and centre-of-mass height", "time (ms)", "height (m)")
-            .series(Series::from_xy(
-                &format!("{root} height"),
-                &t,
-                &obs.iter().map(|o| o.root_position.z).collect::<Vec<_>>(),
-            ))
-            .series(
-                Series::from_xy("centre of mass", &t, &obs.iter().map(|o| o.com.0.z).collect::<Vec<_>>())
-                    .style(LineStyle::Dashed),
-            )
-            .series(
-                Series::from_xy(
-                    "standing height",
-                    &[t[0], *t.last().unwrap_or(&0.0)],
-                    &[robot.standing_height; 2],
-                )
-                .style(LineStyle::Dotted),
-            ),
-        res,
-    );
-    let power = with_events(
-        LinePlot::new("Centre-of-mass power", "time (ms)", "power (W)").series(Series::from_xy(
-            "m a·v of the centre of mass",
-            &t,
-            &obs.iter().map(|o| o.com_power).collect::<Vec<_>>(),
-        )),
-        res,
-    );
-    let plots = [
-        ("pressures.svg", with_events(pressures, res)),
-        ("joint_angles.svg", with_events(angles, res)),
-        ("torso_height.svg", torso),
-        (
-            "muscle_contraction.svg",
-            per_muscle("Muscle contraction", "contraction (cm)", &|m| m.contraction * 1e2),
-        ),
-        (
-            "muscle_volume.svg",
-            per_muscle("Muscle air volume", "volume (cm³)", &|m| m.volume * 1e6),
-        ),
-        (
-            "muscle_force.svg",
-            per_muscle("Muscle force", "force (N)", &|m| m.force),
-        ),
-        ("com_power.svg", power),
-    ];
-    for (name, p) in plots {
-        write_atomic(&out.join(name), p.to_svg().as_bytes())?;
-    }
-    Ok(())
-}
-
-fn animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> Animation {
-    let mut events: Vec<(f64, String)> = Vec::new();
-    for e in &res.events {
-        let label = e.kind.name();
-        if !events.iter().any(|(t, l)| (t - e.time).abs() < 1e-6 && l == label) {
-            events.push((e.time, label.to_string()));
-        }
-    }
-    if let Some(t) = res.apex_time {
-        events.push((t, "apex".into()));
-    }
-    Animation {
-        title: format!("{} — jump height {:.3} m", robot.model.name, res.jump_height),
-        link_names: robot.model.links.iter().map(|l| l.name.clone()).collect(),
-        frames: obs
-            .iter()
-            .map(|o| AnimationFrame {
-                time: o.time,
-                segments: o.segments.iter().map(|[a, b]| [(a.x, a.z), (b.x, b.z)]).collect(),
-                torso_height: o.root_position.z,
-                phase: contact_phase(robot, o.held).to_string(),
-            })
-            .collect(),
-        events,
-        standing_height: robot.standing_height,
-    }
 }
 
 fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path, seconds: f64) -> String {

@@ -31,10 +31,70 @@ pub fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
     let h = trajectory_columns(robot);
     let mut s = h.join(",");
     s.push('\n');
+    let mut row = Vec::with_capacity(h.len());
     for o in obs {
-        trajectory_row(robot, o, h.len(), &mut s);
+        trajectory_cells(robot, o, &mut row);
+        for (i, cell) in row.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            let _ = match cell {
+                Cell::Number(x) => write!(s, "{x}"),
+                Cell::Text(t) => write!(s, "{t}"),
+            };
+        }
+        s.push('\n');
     }
     s
+}
+
+/// One cell of the trajectory table: a number, or a name (contact phase, contact mode).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// A number in the column's unit.
+    Number(f64),
+    /// A name.
+    Text(&'static str),
+}
+
+/// A column of the trajectory table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// A numeric column, in the unit its name says.
+    Numbers(Vec<f64>),
+    /// A column of names.
+    Names(Vec<&'static str>),
+}
+
+/// The trajectory as columns, named and ordered as [`trajectory_csv`]'s (the same values).
+pub fn trajectory_table(robot: &Robot, obs: &[Observation]) -> Vec<(String, Column)> {
+    let names = trajectory_columns(robot);
+    let mut row = Vec::with_capacity(names.len());
+    let mut cols: Vec<Column> = Vec::with_capacity(names.len());
+    for (k, o) in obs.iter().enumerate() {
+        trajectory_cells(robot, o, &mut row);
+        if k == 0 {
+            cols = row
+                .iter()
+                .map(|c| match c {
+                    Cell::Number(_) => Column::Numbers(Vec::with_capacity(obs.len())),
+                    Cell::Text(_) => Column::Names(Vec::with_capacity(obs.len())),
+                })
+                .collect();
+        }
+        for (col, cell) in cols.iter_mut().zip(&row) {
+            match (col, *cell) {
+                (Column::Numbers(v), Cell::Number(x)) => v.push(x),
+                (Column::Names(v), Cell::Text(t)) => v.push(t),
+                (Column::Numbers(v), Cell::Text(_)) => v.push(f64::NAN),
+                (Column::Names(v), Cell::Number(_)) => v.push(""),
+            }
+        }
+    }
+    if obs.is_empty() {
+        return Vec::new();
+    }
+    names.into_iter().zip(cols).collect()
 }
 
 /// The trajectory CSV's column names, with their units.
@@ -101,14 +161,17 @@ pub fn trajectory_columns(robot: &Robot) -> Vec<String> {
     h
 }
 
-/// One observation as a CSV line, appended to `s`.
-fn trajectory_row(robot: &Robot, o: &Observation, columns: usize, s: &mut String) {
-    let mut row: Vec<f64> = Vec::with_capacity(columns);
+/// One observation's cells, in the order of [`trajectory_columns`], into `row` (cleared first).
+fn trajectory_cells(robot: &Robot, o: &Observation, row: &mut Vec<Cell>) {
+    row.clear();
+    row.push(Cell::Number(o.time));
+    row.push(Cell::Text(contact_phase(robot, o.held)));
+    let mut num = |x: f64| row.push(Cell::Number(x));
     for j in &o.joints {
-        row.extend_from_slice(j);
+        j.iter().for_each(|&x| num(x));
     }
     for mu in &o.muscles {
-        row.extend([
+        [
             mu.pressure_gauge * 1e-3,
             mu.air_mass,
             mu.volume * 1e6,
@@ -117,28 +180,27 @@ fn trajectory_row(robot: &Robot, o: &Observation, columns: usize, s: &mut String
             mu.mass_flow,
             mu.tendon_stretch * 1e3,
             mu.moment_arm * 1e2,
-        ]);
+        ]
+        .into_iter()
+        .for_each(&mut num);
     }
-    row.extend([o.tank.0 * 1e-3, o.tank.1]);
-    row.extend(o.root_position.iter());
-    row.extend(o.root_rpy.iter());
-    row.extend(o.root_twist);
-    row.extend(o.com.0.iter());
-    row.extend(o.com.1.iter());
+    [o.tank.0 * 1e-3, o.tank.1].into_iter().for_each(&mut num);
+    o.root_position.iter().for_each(|&x| num(x));
+    o.root_rpy.iter().for_each(|&x| num(x));
+    o.root_twist.into_iter().for_each(&mut num);
+    o.com.0.iter().for_each(|&x| num(x));
+    o.com.1.iter().for_each(|&x| num(x));
     for f in &o.contact_force {
-        row.extend([f.z, f.x]);
+        num(f.z);
+        num(f.x);
     }
-    row.push(o.com_power);
-    let _ = write!(s, "{},{}", o.time, contact_phase(robot, o.held));
-    for x in row {
-        let _ = write!(s, ",{x}");
-    }
+    num(o.com_power);
     for ((p, v), mode) in o.contact_position.iter().zip(&o.contact_velocity).zip(&o.modes) {
         // The slip velocity is the contact point's horizontal velocity while on the ground.
         let (vx, vy) = if mode.on_ground() { (v.x, v.y) } else { (0.0, 0.0) };
-        let _ = write!(s, ",{},{},{vx},{vy},{}", p.x, p.y, mode.name());
+        row.extend([p.x, p.y, vx, vy].map(Cell::Number));
+        row.push(Cell::Text(mode.name()));
     }
-    s.push('\n');
 }
 
 /// `summary.json` of a simulated jump: events, heights, air, peaks per muscle, the feet's
@@ -265,6 +327,27 @@ mod tests {
         }
         assert_eq!(rows[0][col("contact_phase")], "double_support");
         assert_eq!(rows.last().unwrap()[col("contact_phase")], "flight");
+    }
+
+    #[test]
+    fn the_table_holds_the_csv_values_column_by_column() {
+        let (job, _, obs) = jump();
+        let csv = trajectory_csv(&job.robot, &obs);
+        let table = trajectory_table(&job.robot, &obs);
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let names: Vec<&str> = table.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(header, names);
+        for (r, line) in lines.enumerate() {
+            for ((name, col), cell) in table.iter().zip(line.split(',')) {
+                match col {
+                    Column::Numbers(v) => assert_eq!(v[r], cell.parse::<f64>().unwrap(), "{name} row {r}"),
+                    Column::Names(v) => assert_eq!(v[r], cell, "{name} row {r}"),
+                }
+            }
+        }
+        assert!(matches!(table[1].1, Column::Names(_)), "contact_phase is a column of names");
+        assert!(trajectory_table(&job.robot, &[]).is_empty());
     }
 
     #[test]
