@@ -4,6 +4,7 @@
 use crate::output::{Csv, OutDir, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
+use pamkit::calib::blocked_force::{self, BlockedForceError, BlockedForceFit};
 use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, write_calibration};
 use pamkit::calib::export::{MuscleExport, actuation_with_muscle, surface_terms_cm_kpa, volume_coefficients_cm};
 use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
@@ -12,7 +13,6 @@ use pamkit::calib::quality::{FitQuality, FitWarning};
 use pamkit::calib::setpoint::pressure_for_tension;
 use pamkit::calib::table::{DataTable, TableColumn};
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
-use pamkit::plausibility::Quantity;
 use pamkit::units::{self, Dimension};
 use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use serde_json::json;
@@ -267,32 +267,24 @@ fn levels(values: &[f64], resolution: f64, max: usize) -> Vec<f64> {
 }
 
 /// A blocked-force test (SI, gauge pressure) and its fitted surface F(c, p).
-struct BlockedForceFit {
-    c: Vec<f64>,
-    p: Vec<f64>,
-    f: Vec<f64>,
-    fit: SurfaceFit,
-}
-
 /// Read a blocked-force CSV and fit F(c, p_gauge) over `terms`.
 fn fit_blocked_force(data: &Path, terms: &str) -> Result<BlockedForceFit> {
     let table = read_table(data)?;
-    let c = table
-        .plausible("contraction", Dimension::Length, Quantity::Contraction)?
-        .to_vec();
-    table.plausible("pressure", Dimension::Pressure, Quantity::MusclePressure)?;
-    let p = table.gauge("pressure")?;
-    let f = table
-        .plausible("force", Dimension::Force, Quantity::MuscleForce)?
-        .to_vec();
     let terms = Terms::parse(terms).map_err(|e| anyhow!("--terms: {e}"))?;
-    let fit = fit_surface(&c, &p, &f, &terms).with_context(|| format!("fitting {}", data.display()))?;
-    Ok(BlockedForceFit { c, p, f, fit })
+    Ok(blocked_force::fit_blocked_force(&table, &terms).map_err(|e| match e {
+        BlockedForceError::Table(t) => anyhow!(t),
+        BlockedForceError::Fit(f) => anyhow!(f).context(format!("fitting {}", data.display())),
+    })?)
 }
 
 fn fit_force(a: &FitForceArgs) -> Result<()> {
     let out = OutDir::create("--out", &a.out)?;
-    let BlockedForceFit { c, p, f, fit } = fit_blocked_force(&a.data, &a.terms)?;
+    let BlockedForceFit {
+        contraction: c,
+        pressure_gauge: p,
+        force: f,
+        fit,
+    } = fit_blocked_force(&a.data, &a.terms)?;
     let (c, f) = (&c[..], &f[..]);
     let axes = [
         Axis {
@@ -776,7 +768,12 @@ fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
 
 fn setpoints(a: &SetpointsArgs) -> Result<()> {
     let out = OutDir::create("--out", &a.out)?;
-    let BlockedForceFit { c, p, fit, .. } = fit_blocked_force(&a.data, &a.terms)?;
+    let BlockedForceFit {
+        contraction: c,
+        pressure_gauge: p,
+        fit,
+        ..
+    } = fit_blocked_force(&a.data, &a.terms)?;
     let tension = units::parse(&a.tension, Dimension::Force).map_err(|e| anyhow!("--tension: {e}"))?;
     if tension <= 0.0 {
         bail!("--tension: {:?} must be positive", a.tension);

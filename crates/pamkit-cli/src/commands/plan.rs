@@ -84,38 +84,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     out.commit()?;
     let text = summary(&plan, &joints, job.scenario.friction.check_coefficient());
     print!("{text}");
-    let miss = (plan.simulated_height - height).abs();
-    if miss > HEIGHT_TOLERANCE {
-        let windows = plan
-            .windows
-            .iter()
-            .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let shares = explain::shares_text(&plan.explanation.shares);
-        if let Some((closest, why)) = &plan.explanation.limiting_bound {
-            bail!(
-                "no plan reaches {height:.3} m: the closest reachable height is {closest:.3} m ({why}); the best plan found \
-                 simulates to {:.3} m (valves open {windows}); remaining error by factor family: {shares}",
-                plan.simulated_height
-            );
-        }
-        if plan.dynamics_satisfied {
-            bail!(
-                "no plan reaches {height:.3} m: the closest the planner found simulates to {:.3} m (valves open {windows}); \
-                 remaining error by factor family: {shares}; try a lower --height",
-                plan.simulated_height
-            );
-        }
-        bail!(
-            "no plan reaches {height:.3} m: the solver did not converge ({}); the best found simulates to {:.3} m. {}",
-            plan.report.termination,
-            plan.simulated_height,
-            plan.report.worst_kind().map_or(String::new(), |k| format!(
-                "Largest remaining violation: {} (|r/σ| = {:.3e}).",
-                k.kind, k.max_abs_whitened
-            ))
-        );
+    if let Some(message) = explain::miss_message(&plan, HEIGHT_TOLERANCE) {
+        bail!("{message}");
     }
     Ok(())
 }

@@ -4,6 +4,7 @@
 
 pub mod arm;
 pub mod arm_file;
+pub mod blocked_force;
 pub mod bench;
 pub mod calibration;
 pub mod estimate;

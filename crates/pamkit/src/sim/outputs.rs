@@ -346,7 +346,10 @@ mod tests {
                 }
             }
         }
-        assert!(matches!(table[1].1, Column::Names(_)), "contact_phase is a column of names");
+        assert!(
+            matches!(table[1].1, Column::Names(_)),
+            "contact_phase is a column of names"
+        );
         assert!(trajectory_table(&job.robot, &[]).is_empty());
     }
 

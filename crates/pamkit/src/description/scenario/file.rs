@@ -149,8 +149,13 @@ fn toml_root(text: &str, source_name: &str) -> Result<Table, ScenarioError> {
 
 /// Parse a scenario file.
 pub fn parse_scenario(text: &str, source_name: &str) -> Result<ScenarioFile, ScenarioError> {
+    scenario_from_table(&toml_root(text, source_name)?, source_name)
+}
+
+/// A scenario from its TOML table, as [`parse_scenario`] reads it (for front ends that build
+/// the table themselves, such as the Python API's keyword arguments).
+pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFile, ScenarioError> {
     let err = |key: &str, message: String| error_at(source_name, key, message);
-    let root = toml_root(text, source_name)?;
     let allowed = [
         "robot",
         "actuation",

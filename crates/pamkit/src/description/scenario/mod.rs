@@ -9,7 +9,7 @@ pub mod file;
 
 pub use file::{
     DEFAULT_SCENARIO, FileRef, ScenarioError, ScenarioFile, parse_scenario, parse_schedule_file, parse_valve_windows,
-    resolve_valves, schedule_toml,
+    resolve_valves, scenario_from_table, schedule_toml,
 };
 
 /// The start pose.

@@ -50,10 +50,16 @@ impl StudyFile {
 
     /// Parse a study file's text; `setup` supplies the robot (its joints and tendon stiffness).
     pub fn parse(text: &str, source_name: &str, setup: &StudySetup) -> Result<Self, FormatError> {
+        let root: Table = text.parse().map_err(|e: toml::de::Error| {
+            FormatError::new(source_name, "toml", e.to_string().trim().replace('\n', " "))
+        })?;
+        Self::from_table(&root, source_name, setup)
+    }
+
+    /// A study from its TOML table, as [`StudyFile::parse`] reads it (for front ends that build
+    /// the table themselves, such as the Python API's dicts).
+    pub fn from_table(root: &Table, source_name: &str, setup: &StudySetup) -> Result<Self, FormatError> {
         let err = |key: &str, msg: String| FormatError::new(source_name, key, msg);
-        let root: Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| err("toml", e.to_string().trim().replace('\n', " ")))?;
         if let Some(k) = root.keys().find(|k| !KEYS.contains(&k.as_str())) {
             return Err(err(k, unknown_key(k, &KEYS)));
         }

@@ -2,6 +2,7 @@
 //! the goal-constrained graph, and which bound on the valve times limits the jump.
 
 use crate::plan::graph::KindSummary;
+use crate::plan::jump::solve::JumpPlan;
 
 /// A factor family: the groups a user reasons in, rather than the graph's factor kinds.
 pub fn family(kind: &str) -> &'static str {
@@ -88,6 +89,46 @@ pub fn limiting_bound(target: f64, (upper, lower, best): (f64, f64, f64), horizo
     } else {
         None
     }
+}
+
+/// Why a plan counts as missing its target (its simulated jump more than `tolerance` m off),
+/// in the words `pamkit plan` prints: the closest reachable height and its limiting bound, or
+/// the remaining error by factor family, or the solver's termination; `None` on a hit.
+pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
+    let height = plan.target_height;
+    if (plan.simulated_height - height).abs() <= tolerance {
+        return None;
+    }
+    let windows = plan
+        .windows
+        .iter()
+        .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let shares = shares_text(&plan.explanation.shares);
+    if let Some((closest, why)) = &plan.explanation.limiting_bound {
+        return Some(format!(
+            "no plan reaches {height:.3} m: the closest reachable height is {closest:.3} m ({why}); the best plan found \
+                 simulates to {:.3} m (valves open {windows}); remaining error by factor family: {shares}",
+            plan.simulated_height
+        ));
+    }
+    if plan.dynamics_satisfied {
+        return Some(format!(
+            "no plan reaches {height:.3} m: the closest the planner found simulates to {:.3} m (valves open {windows}); \
+                 remaining error by factor family: {shares}; try a lower --height",
+            plan.simulated_height
+        ));
+    }
+    Some(format!(
+        "no plan reaches {height:.3} m: the solver did not converge ({}); the best found simulates to {:.3} m. {}",
+        plan.report.termination,
+        plan.simulated_height,
+        plan.report.worst_kind().map_or(String::new(), |k| format!(
+            "Largest remaining violation: {} (|r/σ| = {:.3e}).",
+            k.kind, k.max_abs_whitened
+        ))
+    ))
 }
 
 #[cfg(test)]

@@ -1,0 +1,178 @@
+//! `pamkit.plan`: valve open/close times for a target jump height by factor-graph trajectory
+//! optimization (thesis §5.1), verified by simulation, as `pamkit plan` does.
+
+use crate::errors;
+use crate::robot::Robot;
+use crate::scenario::Scenario;
+use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::explain::miss_message;
+use pamkit::plan::jump::outputs::plan_json;
+use pamkit::plan::jump::solve::{plan_jump_with_progress, planner_lm};
+use pamkit::units::{self, Dimension};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+
+/// Tolerance on the simulated height for a plan to count as reaching its target, m (the CLI's).
+const HEIGHT_TOLERANCE: f64 = 0.02;
+
+/// A planned jump: valve times, the graph's and the simulation's heights, the solver report.
+#[pyclass(frozen, module = "pamkit")]
+pub struct Plan {
+    joints: Vec<String>,
+    windows: Vec<(f64, f64)>,
+    target: f64,
+    planned: f64,
+    simulated: f64,
+    report: serde_json::Value,
+    miss: Option<String>,
+    schedule: Py<Scenario>,
+}
+
+#[pymethods]
+impl Plan {
+    /// Valve window per muscle-driven joint: `{joint: (open_s, close_s)}`.
+    #[getter]
+    fn valves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (j, w) in self.joints.iter().zip(&self.windows) {
+            d.set_item(j, *w)?;
+        }
+        Ok(d)
+    }
+
+    /// Target jump height, m.
+    #[getter]
+    fn target_height(&self) -> f64 {
+        self.target
+    }
+
+    /// The factor graph's own apex height, m.
+    #[getter]
+    fn planned_height(&self) -> f64 {
+        self.planned
+    }
+
+    /// The verifying simulation's jump height, m.
+    #[getter]
+    fn simulated_height(&self) -> f64 {
+        self.simulated
+    }
+
+    /// Whether the simulated jump is within 2 cm of the target.
+    #[getter]
+    fn reached(&self) -> bool {
+        self.miss.is_none()
+    }
+
+    /// Why the plan misses its target (the CLI's message), or None.
+    #[getter]
+    fn miss(&self) -> Option<String> {
+        self.miss.clone()
+    }
+
+    /// The solver report, the same as the CLI's `plan.json` (a dict).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::json::to_python(py, &self.report)
+    }
+
+    /// The planning scenario with the planned valve windows: `pamkit.simulate(robot, plan.schedule)`.
+    #[getter]
+    fn schedule(&self, py: Python<'_>) -> Py<Scenario> {
+        self.schedule.clone_ref(py)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(target {:.3} m, planned {:.3} m, simulated {:.3} m)",
+            self.target, self.planned, self.simulated
+        )
+    }
+}
+
+/// Plan the valve times for a jump of `height` (m, or a string with a unit) from `scenario`'s
+/// crouch and tank. Releases the GIL while it runs; `progress(iteration, simulated_height_m)` is
+/// called after each outer iteration. With `strict` (default) a plan whose simulated jump misses
+/// the target by more than 2 cm raises `pamkit.SolverError` with the CLI's explanation; otherwise
+/// the plan is returned with `.reached` False and `.miss` set.
+///
+/// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
+/// >>> res = pamkit.simulate(pamkit.Robot.builtin(), p.schedule)
+#[pyfunction]
+#[pyo3(signature = (robot=None, height=None, scenario=None, knots_per_phase=12, symmetric=true, max_iterations=40, progress=None, strict=true))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan(
+    py: Python<'_>,
+    robot: Option<&Bound<'_, Robot>>,
+    height: Option<&Bound<'_, PyAny>>,
+    scenario: Option<&Bound<'_, Scenario>>,
+    knots_per_phase: usize,
+    symmetric: bool,
+    max_iterations: usize,
+    progress: Option<Py<PyAny>>,
+    strict: bool,
+) -> PyResult<Plan> {
+    let Some(height) = height else {
+        return Err(errors::input("plan: give height, the target jump height (e.g. 0.15 or \"15 cm\")"));
+    };
+    let target = if let Ok(s) = height.extract::<String>() {
+        units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("height: {s:?}: {e}")))?
+    } else {
+        height.extract::<f64>().map_err(|_| errors::input("height: expected metres or a string with a unit"))?
+    };
+    if !(target > 0.0 && target.is_finite()) {
+        return Err(errors::input(format!("height: {target} m must be positive")));
+    }
+    if knots_per_phase < 2 {
+        return Err(errors::input(format!(
+            "knots_per_phase: {knots_per_phase} is too few: expected at least 2"
+        )));
+    }
+    let robot = match robot {
+        Some(r) => r.get().inner.clone(),
+        None => Arc::new(crate::robot::builtin_robot()?),
+    };
+    let scenario: Py<Scenario> = match scenario {
+        Some(s) => s.clone().unbind(),
+        None => Py::new(py, Scenario::py_default()?)?,
+    };
+    let job = scenario.get().job(&robot)?;
+    let settings = PlanSettings {
+        target_height: target,
+        steps_per_phase: knots_per_phase,
+        symmetric,
+        ..PlanSettings::default()
+    };
+    let planned = py
+        .detach(|| {
+            plan_jump_with_progress(&job, &settings, planner_lm(max_iterations), &mut |p| {
+                if let Some(cb) = &progress {
+                    Python::attach(|py| {
+                        if let Err(e) = cb.call1(py, (p.iteration, p.simulated_height)) {
+                            e.print(py);
+                        }
+                    });
+                }
+            })
+        })
+        .map_err(|e| errors::solver(format!("planning: {e}")))?;
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
+    let miss = miss_message(&planned, HEIGHT_TOLERANCE);
+    if strict {
+        if let Some(m) = &miss {
+            return Err(errors::solver(m));
+        }
+    }
+    let schedule = Py::new(py, scenario.get().with_windows(&joints, &planned.windows)?)?;
+    Ok(Plan {
+        report: plan_json(&planned, &joints, &job),
+        joints,
+        windows: planned.windows.clone(),
+        target,
+        planned: planned.planned_height,
+        simulated: planned.simulated_height,
+        miss,
+        schedule,
+    })
+}
