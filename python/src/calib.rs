@@ -18,6 +18,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::fmt::Write as _;
 
+/// A table's columns as Python passes them: (header, values) in order.
+type Columns = Vec<(String, Vec<f64>)>;
+
 /// Columns from Python as the CSV text a data file would hold: `{header: values}` in order;
 /// numbers are written in their shortest round-trip form, so they read back exactly.
 fn table(source_name: &str, columns: Vec<(String, Vec<f64>)>) -> PyResult<DataTable> {
@@ -51,7 +54,10 @@ fn quality<'py>(py: Python<'py>, q: &FitQuality) -> PyResult<Bound<'py, PyDict>>
     d.set_item("rmse", q.rmse)?;
     d.set_item("max_abs_error", q.max_abs_error)?;
     d.set_item("condition", q.condition)?;
-    d.set_item("warnings", q.warnings.iter().map(|w| format!("{w:?}")).collect::<Vec<_>>())?;
+    d.set_item(
+        "warnings",
+        q.warnings.iter().map(|w| format!("{w:?}")).collect::<Vec<_>>(),
+    )?;
     Ok(d)
 }
 
@@ -79,7 +85,12 @@ fn fit_force<'py>(
     d.set_item("terms", terms_text)?;
     d.set_item(
         "coefficients_SI",
-        f.fit.polynomial.terms.iter().map(|t| (t.0, t.1, t.2)).collect::<Vec<_>>(),
+        f.fit
+            .polynomial
+            .terms
+            .iter()
+            .map(|t| (t.0, t.1, t.2))
+            .collect::<Vec<_>>(),
     )?;
     d.set_item("coefficients_cm_kPa_N", surface_terms_cm_kpa(&f.fit.polynomial))?;
     d.set_item("metrics", quality(py, &f.fit.quality)?)?;
@@ -116,26 +127,30 @@ fn fit_volume<'py>(
 /// calibration file's text.
 #[pyfunction]
 #[pyo3(signature = (muscles, terms_text="3,3"))]
-fn fit_sensor<'py>(
-    py: Python<'py>,
-    muscles: Vec<(String, Vec<(String, Vec<f64>)>)>,
-    terms_text: &str,
-) -> PyResult<Bound<'py, PyDict>> {
+fn fit_sensor<'py>(py: Python<'py>, muscles: Vec<(String, Columns)>, terms_text: &str) -> PyResult<Bound<'py, PyDict>> {
     let terms = terms(terms_text)?;
     let mut entries = Vec::new();
     let out = PyDict::new(py);
     let per = PyDict::new(py);
     for (name, columns) in muscles {
-        if entries.iter().any(|(m, _, _): &(MuscleCalibration, _, String)| m.name == name) {
+        if entries
+            .iter()
+            .any(|(m, _, _): &(MuscleCalibration, _, String)| m.name == name)
+        {
             return Err(errors::input(format!("muscle name \"{name}\" is used twice")));
         }
         let label = format!("muscle {name}");
         let t = table(&label, columns)?;
         let col = |n: &str, dim| t.values(n, dim).map_err(errors::input);
-        let (lv, pv) = (col("length_sensor", Dimension::Voltage)?, col("pressure_sensor", Dimension::Voltage)?);
+        let (lv, pv) = (
+            col("length_sensor", Dimension::Voltage)?,
+            col("pressure_sensor", Dimension::Voltage)?,
+        );
         let (c, f) = (col("contraction", Dimension::Length)?, col("force", Dimension::Force)?);
-        let cfit = fit_surface(lv, pv, c, &terms).map_err(|e| errors::solver(format!("fitting contraction of {label}: {e}")))?;
-        let ffit = fit_surface(lv, pv, f, &terms).map_err(|e| errors::solver(format!("fitting force of {label}: {e}")))?;
+        let cfit = fit_surface(lv, pv, c, &terms)
+            .map_err(|e| errors::solver(format!("fitting contraction of {label}: {e}")))?;
+        let ffit =
+            fit_surface(lv, pv, f, &terms).map_err(|e| errors::solver(format!("fitting force of {label}: {e}")))?;
         let m = PyDict::new(py);
         m.set_item("contraction", quality(py, &cfit.quality)?)?;
         m.set_item("force", quality(py, &ffit.quality)?)?;
@@ -173,7 +188,7 @@ fn estimate_arm<'py>(
     smooth: usize,
     baseline_forces: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !(baseline > 0.0) {
+    if baseline.is_nan() || baseline <= 0.0 {
         return Err(errors::input(format!("baseline: {baseline} s must be positive")));
     }
     let arm = Arm2Dof::from_toml_str(arm_toml.unwrap_or(ARM_2DOF_TOML), "arm").map_err(errors::input)?;

@@ -25,11 +25,11 @@ fn setup() -> PyResult<StudySetup> {
 /// Call `progress(done, total)` and check for Ctrl-C, from inside a GIL-free section.
 fn report(progress: &Option<Py<PyAny>>, done: usize, total: usize, interrupt: &mut Option<PyErr>) -> bool {
     Python::attach(|py| {
-        if let Some(cb) = progress {
-            if let Err(e) = cb.call1(py, (done, total)) {
-                *interrupt = Some(e);
-                return false;
-            }
+        if let Some(cb) = progress
+            && let Err(e) = cb.call1(py, (done, total))
+        {
+            *interrupt = Some(e);
+            return false;
         }
         if let Err(e) = py.check_signals() {
             *interrupt = Some(e);
@@ -40,7 +40,11 @@ fn report(progress: &Option<Py<PyAny>>, done: usize, total: usize, interrupt: &m
 }
 
 /// Evaluate a sweep's jobs in batches without the GIL, reporting after each.
-fn evaluate(py: Python<'_>, sweep: &SweepJobs, progress: &Option<Py<PyAny>>) -> PyResult<Vec<pamkit::design::Evaluation>> {
+fn evaluate(
+    py: Python<'_>,
+    sweep: &SweepJobs,
+    progress: &Option<Py<PyAny>>,
+) -> PyResult<Vec<pamkit::design::Evaluation>> {
     let mut interrupt = None;
     let evals = py.detach(|| {
         let mut out = Vec::with_capacity(sweep.jobs.len());
@@ -110,7 +114,12 @@ fn design_pso<'py>(
         if let Ok(s) = study.cast::<PyString>() {
             let s = s.to_string();
             match s.as_str() {
-                "cam" => ("cam".into(), PsoSettings::default(), cam::CamStudy::problem(&setup).map_err(errors::input)?, "jump_height".into()),
+                "cam" => (
+                    "cam".into(),
+                    PsoSettings::default(),
+                    cam::CamStudy::problem(&setup).map_err(errors::input)?,
+                    "jump_height".into(),
+                ),
                 "combined" => (
                     "combined".into(),
                     PsoSettings::default(),
@@ -129,7 +138,7 @@ fn design_pso<'py>(
                         )));
                     };
                     let p = file.problem(&setup).map_err(errors::input)?;
-                    (file.name.clone(), file.settings.clone(), p, file.objective.name().to_string())
+                    (file.name.clone(), file.settings, p, file.objective.name().to_string())
                 }
             }
         } else if let Ok(d) = study.cast::<PyDict>() {
@@ -138,9 +147,11 @@ fn design_pso<'py>(
             };
             let file = StudyFile::from_table(&t, "study", &setup).map_err(errors::input)?;
             let p = file.problem(&setup).map_err(errors::input)?;
-            (file.name.clone(), file.settings.clone(), p, file.objective.name().to_string())
+            (file.name.clone(), file.settings, p, file.objective.name().to_string())
         } else {
-            return Err(errors::input("study: expected a path, study TOML text, a dict, \"cam\" or \"combined\""));
+            return Err(errors::input(
+                "study: expected a path, study TOML text, a dict, \"cam\" or \"combined\"",
+            ));
         };
     if let Some(n) = particles {
         settings.particles = n;
@@ -167,8 +178,12 @@ fn design_pso<'py>(
         return Err(e);
     }
     let o = outcome.map_err(errors::solver)?;
-    let design: serde_json::Map<String, serde_json::Value> =
-        problem.variables.iter().zip(&o.best).map(|(v, x)| (v.column(), json!(x))).collect();
+    let design: serde_json::Map<String, serde_json::Value> = problem
+        .variables
+        .iter()
+        .zip(&o.best)
+        .map(|(v, x)| (v.column(), json!(x)))
+        .collect();
     let e = &o.eval;
     let out = json!({
         "study": name, "objective": objective, "particles": settings.particles, "iterations": settings.iterations,
@@ -189,7 +204,9 @@ fn design_knee_exo<'py>(py: Python<'py>, pressure: &str) -> PyResult<Bound<'py, 
         .map_err(|e| errors::unit(format!("pressure: {pressure:?}: {e}")))?;
     let g = pamkit::units::abs_to_gauge(p);
     if g <= 0.0 {
-        return Err(errors::input(format!("pressure: {pressure:?} must be above atmospheric")));
+        return Err(errors::input(format!(
+            "pressure: {pressure:?} must be above atmospheric"
+        )));
     }
     let st = py.detach(|| knee_exo_study(g)).map_err(errors::solver)?;
     let row = |c: &ExoCurve| {

@@ -114,12 +114,16 @@ pub fn plan(
     strict: bool,
 ) -> PyResult<Plan> {
     let Some(height) = height else {
-        return Err(errors::input("plan: give height, the target jump height (e.g. 0.15 or \"15 cm\")"));
+        return Err(errors::input(
+            "plan: give height, the target jump height (e.g. 0.15 or \"15 cm\")",
+        ));
     };
     let target = if let Ok(s) = height.extract::<String>() {
         units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("height: {s:?}: {e}")))?
     } else {
-        height.extract::<f64>().map_err(|_| errors::input("height: expected metres or a string with a unit"))?
+        height
+            .extract::<f64>()
+            .map_err(|_| errors::input("height: expected metres or a string with a unit"))?
     };
     if !(target > 0.0 && target.is_finite()) {
         return Err(errors::input(format!("height: {target} m must be positive")));
@@ -159,10 +163,8 @@ pub fn plan(
         .map_err(|e| errors::solver(format!("planning: {e}")))?;
     let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
     let miss = miss_message(&planned, HEIGHT_TOLERANCE);
-    if strict {
-        if let Some(m) = &miss {
-            return Err(errors::solver(m));
-        }
+    if strict && let Some(m) = &miss {
+        return Err(errors::solver(m));
     }
     let schedule = Py::new(py, scenario.get().with_windows(&joints, &planned.windows)?)?;
     Ok(Plan {

@@ -35,7 +35,8 @@ impl Robot {
 /// The built-in jumping robot (thesis ch. 5), as `pamkit simulate` loads it.
 pub fn builtin_robot() -> PyResult<pamkit::model::Robot> {
     let model = parse_sdf(jumping::SDF, jumping::SDF_NAME).map_err(errors::file)?;
-    let actuation = parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)").map_err(errors::file)?;
+    let actuation =
+        parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)").map_err(errors::file)?;
     pamkit::model::Robot::new(model, actuation).map_err(errors::input)
 }
 
@@ -191,7 +192,12 @@ impl Robot {
             let name: String = k.extract()?;
             let k = quantity(&name, &v, Dimension::Stiffness, Some(Quantity::TendonStiffness))?;
             let mut hit = false;
-            for a in r.actuation.actuators.iter_mut().filter(|a| name == "all" || a.joint.starts_with(&name)) {
+            for a in r
+                .actuation
+                .actuators
+                .iter_mut()
+                .filter(|a| name == "all" || a.joint.starts_with(&name))
+            {
                 a.tendon_stiffness = k;
                 hit = true;
             }

@@ -5,9 +5,7 @@
 use crate::errors;
 use crate::robot::Robot;
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
-use pamkit::description::scenario::{
-    DEFAULT_SCENARIO, FileRef, ScenarioFile, resolve_valves, scenario_from_table,
-};
+use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, ScenarioFile, resolve_valves, scenario_from_table};
 use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::robots::jumping;
 use pamkit::sim::{PreparedJump, budget, prepare};
@@ -97,19 +95,19 @@ pub fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
 
 /// One valve group's schedule: `(open, close)` becomes an inflate and a seal event.
 fn valve_value(group: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
-    if let Ok(t) = v.cast::<PyTuple>() {
-        if t.len() == 2 {
-            let event = |x: Bound<'_, PyAny>, action: &str| -> PyResult<Value> {
-                let mut e = Table::new();
-                e.insert("at".into(), toml_value(&format!("valves.{group}"), &x)?);
-                e.insert("action".into(), Value::String(action.into()));
-                Ok(Value::Table(e))
-            };
-            return Ok(Value::Array(vec![
-                event(t.get_item(0)?, "inflate")?,
-                event(t.get_item(1)?, "seal")?,
-            ]));
-        }
+    if let Ok(t) = v.cast::<PyTuple>()
+        && t.len() == 2
+    {
+        let event = |x: Bound<'_, PyAny>, action: &str| -> PyResult<Value> {
+            let mut e = Table::new();
+            e.insert("at".into(), toml_value(&format!("valves.{group}"), &x)?);
+            e.insert("action".into(), Value::String(action.into()));
+            Ok(Value::Table(e))
+        };
+        return Ok(Value::Array(vec![
+            event(t.get_item(0)?, "inflate")?,
+            event(t.get_item(1)?, "seal")?,
+        ]));
     }
     toml_value(&format!("valves.{group}"), v)
 }
@@ -171,7 +169,13 @@ fn is_quantity_key(key: &str) -> bool {
         || key.starts_with("start.joints")
         || key == "source.pressure"
         || (key.starts_with("valves.") && key.ends_with(".at"))
-        || ["integrator.max_step", "integrator.step", "end.time_limit", "output.interval"].contains(&key)
+        || [
+            "integrator.max_step",
+            "integrator.step",
+            "end.time_limit",
+            "output.interval",
+        ]
+        .contains(&key)
 }
 
 impl Scenario {
@@ -258,7 +262,8 @@ impl Scenario {
     #[pyo3(signature = (path, **kw))]
     fn from_toml(path: PathBuf, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| errors::file(format!("cannot read scenario {name}: {e}")))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| errors::file(format!("cannot read scenario {name}: {e}")))?;
         let mut table: Table = text
             .parse()
             .map_err(|e: toml::de::Error| errors::file(format!("{name}: toml: {}", e.to_string().trim())))?;
@@ -291,13 +296,16 @@ impl Scenario {
             FileRef::Path(p) => load_robot_file(&resolve(&self.dir, p)).map_err(errors::file)?,
         };
         let actuation = match &self.file.actuation {
-            FileRef::Builtin => {
-                parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)").map_err(errors::file)?
-            }
+            FileRef::Builtin => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")
+                .map_err(errors::file)?,
             FileRef::Path(p) => load_actuation_file(&resolve(&self.dir, p)).map_err(errors::file)?,
         };
-        let robot = pamkit::model::Robot::new(model, actuation)
-            .map_err(|e| errors::file(format!("{}: the robot and actuation files do not fit together: {e}", self.source_name)))?;
+        let robot = pamkit::model::Robot::new(model, actuation).map_err(|e| {
+            errors::file(format!(
+                "{}: the robot and actuation files do not fit together: {e}",
+                self.source_name
+            ))
+        })?;
         Ok(Robot::wrap(robot))
     }
 

@@ -69,18 +69,19 @@ pub fn simulate(
     warnings.extend(job.warnings());
     warn_all(py, &warnings)?;
     let label = scenario.get().source_name.clone();
-    let (res, seconds, obs) = py.detach(|| -> std::result::Result<_, String> {
-        let mut sw = SimWorkspace::new(&job.robot);
-        let started = Instant::now();
-        let res = run_jump(&job, &mut sw, true).map_err(|e| format!("{label}: {e}"))?;
-        let seconds = started.elapsed().as_secs_f64();
-        if let Some(bad) = first_non_finite_summary(&res) {
-            return Err(format!("{label}: the run's summary holds a non-finite number, {bad}"));
-        }
-        let obs = pamkit_outputs::observations(&job, &res)?;
-        Ok((res, seconds, obs))
-    })
-    .map_err(errors::solver)?;
+    let (res, seconds, obs) = py
+        .detach(|| -> std::result::Result<_, String> {
+            let mut sw = SimWorkspace::new(&job.robot);
+            let started = Instant::now();
+            let res = run_jump(&job, &mut sw, true).map_err(|e| format!("{label}: {e}"))?;
+            let seconds = started.elapsed().as_secs_f64();
+            if let Some(bad) = first_non_finite_summary(&res) {
+                return Err(format!("{label}: the run's summary holds a non-finite number, {bad}"));
+            }
+            let obs = pamkit_outputs::observations(&job, &res)?;
+            Ok((res, seconds, obs))
+        })
+        .map_err(errors::solver)?;
     Ok(Result {
         job,
         res,
@@ -142,7 +143,8 @@ impl Result {
     /// >>> res.write("out/jump")
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
         let files = pamkit_outputs::jump_files(&self.job, &self.res, &self.obs, self.seconds, &self.warnings);
-        py.detach(|| crate::write::write_files(&dir, &files)).map_err(errors::file)
+        py.detach(|| crate::write::write_files(&dir, &files))
+            .map_err(errors::file)
     }
 
     fn __repr__(&self) -> String {
@@ -164,9 +166,12 @@ fn per_job<'py, T: pyo3::PyClass>(arg: &Bound<'py, PyAny>, what: &str) -> PyResu
     let mut v = Vec::new();
     for (i, x) in arg.try_iter()?.enumerate() {
         let x = x?;
-        let item = x
-            .cast::<T>()
-            .map_err(|_| errors::input(format!("{what}[{i}]: expected a pamkit.{what}, got {}", x.get_type().name().map(|n| n.to_string()).unwrap_or_default())))?;
+        let item = x.cast::<T>().map_err(|_| {
+            errors::input(format!(
+                "{what}[{i}]: expected a pamkit.{what}, got {}",
+                x.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
         v.push(item.clone());
     }
     Ok(v)
@@ -202,11 +207,11 @@ pub fn run_parallel<T: Send>(
             });
             while !handle.is_finished() {
                 std::thread::sleep(Duration::from_millis(20));
-                if interrupt.is_none() {
-                    if let Err(e) = Python::attach(|py| py.check_signals()) {
-                        stop.store(true, Ordering::Relaxed);
-                        interrupt = Some(e);
-                    }
+                if interrupt.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    stop.store(true, Ordering::Relaxed);
+                    interrupt = Some(e);
                 }
             }
             handle.join()
@@ -249,7 +254,9 @@ pub fn simulate_batch<'py>(
         )));
     }
     if nthread == Some(0) {
-        return Err(errors::input("nthread: 0: expected at least 1 thread (or None for every core)"));
+        return Err(errors::input(
+            "nthread: 0: expected at least 1 thread (or None for every core)",
+        ));
     }
     let robots: Vec<Arc<pamkit::model::Robot>> = robots.iter().map(|r| r.get().inner.clone()).collect();
     let scen: Vec<Py<Scenario>> = scen.iter().map(|s| s.clone().unbind()).collect();
@@ -295,15 +302,25 @@ fn metric(summary: &serde_json::Value, key: &str) -> PyResult<f64> {
         v = v.get(part).ok_or_else(|| {
             let known: Vec<&str> = summary
                 .as_object()
-                .map(|o| o.iter().filter(|(_, x)| x.is_number() || x.is_boolean()).map(|(k, _)| k.as_str()).collect())
+                .map(|o| {
+                    o.iter()
+                        .filter(|(_, x)| x.is_number() || x.is_boolean())
+                        .map(|(k, _)| k.as_str())
+                        .collect()
+                })
                 .unwrap_or_default();
-            errors::input(format!("metrics: unknown key {key:?}: numeric keys are {}", known.join(", ")))
+            errors::input(format!(
+                "metrics: unknown key {key:?}: numeric keys are {}",
+                known.join(", ")
+            ))
         })?;
     }
     match v {
         serde_json::Value::Number(x) => Ok(x.as_f64().unwrap_or(f64::NAN)),
         serde_json::Value::Bool(b) => Ok(f64::from(u8::from(*b))),
         serde_json::Value::Null => Ok(f64::NAN),
-        _ => Err(errors::input(format!("metrics: {key:?} is not a number in the summary"))),
+        _ => Err(errors::input(format!(
+            "metrics: {key:?} is not a number in the summary"
+        ))),
     }
 }

@@ -1,0 +1,118 @@
+"""plan, the calibration fits and the design studies against the CLI and the targets."""
+
+import json
+
+import numpy as np
+import pytest
+
+import pamkit
+
+
+def test_a_plan_simulates_to_its_target():
+    robot = pamkit.Robot.builtin()
+    p = pamkit.plan(robot, height="15 cm")
+    assert p.reached and p.miss is None
+    assert set(p.valves) == set(robot.actuators)
+    res = pamkit.simulate(robot, p.schedule)
+    assert abs(res.summary["jump_height_m"] - 0.15) < 0.02
+    # The planner verifies with the thesis' pinned feet; the default scenario's Coulomb feet
+    # jump within millimetres of it.
+    assert res.summary["jump_height_m"] == pytest.approx(p.simulated_height, abs=5e-3)
+    assert p.report["target_height_m"] == 0.15
+
+
+def test_an_unreachable_plan_explains_itself():
+    with pytest.raises(pamkit.SolverError, match="closest reachable height"):
+        pamkit.plan(pamkit.Robot.builtin(), height=0.6)
+    p = pamkit.plan(pamkit.Robot.builtin(), height=0.6, strict=False)
+    assert not p.reached and "no plan reaches 0.600 m" in p.miss
+
+
+def test_a_force_fit_on_a_dataframe_equals_the_cli_fit(bench, cli, tmp_path):
+    pd = pytest.importorskip("pandas")
+    csv_path = bench / "mesh_blocked_force.csv"
+    df = pd.read_csv(csv_path)
+    fit = pamkit.calib.fit_force(df, terms="cubic")
+    cli("calib", "fit-force", csv_path, "--out", tmp_path / "fit")
+    with open(tmp_path / "fit" / "force_fit.json") as f:
+        expected = json.load(f)
+    assert [list(t) for t in fit.coefficients] == expected["coefficients_SI"]
+    assert fit.to_dict()["coefficients_cm_kPa_N"] == [tuple(t) for t in expected["coefficients_cm_kPa_N"]]
+    c, p, f = fit.to_dict()["contraction_m"], fit.to_dict()["pressure_Pa_gauge"], fit.to_dict()["force_N"]
+    rmse = np.sqrt(np.mean((fit.predict(c, p) - f) ** 2))
+    assert rmse == pytest.approx(fit.metrics["rmse"], rel=1e-9)
+    # The same fit from a dict of arrays and from the CSV path.
+    again = pamkit.calib.fit_force({k: df[k].to_numpy() for k in df.columns})
+    assert again.coefficients == fit.coefficients
+    assert pamkit.calib.fit_force(csv_path).coefficients == fit.coefficients
+
+
+def test_a_volume_fit_equals_the_cli_fit(bench, cli, tmp_path):
+    fit = pamkit.calib.fit_volume(bench / "mesh_volume.csv", degree=3)
+    cli("calib", "fit-volume", bench / "mesh_volume.csv", "--out", tmp_path / "fit")
+    with open(tmp_path / "fit" / "volume_fit.json") as f:
+        expected = json.load(f)
+    key = next(k for k in expected if k.startswith("coefficients") and "SI" in k)
+    assert fit.coefficients == expected[key]
+
+
+def test_fit_errors_name_the_column():
+    with pytest.raises(pamkit.InputError, match="force"):
+        pamkit.calib.fit_force({"pressure_kPa": [1.0, 2.0], "contraction_mm": [1.0, 2.0]})
+    with pytest.raises(pamkit.Error, match="column"):
+        pamkit.calib.fit_force({"pressure_kPa": [1.0, 2.0], "contraction_mm": [1.0], "force_N": [3.0, 4.0]})
+
+
+def test_sensor_fits_and_the_arm_estimate_match_the_cli(bench, cli, tmp_path):
+    tomllib = pytest.importorskip("tomllib")
+    files = {f"m{k}": bench / f"muscle{k}_blocked_force.csv" for k in range(1, 5)}
+    cal = pamkit.calib.fit_sensor(files)
+    cli("calib", "fit-sensor", *files.values(), "--out", tmp_path / "fs")
+    ours = tomllib.loads(cal["calibration_toml"])["muscle"]
+    theirs = tomllib.loads((tmp_path / "fs" / "calibration.toml").read_text())["muscle"]
+    for a, b in zip(ours, theirs):
+        assert a["name"] == b["name"]
+        assert a["contraction_m"] == b["contraction_m"] and a["force_N"] == b["force_N"]
+    log = bench / "arm_ellipse_16cms.csv"
+    est = pamkit.calib.estimate_arm(log, cal["calibration_toml"])
+    cli("estimate", "arm", log, "--calibration", tmp_path / "fs" / "calibration.toml", "--out", tmp_path / "ea")
+    with open(tmp_path / "ea" / "arm_ellipse_16cms_estimates.csv") as f:
+        header = f.readline().strip().split(",")
+        rows = np.loadtxt(f, delimiter=",")
+    q1 = rows[:, header.index("q1_deg")]
+    np.testing.assert_allclose(np.degrees(est["q1_rad"]), q1, rtol=1e-12, atol=1e-9)
+    truth = rows[:, header.index("q1_true_deg")]
+    assert np.median(np.abs(np.degrees(est["q1_rad"]) - truth)) < 3.0
+
+
+def test_a_sweep_equals_the_cli_study(cli, tmp_path):
+    calls = []
+    s = pamkit.design.sweep("pulley", points=4, progress=lambda done, total: calls.append((done, total)))
+    cli("design", "pulley", "--points", "4", "--out", tmp_path / "pulley")
+    assert s["csv"] == (tmp_path / "pulley" / "pulley.csv").read_text()
+    assert calls[-1] == (4, 4)
+    h = s["columns"]["jump_height_m"]
+    assert h.shape == (4,) and np.all(np.isfinite(h))
+    assert s["findings"] and all("verdict" in f for f in s["findings"])
+
+
+def test_a_swarm_is_deterministic_and_reports_progress():
+    study = {
+        "name": "pulley",
+        "variable": [{"parameter": "pulley_radius", "joints": "all", "min": "1 cm", "max": "4 cm"}],
+        "swarm": {"particles": 12, "iterations": 4, "seed": 3},
+    }
+    seen = []
+    a = pamkit.design.pso(study, progress=lambda i, n: seen.append((i, n)))
+    b = pamkit.design.pso(study)
+    assert a["best_design"] == b["best_design"] and a["history"] == b["history"]
+    assert seen[-1] == (4, 4)
+    best = [h for _, h in a["history"]]
+    assert all(x <= y for x, y in zip(best, best[1:])), "the best so far never gets worse"
+    assert 0.01 <= a["best_design"]["all_pulley_radius_m"] <= 0.04
+
+
+def test_the_knee_exo_study_runs():
+    exo = pamkit.design.knee_exo("150 kPa")
+    assert exo["pressure_kPa_gauge"] == pytest.approx(150.0)
+    assert exo["best"]["mean_torque_20_to_0_N_m"] >= exo["pulley"]["mean_torque_20_to_0_N_m"]
