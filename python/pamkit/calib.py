@@ -18,6 +18,7 @@ import os
 from typing import Any, Mapping
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _pamkit
 from ._pamkit import InputError
@@ -55,19 +56,19 @@ def _columns(data: Any) -> list[tuple[str, list[float]]]:
 class SurfaceFit:
     """A fitted polynomial surface z = Σ c·xⁱ·yʲ in SI units, with its quality metrics."""
 
-    def __init__(self, result: dict):
+    def __init__(self, result: dict[str, Any]):
         self._result = result
         #: [(i, j, coefficient)] in SI.
         self.coefficients = [tuple(t) for t in result["coefficients_SI"]]
         #: R², RMSE, largest error, condition number and warnings.
         self.metrics = result["metrics"]
 
-    def predict(self, x, y):
+    def predict(self, x: npt.ArrayLike, y: npt.ArrayLike) -> Any:
         """The surface at x, y (arrays or numbers, SI)."""
         x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         return sum(c * x**i * y**j for i, j, c in self.coefficients)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """Everything the fit returned (coefficients in SI and thesis units, metrics, data)."""
         return dict(self._result)
 
@@ -91,19 +92,19 @@ def fit_force(data: Any, terms: str = "cubic") -> SurfaceFit:
 class CurveFit:
     """A fitted polynomial y = Σ cₖ·xᵏ in SI units, with its quality metrics."""
 
-    def __init__(self, result: dict):
+    def __init__(self, result: dict[str, Any]):
         self._result = result
         #: Coefficients c₀, c₁, … in SI.
         self.coefficients = list(result["coefficients_SI"])
         #: R², RMSE, largest error, condition number and warnings.
         self.metrics = result["metrics"]
 
-    def predict(self, x):
+    def predict(self, x: npt.ArrayLike) -> Any:
         """The curve at x (array or number, SI)."""
         x = np.asarray(x, dtype=np.float64)
         return sum(c * x**k for k, c in enumerate(self.coefficients))
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """Everything the fit returned."""
         return dict(self._result)
 
@@ -121,7 +122,7 @@ def fit_volume(data: Any, degree: int = 3) -> CurveFit:
     return CurveFit(_pamkit.fit_volume(_columns(data), degree, name))
 
 
-def fit_sensor(muscles: Mapping[str, Any], terms: str = "3,3") -> dict:
+def fit_sensor(muscles: Mapping[str, Any], terms: str = "3,3") -> dict[str, Any]:
     """Fit each sensorized muscle's contraction and force from its length- and pressure-sensor
     voltages, as ``pamkit calib fit-sensor`` (thesis §3.1.4). ``muscles`` maps a muscle name to
     its data (columns length_sensor_V, pressure_sensor_V, contraction_<unit>, force_<unit>).
@@ -141,7 +142,7 @@ def estimate_arm(
     baseline: float = 5.0,
     smooth: int = 100,
     baseline_forces: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """The 2-DOF arm's joint angles, end-effector position, torques and forces from a sensor log,
     as ``pamkit estimate arm`` (thesis §3.2). ``calibration`` is a calibration file's path or
     text (``fit_sensor(...)["calibration_toml"]``); ``arm`` an arm file's path or text (default
@@ -151,10 +152,11 @@ def estimate_arm(
     >>> est["q1_rad"][:5]
     """
 
-    def text(x: str | None) -> str | None:
-        if x is not None and os.path.exists(x):
+    def text(x: str) -> str:
+        if os.path.exists(x):
             with open(x) as f:
                 return f.read()
         return x
 
-    return _pamkit.estimate_arm(_columns(log), text(calibration), text(arm), float(baseline), smooth, baseline_forces)
+    arm_text = None if arm is None else text(arm)
+    return _pamkit.estimate_arm(_columns(log), text(calibration), arm_text, float(baseline), smooth, baseline_forces)

@@ -24,14 +24,14 @@ SWARMS = ("cam", "combined")
 Progress = Optional[Callable[[int, int], Any]]
 
 
-def _table(text: str) -> dict:
+def _table(text: str) -> dict[str, Any]:
     """A CSV table as a dict of float64 arrays (its header's names)."""
     rows = list(csv.reader(io.StringIO(text)))
     header, body = rows[0], rows[1:]
     return {h: np.array([float(r[k]) if r[k] != "" else np.nan for r in body]) for k, h in enumerate(header)}
 
 
-def sweep(study: str, points: int = 21, progress: Progress = None) -> dict:
+def sweep(study: str, points: int = 21, progress: Progress = None) -> dict[str, Any]:
     """A built-in sweep: "stiffness" (hip × knee tendon stiffness, Fig. 6.7), "timing" (hip
     activation offset, Fig. 6.10) or "pulley" (pulley radius, Fig. 6.15), ``points`` per axis.
     ``progress(done, total)`` is called after each batch of jumps; Ctrl-C stops the study.
@@ -51,7 +51,7 @@ def pso(
     iterations: Optional[int] = None,
     seed: Optional[int] = None,
     progress: Progress = None,
-) -> dict:
+) -> dict[str, Any]:
     """A particle swarm: a study file (path or TOML text), a dict in the study file's form, or
     the built-in "cam" (Table 6.1) or "combined" (§6.3.3) study. ``particles``, ``iterations``
     and ``seed`` override the study's swarm settings; ``progress(iteration, iterations)`` is
@@ -65,7 +65,7 @@ def pso(
     return _pamkit.design_pso(study, particles, iterations, seed, progress)
 
 
-def knee_exo(pressure: str = "150 kPa") -> dict:
+def knee_exo(pressure: str = "150 kPa") -> dict[str, Any]:
     """The knee exoskeleton's assistance torque against flexion for a pulley and levers at several
     mounting angles and lengths (thesis §6.1, Fig. 6.4), at a muscle pressure (gauge unless
     absolute).

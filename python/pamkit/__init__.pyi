@@ -1,0 +1,17 @@
+from . import calib as calib
+from . import design as design
+from ._pamkit import (
+    Error as Error,
+    FileError as FileError,
+    InputError as InputError,
+    Plan as Plan,
+    Result as Result,
+    Robot as Robot,
+    Scenario as Scenario,
+    SolverError as SolverError,
+    UnitError as UnitError,
+    __version__ as __version__,
+    plan as plan,
+    simulate as simulate,
+    simulate_batch as simulate_batch,
+)

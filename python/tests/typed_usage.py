@@ -1,0 +1,19 @@
+"""Not a test: code a user would write, checked by `mypy --strict` in CI against the stubs."""
+
+import numpy as np
+
+import pamkit
+
+robot = pamkit.Robot.builtin()
+scenario = pamkit.Scenario(crouch="60 deg", source="65 psi", valves={"knee": (0.0, "150 ms")}, friction=0.9)
+res: pamkit.Result = pamkit.simulate(robot, scenario)
+columns: dict[str, np.ndarray] = res.columns
+height: float = res.summary["jump_height_m"]
+batch = pamkit.simulate_batch(robot, [scenario, scenario.replace(source="50 psi")], metrics=["jump_height_m"])
+first: float = float(batch["jump_height_m"][0])
+summaries = pamkit.simulate_batch(robot, scenario, nthread=1)
+plan: pamkit.Plan = pamkit.plan(robot, height="15 cm")
+valves: dict[str, tuple[float, float]] = plan.valves
+fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})
+r2: float = fit.metrics["r_squared"]
+sweep = pamkit.design.sweep("pulley", points=3, progress=lambda done, total: None)
