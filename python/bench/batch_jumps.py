@@ -130,7 +130,7 @@ def bench_pamkit(n: int, threads: list[int], rust_ms: float | None) -> None:
     for form, t, wall, integ in rows:
         label = 'metrics=["jump_height_m"]' if form == "metrics" else "list of summaries"
         per = wall / n
-        base.setdefault(form, wall * 1)  # the first thread count is the reference
+        base.setdefault(form, wall)  # the first thread count listed is the reference
         speedup = base[form] / wall
         integ_s = f"{integ / n * 1e6:18.0f}" if not math.isnan(integ) else f"{'-':>18}"
         # Rust criterion time is per core: compare with the per-core cost (wall × threads / n).

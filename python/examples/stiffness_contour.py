@@ -178,9 +178,9 @@ def main() -> int:
     ratio = log_interp_diag(axis, diag, 1e6) / log_interp_diag(axis, diag, 1e4)
     monotone = all(math.isnan(a) or b >= a - 1e-9 for a, b in zip(diag[:-1], diag[1:]))
     print("findings (thesis Fig. 6.7 → ours):")
-    print(f"  highest jump at 10,000 N/cm at both → "
+    print("  highest jump at 10,000 N/cm at both → "
           + ("yes" if i is not None and i == n - 1 and j == n - 1 else "no"))
-    print(f"  height at 10,000 over 100 N/cm (diagonal): 2.4 → "
+    print("  height at 10,000 over 100 N/cm (diagonal): 2.4 → "
           + ("none (a no-liftoff point on the interpolation)" if not np.isfinite(ratio) else f"{ratio:.2f}"))
     print(f"  no liftoff with 10 N/cm tendons → {'does not lift off' if not lifted[0] else 'lifts off'}")
     print(f"  height never decreases along the diagonal → {'monotone' if monotone else 'not monotone'}")

@@ -271,10 +271,10 @@ fn levels(values: &[f64], resolution: f64, max: usize) -> Vec<f64> {
 fn fit_blocked_force(data: &Path, terms: &str) -> Result<BlockedForceFit> {
     let table = read_table(data)?;
     let terms = Terms::parse(terms).map_err(|e| anyhow!("--terms: {e}"))?;
-    Ok(blocked_force::fit_blocked_force(&table, &terms).map_err(|e| match e {
+    blocked_force::fit_blocked_force(&table, &terms).map_err(|e| match e {
         BlockedForceError::Table(t) => anyhow!(t),
         BlockedForceError::Fit(f) => anyhow!(f).context(format!("fitting {}", data.display())),
-    })?)
+    })
 }
 
 fn fit_force(a: &FitForceArgs) -> Result<()> {

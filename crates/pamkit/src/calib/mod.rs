@@ -4,8 +4,8 @@
 
 pub mod arm;
 pub mod arm_file;
-pub mod blocked_force;
 pub mod bench;
+pub mod blocked_force;
 pub mod calibration;
 pub mod estimate;
 pub mod export;
