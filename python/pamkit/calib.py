@@ -6,7 +6,7 @@ files use: a name and a unit, e.g. ``pressure_kPa`` (plain kPa/psi are gauge), `
 ``force_N``, ``volume_cm3``, ``length_sensor_V``.
 
 >>> import pandas as pd, pamkit
->>> df = pd.read_csv("bench/blocked_force.csv")
+>>> df = pd.read_csv("bench/mesh_blocked_force.csv")  # from `pamkit calib synth --out bench`
 >>> fit = pamkit.calib.fit_force(df, terms="eq4.17")
 >>> fit.metrics["r_squared"] > 0.99
 """

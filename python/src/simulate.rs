@@ -177,12 +177,16 @@ fn per_job<'py, T: pyo3::PyClass>(arg: &Bound<'py, PyAny>, what: &str) -> PyResu
     Ok(v)
 }
 
-/// Run `jobs` on `threads` threads (all cores when None), checking for Ctrl-C every 50 ms.
+/// A worker thread's simulation workspace, kept for the robot (by index) it was made for.
+type Scratch = Option<(usize, SimWorkspace)>;
+
+/// Run jobs `0..n` on `threads` threads (all cores when None), each with its thread's scratch,
+/// checking for Ctrl-C every 20 ms.
 pub fn run_parallel<T: Send>(
     py: Python<'_>,
     threads: Option<usize>,
     n: usize,
-    work: impl Fn(usize) -> std::result::Result<T, String> + Sync,
+    work: impl Fn(&mut Scratch, usize) -> PyResult<T> + Sync,
 ) -> PyResult<Vec<T>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -196,13 +200,16 @@ pub fn run_parallel<T: Send>(
                 pool.install(|| {
                     (0..n)
                         .into_par_iter()
-                        .map(|i| {
-                            if stop.load(Ordering::Relaxed) {
-                                return Err("interrupted".to_string());
-                            }
-                            work(i)
-                        })
-                        .collect::<std::result::Result<Vec<T>, String>>()
+                        .map_init(
+                            || None,
+                            |scratch, i| {
+                                if stop.load(Ordering::Relaxed) {
+                                    return Err(errors::solver("interrupted"));
+                                }
+                                work(scratch, i)
+                            },
+                        )
+                        .collect::<PyResult<Vec<T>>>()
                 })
             });
             while !handle.is_finished() {
@@ -221,7 +228,7 @@ pub fn run_parallel<T: Send>(
         return Err(e);
     }
     match out {
-        Ok(r) => r.map_err(errors::solver),
+        Ok(r) => r,
         Err(_) => Err(errors::solver("a worker thread panicked")),
     }
 }
@@ -261,23 +268,22 @@ pub fn simulate_batch<'py>(
     let robots: Vec<Arc<pamkit::model::Robot>> = robots.iter().map(|r| r.get().inner.clone()).collect();
     let scen: Vec<Py<Scenario>> = scen.iter().map(|s| s.clone().unbind()).collect();
     let pick = |v: usize, i: usize| if v == 1 { 0 } else { i };
-    let mut jobs = Vec::with_capacity(n);
-    for i in 0..n {
-        let s = scen[pick(scen.len(), i)].get();
-        let job = s
-            .job(&robots[pick(robots.len(), i)])
-            .map_err(|e| errors::input(format!("scenario {i}: {e}")))?;
-        jobs.push(job);
-    }
-    let summaries = run_parallel(py, nthread, n, |i| {
-        let job = &jobs[i];
-        let mut sw = SimWorkspace::new(&job.robot);
+    // Preparing a job (start pose, valves) runs in the workers too, without the GIL.
+    let summaries = run_parallel(py, nthread, n, |scratch, i| {
+        let r = pick(robots.len(), i);
+        let job = scen[pick(scen.len(), i)]
+            .get()
+            .job(&robots[r])?;
+        if !matches!(scratch, Some((k, _)) if *k == r) {
+            *scratch = None;
+        }
+        let sw = &mut scratch.get_or_insert_with(|| (r, SimWorkspace::new(&job.robot))).1;
         let started = Instant::now();
-        let res = run_jump(job, &mut sw, false).map_err(|e| format!("scenario {i}: {e}"))?;
+        let res = run_jump(&job, sw, false).map_err(|e| errors::solver(format!("scenario {i}: {e}")))?;
         let seconds = started.elapsed().as_secs_f64();
-        let mut warnings = budget::estimate(job).check(true).unwrap_or_default();
+        let mut warnings = budget::estimate(&job).check(true).unwrap_or_default();
         warnings.extend(job.warnings());
-        Ok(summary_json(&job.robot, job, &res, seconds, &warnings))
+        Ok(summary_json(&job.robot, &job, &res, seconds, &warnings))
     })?;
     match metrics {
         None => crate::json::from_text(py, &serde_json::Value::Array(summaries).to_string()),
