@@ -123,6 +123,8 @@ impl Robot {
     }
 
     /// Everything readable about the robot as plain Python data, SI units (names say them).
+    ///
+    /// >>> [a["tendon_stiffness_N_m"] for a in pamkit.Robot.builtin().to_dict()["actuators"]]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let r = &self.inner;
         let d = PyDict::new(py);

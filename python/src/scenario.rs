@@ -245,6 +245,8 @@ fn default_table() -> PyResult<Table> {
 impl Scenario {
     /// The built-in default jump (60° crouch, every valve open 0–150 ms, 65 psi, to the apex),
     /// changed by keywords.
+    ///
+    /// >>> pamkit.Scenario(source="50 psi", friction="pinned")
     #[new]
     #[pyo3(signature = (**kw))]
     fn new(kw: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -290,6 +292,8 @@ impl Scenario {
     }
 
     /// The robot the scenario names (its `robot` and `actuation` keys: built in or files).
+    ///
+    /// >>> s = pamkit.Scenario.from_toml("my_jump.toml"); res = pamkit.simulate(s.robot(), s)
     fn robot(&self) -> PyResult<Robot> {
         let model = match &self.file.robot {
             FileRef::Builtin => parse_sdf(jumping::SDF, jumping::SDF_NAME).map_err(errors::file)?,
@@ -310,6 +314,9 @@ impl Scenario {
     }
 
     /// The scenario as a scenario file's table (plain Python data).
+    ///
+    /// >>> pamkit.Scenario(crouch="50 deg").to_dict()["start"]
+    /// {'crouch': '50 deg'}
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let json = serde_json::to_value(&self.table).map_err(errors::input)?;
         crate::json::to_python(py, &json)

@@ -271,9 +271,7 @@ pub fn simulate_batch<'py>(
     // Preparing a job (start pose, valves) runs in the workers too, without the GIL.
     let summaries = run_parallel(py, nthread, n, |scratch, i| {
         let r = pick(robots.len(), i);
-        let job = scen[pick(scen.len(), i)]
-            .get()
-            .job(&robots[r])?;
+        let job = scen[pick(scen.len(), i)].get().job(&robots[r])?;
         if !matches!(scratch, Some((k, _)) if *k == r) {
             *scratch = None;
         }
