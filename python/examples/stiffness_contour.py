@@ -34,11 +34,6 @@ The set-up (``--setup thesis``, the default) mimics ``pamkit design stiffness``
 
 What differs from the CLI, and why:
 
-* Pulley radius: the Python ``Robot`` has no pulley setter (only ``with_tendon_stiffness``), so
-  the script copies models/jumping_robot.toml with the default pulley changed from 4 cm to
-  4.5 cm into a temporary folder and loads ``Robot.from_files(models/jumping_robot.sdf, copy)``.
-  If models/ cannot be found (``--models``), it falls back to ``Robot.builtin()`` with its 4 cm
-  pulleys and prints a warning: the heights then differ from the CLI's.
 * How the variants are made: the CLI prepares one jump at 10,000 N/cm and changes each worker's
   copy of it in place (design::variables::apply_design); here every grid point is its own Robot
   and simulate_batch prepares one job per robot (serially, under the GIL, before the parallel
@@ -57,9 +52,7 @@ import argparse
 import math
 import os
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -71,35 +64,11 @@ STUDY_SOURCE = "550 kPa"  # gauge
 STUDY_PULLEY = "4.5 cm"
 K_MIN_N_M, K_MAX_N_M = 1e3, 1e6  # 10 and 10,000 N/cm
 
-#: The default pulley line of models/jumping_robot.toml, replaced for the study.
-PULLEY_LINE = 'transmission = { type = "pulley", radius = "4 cm" }'
-
-
-def find_models(arg: str | None) -> Path | None:
-    """The repository's models/ folder: --models, else next to this script's repository."""
-    candidates = [Path(arg)] if arg else [Path(__file__).resolve().parents[2] / "models", Path("models")]
-    for c in candidates:
-        if (c / "jumping_robot.sdf").is_file() and (c / "jumping_robot.toml").is_file():
-            return c
-    return None
-
-
-def study_robot(models: Path | None, tmpdir: str) -> tuple[pamkit.Robot, str]:
-    """The built-in robot with 4.5 cm pulleys (via a copied actuation file), and a note."""
-    if models is None:
-        return pamkit.Robot.builtin(), "WARNING: models/ not found: built-in robot with its 4 cm pulleys (not the study's 4.5 cm)"
-    text = (models / "jumping_robot.toml").read_text()
-    if text.count(PULLEY_LINE) != 1:
-        return pamkit.Robot.builtin(), (
-            "WARNING: models/jumping_robot.toml has no single default-pulley line to change: "
-            "built-in robot with its own pulleys"
-        )
-    act = os.path.join(tmpdir, "jumping_robot_4.5cm_pulleys.toml")
-    with open(act, "w") as f:
-        f.write(text.replace(PULLEY_LINE, PULLEY_LINE.replace('"4 cm"', f'"{STUDY_PULLEY}"')))
-    robot = pamkit.Robot.from_files(models / "jumping_robot.sdf", act)
+def study_robot() -> tuple[pamkit.Robot, str]:
+    """The built-in robot with the study's 4.5 cm pulleys, and a note."""
+    robot = pamkit.Robot.builtin().with_pulley_radius(all=STUDY_PULLEY)
     radii = {a["transmission"].get("radius_m") for a in robot.to_dict()["actuators"]}
-    return robot, f"robot: {models / 'jumping_robot.sdf'} with {STUDY_PULLEY} pulleys (radii {sorted(radii)} m)"
+    return robot, f"robot: built in, with {STUDY_PULLEY} pulleys (radii {sorted(radii)} m)"
 
 
 def log_interp_diag(axis: np.ndarray, diag: np.ndarray, k: float) -> float:
@@ -121,7 +90,6 @@ def main() -> int:
     ap.add_argument("--nthread", type=int, default=None, help="threads for simulate_batch (default: every core)")
     ap.add_argument("--out", default="stiffness_contour.png", help="PNG to write (default stiffness_contour.png)")
     ap.add_argument("--csv", default=None, help="also write the grid (hip, knee, height) to this CSV")
-    ap.add_argument("--models", default=None, help="the repository's models/ folder (default: found from this script)")
     ap.add_argument("--check", action="store_true",
                     help="also run pamkit.design.sweep('stiffness') on the same grid and compare")
     args = ap.parse_args()
@@ -130,20 +98,19 @@ def main() -> int:
         ap.error("--points: at least 2 (the grid's two ends)")
 
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
-        if args.setup == "thesis":
-            base, note = study_robot(find_models(args.models), tmp)
-            crouch = math.acos(min(1.0, STUDY_TORSO_HEIGHT_M / base.standing_height))
-            scenario = pamkit.Scenario(crouch=crouch, source=STUDY_SOURCE, friction="pinned")
-            setup = (f"thesis §6.3 set-up: crouch {math.degrees(crouch):.2f}° (torso {STUDY_TORSO_HEIGHT_M * 100:.0f} cm up), "
-                     f"{STUDY_SOURCE} gauge, pinned feet, valves 0–150 ms")
-        else:
-            base, note = pamkit.Robot.builtin(), "robot: built-in (4 cm pulleys)"
-            scenario = pamkit.Scenario()
-            setup = "default scenario: 60° crouch, 65 psi, μ = 0.9, valves 0–150 ms"
-        axis = np.geomspace(K_MIN_N_M, K_MAX_N_M, n)  # N/m
-        # Hip varies slowest, as the CLI's grid: index i * n + j = (hip axis[i], knee axis[j]).
-        robots = [base.with_tendon_stiffness(hip=float(kh), knee=float(kk)) for kh in axis for kk in axis]
+    if args.setup == "thesis":
+        base, note = study_robot()
+        crouch = math.acos(min(1.0, STUDY_TORSO_HEIGHT_M / base.standing_height))
+        scenario = pamkit.Scenario(crouch=crouch, source=STUDY_SOURCE, friction="pinned")
+        setup = (f"thesis §6.3 set-up: crouch {math.degrees(crouch):.2f}° (torso {STUDY_TORSO_HEIGHT_M * 100:.0f} cm up), "
+                 f"{STUDY_SOURCE} gauge, pinned feet, valves 0–150 ms")
+    else:
+        base, note = pamkit.Robot.builtin(), "robot: built-in (4 cm pulleys)"
+        scenario = pamkit.Scenario()
+        setup = "default scenario: 60° crouch, 65 psi, μ = 0.9, valves 0–150 ms"
+    axis = np.geomspace(K_MIN_N_M, K_MAX_N_M, n)  # N/m
+    # Hip varies slowest, as the CLI's grid: index i * n + j = (hip axis[i], knee axis[j]).
+    robots = [base.with_tendon_stiffness(hip=float(kh), knee=float(kk)) for kh in axis for kk in axis]
     t_build = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -5,7 +5,7 @@ use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_fil
 use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::plausibility::{self, Quantity};
 use pamkit::robots::jumping;
-use pamkit::transmission::Transmission;
+use pamkit::transmission::{Pulley, Transmission};
 use pamkit::units::{self, Dimension};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -26,6 +26,43 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// A copy with `set` applied to the actuators each keyword names (a joint, a prefix or
+    /// `all`), with the keyword's value as a quantity of `dim`, checked against `range`.
+    fn with_each(
+        &self,
+        groups: Option<&Bound<'_, PyDict>>,
+        dim: Dimension,
+        range: Quantity,
+        mut set: impl FnMut(&mut pamkit::actuation::Actuator, f64) -> PyResult<()>,
+    ) -> PyResult<Self> {
+        let mut r = (*self.inner).clone();
+        let Some(groups) = groups else {
+            return Ok(Self::wrap(r));
+        };
+        for (k, v) in groups.iter() {
+            let name: String = k.extract()?;
+            let x = quantity(&name, &v, dim, Some(range))?;
+            let mut hit = false;
+            for a in r
+                .actuation
+                .actuators
+                .iter_mut()
+                .filter(|a| name == "all" || a.joint.starts_with(&name))
+            {
+                set(a, x).map_err(|e| errors::input(format!("{name}: {e}")))?;
+                hit = true;
+            }
+            if !hit {
+                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+                return Err(errors::input(format!(
+                    "{name}: no muscle-driven joint matches: expected a joint, a prefix of one or \"all\" ({})",
+                    joints.join(", ")
+                )));
+            }
+        }
+        Ok(Self::wrap(r))
+    }
+
     /// Wrap a library robot.
     pub fn wrap(inner: pamkit::model::Robot) -> Self {
         Self { inner: Arc::new(inner) }
@@ -186,32 +223,22 @@ impl Robot {
     /// >>> stiff = robot.with_tendon_stiffness(hip="100 N/cm", knee=2e4)
     #[pyo3(signature = (**groups))]
     fn with_tendon_stiffness(&self, groups: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut r = (*self.inner).clone();
-        let Some(groups) = groups else {
-            return Ok(Self::wrap(r));
-        };
-        for (k, v) in groups.iter() {
-            let name: String = k.extract()?;
-            let k = quantity(&name, &v, Dimension::Stiffness, Some(Quantity::TendonStiffness))?;
-            let mut hit = false;
-            for a in r
-                .actuation
-                .actuators
-                .iter_mut()
-                .filter(|a| name == "all" || a.joint.starts_with(&name))
-            {
-                a.tendon_stiffness = k;
-                hit = true;
-            }
-            if !hit {
-                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
-                return Err(errors::input(format!(
-                    "{name}: no muscle-driven joint matches: expected a joint, a prefix of one or \"all\" ({})",
-                    joints.join(", ")
-                )));
-            }
-        }
-        Ok(Self::wrap(r))
+        self.with_each(groups, Dimension::Stiffness, Quantity::TendonStiffness, |a, k| {
+            a.tendon_stiffness = k;
+            Ok(())
+        })
+    }
+
+    /// A copy with pulleys of other radii (a cam or lever becomes a pulley): keywords as for
+    /// `with_tendon_stiffness`; values m or unit strings.
+    ///
+    /// >>> big = robot.with_pulley_radius(all="4.5 cm")
+    #[pyo3(signature = (**groups))]
+    fn with_pulley_radius(&self, groups: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        self.with_each(groups, Dimension::Length, Quantity::PartLength, |a, r| {
+            a.transmission = Transmission::Pulley(Pulley::new(r).map_err(errors::input)?);
+            Ok(())
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -78,3 +78,13 @@ def test_robots_are_immutable():
         r.with_tendon_stiffness(ankle=1e4)
     with pytest.raises(pamkit.UnitError, match="knee"):
         r.with_tendon_stiffness(knee="5 psi")
+
+
+def test_pulley_radius_changes_the_moment_arm_and_the_jump():
+    r = pamkit.Robot.builtin()
+    big = r.with_pulley_radius(all="4.5 cm")
+    assert {a["transmission"]["radius_m"] for a in big.to_dict()["actuators"]} == {0.045}
+    h = pamkit.simulate_batch([r, big], pamkit.Scenario(), metrics=["jump_height_m"])["jump_height_m"]
+    assert h[0] != h[1]
+    with pytest.raises(pamkit.UnitError, match="all"):
+        r.with_pulley_radius(all="-1 cm")

@@ -22,10 +22,13 @@ def test_a_plan_simulates_to_its_target():
 
 
 def test_an_unreachable_plan_explains_itself():
-    with pytest.raises(pamkit.SolverError, match="closest reachable height"):
-        pamkit.plan(pamkit.Robot.builtin(), height=0.6)
-    p = pamkit.plan(pamkit.Robot.builtin(), height=0.6, strict=False)
-    assert not p.reached and "no plan reaches 0.600 m" in p.miss
+    # Few iterations: the target is out of the valve bounds' reach whatever the solver does.
+    robot = pamkit.Robot.builtin()
+    with pytest.raises(pamkit.SolverError, match="no plan reaches 0.600 m: the closest reachable height is") as e:
+        pamkit.plan(robot, height=0.6, max_iterations=3)
+    p = pamkit.plan(robot, height=0.6, max_iterations=3, strict=False)
+    assert not p.reached and p.miss == str(e.value)
+    assert p.simulated_height < 0.6
 
 
 def test_a_force_fit_on_a_dataframe_equals_the_cli_fit(bench, cli, tmp_path):

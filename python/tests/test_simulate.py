@@ -125,13 +125,16 @@ def test_a_batch_over_robots_follows_tendon_stiffness(robot):
 
 
 def test_ctrl_c_stops_a_batch(robot):
-    scen = [pamkit.Scenario(source=f"{40 + (i % 25)} psi") for i in range(20000)]
+    distinct = [pamkit.Scenario(source=f"{40 + k} psi") for k in range(25)]
+    scen = distinct * 800  # 20,000 jumps: about 20 s on two cores
+    # The signal arrives while the batch runs (the scenarios are made before the timer starts).
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     started = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         pamkit.simulate_batch(robot, scen, nthread=2)
-    assert time.monotonic() - started < 5.0, "the batch must stop soon after Ctrl-C, not run to the end"
+    elapsed = time.monotonic() - started
+    assert 0.5 <= elapsed < 3.0, f"the batch must stop soon after Ctrl-C, not run to the end ({elapsed:.2f} s)"
 
 
 def test_bad_batch_arguments_raise_pamkit_errors(robot):
