@@ -112,9 +112,10 @@ def bench_pamkit(n: int, threads: list[int], rust_ms: float | None) -> None:
         for t in threads:
             t0 = time.perf_counter()
             if form == "metrics":
-                out = pamkit.simulate_batch(robot, scenarios, nthread=t, metrics=["jump_height_m"])
+                out = pamkit.simulate_batch(robot, scenarios, nthread=t,
+                                            metrics=["jump_height_m", "integrator.wall_time_s"])
                 heights = out["jump_height_m"]
-                integ = math.nan
+                integ = float(out["integrator.wall_time_s"].sum())
             else:
                 out = pamkit.simulate_batch(robot, scenarios, nthread=t)
                 heights = np.array([s["jump_height_m"] for s in out])
@@ -125,22 +126,24 @@ def bench_pamkit(n: int, threads: list[int], rust_ms: float | None) -> None:
                       f"(max |Δ| {np.max(np.abs(heights - h0)):.3g} m)")
             rows.append((form, t, wall, integ))
     print(f"\n  {'form':<30} {'nthread':>7} {'wall s':>8} {'jumps/s':>9} {'µs/jump':>8} "
-          f"{'×1 thread':>9}  {'integrator µs/jump':>18}" + (f"  {'vs Rust':>8}" if rust_ms else ""))
+          f"{'×1 thread':>9}  {'integrator µs/jump':>18}  {'overhead':>8}" + (f"  {'vs Rust':>8}" if rust_ms else ""))
     base = {}
     for form, t, wall, integ in rows:
         label = 'metrics=["jump_height_m"]' if form == "metrics" else "list of summaries"
         per = wall / n
         base.setdefault(form, wall)  # the first thread count listed is the reference
         speedup = base[form] / wall
-        integ_s = f"{integ / n * 1e6:18.0f}" if not math.isnan(integ) else f"{'-':>18}"
+        integ_s = f"{integ / n * 1e6:18.0f}  {(wall * t / integ - 1) * 100:7.1f}%"
         # Rust criterion time is per core: compare with the per-core cost (wall × threads / n).
         vs = f"  {per * t * 1e3 / rust_ms:7.2f}×" if rust_ms else ""
         print(f"  {label:<30} {t:>7} {wall:8.3f} {n / wall:9,.0f} {per * 1e6:8.0f} {speedup:8.2f}×  {integ_s}{vs}")
     if rust_ms:
         print(f"\n  'vs Rust' = per-core cost (wall × nthread / jumps) over the Rust criterion time "
-              f"{rust_ms:g} ms/jump ({1e3 / rust_ms:,.0f} jumps/s per core); 'integrator' = the mean of "
-              f"summary['integrator']['wall_time_s'] (summaries form only), elapsed time inside each worker, so "
-              f"it grows when a worker shares its core (with the other worker or another process).")
+              f"{rust_ms:g} ms/jump ({1e3 / rust_ms:,.0f} jumps/s per core), measured at another time.")
+    print("  'integrator' = the mean of summary['integrator']['wall_time_s'], the time of the Rust simulate call\n"
+          "  inside each worker; 'overhead' = per-core wall time over it, minus one: what the binding costs\n"
+          "  (job preparation, the summary, Python objects), measured in the same run, so immune to the\n"
+          "  machine's speed drifting between runs.")
 
 
 def bench_mujoco(n: int, threads: list[int], dt: float, chunk: int) -> None:

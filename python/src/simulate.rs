@@ -177,8 +177,20 @@ fn per_job<'py, T: pyo3::PyClass>(arg: &Bound<'py, PyAny>, what: &str) -> PyResu
     Ok(v)
 }
 
-/// A worker thread's simulation workspace, kept for the robot (by index) it was made for.
-type Scratch = Option<(usize, SimWorkspace)>;
+/// A worker thread's last prepared job and simulation workspace, kept for the (robot, scenario)
+/// pair they were made for (by object identity), so a batch that repeats a pair prepares it once
+/// per thread.
+pub struct Worker {
+    /// Addresses of the robot and the scenario object.
+    key: (usize, usize),
+    /// The prepared job.
+    job: PreparedJump,
+    /// Its workspace.
+    sw: SimWorkspace,
+}
+
+/// A worker thread's scratch: its [`Worker`] once it has run a job.
+type Scratch = Option<Worker>;
 
 /// Run jobs `0..n` on `threads` threads (all cores when None), each with its thread's scratch,
 /// checking for Ctrl-C every 20 ms.
@@ -270,18 +282,26 @@ pub fn simulate_batch<'py>(
     let pick = |v: usize, i: usize| if v == 1 { 0 } else { i };
     // Preparing a job (start pose, valves) runs in the workers too, without the GIL.
     let summaries = run_parallel(py, nthread, n, |scratch, i| {
-        let r = pick(robots.len(), i);
-        let job = scen[pick(scen.len(), i)].get().job(&robots[r])?;
-        if !matches!(scratch, Some((k, _)) if *k == r) {
-            *scratch = None;
-        }
-        let sw = &mut scratch.get_or_insert_with(|| (r, SimWorkspace::new(&job.robot))).1;
+        let robot = &robots[pick(robots.len(), i)];
+        let scenario = &scen[pick(scen.len(), i)];
+        let key = (Arc::as_ptr(robot) as usize, scenario.as_ptr() as usize);
+        let mut w = match scratch.take() {
+            Some(w) if w.key == key => w,
+            _ => {
+                let job = scenario.get().job(robot)?;
+                let sw = SimWorkspace::new(&job.robot);
+                Worker { key, job, sw }
+            }
+        };
         let started = Instant::now();
-        let res = run_jump(&job, sw, false).map_err(|e| errors::solver(format!("scenario {i}: {e}")))?;
+        let res = run_jump(&w.job, &mut w.sw, false).map_err(|e| errors::solver(format!("scenario {i}: {e}")))?;
         let seconds = started.elapsed().as_secs_f64();
-        let mut warnings = budget::estimate(&job).check(true).unwrap_or_default();
+        let job = &w.job;
+        let mut warnings = budget::estimate(job).check(true).unwrap_or_default();
         warnings.extend(job.warnings());
-        Ok(summary_json(&job.robot, &job, &res, seconds, &warnings))
+        let summary = summary_json(&job.robot, job, &res, seconds, &warnings);
+        *scratch = Some(w);
+        Ok(summary)
     })?;
     match metrics {
         None => crate::json::from_text(py, &serde_json::Value::Array(summaries).to_string()),
