@@ -6,7 +6,7 @@ use numpy::PyArray1;
 use pamkit::calib::arm::Arm2Dof;
 use pamkit::calib::arm_file::ARM_2DOF_TOML;
 use pamkit::calib::blocked_force::{BlockedForceError, fit_blocked_force};
-use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, parse_calibration, write_calibration};
+use pamkit::calib::calibration::{CalibrationEntry, calibration_entry, parse_calibration, write_calibration};
 use pamkit::calib::estimate::{ArmLog, EstimateOptions, Smoothing, estimate_arm as run_estimate};
 use pamkit::calib::export::{surface_terms_cm_kpa, volume_coefficients_cm};
 use pamkit::calib::fit::{fit_curve, fit_surface};
@@ -133,10 +133,7 @@ fn fit_sensor<'py>(py: Python<'py>, muscles: Vec<(String, Columns)>, terms_text:
     let out = PyDict::new(py);
     let per = PyDict::new(py);
     for (name, columns) in muscles {
-        if entries
-            .iter()
-            .any(|(m, _, _): &(MuscleCalibration, _, String)| m.name == name)
-        {
+        if entries.iter().any(|(m, _, _): &CalibrationEntry| m.name == name) {
             return Err(errors::input(format!("muscle name \"{name}\" is used twice")));
         }
         let label = format!("muscle {name}");
@@ -155,19 +152,7 @@ fn fit_sensor<'py>(py: Python<'py>, muscles: Vec<(String, Columns)>, terms_text:
         m.set_item("contraction", quality(py, &cfit.quality)?)?;
         m.set_item("force", quality(py, &ffit.quality)?)?;
         per.set_item(&name, m)?;
-        let metrics = [&cfit.quality, &ffit.quality].map(|q| ModelMetrics {
-            r_squared: q.r_squared,
-            rmse: q.rmse,
-        });
-        entries.push((
-            MuscleCalibration {
-                name: name.clone(),
-                contraction: cfit.polynomial,
-                force: ffit.polynomial,
-            },
-            Some(metrics),
-            String::new(),
-        ));
+        entries.push(calibration_entry(&name, cfit, ffit, String::new()));
     }
     out.set_item("terms", terms_text)?;
     out.set_item("muscles", per)?;

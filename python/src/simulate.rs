@@ -248,8 +248,9 @@ pub fn run_parallel<T: Send>(
 /// Simulate many jumps in parallel, without the GIL, deterministically for any thread count.
 ///
 /// `robot` is one Robot or a list (one per scenario); `scenarios` one Scenario or a list.
-/// Returns one summary dict per jump (as `Result.summary`), or, with `metrics` (top-level
-/// numeric summary keys such as "jump_height_m"), a dict of float64 arrays. Ctrl-C stops it.
+/// Returns one summary dict per jump (as `Result.summary`), or, with `metrics` (numeric summary
+/// keys such as "jump_height_m", nested ones with dots), a dict of float64 arrays. Each distinct
+/// warning of the jobs is issued once through `warnings`. Ctrl-C stops it.
 ///
 /// >>> scenarios = [pamkit.Scenario(source=f"{p} psi") for p in range(40, 70, 5)]
 /// >>> h = pamkit.simulate_batch(pamkit.Robot.builtin(), scenarios, metrics=["jump_height_m"])
@@ -281,7 +282,7 @@ pub fn simulate_batch<'py>(
     let scen: Vec<Py<Scenario>> = scen.iter().map(|s| s.clone().unbind()).collect();
     let pick = |v: usize, i: usize| if v == 1 { 0 } else { i };
     // Preparing a job (start pose, valves) runs in the workers too, without the GIL.
-    let summaries = run_parallel(py, nthread, n, |scratch, i| {
+    let outputs = run_parallel(py, nthread, n, |scratch, i| {
         let robot = &robots[pick(robots.len(), i)];
         let scenario = &scen[pick(scen.len(), i)];
         let key = (Arc::as_ptr(robot) as usize, scenario.as_ptr() as usize);
@@ -301,22 +302,60 @@ pub fn simulate_batch<'py>(
         warnings.extend(job.warnings());
         let summary = summary_json(&job.robot, job, &res, seconds, &warnings);
         *scratch = Some(w);
-        Ok(summary)
+        // The summary's text or its chosen numbers are made here, in parallel.
+        let out = match &metrics {
+            None => JobOut::Text(summary.to_string()),
+            Some(keys) => JobOut::Numbers(keys.iter().map(|k| metric(&summary, k)).collect::<PyResult<_>>()?),
+        };
+        Ok((warnings, out))
     })?;
+    let mut seen: Vec<&String> = Vec::new();
+    for w in outputs.iter().flat_map(|(w, _)| w) {
+        if !seen.contains(&w) {
+            seen.push(w);
+        }
+    }
+    warn_all(py, &seen.into_iter().cloned().collect::<Vec<_>>())?;
     match metrics {
-        None => crate::json::from_text(py, &serde_json::Value::Array(summaries).to_string()),
+        None => {
+            let texts: Vec<&str> = outputs
+                .iter()
+                .filter_map(|(_, o)| {
+                    if let JobOut::Text(t) = o {
+                        Some(t.as_str())
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            crate::json::from_text(py, &format!("[{}]", texts.join(",")))
+        }
         Some(keys) => {
             let d = PyDict::new(py);
-            for k in keys {
-                let mut col = Vec::with_capacity(n);
-                for s in &summaries {
-                    col.push(metric(s, &k)?);
-                }
-                d.set_item(k, PyArray1::from_vec(py, col))?;
+            for (k, key) in keys.iter().enumerate() {
+                let col: Vec<f64> = outputs
+                    .iter()
+                    .filter_map(|(_, o)| {
+                        if let JobOut::Numbers(v) = o {
+                            v.get(k).copied()
+                        } else {
+                            None
+                        }
+                    })
+                    .collect();
+                d.set_item(key, PyArray1::from_vec(py, col))?;
             }
             Ok(d.into_any())
         }
     }
+}
+
+/// What a batch job hands back: its summary's JSON text, or the chosen metrics' values.
+enum JobOut {
+    /// The summary as JSON text.
+    Text(String),
+    /// One value per requested metric.
+    Numbers(Vec<f64>),
 }
 
 /// A numeric summary entry (a number, true/false as 1/0, null as NaN); nested keys with dots.

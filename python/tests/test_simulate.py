@@ -144,3 +144,16 @@ def test_bad_batch_arguments_raise_pamkit_errors(robot):
         pamkit.simulate_batch(robot, pamkit.Scenario(), nthread=0)
     with pytest.raises(pamkit.InputError, match="unknown key"):
         pamkit.simulate_batch(robot, pamkit.Scenario(), metrics=["height"])
+
+
+def test_a_batch_issues_each_distinct_warning_once(robot):
+    late = pamkit.Scenario(valves={"all": (0.0, "1.5 s")}, time_limit="1 s")
+    with pytest.warns(UserWarning) as record:
+        out = pamkit.simulate_batch(robot, [late] * 6, metrics=["jump_height_m"])
+    messages = [str(w.message) for w in record]
+    assert len(messages) == len(set(messages)) == 4, messages  # one per valve, not one per jump
+    assert all("end.time_limit = 1000 ms and never happens" in m for m in messages)
+    assert out["jump_height_m"].shape == (6,)
+    with pytest.warns(UserWarning):
+        summaries = pamkit.simulate_batch(robot, late, nthread=1)
+    assert len(summaries[0]["warnings"]) == 4

@@ -5,7 +5,7 @@ use crate::output::{Csv, OutDir, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use pamkit::calib::blocked_force::{self, BlockedForceError, BlockedForceFit};
-use pamkit::calib::calibration::{ModelMetrics, MuscleCalibration, write_calibration};
+use pamkit::calib::calibration::{calibration_entry, write_calibration};
 use pamkit::calib::export::{MuscleExport, actuation_with_muscle, surface_terms_cm_kpa, volume_coefficients_cm};
 use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
 use pamkit::calib::polynomial::Terms;
@@ -621,25 +621,7 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         fmax = f.iter().fold(fmax, |m, &x| m.max(x));
         parity_c = parity_c.series(Series::new(name, thin(pc, 1500)).style(LineStyle::Markers));
         parity_f = parity_f.series(Series::new(name, thin(pf, 1500)).style(LineStyle::Markers));
-        let metrics = [
-            ModelMetrics {
-                r_squared: qc.r_squared,
-                rmse: qc.rmse,
-            },
-            ModelMetrics {
-                r_squared: qf.r_squared,
-                rmse: qf.rmse,
-            },
-        ];
-        entries.push((
-            MuscleCalibration {
-                name: name.clone(),
-                contraction: cfit.polynomial,
-                force: ffit.polynomial,
-            },
-            Some(metrics),
-            path.display().to_string(),
-        ));
+        entries.push(calibration_entry(name, cfit, ffit, path.display().to_string()));
     }
     parity_c = parity_c
         .series(Series::new("y = x", vec![(0.0, 0.0), (cmax, cmax)]).style(LineStyle::Dashed))

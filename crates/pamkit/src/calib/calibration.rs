@@ -6,8 +6,31 @@
 //! `Σ coefficient · Lⁱ · Pʲ` with L the length-sensor and P the pressure-sensor voltage in V.
 //! Optional fit metrics (`*_r_squared`, `*_rmse`) and the data file name are kept for people.
 
+use super::fit::SurfaceFit;
 use super::polynomial::{MAX_POWER, Polynomial2};
 use toml::Value;
+
+/// One muscle's entry of a calibration file: its models, their fit metrics (contraction, force)
+/// and the data file they were fitted to (empty when none).
+pub type CalibrationEntry = (MuscleCalibration, Option<[ModelMetrics; 2]>, String);
+
+/// The calibration entry of muscle `name` from its contraction and force surface fits
+/// (thesis §3.1.4), with their R² and RMSE.
+pub fn calibration_entry(name: &str, contraction: SurfaceFit, force: SurfaceFit, data: String) -> CalibrationEntry {
+    let metrics = [&contraction.quality, &force.quality].map(|q| ModelMetrics {
+        r_squared: q.r_squared,
+        rmse: q.rmse,
+    });
+    (
+        MuscleCalibration {
+            name: name.to_string(),
+            contraction: contraction.polynomial,
+            force: force.polynomial,
+        },
+        Some(metrics),
+        data,
+    )
+}
 
 /// One muscle's sensor models.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +76,7 @@ pub struct CalibrationError {
 }
 
 /// Write calibrations (with optional metrics and data-file names) as a calibration file.
-pub fn write_calibration(muscles: &[(MuscleCalibration, Option<[ModelMetrics; 2]>, String)]) -> String {
+pub fn write_calibration(muscles: &[CalibrationEntry]) -> String {
     let mut s = String::from(
         "# pamkit sensorized-muscle calibration (thesis §3.1.4), written by `pamkit calib fit-sensor`.\n\
          # Each model is Σ coefficient·Lⁱ·Pʲ over [i, j, coefficient] terms, with L the length-sensor\n\
