@@ -11,7 +11,7 @@ use pamkit::calib::estimate::{ArmLog, EstimateOptions, Smoothing, estimate_arm a
 use pamkit::calib::export::{surface_terms_cm_kpa, volume_coefficients_cm};
 use pamkit::calib::fit::{fit_curve, fit_surface};
 use pamkit::calib::polynomial::Terms;
-use pamkit::calib::quality::FitQuality;
+use pamkit::calib::quality::{AxisLabel, FitQuality};
 use pamkit::calib::table::DataTable;
 use pamkit::units::Dimension;
 use pyo3::prelude::*;
@@ -45,8 +45,14 @@ fn table(source_name: &str, columns: Vec<(String, Vec<f64>)>) -> PyResult<DataTa
     DataTable::parse(&text, source_name).map_err(errors::input)
 }
 
-/// A fit's quality as a dict (SI).
-fn quality<'py>(py: Python<'py>, q: &FitQuality) -> PyResult<Bound<'py, PyDict>> {
+/// An axis label for warnings.
+const fn axis(name: &'static str, unit: &'static str, scale: f64) -> AxisLabel {
+    AxisLabel { name, unit, scale }
+}
+
+/// A fit's quality as a dict (SI), its warnings in words as the CLI prints them, with regions
+/// in the units of `axes` (the inputs) and `out` (the output).
+fn quality<'py>(py: Python<'py>, q: &FitQuality, axes: &[AxisLabel], out: &AxisLabel) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("points", q.points)?;
     d.set_item("parameters", q.parameters)?;
@@ -56,7 +62,7 @@ fn quality<'py>(py: Python<'py>, q: &FitQuality) -> PyResult<Bound<'py, PyDict>>
     d.set_item("condition", q.condition)?;
     d.set_item(
         "warnings",
-        q.warnings.iter().map(|w| format!("{w:?}")).collect::<Vec<_>>(),
+        q.warnings.iter().map(|w| w.describe(axes, out)).collect::<Vec<_>>(),
     )?;
     Ok(d)
 }
@@ -93,7 +99,8 @@ fn fit_force<'py>(
             .collect::<Vec<_>>(),
     )?;
     d.set_item("coefficients_cm_kPa_N", surface_terms_cm_kpa(&f.fit.polynomial))?;
-    d.set_item("metrics", quality(py, &f.fit.quality)?)?;
+    let axes = [axis("contraction", "mm", 1e3), axis("pressure", "kPa", 1e-3)];
+    d.set_item("metrics", quality(py, &f.fit.quality, &axes, &axis("force", "N", 1.0))?)?;
     d.set_item("contraction_m", PyArray1::from_vec(py, f.contraction))?;
     d.set_item("pressure_Pa_gauge", PyArray1::from_vec(py, f.pressure_gauge))?;
     d.set_item("force_N", PyArray1::from_vec(py, f.force))?;
@@ -118,7 +125,11 @@ fn fit_volume<'py>(
     d.set_item("coefficients_SI", fit.polynomial.coefficients.clone())?;
     d.set_item("coefficients_cm", volume_coefficients_cm(&fit.polynomial))?;
     d.set_item("valid_to_m", c.iter().fold(0.0f64, |m, &x| m.max(x)))?;
-    d.set_item("metrics", quality(py, &fit.quality)?)?;
+    let axes = [axis("contraction", "cm", 100.0)];
+    d.set_item(
+        "metrics",
+        quality(py, &fit.quality, &axes, &axis("volume", "cm³", 1e6))?,
+    )?;
     Ok(d)
 }
 
@@ -149,8 +160,12 @@ fn fit_sensor<'py>(py: Python<'py>, muscles: Vec<(String, Columns)>, terms_text:
         let ffit =
             fit_surface(lv, pv, f, &terms).map_err(|e| errors::solver(format!("fitting force of {label}: {e}")))?;
         let m = PyDict::new(py);
-        m.set_item("contraction", quality(py, &cfit.quality)?)?;
-        m.set_item("force", quality(py, &ffit.quality)?)?;
+        let axes = [axis("length sensor", "V", 1.0), axis("pressure sensor", "V", 1.0)];
+        m.set_item(
+            "contraction",
+            quality(py, &cfit.quality, &axes, &axis("contraction", "mm", 1e3))?,
+        )?;
+        m.set_item("force", quality(py, &ffit.quality, &axes, &axis("force", "N", 1.0))?)?;
         per.set_item(&name, m)?;
         entries.push(calibration_entry(&name, cfit, ffit, String::new()));
     }

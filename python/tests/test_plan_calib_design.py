@@ -119,3 +119,13 @@ def test_the_knee_exo_study_runs():
     exo = pamkit.design.knee_exo("150 kPa")
     assert exo["pressure_kPa_gauge"] == pytest.approx(150.0)
     assert exo["best"]["mean_torque_20_to_0_N_m"] >= exo["pulley"]["mean_torque_20_to_0_N_m"]
+
+
+def test_fit_warnings_read_as_the_cli_prints_them(bench, cli, tmp_path):
+    files = {f"m{k}": bench / f"muscle{k}_blocked_force.csv" for k in range(1, 5)}
+    cal = pamkit.calib.fit_sensor(files)
+    out = cli("calib", "fit-sensor", *files.values(), "--out", tmp_path / "fs").stdout
+    ours = [f"  warning ({m}, {what}): {w}" for m, d in cal["muscles"].items() for what in ("contraction", "force")
+            for w in d[what]["warnings"]]
+    assert ours, "the virtual bench's sensor data have isolated points"
+    assert ours == [line for line in out.splitlines() if line.startswith("  warning (")]

@@ -9,7 +9,7 @@ use pamkit::calib::calibration::{calibration_entry, write_calibration};
 use pamkit::calib::export::{MuscleExport, actuation_with_muscle, surface_terms_cm_kpa, volume_coefficients_cm};
 use pamkit::calib::fit::{SurfaceFit, fit_curve, fit_surface};
 use pamkit::calib::polynomial::Terms;
-use pamkit::calib::quality::{FitQuality, FitWarning};
+use pamkit::calib::quality::{AxisLabel as Axis, FitQuality, FitWarning};
 use pamkit::calib::setpoint::pressure_for_tension;
 use pamkit::calib::table::{DataTable, TableColumn};
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
@@ -176,46 +176,6 @@ fn base_actuation(path: &Option<PathBuf>) -> Result<(String, String)> {
     }
 }
 
-/// How to show one input of a fit in messages: name, unit, SI → unit scale (and offset).
-struct Axis {
-    name: &'static str,
-    unit: &'static str,
-    scale: f64,
-}
-
-fn describe_warning(w: &FitWarning, axes: &[Axis], out: &Axis) -> String {
-    let region = |b: &[(f64, f64)]| {
-        b.iter()
-            .zip(axes)
-            .map(|((lo, hi), a)| format!("{} {:.3}–{:.3} {}", a.name, lo * a.scale, hi * a.scale, a.unit))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match w {
-        FitWarning::IllConditioned { condition } => format!(
-            "ill-conditioned design matrix (condition number {condition:.2e}): coefficients are unreliable; use fewer terms"
-        ),
-        FitWarning::FewPoints { points, parameters } => {
-            format!("only {points} points for {parameters} coefficients: the fit may follow the noise")
-        }
-        FitWarning::SparseRegion { bounds, count, typical } if *count <= 2 => format!(
-            "isolated data at {}: {count} point(s) where regions typically hold {typical} (an outlier or sensor spike, or a corner the tests barely reach)",
-            region(bounds)
-        ),
-        FitWarning::SparseRegion { bounds, count, typical } => format!(
-            "sparse data at {}: {count} points against a typical {typical}; estimates there rest on few measurements",
-            region(bounds)
-        ),
-        FitWarning::PoorRegion { bounds, rmse, overall } => format!(
-            "poor fit at {}: RMSE {:.3} {} against {:.3} overall",
-            region(bounds),
-            rmse * out.scale,
-            out.unit,
-            overall * out.scale
-        ),
-    }
-}
-
 fn metrics_json(q: &FitQuality, axes: &[Axis], out: &Axis) -> serde_json::Value {
     json!({
         "points": q.points,
@@ -224,7 +184,7 @@ fn metrics_json(q: &FitQuality, axes: &[Axis], out: &Axis) -> serde_json::Value 
         format!("rmse_{}", out.unit): q.rmse * out.scale,
         format!("max_error_{}", out.unit): q.max_abs_error * out.scale,
         "condition_number": q.condition,
-        "warnings": q.warnings.iter().map(|w| describe_warning(w, axes, out)).collect::<Vec<_>>(),
+        "warnings": q.warnings.iter().map(|w| w.describe(axes, out)).collect::<Vec<_>>(),
     })
 }
 
@@ -240,7 +200,7 @@ fn metrics_text(label: &str, q: &FitQuality, axes: &[Axis], out: &Axis) -> Strin
         u = out.unit
     );
     for w in &q.warnings {
-        let _ = writeln!(s, "  warning: {}", describe_warning(w, axes, out));
+        let _ = writeln!(s, "  warning: {}", w.describe(axes, out));
     }
     s
 }
@@ -598,11 +558,7 @@ fn fit_sensor(a: &FitSensorArgs) -> Result<()> {
         );
         for (label, q, out) in [("contraction", qc, &len_axis), ("force", qf, &force_axis)] {
             for w in &q.warnings {
-                let _ = writeln!(
-                    warnings,
-                    "  warning ({name}, {label}): {}",
-                    describe_warning(w, &axes, out)
-                );
+                let _ = writeln!(warnings, "  warning ({name}, {label}): {}", w.describe(&axes, out));
             }
         }
         json_muscles.push(json!({
@@ -738,7 +694,7 @@ fn fit_curve_command(a: &FitCurveArgs) -> Result<()> {
     );
     for w in &q.warnings {
         if let FitWarning::IllConditioned { .. } | FitWarning::FewPoints { .. } = w {
-            println!("  warning: {}", describe_warning(w, &axes, &out_axis));
+            println!("  warning: {}", w.describe(&axes, &out_axis));
         }
     }
     println!(

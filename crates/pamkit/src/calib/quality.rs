@@ -48,6 +48,55 @@ pub enum FitWarning {
     },
 }
 
+/// How one input or output of a fit is shown in messages: its name, its unit and the factor
+/// from SI to that unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisLabel {
+    /// Name, e.g. "contraction".
+    pub name: &'static str,
+    /// Display unit, e.g. "mm".
+    pub unit: &'static str,
+    /// SI value × scale = value in `unit`.
+    pub scale: f64,
+}
+
+impl FitWarning {
+    /// The warning in words, with its region in each input's display unit (e.g. "isolated data
+    /// at contraction 1.2–3.4 mm, pressure 100–200 kPa: …").
+    pub fn describe(&self, axes: &[AxisLabel], out: &AxisLabel) -> String {
+        let region = |b: &[(f64, f64)]| {
+            b.iter()
+                .zip(axes)
+                .map(|((lo, hi), a)| format!("{} {:.3}–{:.3} {}", a.name, lo * a.scale, hi * a.scale, a.unit))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        match self {
+            FitWarning::IllConditioned { condition } => format!(
+                "ill-conditioned design matrix (condition number {condition:.2e}): coefficients are unreliable; use fewer terms"
+            ),
+            FitWarning::FewPoints { points, parameters } => {
+                format!("only {points} points for {parameters} coefficients: the fit may follow the noise")
+            }
+            FitWarning::SparseRegion { bounds, count, typical } if *count <= 2 => format!(
+                "isolated data at {}: {count} point(s) where regions typically hold {typical} (an outlier or sensor spike, or a corner the tests barely reach)",
+                region(bounds)
+            ),
+            FitWarning::SparseRegion { bounds, count, typical } => format!(
+                "sparse data at {}: {count} points against a typical {typical}; estimates there rest on few measurements",
+                region(bounds)
+            ),
+            FitWarning::PoorRegion { bounds, rmse, overall } => format!(
+                "poor fit at {}: RMSE {:.3} {} against {:.3} overall",
+                region(bounds),
+                rmse * out.scale,
+                out.unit,
+                overall * out.scale
+            ),
+        }
+    }
+}
+
 /// How well a fit matches its data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitQuality {
