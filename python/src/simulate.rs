@@ -304,7 +304,7 @@ pub fn simulate_batch<'py>(
         *scratch = Some(w);
         // The summary's text or its chosen numbers are made here, in parallel.
         let out = match &metrics {
-            None => JobOut::Text(summary.to_string()),
+            None => JobOut::Summary(summary),
             Some(keys) => JobOut::Numbers(keys.iter().map(|k| metric(&summary, k)).collect::<PyResult<_>>()?),
         };
         Ok((warnings, out))
@@ -318,17 +318,13 @@ pub fn simulate_batch<'py>(
     warn_all(py, &seen.into_iter().cloned().collect::<Vec<_>>())?;
     match metrics {
         None => {
-            let texts: Vec<&str> = outputs
-                .iter()
-                .filter_map(|(_, o)| {
-                    if let JobOut::Text(t) = o {
-                        Some(t.as_str())
-                    } else {
-                        None
-                    }
-                })
-                .collect();
-            crate::json::from_text(py, &format!("[{}]", texts.join(",")))
+            let list = PyList::empty(py);
+            for (_, o) in &outputs {
+                if let JobOut::Summary(v) = o {
+                    list.append(crate::json::to_python(py, v)?)?;
+                }
+            }
+            Ok(list.into_any())
         }
         Some(keys) => {
             let d = PyDict::new(py);
@@ -350,10 +346,10 @@ pub fn simulate_batch<'py>(
     }
 }
 
-/// What a batch job hands back: its summary's JSON text, or the chosen metrics' values.
+/// What a batch job hands back: its summary, or the chosen metrics' values.
 enum JobOut {
-    /// The summary as JSON text.
-    Text(String),
+    /// The summary.
+    Summary(serde_json::Value),
     /// One value per requested metric.
     Numbers(Vec<f64>),
 }
