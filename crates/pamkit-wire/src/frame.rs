@@ -1,0 +1,289 @@
+//! Frames on a byte stream: `COBS(seq ‖ postcard(message) ‖ CRC-16) ‖ 0x00`.
+
+use crate::message::Message;
+
+/// Largest raw (un-stuffed) frame: sequence number, message, CRC.
+const MAX_RAW: usize = 2 + 128 + 2;
+/// Largest encoded frame including its zero delimiter, bytes: the size of a send buffer.
+pub const MAX_FRAME: usize = cobs::max_encoding_length(MAX_RAW) + 1;
+
+const CRC16: crc::Crc<u16> = crc::Crc::<u16>::new(&crc::CRC_16_IBM_SDLC);
+
+/// Why a frame could not be encoded or decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameError {
+    /// The output buffer is too small (encoding), or a frame ran past [`MAX_FRAME`] bytes
+    /// before its delimiter (decoding; the bytes up to the next delimiter are dropped).
+    TooLong,
+    /// The COBS stuffing is invalid.
+    Cobs,
+    /// Fewer bytes than a sequence number and a CRC.
+    TooShort,
+    /// The CRC-16 does not match the frame's contents.
+    Crc {
+        /// The CRC in the frame.
+        received: u16,
+        /// The CRC of its contents.
+        computed: u16,
+    },
+    /// The message bytes are not a valid postcard [`Message`].
+    Message,
+}
+
+impl core::fmt::Display for FrameError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FrameError::TooLong => write!(f, "frame longer than {MAX_FRAME} bytes"),
+            FrameError::Cobs => write!(f, "invalid COBS byte stuffing"),
+            FrameError::TooShort => write!(f, "frame shorter than a sequence number and a CRC (4 bytes)"),
+            FrameError::Crc { received, computed } => {
+                write!(
+                    f,
+                    "CRC-16 mismatch: frame says {received:#06x}, contents give {computed:#06x}"
+                )
+            }
+            FrameError::Message => write!(f, "not a valid message of this protocol version"),
+        }
+    }
+}
+
+/// Encode `message` with sequence number `seq` into `out` (at least [`MAX_FRAME`] bytes is
+/// always enough), delimiter included; returns the frame's length.
+pub fn encode_frame(seq: u16, message: &Message, out: &mut [u8]) -> Result<usize, FrameError> {
+    let mut raw = [0u8; MAX_RAW];
+    raw[..2].copy_from_slice(&seq.to_le_bytes());
+    let body = postcard::to_slice(message, &mut raw[2..MAX_RAW - 2]).map_err(|_| FrameError::TooLong)?;
+    let n = 2 + body.len();
+    let crc = CRC16.checksum(&raw[..n]);
+    raw[n..n + 2].copy_from_slice(&crc.to_le_bytes());
+    let encoded = cobs::try_encode(&raw[..n + 2], out).map_err(|_| FrameError::TooLong)?;
+    let end = out.get_mut(encoded).ok_or(FrameError::TooLong)?;
+    *end = 0;
+    Ok(encoded + 1)
+}
+
+/// Decode one frame's stuffed bytes (without its delimiter) in place.
+fn decode(stuffed: &mut [u8]) -> Result<(u16, Message), FrameError> {
+    let n = cobs::decode_in_place(stuffed).map_err(|_| FrameError::Cobs)?;
+    if n < 4 {
+        return Err(FrameError::TooShort);
+    }
+    let raw = &stuffed[..n];
+    let received = u16::from_le_bytes([raw[n - 2], raw[n - 1]]);
+    let computed = CRC16.checksum(&raw[..n - 2]);
+    if received != computed {
+        return Err(FrameError::Crc { received, computed });
+    }
+    let seq = u16::from_le_bytes([raw[0], raw[1]]);
+    let (message, rest) = postcard::take_from_bytes(&raw[2..n - 2]).map_err(|_| FrameError::Message)?;
+    if !rest.is_empty() {
+        return Err(FrameError::Message);
+    }
+    Ok((seq, message))
+}
+
+/// Splits a byte stream into frames: feed it bytes as they arrive.
+pub struct FrameDecoder {
+    buf: [u8; MAX_FRAME],
+    len: usize,
+    overflowed: bool,
+}
+
+impl Default for FrameDecoder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl FrameDecoder {
+    /// An empty decoder.
+    pub const fn new() -> Self {
+        FrameDecoder {
+            buf: [0; MAX_FRAME],
+            len: 0,
+            overflowed: false,
+        }
+    }
+
+    /// Feed one byte. At a delimiter, returns the frame it ends (`(seq, message)`) or why it is
+    /// invalid; empty frames (consecutive delimiters) are skipped.
+    pub fn push(&mut self, byte: u8) -> Option<Result<(u16, Message), FrameError>> {
+        if byte != 0 {
+            if self.len < MAX_FRAME {
+                self.buf[self.len] = byte;
+                self.len += 1;
+            } else {
+                self.overflowed = true;
+            }
+            return None;
+        }
+        let (len, overflowed) = (self.len, self.overflowed);
+        self.len = 0;
+        self.overflowed = false;
+        if overflowed {
+            return Some(Err(FrameError::TooLong));
+        }
+        if len == 0 {
+            return None;
+        }
+        Some(decode(&mut self.buf[..len]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::message::{FaultReason, NackReason, Sample};
+    use crate::schedule::{Event, ValveState};
+    use crate::{CHUNK_EVENTS, MAX_SENSORS};
+
+    fn every_message() -> [Message; 14] {
+        let e = Event {
+            t_us: u32::MAX,
+            channel: 7,
+            state: ValveState::Vent,
+        };
+        [
+            Message::Hello { protocol: 1 },
+            Message::HelloAck {
+                protocol: 1,
+                valves: 4,
+                sensors: 5,
+                max_events: 64,
+            },
+            Message::ScheduleBegin {
+                events: 8,
+                crc32: 0xDEAD_BEEF,
+            },
+            Message::ScheduleChunk {
+                first: 8,
+                count: 8,
+                events: [e; CHUNK_EVENTS],
+            },
+            Message::Arm { sample_hz: 1000 },
+            Message::Fire { delay_us: 500_000 },
+            Message::Abort,
+            Message::Heartbeat,
+            Message::Started { t0_us: u64::MAX },
+            Message::Sample(Sample {
+                t_us: u64::MAX,
+                valves: 0xFFFF,
+                count: MAX_SENSORS as u8,
+                pressures_pa: [i32::MIN; MAX_SENSORS],
+            }),
+            Message::Done {
+                samples: u32::MAX,
+                dropped: 3,
+            },
+            Message::Ack { seq: 0 },
+            Message::Nack {
+                seq: u16::MAX,
+                reason: NackReason::UnknownChannel { index: 3, channel: 9 },
+            },
+            Message::Fault {
+                reason: FaultReason::OverPressure {
+                    sensor: 4,
+                    pressure_pa: i32::MAX,
+                },
+            },
+        ]
+    }
+
+    type Decoded = std::vec::Vec<Result<(u16, Message), FrameError>>;
+
+    fn decode_all(bytes: &[u8]) -> Decoded {
+        let mut d = FrameDecoder::new();
+        bytes.iter().filter_map(|&b| d.push(b)).collect()
+    }
+
+    #[test]
+    fn every_message_round_trips_at_its_largest_and_the_frame_has_one_zero_at_its_end() {
+        for (i, m) in every_message().iter().enumerate() {
+            let mut buf = [0u8; MAX_FRAME];
+            let n = encode_frame(i as u16 * 4099, m, &mut buf).unwrap();
+            assert_eq!(buf[n - 1], 0);
+            assert!(buf[..n - 1].iter().all(|&b| b != 0), "{m:?}");
+            assert_eq!(decode_all(&buf[..n]), [Ok((i as u16 * 4099, *m))]);
+        }
+    }
+
+    #[test]
+    fn a_stream_of_frames_decodes_in_order_through_leading_zeros_and_garbage() {
+        let mut stream = [0u8; 32 * MAX_FRAME];
+        // Garbage before the first frame (a receiver started mid-frame) gives one error.
+        stream[..3].copy_from_slice(&[0x13, 0x37, 0]);
+        let mut n = 3;
+        for (i, m) in every_message().iter().enumerate() {
+            n += encode_frame(i as u16, m, &mut stream[n..]).unwrap();
+        }
+        let out = decode_all(&stream[..n]);
+        assert_eq!(out.len(), 15);
+        assert!(out[0].is_err());
+        for (i, m) in every_message().iter().enumerate() {
+            assert_eq!(out[i + 1], Ok((i as u16, *m)));
+        }
+    }
+
+    #[test]
+    fn any_single_corrupted_byte_is_detected_and_the_next_frame_still_decodes() {
+        let m = Message::Sample(Sample {
+            t_us: 123_456_789,
+            valves: 0b01_01_00_10,
+            count: 5,
+            pressures_pa: [448_159, 101_325, -1, 0, 7, 0, 0, 0, 0],
+        });
+        let mut good = [0u8; MAX_FRAME];
+        let n = encode_frame(42, &m, &mut good).unwrap();
+        for pos in 0..n - 1 {
+            for flip in [0x01u8, 0x80, 0xFF] {
+                let mut bad = [0u8; 2 * MAX_FRAME];
+                bad[..n].copy_from_slice(&good[..n]);
+                bad[pos] ^= flip;
+                bad[n..2 * n].copy_from_slice(&good[..n]);
+                let out = decode_all(&bad[..2 * n]);
+                // A byte turned into 0 splits the frame in two: both halves are errors.
+                let (last, corrupted) = out.split_last().unwrap();
+                assert!(
+                    !corrupted.is_empty() && corrupted.iter().all(Result::is_err),
+                    "pos {pos} flip {flip:#x}: {out:?}"
+                );
+                assert_eq!(*last, Ok((42, m)));
+            }
+        }
+    }
+
+    #[test]
+    fn an_overlong_frame_is_one_error_and_small_buffers_are_refused() {
+        let mut d = FrameDecoder::new();
+        for _ in 0..3 * MAX_FRAME {
+            assert_eq!(d.push(0x55), None);
+        }
+        assert_eq!(d.push(0), Some(Err(FrameError::TooLong)));
+        // A heartbeat is 5 raw bytes (seq, variant, CRC): 6 stuffed plus the delimiter.
+        let mut big = [0u8; MAX_FRAME];
+        assert_eq!(encode_frame(0, &Message::Heartbeat, &mut big), Ok(7));
+        for short in 0..7 {
+            let mut buf = [0u8; 7];
+            assert_eq!(
+                encode_frame(0, &Message::Heartbeat, &mut buf[..short]),
+                Err(FrameError::TooLong),
+                "{short}"
+            );
+        }
+        let mut exact = [0u8; 7];
+        assert_eq!(encode_frame(0, &Message::Heartbeat, &mut exact), Ok(7));
+    }
+
+    #[test]
+    fn a_valid_crc_over_a_foreign_payload_is_a_message_error() {
+        // seq 1, then a variant index no Message has, then a correct CRC.
+        let mut raw = [1u8, 0, 0x7F, 0, 0];
+        let crc = CRC16.checksum(&raw[..3]).to_le_bytes();
+        raw[3..].copy_from_slice(&crc);
+        let mut buf = [0u8; 16];
+        let n = cobs::try_encode(&raw, &mut buf).unwrap();
+        let mut frame = std::vec::Vec::from(&buf[..n]);
+        frame.push(0);
+        assert_eq!(decode_all(&frame), [Err(FrameError::Message)]);
+    }
+}
