@@ -11,7 +11,7 @@ use crate::outbox::Outbox;
 
 /// Most schedule events the controller stores.
 pub const MAX_EVENTS: usize = 64;
-/// The filter's cutoff (thesis §3.2: 10 Hz).
+/// The filter's cutoff (thesis §3.1.2: 10 Hz).
 const FIR_CUTOFF_HZ: f32 = 10.0;
 
 /// Limits and settings of a controller.
@@ -29,15 +29,12 @@ pub struct Config {
     pub tail_us: u32,
     /// Heartbeat watchdog, µs.
     pub heartbeat_timeout_us: u64,
-    /// Low-pass filter the reported pressures (thesis §3.2); the safety limit always checks
-    /// the raw reading.
-    pub filter: bool,
 }
 
 impl Config {
     /// Defaults for a robot with `valves` muscles: a 620 kPa (90 psi) gauge limit, schedules up
     /// to 2 s, fire delays up to 10 s, 500 ms of sampling after the last event, the 250 ms
-    /// heartbeat watchdog, and the thesis' filter.
+    /// heartbeat watchdog.
     pub const fn new(valves: u8) -> Self {
         Config {
             valves,
@@ -46,7 +43,6 @@ impl Config {
             max_fire_delay_us: 10_000_000,
             tail_us: 500_000,
             heartbeat_timeout_us: HEARTBEAT_TIMEOUT_US,
-            filter: true,
         }
     }
 
@@ -82,6 +78,7 @@ pub struct Controller {
     received: u16,
     sample_period_us: u64,
     taps: [f32; FIR_TAPS],
+    filter: bool,
     filters: [Fir; MAX_SENSORS],
     valve_states: [ValveState; MAX_VALVES],
     t0_us: u64,
@@ -111,6 +108,7 @@ impl Controller {
             received: 0,
             sample_period_us: period_us(DEFAULT_SAMPLE_HZ),
             taps: lowpass_taps(FIR_CUTOFF_HZ, f32::from(DEFAULT_SAMPLE_HZ)),
+            filter: false,
             filters: [Fir::new(); MAX_SENSORS],
             valve_states: [ValveState::Vent; MAX_VALVES],
             t0_us: 0,
@@ -141,6 +139,11 @@ impl Controller {
         &self.config
     }
 
+    /// The schedule events received so far, in order.
+    pub fn schedule(&self) -> &[Event] {
+        &self.events[..usize::from(self.received)]
+    }
+
     /// The next outgoing message, if any.
     pub fn pop_outgoing(&mut self) -> Option<Message> {
         self.outbox.pop()
@@ -154,7 +157,7 @@ impl Controller {
             Message::Hello { protocol } => self.hello(protocol, hw),
             Message::ScheduleBegin { events, crc32 } => self.begin(events, crc32),
             Message::ScheduleChunk { first, count, events } => self.chunk(first, count, &events),
-            Message::Arm { sample_hz } => self.arm(sample_hz),
+            Message::Arm { sample_hz, filter } => self.arm(sample_hz, filter),
             Message::Fire { delay_us } => self.fire(delay_us, now),
             Message::Abort => {
                 self.outbox.push(Message::Ack { seq });
@@ -290,7 +293,7 @@ impl Controller {
         Ok(())
     }
 
-    fn arm(&mut self, sample_hz: u16) -> Result<(), NackReason> {
+    fn arm(&mut self, sample_hz: u16, filter: bool) -> Result<(), NackReason> {
         if self.state != State::Uploaded {
             return Err(NackReason::State);
         }
@@ -325,6 +328,7 @@ impl Controller {
         }
         self.sample_period_us = period_us(sample_hz);
         self.taps = lowpass_taps(FIR_CUTOFF_HZ, f32::from(sample_hz));
+        self.filter = filter;
         self.state = State::Armed;
         Ok(())
     }
@@ -363,7 +367,8 @@ impl Controller {
             if raw > self.config.pressure_limit_pa && over.is_none() {
                 over = Some((s as u8, raw));
             }
-            *out = if self.config.filter {
+            // The safety limit checks the raw reading; the report may be filtered.
+            *out = if self.filter {
                 libm::roundf(self.filters[s].step(&self.taps, raw as f32)) as i32
             } else {
                 raw

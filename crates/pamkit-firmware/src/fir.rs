@@ -1,11 +1,11 @@
-//! The pressure low-pass filter: thesis §3.2 filters pressure through a 20th-order FIR with a
+//! The pressure low-pass filter: thesis §3.1.2 filters pressure through a 20th-order FIR with a
 //! 10 Hz cutoff, sampled at 100 Hz.
 
 /// Filter length (the thesis' "20th-order" filter, as 20 taps).
 pub const FIR_TAPS: usize = 20;
 
 /// Windowed-sinc (Hamming) low-pass taps with unit gain at DC: cutoff `cutoff_hz` at sampling
-/// rate `sample_hz`, the cutoff capped at 0.45 of the sampling rate. Thesis §3.2.
+/// rate `sample_hz`, the cutoff capped at 0.45 of the sampling rate. Thesis §3.1.2.
 pub fn lowpass_taps(cutoff_hz: f32, sample_hz: f32) -> [f32; FIR_TAPS] {
     let fc = (cutoff_hz / sample_hz).clamp(1e-4, 0.45);
     let centre = (FIR_TAPS as f32 - 1.0) / 2.0;

@@ -160,7 +160,10 @@ mod tests {
                 count: 8,
                 events: [e; CHUNK_EVENTS],
             },
-            Message::Arm { sample_hz: 1000 },
+            Message::Arm {
+                sample_hz: 1000,
+                filter: true,
+            },
             Message::Fire { delay_us: 500_000 },
             Message::Abort,
             Message::Heartbeat,

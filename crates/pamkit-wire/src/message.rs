@@ -47,6 +47,8 @@ pub enum Message {
     Arm {
         /// Pressure sampling rate for the run, Hz (1 to [`crate::MAX_SAMPLE_HZ`]).
         sample_hz: u16,
+        /// Low-pass filter the reported pressures (the thesis' 20-tap FIR, 10 Hz cutoff).
+        filter: bool,
     },
     /// Host → controller: run the armed schedule `delay_us` from now.
     Fire {

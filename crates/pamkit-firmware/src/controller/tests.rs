@@ -160,7 +160,14 @@ fn a_valid_schedule_runs_to_the_microsecond_and_samples_on_the_grid() {
     let replies = upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
     assert_eq!(replies, [Message::Ack { seq: 1 }, Message::Ack { seq: 2 }]);
     assert_eq!(c.state(), State::Uploaded);
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     assert_eq!(drain(&mut c), [Message::Ack { seq: 3 }]);
     assert_eq!(c.state(), State::Armed);
     hw.pressures = [1000, 2000, 3000, 4000, 448_000, 0, 0, 0, 0];
@@ -213,7 +220,14 @@ fn a_board_that_sends_nothing_drops_samples_and_counts_them() {
     let (mut c, mut hw) = session(4);
     let ev = default_schedule();
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 1000 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 1000,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
     let end = hw.now + 150_021 + 500_000;
     let mut beat = hw.now;
@@ -246,7 +260,14 @@ fn a_late_poll_skips_the_samples_it_missed_and_counts_them_dropped() {
         state: ValveState::Inflate,
     }];
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
     drain(&mut c);
     let start = hw.now;
@@ -283,7 +304,14 @@ fn a_late_poll_skips_the_samples_it_missed_and_counts_them_dropped() {
 #[test]
 fn the_state_machine_refuses_commands_out_of_order() {
     let (mut c, mut hw) = session(4);
-    c.handle(1, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        1,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(2, Message::Fire { delay_us: 0 }, &mut hw);
     let mut evs = [Event::EMPTY; CHUNK_EVENTS];
     evs[0].state = ValveState::Inflate;
@@ -339,13 +367,27 @@ fn the_state_machine_refuses_commands_out_of_order() {
             reason: NackReason::State
         }]
     );
-    c.handle(6, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        6,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(7, Message::Fire { delay_us: 1_000 }, &mut hw);
     drain(&mut c);
     assert_eq!(c.state(), State::Running);
     // Running: no new schedule, no re-arm, no Hello.
     c.handle(8, Message::ScheduleBegin { events: 1, crc32: 0 }, &mut hw);
-    c.handle(9, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        9,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(
         10,
         Message::Hello {
@@ -403,7 +445,14 @@ fn invalid_schedules_are_refused_at_arm_with_the_reason() {
         let (mut c, mut hw) = session(4);
         let replies = upload(&mut c, &mut hw, &events, crc.unwrap_or_else(|| schedule_crc(&events)));
         assert!(replies.iter().all(|m| matches!(m, Message::Ack { .. })), "{replies:?}");
-        c.handle(30, Message::Arm { sample_hz: hz }, &mut hw);
+        c.handle(
+            30,
+            Message::Arm {
+                sample_hz: hz,
+                filter: true,
+            },
+            &mut hw,
+        );
         assert_eq!(drain(&mut c), [Message::Nack { seq: 30, reason }]);
         assert_eq!(c.state(), State::Uploaded, "{reason:?}");
         c.handle(31, Message::Fire { delay_us: 0 }, &mut hw);
@@ -462,7 +511,14 @@ fn uploads_are_checked_chunk_by_chunk() {
         },
         &mut hw,
     );
-    c.handle(8, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        8,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     assert_eq!(
         drain(&mut c),
         [
@@ -501,7 +557,14 @@ fn silence_from_the_host_vents_every_muscle_within_the_watchdog() {
     let (mut c, mut hw) = session(4);
     let ev = default_schedule();
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
     drain(&mut c);
     let last_heard = hw.now;
@@ -545,7 +608,14 @@ fn over_pressure_and_abort_vent_every_muscle() {
     let (mut c, mut hw) = session(4);
     let ev = default_schedule();
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
     drain(&mut c);
     let t = hw.now + 50_000;
@@ -568,7 +638,14 @@ fn over_pressure_and_abort_vent_every_muscle() {
 
     let (mut c, mut hw) = session(4);
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
     drain(&mut c);
     let t = hw.now + 50_000;
@@ -611,7 +688,14 @@ fn a_wrong_protocol_version_and_an_overlong_delay_are_refused() {
     let (mut c, mut hw) = session(4);
     let ev = default_schedule();
     upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(3, Message::Arm { sample_hz: 100 }, &mut hw);
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
     c.handle(4, Message::Fire { delay_us: 10_000_001 }, &mut hw);
     assert_eq!(
         drain(&mut c)[1],

@@ -1,0 +1,255 @@
+//! `pamkit run`: fire a valve schedule on the valve controller (the real robot, or `pamkit rig
+//! emulate`) and record its pressure log (thesis §5.2, with the schedule on the controller's
+//! own timer).
+
+use crate::commands::simulate::{SimulateArgs, build_job};
+use crate::output::{Csv, OutDir, stop_on_ctrl_c, stop_requested, write_atomic, write_json};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use pamkit::units::{self, Dimension};
+use pamkit_report::{LinePlot, LineStyle, Series};
+use pamkit_rig::{ChannelMap, ControllerInfo, RunRecord, RunStatus, Session, schedule_events};
+use pamkit_wire::{Event, MAX_SAMPLE_HZ};
+use serde_json::json;
+use std::io::BufRead;
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// `pamkit run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// Serial port of the valve controller (e.g. /dev/ttyACM0, or the path `pamkit rig emulate` prints).
+    #[arg(long)]
+    pub port: String,
+    /// Valve schedule (a `[valves]` table, e.g. `pamkit plan`'s schedule.toml).
+    #[arg(long)]
+    pub schedule: PathBuf,
+    /// Scenario file naming the robot and actuation whose muscles the channels drive (channel i
+    /// = actuator i); the built-in robot when omitted.
+    pub scenario: Option<PathBuf>,
+    /// Actuation file (TOML), overriding the scenario's.
+    #[arg(long)]
+    pub actuation: Option<PathBuf>,
+    /// Pressure sampling rate, Hz (the thesis samples at 100 Hz; at most 1000).
+    #[arg(long, default_value_t = 100)]
+    pub sample_rate: u16,
+    /// Report raw pressures instead of the thesis' 20-tap low-pass FIR (10 Hz cutoff), which
+    /// delays them by 9.5 samples (95 ms at 100 Hz).
+    #[arg(long)]
+    pub no_filter: bool,
+    /// Delay between the fire command and the schedule's time zero (the log starts at fire).
+    #[arg(long, default_value = "100 ms", allow_hyphen_values = true)]
+    pub delay: String,
+    /// Upload and arm (the controller validates the schedule), then disarm without firing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Fire without asking for confirmation.
+    #[arg(long)]
+    pub yes: bool,
+    /// Baud rate (the emulator and USB CDC ignore it).
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
+    /// Output folder.
+    #[arg(long, default_value = "pamkit-out/run")]
+    pub out: PathBuf,
+}
+
+/// Run `pamkit run`.
+pub fn run(a: &RunArgs) -> Result<()> {
+    if a.sample_rate == 0 || a.sample_rate > MAX_SAMPLE_HZ {
+        bail!("--sample-rate: {} Hz: expected 1 to {MAX_SAMPLE_HZ} Hz", a.sample_rate);
+    }
+    let delay = units::parse(&a.delay, Dimension::Time).map_err(|e| anyhow!("--delay: {e}"))?;
+    if !(0.0..=10.0).contains(&delay) {
+        bail!("--delay: {:?}: expected 0 to 10 s", a.delay);
+    }
+    let out = if a.dry_run {
+        None
+    } else {
+        Some(OutDir::create("--out", &a.out)?)
+    };
+    let job = build_job(&SimulateArgs {
+        scenario: a.scenario.clone(),
+        valves: None,
+        schedule: Some(a.schedule.clone()),
+        source: None,
+        actuation: a.actuation.clone(),
+        out: a.out.clone(),
+        force: true,
+    })?;
+    let map = ChannelMap::of(&job.robot);
+    let events = schedule_events(&job.robot).with_context(|| a.schedule.display().to_string())?;
+    let port = serialport::new(&a.port, a.baud)
+        .timeout(Duration::from_millis(10))
+        .open()
+        .with_context(|| format!("cannot open the serial port {}", a.port))?;
+    let _ = port.clear(serialport::ClearBuffer::Input);
+    let mut session = Session::new(port, a.port.clone());
+    let info = session.hello()?;
+    check_controller(&info, &map, &events)?;
+    session.upload(&events)?;
+    session.arm(a.sample_rate, !a.no_filter)?;
+    print!("{}", schedule_text(&a.port, &info, &map, &events));
+    let Some(out) = out else {
+        session.hello()?;
+        println!("dry run: the controller accepted and armed the schedule; disarmed without firing");
+        return Ok(());
+    };
+    if !a.yes && !confirm(&mut session, &a.port)? {
+        session.hello()?;
+        bail!("not fired: the schedule was disarmed (answer y to fire, or pass --yes)");
+    }
+    stop_on_ctrl_c();
+    let pb = ProgressBar::new_spinner();
+    pb.set_style(ProgressStyle::with_template("{spinner} {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    let tank = map.joints.len();
+    let record = session.fire(
+        info,
+        a.sample_rate,
+        (delay * 1e6).round() as u32,
+        &stop_requested,
+        &mut |p| {
+            pb.set_message(format!(
+                "t = {:+.3} s · {} samples · tank {:.0} kPa",
+                p.time_s,
+                p.samples,
+                f64::from(p.last.pressures_pa[tank]) * 1e-3
+            ));
+            pb.tick();
+        },
+    )?;
+    pb.finish_and_clear();
+    write_run(&record, &map, a, out)?;
+    println!("{}", record.status.describe());
+    match &record.status {
+        RunStatus::Done { .. } => Ok(()),
+        RunStatus::LostLink { .. } => bail!(
+            "{}: {} (the controller vents every muscle {} ms after the last heartbeat by itself); what arrived is in {}",
+            a.port,
+            record.status.describe(),
+            Session::<std::fs::File>::watchdog_ms(),
+            a.out.display()
+        ),
+        _ => bail!(
+            "the run did not finish ({}); what arrived is in {}",
+            record.status.describe(),
+            a.out.display()
+        ),
+    }
+}
+
+/// The controller must drive every muscle and store the whole schedule.
+fn check_controller(info: &ControllerInfo, map: &ChannelMap, events: &[Event]) -> Result<()> {
+    let need = map.joints.len();
+    if usize::from(info.valves) < need || usize::from(info.sensors) < need + 1 {
+        bail!(
+            "the controller drives {} valves with {} pressure sensors; the robot has {need} muscles (and a tank sensor)",
+            info.valves,
+            info.sensors
+        );
+    }
+    if events.len() > usize::from(info.max_events) {
+        bail!(
+            "the schedule has {} valve events; the controller stores at most {}",
+            events.len(),
+            info.max_events
+        );
+    }
+    Ok(())
+}
+
+/// What is about to be fired, one line per channel.
+fn schedule_text(port: &str, info: &ControllerInfo, map: &ChannelMap, events: &[Event]) -> String {
+    let mut s = format!(
+        "controller on {port}: protocol {}, {} valves, {} sensors; schedule armed ({} events):\n",
+        info.protocol,
+        info.valves,
+        info.sensors,
+        events.len()
+    );
+    for (c, joint) in map.joints.iter().enumerate() {
+        let list: Vec<String> = events
+            .iter()
+            .filter(|e| usize::from(e.channel) == c)
+            .map(|e| {
+                format!(
+                    "{} at {:.3} ms",
+                    pamkit_rig::channels::valve_action(e.state).name(),
+                    f64::from(e.t_us) * 1e-3
+                )
+            })
+            .collect();
+        s.push_str(&format!("  channel {c} ({joint}): {}\n", list.join(", ")));
+    }
+    s
+}
+
+/// Ask on the terminal, keeping the controller's watchdog fed while the person decides.
+fn confirm<P: std::io::Read + std::io::Write>(session: &mut Session<P>, port: &str) -> Result<bool> {
+    eprint!("fire on {port}? The muscles inflate from the tank. Type y and Enter to fire: ");
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = std::io::stdin().lock().read_line(&mut line);
+        let _ = tx.send(line);
+    });
+    let mut answer = None;
+    session.keep_alive_until(&mut || {
+        if let Ok(line) = rx.try_recv() {
+            answer = Some(line);
+        }
+        answer.is_some()
+    })?;
+    Ok(answer.is_some_and(|l| matches!(l.trim(), "y" | "Y" | "yes")))
+}
+
+/// Write `pressure_log.csv`, `run.json` and `pressure_log.svg` and commit the folder.
+fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: OutDir) -> Result<()> {
+    let (header, rows) = record.log_table(map);
+    let mut csv = Csv::with_header(header.clone());
+    for r in rows.iter().cloned() {
+        csv.push(r);
+    }
+    csv.write(&out.path("pressure_log.csv"))?;
+    let (samples, dropped) = match record.status {
+        RunStatus::Done { samples, dropped } => (Some(samples), Some(dropped)),
+        _ => (None, None),
+    };
+    write_json(
+        &out.path("run.json"),
+        &json!({
+            "port": a.port,
+            "schedule": a.schedule.display().to_string(),
+            "status": record.status.name(),
+            "status_text": record.status.describe(),
+            "protocol": record.info.protocol,
+            "valves": record.info.valves,
+            "sensors": record.info.sensors,
+            "sample_rate_Hz": record.sample_hz,
+            "filtered": !a.no_filter,
+            "t0_us": record.t0_us,
+            "samples_received": record.samples.len(),
+            "samples_taken": samples,
+            "samples_dropped": dropped,
+            "channels": map.joints,
+        }),
+    )?;
+    let mut plot = LinePlot::new(
+        &format!("Measured pressures — {} ({})", a.port, record.status.name()),
+        "time after the schedule's time zero (s, controller clock)",
+        "pressure (kPa gauge)",
+    );
+    for (k, name) in map.pressure_columns().iter().enumerate() {
+        let pts = rows.iter().map(|r| (r[0], r[k + 1])).collect();
+        let series = Series::new(name.trim_end_matches("_pressure_kPa"), pts);
+        plot = plot.series(if k == map.joints.len() {
+            series.style(LineStyle::Dashed)
+        } else {
+            series
+        });
+    }
+    write_atomic(&out.path("pressure_log.svg"), plot.to_svg().as_bytes())?;
+    out.commit()
+}

@@ -1,0 +1,207 @@
+//! The valve controller played in software: the firmware core on a simulated clock, with the
+//! [`Plant`] behind its valves and ADC, speaking the protocol on any byte stream (a
+//! pseudo-terminal, so `pamkit run --port` works end to end without hardware).
+
+use std::io::{ErrorKind, Read, Write};
+use std::time::Instant;
+
+use pamkit_firmware::{Adc, Config, Controller, State, Timer, Valves};
+use pamkit_wire::{FrameDecoder, MAX_FRAME, Message, ValveState, encode_frame};
+
+use crate::plant::Plant;
+
+/// The board the core runs on: the simulated clock and the plant.
+struct Board<'a> {
+    now_us: u64,
+    plant: &'a mut Plant,
+}
+
+impl Timer for Board<'_> {
+    fn now_us(&self) -> u64 {
+        self.now_us
+    }
+}
+
+impl Valves for Board<'_> {
+    fn set(&mut self, channel: u8, state: ValveState) {
+        if state == ValveState::Vent {
+            self.plant.vent(usize::from(channel), self.now_us);
+        }
+    }
+}
+
+impl Adc for Board<'_> {
+    fn read_pa(&mut self, sensor: u8) -> i32 {
+        self.plant.read(usize::from(sensor), self.now_us)
+    }
+}
+
+/// A controller and its plant.
+pub struct Emulator {
+    controller: Controller,
+    plant: Plant,
+    now_us: u64,
+    /// What happened, for the emulator's console (fire, done, faults, plant errors).
+    pub log: Vec<String>,
+}
+
+impl Emulator {
+    /// The firmware core with `config`, booted at MCU time 0, driving `plant`.
+    pub fn new(config: Config, plant: Plant) -> Self {
+        let mut em = Emulator {
+            controller: Controller::new(config),
+            plant,
+            now_us: 0,
+            log: Vec::new(),
+        };
+        let mut board = Board {
+            now_us: 0,
+            plant: &mut em.plant,
+        };
+        em.controller.start(&mut board);
+        em
+    }
+
+    /// The simulated MCU clock, µs.
+    pub fn now_us(&self) -> u64 {
+        self.now_us
+    }
+
+    /// The controller's state.
+    pub fn state(&self) -> State {
+        self.controller.state()
+    }
+
+    /// When the core next needs a poll, µs of MCU time.
+    pub fn next_deadline_us(&self) -> u64 {
+        self.controller.next_deadline_us()
+    }
+
+    fn advance(&mut self, t_us: u64) {
+        self.now_us = self.now_us.max(t_us);
+    }
+
+    /// Hand the core one host frame at MCU time `t_us` (or now, if later).
+    pub fn receive(&mut self, seq: u16, message: Message, t_us: u64) {
+        self.advance(t_us);
+        let armed = self.controller.state() == State::Armed;
+        let mut board = Board {
+            now_us: self.now_us,
+            plant: &mut self.plant,
+        };
+        self.controller.handle(seq, message, &mut board);
+        if let (true, Message::Fire { delay_us }, State::Running) = (armed, message, self.controller.state()) {
+            let t0 = self.now_us + u64::from(delay_us);
+            let events = self.controller.schedule().to_vec();
+            match self.plant.fire(t0, &events) {
+                Ok(()) => self.log.push(format!(
+                    "fired: {} events, time zero at {:.3} s MCU time",
+                    events.len(),
+                    t0 as f64 * 1e-6
+                )),
+                Err(e) => self.log.push(format!("the plant could not simulate the schedule: {e}")),
+            }
+        }
+    }
+
+    /// Poll the core at MCU time `t_us` (or now, if later).
+    pub fn poll(&mut self, t_us: u64) {
+        self.advance(t_us);
+        let mut board = Board {
+            now_us: self.now_us,
+            plant: &mut self.plant,
+        };
+        self.controller.poll(&mut board);
+    }
+
+    /// The core's next outgoing message.
+    pub fn pop_outgoing(&mut self) -> Option<Message> {
+        let m = self.controller.pop_outgoing()?;
+        match m {
+            Message::Done { samples, dropped } => self.log.push(format!("done: {samples} samples, {dropped} dropped")),
+            Message::Fault { reason } => self
+                .log
+                .push(format!("fault: {}", crate::error::describe_fault(&reason))),
+            _ => {}
+        }
+        Some(m)
+    }
+
+    /// Serve the protocol on `port` (reads must time out after about a millisecond) until
+    /// `stop` is set or, with `once`, until one fired run has ended (and its messages are
+    /// sent). The MCU clock follows the wall clock, and the core is polled exactly at its
+    /// deadlines on the MCU clock, as a timer interrupt would.
+    pub fn serve<P: Read + Write>(
+        &mut self,
+        port: &mut P,
+        stop: &dyn Fn() -> bool,
+        once: bool,
+        console: &mut dyn FnMut(&str),
+    ) -> std::io::Result<()> {
+        let start = Instant::now();
+        let wall_us = |start: Instant| start.elapsed().as_micros() as u64;
+        let mut decoder = FrameDecoder::new();
+        let mut buf = [0u8; 512];
+        let mut fired = false;
+        while !stop() {
+            while self.next_deadline_us() <= wall_us(start) {
+                let d = self.next_deadline_us();
+                self.poll(d);
+                self.flush(port)?;
+            }
+            match port.read(&mut buf) {
+                Ok(n) => {
+                    // Whatever fell due while the read waited happens first, at its deadline.
+                    let t = wall_us(start);
+                    while self.next_deadline_us() <= t {
+                        let d = self.next_deadline_us();
+                        self.poll(d);
+                    }
+                    for &b in &buf[..n] {
+                        if let Some(Ok((seq, m))) = decoder.push(b) {
+                            fired |= matches!(m, Message::Fire { .. });
+                            self.receive(seq, m, t);
+                        }
+                    }
+                    self.flush(port)?;
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                    ) => {}
+                Err(e) => return Err(e),
+            }
+            for line in self.log.drain(..) {
+                console(&line);
+            }
+            if once && fired && matches!(self.state(), State::Done | State::Fault) {
+                self.flush(port)?;
+                return Ok(());
+            }
+        }
+        Ok(())
+    }
+
+    /// Send every queued message; bytes nobody reads are dropped, as on a UART.
+    fn flush<P: Write>(&mut self, port: &mut P) -> std::io::Result<()> {
+        let mut frame = [0u8; MAX_FRAME];
+        while let Some(m) = self.pop_outgoing() {
+            let Ok(n) = encode_frame(0, &m, &mut frame) else {
+                continue;
+            };
+            match port.write_all(&frame[..n]) {
+                Ok(()) => {}
+                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        port.flush().or_else(|e| {
+            if e.kind() == ErrorKind::TimedOut {
+                Ok(())
+            } else {
+                Err(e)
+            }
+        })
+    }
+}

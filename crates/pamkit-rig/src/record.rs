@@ -1,0 +1,166 @@
+//! What one run recorded, and its pressure log in `pamkit simulate`'s column names and units.
+
+use pamkit_wire::{FaultReason, Sample, ValveState};
+
+use crate::channels::ChannelMap;
+use crate::error::describe_fault;
+use crate::host::ControllerInfo;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunStatus {
+    /// The schedule and its sampling window finished.
+    Done {
+        /// Samples the controller took.
+        samples: u32,
+        /// Samples it dropped (link too slow).
+        dropped: u32,
+    },
+    /// The controller vented every muscle and stopped.
+    Fault(FaultReason),
+    /// The host aborted (Ctrl-C); the controller vented.
+    Aborted,
+    /// The link failed: nothing arrived for `silent_ms`, or the port itself failed (`error`).
+    /// The controller vents by itself when its heartbeats stop.
+    LostLink {
+        /// Time since the last byte from the controller, ms.
+        silent_ms: u64,
+        /// The port's error, if it failed.
+        error: Option<String>,
+    },
+}
+
+impl RunStatus {
+    /// One line for people.
+    pub fn describe(&self) -> String {
+        match self {
+            RunStatus::Done { samples, dropped } => format!("done: {samples} samples, {dropped} dropped"),
+            RunStatus::Fault(r) => format!("fault: {}", describe_fault(r)),
+            RunStatus::Aborted => "aborted by the host (Ctrl-C); the controller vented every muscle".into(),
+            RunStatus::LostLink { silent_ms, error: None } => {
+                format!("lost the link: nothing received for {silent_ms} ms")
+            }
+            RunStatus::LostLink {
+                silent_ms,
+                error: Some(e),
+            } => format!("lost the link: {e} ({silent_ms} ms after the last byte received)"),
+        }
+    }
+
+    /// A short machine-readable name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Done { .. } => "done",
+            RunStatus::Fault(_) => "fault",
+            RunStatus::Aborted => "aborted",
+            RunStatus::LostLink { .. } => "lost_link",
+        }
+    }
+}
+
+/// One run: the controller, its samples on its own clock, and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRecord {
+    /// The controller's Hello answer.
+    pub info: ControllerInfo,
+    /// The sampling rate asked for, Hz.
+    pub sample_hz: u16,
+    /// MCU time of the schedule's time zero, µs (None if the run ended before it).
+    pub t0_us: Option<u64>,
+    /// The samples, in order.
+    pub samples: Vec<Sample>,
+    /// How it ended.
+    pub status: RunStatus,
+}
+
+/// The numeric code of a valve state in the log's `valve_*` columns: 1 inflate, 0 seal, −1 vent.
+pub fn valve_code(s: ValveState) -> f64 {
+    match s {
+        ValveState::Inflate => 1.0,
+        ValveState::Seal => 0.0,
+        ValveState::Vent => -1.0,
+    }
+}
+
+impl RunRecord {
+    /// The pressure log: `time_s` (s after the schedule's time zero, MCU clock; negative before
+    /// it), one `<joint>_pressure_kPa` per muscle and `tank_pressure_kPa` (gauge kPa), then one
+    /// `valve_<joint>` per muscle ([`valve_code`]). Returns the header and the rows.
+    pub fn log_table(&self, map: &ChannelMap) -> (Vec<String>, Vec<Vec<f64>>) {
+        let mut header = vec!["time_s".to_string()];
+        header.extend(map.pressure_columns());
+        header.extend(map.joints.iter().map(|j| format!("valve_{j}")));
+        let t0 = self.t0_us.or_else(|| self.samples.first().map(|s| s.t_us)).unwrap_or(0);
+        let sensors = map.joints.len() + 1;
+        let rows = self
+            .samples
+            .iter()
+            .map(|s| {
+                let mut row = Vec::with_capacity(header.len());
+                row.push((s.t_us as i64 - t0 as i64) as f64 / 1e6);
+                row.extend(
+                    s.pressures_pa[..sensors.min(s.pressures_pa.len())]
+                        .iter()
+                        .map(|&p| f64::from(p) * 1e-3),
+                );
+                row.extend((0..map.joints.len()).map(|c| ValveState::unpack(s.valves, c).map_or(f64::NAN, valve_code)));
+                row
+            })
+            .collect();
+        (header, rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pamkit_wire::MAX_SENSORS;
+
+    #[test]
+    fn the_log_uses_simulate_s_names_gauge_kpa_and_seconds_from_time_zero() {
+        let map = ChannelMap {
+            joints: vec!["knee_r".into(), "hip_r".into()],
+        };
+        let mut p = [0i32; MAX_SENSORS];
+        p[..3].copy_from_slice(&[312_500, -250, 448_159]);
+        let rec = RunRecord {
+            info: ControllerInfo {
+                protocol: 1,
+                valves: 2,
+                sensors: 3,
+                max_events: 64,
+            },
+            sample_hz: 100,
+            t0_us: Some(2_000_000),
+            samples: vec![
+                Sample {
+                    t_us: 1_990_000,
+                    valves: ValveState::pack(&[ValveState::Vent, ValveState::Vent]),
+                    count: 3,
+                    pressures_pa: p,
+                },
+                Sample {
+                    t_us: 2_010_000,
+                    valves: ValveState::pack(&[ValveState::Inflate, ValveState::Seal]),
+                    count: 3,
+                    pressures_pa: p,
+                },
+            ],
+            status: RunStatus::Done { samples: 2, dropped: 0 },
+        };
+        let (h, rows) = rec.log_table(&map);
+        assert_eq!(
+            h,
+            [
+                "time_s",
+                "knee_r_pressure_kPa",
+                "hip_r_pressure_kPa",
+                "tank_pressure_kPa",
+                "valve_knee_r",
+                "valve_hip_r"
+            ]
+        );
+        assert_eq!(rows[0], [-0.01, 312.5, -0.25, 448.159, -1.0, -1.0]);
+        assert_eq!(rows[1], [0.01, 312.5, -0.25, 448.159, 1.0, 0.0]);
+    }
+}
