@@ -99,7 +99,8 @@ impl Plant {
         &self.map
     }
 
-    /// The schedule `events` fired with time zero at MCU time `t0_us`: simulate it.
+    /// The schedule `events` fired with time zero at MCU time `t0_us`: simulate it. The noise
+    /// starts again from its seed, so a run's log depends only on the schedule and the seed.
     pub fn fire(&mut self, t0_us: u64, events: &[Event]) -> Result<(), String> {
         let mut job = self.job.clone();
         for (c, a) in job.robot.actuation.actuators.iter_mut().enumerate() {
@@ -117,6 +118,7 @@ impl Plant {
         run.t0_us = t0_us;
         self.run = Some(run);
         self.vented.iter_mut().for_each(|v| *v = None);
+        self.rng = ChaCha8Rng::seed_from_u64(self.sensors.seed);
         Ok(())
     }
 
