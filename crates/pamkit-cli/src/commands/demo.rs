@@ -37,6 +37,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let state = build_state(model, &mut ws, "crouch:60deg", "both", None)?;
     let hold = inverse_state(model, &mut ws, &state, &vec![0.0; model.nq], &robot.source, "both")?;
     let job = build_job(&SimulateArgs {
+        robot: None,
         scenario: None,
         valves: None,
         schedule: None,

@@ -63,6 +63,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     }
     let out = OutDir::create("--out", &a.out)?;
     let job = build_job(&SimulateArgs {
+        robot: None,
         scenario: a.scenario.clone(),
         valves: None,
         schedule: None,

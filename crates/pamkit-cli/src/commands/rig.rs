@@ -32,6 +32,9 @@ pub struct EmulateArgs {
     /// Actuation file (TOML), overriding the scenario's.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
+    /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Standard deviation of the pressure sensors' noise (gauge).
     #[arg(long, default_value = "1 kPa", allow_hyphen_values = true)]
     pub noise: String,
@@ -64,6 +67,7 @@ fn emulate(a: &EmulateArgs) -> Result<()> {
     let noise = gauge("--noise", &a.noise)?;
     let limit = gauge("--pressure-limit", &a.pressure_limit)?;
     let job = build_job(&SimulateArgs {
+        robot: a.robot.clone(),
         scenario: a.scenario.clone(),
         valves: None,
         schedule: None,

@@ -32,6 +32,9 @@ pub struct RunArgs {
     /// Actuation file (TOML), overriding the scenario's.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
+    /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Pressure sampling rate, Hz (the thesis samples at 100 Hz; at most 1000).
     #[arg(long, default_value_t = 100)]
     pub sample_rate: u16,
@@ -71,6 +74,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         Some(OutDir::create("--out", &a.out)?)
     };
     let job = build_job(&SimulateArgs {
+        robot: a.robot.clone(),
         scenario: a.scenario.clone(),
         valves: None,
         schedule: Some(a.schedule.clone()),

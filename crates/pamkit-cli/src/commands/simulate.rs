@@ -40,6 +40,9 @@ pub struct SimulateArgs {
     /// Actuation file (TOML), overriding the scenario's, e.g. one written by `pamkit calib fit-force`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
+    /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "pamkit-out/simulate")]
     pub out: PathBuf,
@@ -82,9 +85,10 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     };
     let file = parse_scenario(&text, &name)?;
     let resolve = |p: &Path| if p.is_relative() { dir.join(p) } else { p.to_path_buf() };
-    let model = match &file.robot {
-        FileRef::Builtin => parse_sdf(jumping::SDF, jumping::SDF_NAME)?,
-        FileRef::Path(p) => load_robot_file(&resolve(p))?,
+    let model = match (&a.robot, &file.robot) {
+        (Some(p), _) => load_robot_file(p)?,
+        (None, FileRef::Builtin) => parse_sdf(jumping::SDF, jumping::SDF_NAME)?,
+        (None, FileRef::Path(p)) => load_robot_file(&resolve(p))?,
     };
     let actuation = match (&a.actuation, &file.actuation) {
         (Some(p), _) => load_actuation_file(p)?,
@@ -284,6 +288,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("pamkit-e2e-anim-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let job = build_job(&SimulateArgs {
+            robot: None,
             scenario: None,
             valves: None,
             schedule: None,
