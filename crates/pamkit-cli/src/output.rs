@@ -70,6 +70,8 @@ fn shown(path: &Path) -> PathBuf {
 }
 /// Whether the running command stops by itself on Ctrl-C (a swarm finishing its iteration).
 static GRACEFUL: AtomicBool = AtomicBool::new(false);
+/// What the first Ctrl-C prints when [`GRACEFUL`] (see [`stop_on_ctrl_c_saying`]).
+static STOP_NOTE: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
 /// Set by the first Ctrl-C when [`GRACEFUL`]: see [`stop_requested`].
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -393,7 +395,8 @@ fn install_ctrl_c() {
     ONCE.call_once(|| {
         let _ = ctrlc::set_handler(|| {
             if GRACEFUL.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
-                eprintln!("\nstopping after this iteration (Ctrl-C again to quit now)…");
+                let note = STOP_NOTE.get().copied().unwrap_or("stopping after this iteration");
+                eprintln!("\n{note} (Ctrl-C again to quit now)…");
                 return;
             }
             if let Ok(live) = LIVE.lock() {
@@ -411,6 +414,12 @@ fn install_ctrl_c() {
 pub fn stop_on_ctrl_c() {
     GRACEFUL.store(true, Ordering::SeqCst);
     install_ctrl_c();
+}
+
+/// [`stop_on_ctrl_c`], with the first Ctrl-C printing `note` (what stopping means here).
+pub fn stop_on_ctrl_c_saying(note: &'static str) {
+    let _ = STOP_NOTE.set(note);
+    stop_on_ctrl_c();
 }
 
 /// Whether Ctrl-C was pressed after [`stop_on_ctrl_c`].

@@ -91,18 +91,18 @@ impl RunRecord {
         header.extend(map.pressure_columns());
         header.extend(map.joints.iter().map(|j| format!("valve_{j}")));
         let t0 = self.t0_us.or_else(|| self.samples.first().map(|s| s.t_us)).unwrap_or(0);
-        let sensors = map.joints.len() + 1;
+        let muscles = map.joints.len();
         let rows = self
             .samples
             .iter()
             .map(|s| {
                 let mut row = Vec::with_capacity(header.len());
                 row.push((s.t_us as i64 - t0 as i64) as f64 / 1e6);
-                row.extend(
-                    s.pressures_pa[..sensors.min(s.pressures_pa.len())]
-                        .iter()
-                        .map(|&p| f64::from(p) * 1e-3),
-                );
+                // The robot's muscles are the first channels; the tank is the controller's last
+                // sensor, whatever number of channels it has.
+                let kpa = |i: usize| s.pressures_pa.get(i).map_or(f64::NAN, |&p| f64::from(p) * 1e-3);
+                row.extend((0..muscles).map(kpa));
+                row.push(kpa(usize::from(s.count).saturating_sub(1)));
                 row.extend((0..map.joints.len()).map(|c| ValveState::unpack(s.valves, c).map_or(f64::NAN, valve_code)));
                 row
             })
@@ -162,5 +162,16 @@ mod tests {
         );
         assert_eq!(rows[0], [-0.01, 312.5, -0.25, 448.159, -1.0, -1.0]);
         assert_eq!(rows[1], [0.01, 312.5, -0.25, 448.159, 1.0, 0.0]);
+
+        // A controller with more channels than the robot has muscles: the tank is its last
+        // sensor, not the first unused channel.
+        let mut wide = rec.clone();
+        for s in &mut wide.samples {
+            s.count = 5;
+            s.pressures_pa[2] = 7_000;
+            s.pressures_pa[4] = 448_159;
+        }
+        let (_, rows) = wide.log_table(&map);
+        assert_eq!(rows[0][..4], [-0.01, 312.5, -0.25, 448.159]);
     }
 }

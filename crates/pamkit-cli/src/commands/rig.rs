@@ -2,7 +2,7 @@
 //! works end to end without hardware.
 
 use crate::commands::simulate::{SimulateArgs, build_job};
-use crate::output::{stop_on_ctrl_c, stop_requested};
+use crate::output::{stop_on_ctrl_c_saying, stop_requested};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use pamkit::units::{self, ATMOSPHERIC_PRESSURE, Dimension};
@@ -111,7 +111,7 @@ fn serve_on_pty(mut emulator: Emulator, valves: usize, noise: f64, limit: f64, o
         limit * 1e-3
     );
     std::io::stdout().flush()?;
-    stop_on_ctrl_c();
+    stop_on_ctrl_c_saying("stopping the emulator");
     emulator
         .serve(&mut master, &stop_requested, once, &mut |line| {
             println!("{line}");

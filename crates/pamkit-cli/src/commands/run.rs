@@ -3,7 +3,7 @@
 //! own timer).
 
 use crate::commands::simulate::{SimulateArgs, build_job};
-use crate::output::{Csv, OutDir, stop_on_ctrl_c, stop_requested, write_atomic, write_json};
+use crate::output::{Csv, OutDir, stop_on_ctrl_c_saying, stop_requested, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -105,7 +105,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         session.hello()?;
         bail!("not fired: the schedule was disarmed (answer y to fire, or pass --yes)");
     }
-    stop_on_ctrl_c();
+    stop_on_ctrl_c_saying("aborting: the controller vents every muscle");
     let pb = ProgressBar::new_spinner();
     pb.set_style(ProgressStyle::with_template("{spinner} {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
     let tank = map.joints.len();
