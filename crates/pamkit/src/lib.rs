@@ -18,6 +18,7 @@
 
 pub mod actuation;
 pub mod calib;
+pub mod compare;
 pub mod description;
 pub mod design;
 pub mod keys;
