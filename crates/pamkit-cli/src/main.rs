@@ -47,9 +47,17 @@ enum Command {
     /// Calibration: fit force, volume and sensor models to bench data; the virtual bench.
     #[command(subcommand)]
     Calib(commands::calib::CalibCommand),
+    /// Fire a valve schedule on the valve controller (the robot, or `pamkit rig emulate`) and
+    /// record its pressure log.
+    Run(commands::run::RunArgs),
+    /// The valve controller's rig: its emulator.
+    #[command(subcommand)]
+    Rig(commands::rig::RigCommand),
     /// Estimation from muscle sensors: the 2-DOF arm's angles, torques and forces.
     #[command(subcommand)]
     Estimate(commands::estimate::EstimateCommand),
+    /// Compare a measured time series with a simulated one: time offset, RMS errors, plots.
+    Compare(commands::compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +75,9 @@ fn main() -> ExitCode {
         Command::Cam(a) => commands::cam::run(&a),
         Command::Calib(c) => commands::calib::run(&c),
         Command::Estimate(c) => commands::estimate::run(&c),
+        Command::Run(a) => commands::run::run(&a),
+        Command::Rig(c) => commands::rig::run(&c),
+        Command::Compare(a) => commands::compare::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,8 @@ use serde_json::Value;
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
 use std::process::{Child, Command, Output, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 fn pamkit(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pamkit"))
@@ -26,6 +28,7 @@ fn temp_dir(tag: &str) -> PathBuf {
 struct Emulator {
     child: Child,
     path: String,
+    console: Arc<Mutex<Vec<String>>>,
 }
 
 impl Emulator {
@@ -43,8 +46,14 @@ impl Emulator {
         let banner = lines.next().unwrap().unwrap();
         assert!(banner.contains("4 valves, 5 sensors"), "{banner}");
         // Keep reading so the emulator never blocks on a full pipe.
-        std::thread::spawn(move || for _ in lines {});
-        Emulator { child, path }
+        let console = Arc::new(Mutex::new(Vec::new()));
+        let sink = Arc::clone(&console);
+        std::thread::spawn(move || {
+            for line in lines.map_while(Result::ok) {
+                sink.lock().unwrap().push(line);
+            }
+        });
+        Emulator { child, path, console }
     }
 }
 
@@ -131,7 +140,9 @@ fn a_run_on_the_emulator_logs_the_simulated_pressures_delayed_by_the_thesis_filt
 fn a_dry_run_arms_without_firing_and_a_refusal_fires_nothing() {
     let dir = temp_dir("dry");
     let sched = schedule(&dir);
-    let emu = Emulator::start(&[]);
+    // The robot as a URDF file instead of the built-in SDF: the same four muscles.
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/jumping_robot.urdf");
+    let emu = Emulator::start(&["--robot", urdf]);
     let out = dir.join("never");
     let dry = pamkit(&[
         "run",
@@ -164,7 +175,7 @@ fn a_dry_run_arms_without_firing_and_a_refusal_fires_nothing() {
         .spawn()
         .unwrap();
     // Answer after the watchdog would have tripped: the host must keep it fed while asking.
-    std::thread::sleep(std::time::Duration::from_millis(600));
+    std::thread::sleep(Duration::from_millis(600));
     child.stdin.take().unwrap().write_all(b"n\n").unwrap();
     let no = child.wait_with_output().unwrap();
     assert_eq!(no.status.code(), Some(2));
@@ -215,5 +226,52 @@ fn a_missing_port_and_a_bad_rate_are_clear_errors() {
         "{}",
         String::from_utf8_lossy(&r.stderr)
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ctrl_c_aborts_the_run_the_controller_vents_and_what_arrived_is_kept() {
+    let dir = temp_dir("abort");
+    let p = dir.join("long.toml");
+    std::fs::write(&p, "[valves]\nall = { open = \"0 ms\", close = \"1500 ms\" }\n").unwrap();
+    let emu = Emulator::start(&[]);
+    let out = dir.join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .args([
+            "run",
+            "--port",
+            &emu.path,
+            "--schedule",
+            p.to_str().unwrap(),
+            "--yes",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let r = child.wait_with_output().unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("aborted by the host (Ctrl-C)"));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("aborting: the controller vents every muscle"));
+    let run_json: Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run_json["status"], "aborted");
+    let rows = std::fs::read_to_string(out.join("pressure_log.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    // About 0.6 s at 100 Hz arrived before Ctrl-C, far short of the 2.1 s run.
+    assert!((20..150).contains(&rows), "{rows} rows");
+    std::thread::sleep(Duration::from_millis(100));
+    let console = emu.console.lock().unwrap().join("\n");
+    assert!(console.contains("fault: aborted by the host"), "{console}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -8,7 +8,8 @@
 //! (math); [`multibody`], [`pneumatics`], [`muscle`], [`transmission`] (physics);
 //! [`actuation`] (muscle-driven joints); [`description`] (robot and scenario files);
 //! [`robots`] (built-in robots); [`model`] (a whole robot); [`sim`] (hybrid simulation);
-//! [`plan`] (ch. 5), [`design`] (ch. 6), [`calib`] (ch. 2–3).
+//! [`plan`] (ch. 5), [`design`] (ch. 6), [`calib`] (ch. 2–3), [`compare`] (measured against
+//! simulated series, thesis Tables 5.2–5.3).
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]

@@ -24,6 +24,7 @@ const LAYERS: &[&str] = &[
     "plan",
     "design",
     "calib",
+    "compare",
 ];
 
 /// One `crate::` path that names a module at or above the importing one.

@@ -2,6 +2,7 @@
 
 pub mod calib;
 pub mod cam;
+pub mod compare;
 pub mod demo;
 pub mod design;
 pub mod dynamics;
@@ -11,4 +12,6 @@ pub mod inflate;
 pub mod model;
 pub mod muscle;
 pub mod plan;
+pub mod rig;
+pub mod run;
 pub mod simulate;
