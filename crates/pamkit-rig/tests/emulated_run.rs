@@ -58,6 +58,15 @@ impl Rig {
         Session::new(port, self.path.clone())
     }
 
+    /// A session that has said hello, uploaded `events` and armed at 100 Hz, unfiltered.
+    fn armed(&self, events: &[Event]) -> (Session<Box<dyn SerialPort>>, pamkit_rig::ControllerInfo) {
+        let mut host = self.host();
+        let info = host.hello().unwrap();
+        host.upload(events).unwrap();
+        host.arm(100, false).unwrap();
+        (host, info)
+    }
+
     fn finish(mut self) -> Emulator {
         self.stop.store(true, Ordering::SeqCst);
         self.thread.take().unwrap().join().unwrap()
@@ -163,10 +172,7 @@ fn the_log_is_the_simulated_jump_sampled_on_the_controller_clock() {
 fn a_host_that_stops_its_heartbeats_gets_its_muscles_vented() {
     let rig = Rig::start(exact());
     let events = schedule_events(&default_job().robot).unwrap();
-    let mut host = rig.host();
-    let info = host.hello().unwrap();
-    host.upload(&events).unwrap();
-    host.arm(100, false).unwrap();
+    let (mut host, info) = rig.armed(&events);
     let mut stalled = false;
     let rec = host
         .fire(info, 100, 0, &|| false, &mut |p| {
@@ -188,10 +194,7 @@ fn a_host_that_stops_its_heartbeats_gets_its_muscles_vented() {
 fn ctrl_c_aborts_and_a_dead_controller_is_a_lost_link() {
     let rig = Rig::start(exact());
     let events = schedule_events(&default_job().robot).unwrap();
-    let mut host = rig.host();
-    let info = host.hello().unwrap();
-    host.upload(&events).unwrap();
-    host.arm(100, false).unwrap();
+    let (mut host, info) = rig.armed(&events);
     let count = std::cell::Cell::new(0);
     let rec = host
         .fire(info, 100, 0, &|| count.get() >= 10, &mut |p| count.set(p.samples))
@@ -200,10 +203,7 @@ fn ctrl_c_aborts_and_a_dead_controller_is_a_lost_link() {
     assert_eq!(rig.finish().state(), State::Fault);
 
     let rig = Rig::start(exact());
-    let mut host = rig.host();
-    let info = host.hello().unwrap();
-    host.upload(&events).unwrap();
-    host.arm(100, false).unwrap();
+    let (mut host, info) = rig.armed(&events);
     let stop = Arc::clone(&rig.stop);
     let started = std::time::Instant::now();
     let rec = host

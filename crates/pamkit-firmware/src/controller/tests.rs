@@ -126,6 +126,25 @@ fn session(valves: u8) -> (Controller, Mock) {
     (c, hw)
 }
 
+/// A controller that has fired the default schedule now (no delay), sampling at `sample_hz`,
+/// with its replies drained.
+fn fired(sample_hz: u16) -> (Controller, Mock) {
+    let (mut c, mut hw) = session(4);
+    let ev = default_schedule();
+    upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz,
+            filter: true,
+        },
+        &mut hw,
+    );
+    c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
+    drain(&mut c);
+    (c, hw)
+}
+
 /// Run the controller to `until` µs, polling exactly at each deadline it asks for (a board with
 /// a compare interrupt), with a heartbeat every 50 ms.
 fn run_until(c: &mut Controller, hw: &mut Mock, until: u64) -> Vec<Message> {
@@ -217,18 +236,7 @@ fn a_valid_schedule_runs_to_the_microsecond_and_samples_on_the_grid() {
 
 #[test]
 fn a_board_that_sends_nothing_drops_samples_and_counts_them() {
-    let (mut c, mut hw) = session(4);
-    let ev = default_schedule();
-    upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(
-        3,
-        Message::Arm {
-            sample_hz: 1000,
-            filter: true,
-        },
-        &mut hw,
-    );
-    c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
+    let (mut c, mut hw) = fired(1000);
     let end = hw.now + 150_021 + 500_000;
     let mut beat = hw.now;
     while hw.now < end {
@@ -245,8 +253,8 @@ fn a_board_that_sends_nothing_drops_samples_and_counts_them() {
     };
     assert_eq!(
         samples as usize,
-        outbox::CAPACITY - outbox::RESERVED - 3,
-        "acks and Started took slots"
+        outbox::CAPACITY - outbox::RESERVED - 1,
+        "Started took a slot"
     );
     assert_eq!(samples + dropped, 651);
 }
@@ -554,19 +562,7 @@ fn uploads_are_checked_chunk_by_chunk() {
 
 #[test]
 fn silence_from_the_host_vents_every_muscle_within_the_watchdog() {
-    let (mut c, mut hw) = session(4);
-    let ev = default_schedule();
-    upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(
-        3,
-        Message::Arm {
-            sample_hz: 100,
-            filter: true,
-        },
-        &mut hw,
-    );
-    c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
-    drain(&mut c);
+    let (mut c, mut hw) = fired(100);
     let last_heard = hw.now;
     // Poll at every deadline, no heartbeats: the valves inflate, then the watchdog trips.
     let mut out = Vec::new();
@@ -605,19 +601,7 @@ fn silence_from_the_host_vents_every_muscle_within_the_watchdog() {
 
 #[test]
 fn over_pressure_and_abort_vent_every_muscle() {
-    let (mut c, mut hw) = session(4);
-    let ev = default_schedule();
-    upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(
-        3,
-        Message::Arm {
-            sample_hz: 100,
-            filter: true,
-        },
-        &mut hw,
-    );
-    c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
-    drain(&mut c);
+    let (mut c, mut hw) = fired(100);
     let t = hw.now + 50_000;
     run_until(&mut c, &mut hw, t);
     assert_eq!(hw.valves[..4], [ValveState::Inflate; 4]);
@@ -636,18 +620,7 @@ fn over_pressure_and_abort_vent_every_muscle() {
     assert_eq!(hw.valves[..4], [ValveState::Vent; 4]);
     assert_eq!(c.state(), State::Fault);
 
-    let (mut c, mut hw) = session(4);
-    upload(&mut c, &mut hw, &ev, schedule_crc(&ev));
-    c.handle(
-        3,
-        Message::Arm {
-            sample_hz: 100,
-            filter: true,
-        },
-        &mut hw,
-    );
-    c.handle(4, Message::Fire { delay_us: 0 }, &mut hw);
-    drain(&mut c);
+    let (mut c, mut hw) = fired(100);
     let t = hw.now + 50_000;
     run_until(&mut c, &mut hw, t);
     c.handle(5, Message::Abort, &mut hw);
