@@ -79,11 +79,18 @@ impl DataTable {
             .comment(Some(b'#'))
             .trim(csv::Trim::All)
             .from_reader(text.as_bytes());
+        let lines_of = LineIndex::new(text);
         let headers = reader
             .headers()
-            .map_err(|e| err(e.position().map(|p| p.line()), None, format!("unreadable header: {e}")))?
+            .map_err(|e| {
+                err(
+                    e.position().map(|p| lines_of.line(p)),
+                    None,
+                    format!("unreadable header: {e}"),
+                )
+            })?
             .clone();
-        let header_line = headers.position().map_or(1, |p| p.line());
+        let header_line = headers.position().map_or(1, |p| lines_of.line(p));
         if headers.is_empty() || headers.iter().all(str::is_empty) {
             return Err(err(
                 None,
@@ -105,9 +112,14 @@ impl DataTable {
         }
         let mut lines = Vec::new();
         for record in reader.records() {
-            let record =
-                record.map_err(|e| err(e.position().map(|p| p.line()), None, format!("unreadable row: {e}")))?;
-            let line = record.position().map_or(0, |p| p.line());
+            let record = record.map_err(|e| {
+                err(
+                    e.position().map(|p| lines_of.line(p)),
+                    None,
+                    format!("unreadable row: {e}"),
+                )
+            })?;
+            let line = record.position().map_or(0, |p| lines_of.line(p));
             if record.len() == 1 && record.get(0) == Some("") {
                 continue;
             }
@@ -285,6 +297,40 @@ fn parse_header(h: &str) -> Result<TableColumn, String> {
     })
 }
 
+/// The 1-based line of every byte of a text, for messages.
+pub(crate) struct LineIndex<'a> {
+    /// The text.
+    text: &'a str,
+    /// The byte offset of every newline.
+    newlines: Vec<usize>,
+}
+
+impl<'a> LineIndex<'a> {
+    /// The index of `text`.
+    pub(crate) fn new(text: &'a str) -> Self {
+        Self {
+            text,
+            newlines: text.match_indices('\n').map(|(i, _)| i).collect(),
+        }
+    }
+
+    /// The line of the record at `p`. The csv crate positions a record where it began reading
+    /// it, before any comment or blank lines it skipped: the record's own line is the first
+    /// other line from there.
+    pub(crate) fn line(&self, p: &csv::Position) -> u64 {
+        let mut b = usize::try_from(p.byte()).unwrap_or(self.text.len());
+        while let Some(rest) = self.text.get(b..).filter(|r| !r.is_empty()) {
+            let end = rest.find('\n').map_or(rest.len(), |i| i + 1);
+            let line = &rest[..end];
+            if !(line.starts_with('#') || line.trim_end_matches(['\r', '\n']).is_empty()) {
+                break;
+            }
+            b += end;
+        }
+        self.newlines.partition_point(|&n| n < b) as u64 + 1
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,6 +386,16 @@ mod tests {
         assert!(e.to_string().contains("overflows"), "{e}");
         let e = DataTable::parse("pressure_kPa,force_N\n5,\n", "bf.csv").unwrap_err();
         assert!(e.to_string().contains("empty field"), "{e}");
+        // A blank or comment line before the bad cell: the cell's own line, not the first
+        // skipped one (the csv crate positions a record where it began reading).
+        let e = DataTable::parse(
+            "# bench log\npressure_kPa,force_N\n5,10\n\n# re-zeroed\n10,abc\n",
+            "bf.csv",
+        )
+        .unwrap_err();
+        assert_eq!((e.line, e.column), (Some(6), Some(2)), "{e}");
+        let e = DataTable::parse("\n# header next\npressure_kPa,pressure_psi\n1,1\n", "bf.csv").unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
     }
 
     #[test]

@@ -9,7 +9,7 @@
 //! `foot_r_mode`) is *text* and only listed. Every `time_s` cell must be a number. Lines
 //! starting with `#` are comments.
 
-use crate::calib::table::TableError;
+use crate::calib::table::{LineIndex, TableError};
 
 /// The time column every compared series has, in seconds.
 pub const TIME_COLUMN: &str = "time_s";
@@ -343,40 +343,6 @@ impl TimeSeries {
             }
         }
         Ok(())
-    }
-}
-
-/// The 1-based line of every byte of a text, for messages.
-struct LineIndex<'a> {
-    /// The text.
-    text: &'a str,
-    /// The byte offset of every newline.
-    newlines: Vec<usize>,
-}
-
-impl<'a> LineIndex<'a> {
-    /// The index of `text`.
-    fn new(text: &'a str) -> Self {
-        Self {
-            text,
-            newlines: text.match_indices('\n').map(|(i, _)| i).collect(),
-        }
-    }
-
-    /// The line of the record at `p`. The csv crate positions a record where it began reading
-    /// it, before any comment or blank lines it skipped: the record's own line is the first
-    /// other line from there.
-    fn line(&self, p: &csv::Position) -> u64 {
-        let mut b = usize::try_from(p.byte()).unwrap_or(self.text.len());
-        while let Some(rest) = self.text.get(b..).filter(|r| !r.is_empty()) {
-            let end = rest.find('\n').map_or(rest.len(), |i| i + 1);
-            let line = &rest[..end];
-            if !(line.starts_with('#') || line.trim_end_matches(['\r', '\n']).is_empty()) {
-                break;
-            }
-            b += end;
-        }
-        self.newlines.partition_point(|&n| n < b) as u64 + 1
     }
 }
 
