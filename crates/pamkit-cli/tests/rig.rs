@@ -275,3 +275,42 @@ fn ctrl_c_aborts_the_run_the_controller_vents_and_what_arrived_is_kept() {
     assert!(console.contains("fault: aborted by the host"), "{console}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn unfiltered_the_comparison_with_the_simulation_is_the_injected_noise() {
+    let dir = temp_dir("noise");
+    let sched = schedule(&dir);
+    let mut emu = Emulator::start(&["--once", "--noise", "2 kPa", "--seed", "7"]);
+    let out = dir.join("run");
+    let run = pamkit(&[
+        "run",
+        "--port",
+        &emu.path,
+        "--schedule",
+        &sched,
+        "--yes",
+        "--no-filter",
+        "--sample-rate",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(emu.child.wait().unwrap().success());
+    let cmp: Value = serde_json::from_str(&std::fs::read_to_string(out.join("compare/compare.json")).unwrap()).unwrap();
+    let offset = cmp["offset"]["offset_ms"].as_f64().unwrap();
+    assert!(offset.abs() < 0.5, "{offset} ms: no filter, no delay");
+    let channels = cmp["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 5);
+    for ch in channels {
+        let rms = ch["at_offset"]["rms"].as_f64().unwrap();
+        let n = ch["at_offset"]["samples"].as_u64().unwrap();
+        assert!(n > 400, "{n} samples");
+        assert!(
+            (rms - 2.0).abs() < 0.2,
+            "{}: RMS {rms} kPa against 2 kPa of noise",
+            ch["column"]
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

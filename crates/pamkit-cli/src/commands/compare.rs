@@ -57,16 +57,33 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         CompareError::Columns(m) => anyhow!("--columns: {m}"),
         other => anyhow!(other),
     })?;
-    write_json(&out.path("compare.json"), &comparison_json(&c))?;
-    write_csv_text(&out.path("compare.csv"), &comparison_csv(&c))?;
+    write_comparison(&c, &measured, &simulated, &out, "")?;
+    out.commit()?;
+    print!("{}", report(&c, &a.out));
+    Ok(())
+}
+
+/// Write `compare.json`, `compare.csv` and one overlay plot per channel into `out`, under the
+/// relative folder `sub` ("" for the folder itself).
+pub fn write_comparison(
+    c: &Comparison,
+    measured: &TimeSeries,
+    simulated: &TimeSeries,
+    out: &OutDir,
+    sub: &str,
+) -> Result<()> {
+    let path = |name: &str| out.path(Path::new(sub).join(name));
+    if !sub.is_empty() {
+        std::fs::create_dir_all(out.path(sub)).with_context(|| format!("cannot create {}", out.path(sub).display()))?;
+    }
+    write_json(&path("compare.json"), &comparison_json(c))?;
+    write_csv_text(&path("compare.csv"), &comparison_csv(c))?;
     let mut taken: Vec<String> = Vec::new();
     for ch in &c.channels {
         let name = plot_name(&ch.column, &mut taken);
-        let svg = overlay(&c, &measured, &simulated, &ch.column);
-        write_atomic(&out.path(format!("{name}.svg")), svg.as_bytes())?;
+        let svg = overlay(c, measured, simulated, &ch.column);
+        write_atomic(&path(&format!("{name}.svg")), svg.as_bytes())?;
     }
-    out.commit()?;
-    print!("{}", report(&c, &a.out));
     Ok(())
 }
 
@@ -154,7 +171,7 @@ fn sig(x: f64) -> String {
 
 /// What the command prints: the inputs, the offset, a table of channels, the thesis groups
 /// and the files written.
-fn report(c: &Comparison, out: &Path) -> String {
+pub fn report(c: &Comparison, out: &Path) -> String {
     let mut s = String::new();
     for (what, i) in [("measured ", &c.measured), ("simulated", &c.simulated)] {
         let _ = writeln!(

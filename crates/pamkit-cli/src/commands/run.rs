@@ -2,12 +2,17 @@
 //! emulate`) and record its pressure log (thesis §5.2, with the schedule on the controller's
 //! own timer).
 
+use crate::commands::compare::{report, write_comparison};
 use crate::commands::simulate::{SimulateArgs, build_job};
 use crate::output::{Csv, OutDir, stop_on_ctrl_c_saying, stop_requested, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use pamkit::compare::{Column, Comparison, Settings, TimeSeries, compare};
+use pamkit::sim::outputs::{Column as TrajectoryColumn, trajectory_table};
+use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
 use pamkit::units::{self, Dimension};
+use pamkit_outputs::observations;
 use pamkit_report::{LinePlot, LineStyle, Series};
 use pamkit_rig::{ChannelMap, ControllerInfo, RunRecord, RunStatus, Session, schedule_events};
 use pamkit_wire::{Event, MAX_SAMPLE_HZ};
@@ -125,8 +130,14 @@ pub fn run(a: &RunArgs) -> Result<()> {
         },
     )?;
     pb.finish_and_clear();
-    write_run(&record, &map, a, out)?;
+    write_run(&record, &map, a, &out)?;
+    let compared = compare_with_simulation(&job, &record, &map, &out);
+    out.commit()?;
     println!("{}", record.status.describe());
+    match compared {
+        Ok(c) => print!("{}", report(&c, &a.out.join("compare"))),
+        Err(e) => eprintln!("warning: the log was not compared with the simulation: {e:#}"),
+    }
     match &record.status {
         RunStatus::Done { .. } => Ok(()),
         RunStatus::LostLink { .. } => bail!(
@@ -209,8 +220,53 @@ fn confirm<P: std::io::Read + std::io::Write>(session: &mut Session<P>, port: &s
     Ok(answer.is_some_and(|l| matches!(l.trim(), "y" | "Y" | "yes")))
 }
 
-/// Write `pressure_log.csv`, `run.json` and `pressure_log.svg` and commit the folder.
-fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: OutDir) -> Result<()> {
+/// The log against a simulation of the same schedule (thesis Table 5.2: pressure RMS per
+/// muscle, at the offset that aligns them best), written into `compare/`.
+fn compare_with_simulation(
+    job: &PreparedJump,
+    record: &RunRecord,
+    map: &ChannelMap,
+    out: &OutDir,
+) -> Result<Comparison> {
+    let mut sw = SimWorkspace::new(&job.robot);
+    let res = simulate(job, &mut sw, true).context("simulating the schedule")?;
+    let obs = observations(job, &res).map_err(|e| anyhow!(e))?;
+    let table = trajectory_table(&job.robot, &obs);
+    let mut time = Vec::new();
+    let mut columns = Vec::new();
+    for (name, col) in table {
+        match (name.as_str(), col) {
+            ("time_s", TrajectoryColumn::Numbers(v)) => time = v,
+            (_, TrajectoryColumn::Numbers(values)) => columns.push(Column { name, values }),
+            _ => {}
+        }
+    }
+    let simulated = TimeSeries::new("the simulation of the schedule", time, columns)?;
+    let (header, rows) = record.log_table(map);
+    let measured = TimeSeries::new(
+        "pressure_log.csv",
+        rows.iter().map(|r| r[0]).collect(),
+        header
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, name)| Column {
+                name: name.clone(),
+                values: rows.iter().map(|r| r[k]).collect(),
+            })
+            .collect(),
+    )?;
+    let settings = Settings {
+        columns: Some(vec!["*_pressure_kPa".into()]),
+        ..Settings::default()
+    };
+    let c = compare(&measured, &simulated, &settings)?;
+    write_comparison(&c, &measured, &simulated, out, "compare")?;
+    Ok(c)
+}
+
+/// Write `pressure_log.csv`, `run.json` and `pressure_log.svg` into `out`.
+fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) -> Result<()> {
     let (header, rows) = record.log_table(map);
     let mut csv = Csv::with_header(header.clone());
     for r in rows.iter().cloned() {
@@ -254,6 +310,5 @@ fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: OutDir) -> 
             series
         });
     }
-    write_atomic(&out.path("pressure_log.svg"), plot.to_svg().as_bytes())?;
-    out.commit()
+    write_atomic(&out.path("pressure_log.svg"), plot.to_svg().as_bytes())
 }
