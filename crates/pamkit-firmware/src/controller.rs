@@ -87,6 +87,9 @@ pub struct Controller {
     next_sample_us: u64,
     end_us: u64,
     last_heard_us: Option<u64>,
+    /// The last answered command (sequence number, command, reply), to answer a resend again
+    /// without doing it twice.
+    last_answer: Option<(u16, Message, Message)>,
     samples: u32,
     dropped: u32,
     outbox: Outbox,
@@ -117,6 +120,7 @@ impl Controller {
             next_sample_us: 0,
             end_us: 0,
             last_heard_us: None,
+            last_answer: None,
             samples: 0,
             dropped: 0,
             outbox: Outbox::new(),
@@ -149,10 +153,40 @@ impl Controller {
         self.outbox.pop()
     }
 
-    /// Handle one decoded host frame (sequence number `seq`).
+    /// A frame from the host failed its CRC or framing: ask for it again.
+    pub fn frame_error(&mut self) {
+        let seq = self.last_answer.map_or(0, |(s, _, _)| s.wrapping_add(1));
+        self.outbox.push(Message::Nack {
+            seq,
+            reason: NackReason::Corrupt,
+        });
+    }
+
+    /// Handle one decoded host frame (sequence number `seq`). The same command with the same
+    /// sequence number as the last one answered is a resend (its reply was lost): it is
+    /// answered again, not done twice.
     pub fn handle<H: Timer + Valves>(&mut self, seq: u16, message: Message, hw: &mut H) {
         let now = hw.now_us();
         self.last_heard_us = Some(now);
+        if let Some((last, command, answer)) = self.last_answer
+            && last == seq
+            && command == message
+            && !matches!(message, Message::Heartbeat)
+        {
+            self.outbox.push(answer);
+            return;
+        }
+        let before = self.outbox.len();
+        self.respond(seq, message, hw);
+        if !matches!(message, Message::Heartbeat)
+            && let Some(answer) = self.outbox.first_since(before)
+        {
+            self.last_answer = Some((seq, message, answer));
+        }
+    }
+
+    fn respond<H: Timer + Valves>(&mut self, seq: u16, message: Message, hw: &mut H) {
+        let now = hw.now_us();
         let reply = match message {
             Message::Hello { protocol } => self.hello(protocol, hw),
             Message::ScheduleBegin { events, crc32 } => self.begin(events, crc32),

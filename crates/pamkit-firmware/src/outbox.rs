@@ -55,6 +55,12 @@ impl Outbox {
         self.len + RESERVED < CAPACITY && self.push(m)
     }
 
+    /// The message queued at position `index` (0 = oldest), e.g. the first one queued after
+    /// the queue held `index` messages.
+    pub fn first_since(&self, index: usize) -> Option<Message> {
+        (index < self.len).then(|| self.ring[(self.head + index) % CAPACITY])
+    }
+
     /// The oldest message.
     pub fn pop(&mut self) -> Option<Message> {
         if self.len == 0 {

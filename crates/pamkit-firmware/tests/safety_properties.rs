@@ -115,6 +115,7 @@ proptest! {
         let mut c = Controller::new(Config::new(4));
         c.start(&mut hw);
         let mut seq = 0u16;
+        let mut over_since: Option<u64> = None;
         for s in steps {
             match s {
                 Step::Send(m) => {
@@ -141,12 +142,19 @@ proptest! {
                         c.poll(&mut hw);
                         let inflating = hw.valves.contains(&ValveState::Inflate);
                         prop_assert!(!inflating || c.state() == State::Running, "inflating in {:?}", c.state());
-                        if hw.pressure > c.config().pressure_limit_pa {
+                        // The limit is checked at each sample: within one sampling period
+                        // (at most 1 s, at 1 Hz) of the pressure going over it.
+                        if let Some(t) = over_since
+                            && hw.now > t + 1_000_000
+                        {
                             prop_assert!(!inflating, "inflating above the pressure limit");
                         }
                     }
                 }
-                Step::Pressure(p) => hw.pressure = p,
+                Step::Pressure(p) => {
+                    hw.pressure = p;
+                    over_since = (p > c.config().pressure_limit_pa).then_some(over_since.unwrap_or(hw.now));
+                }
             }
             while let Some(m) = c.pop_outgoing() {
                 // Samples are only ever reported while running.

@@ -14,6 +14,7 @@ use crate::plant::Plant;
 struct Board<'a> {
     now_us: u64,
     plant: &'a mut Plant,
+    switches: &'a mut Vec<(u64, u8, ValveState)>,
 }
 
 impl Timer for Board<'_> {
@@ -24,6 +25,7 @@ impl Timer for Board<'_> {
 
 impl Valves for Board<'_> {
     fn set(&mut self, channel: u8, state: ValveState) {
+        self.switches.push((self.now_us, channel, state));
         if state == ValveState::Vent {
             self.plant.vent(usize::from(channel), self.now_us);
         }
@@ -41,6 +43,9 @@ pub struct Emulator {
     controller: Controller,
     plant: Plant,
     now_us: u64,
+    out_seq: u16,
+    /// Every valve switch the core made: (MCU µs, channel, state), for checks.
+    pub switches: Vec<(u64, u8, ValveState)>,
     /// What happened, for the emulator's console (fire, done, faults, plant errors).
     pub log: Vec<String>,
 }
@@ -52,11 +57,14 @@ impl Emulator {
             controller: Controller::new(config),
             plant,
             now_us: 0,
+            out_seq: 0,
+            switches: Vec::new(),
             log: Vec::new(),
         };
         let mut board = Board {
             now_us: 0,
             plant: &mut em.plant,
+            switches: &mut em.switches,
         };
         em.controller.start(&mut board);
         em
@@ -88,6 +96,7 @@ impl Emulator {
         let mut board = Board {
             now_us: self.now_us,
             plant: &mut self.plant,
+            switches: &mut self.switches,
         };
         self.controller.handle(seq, message, &mut board);
         if let (true, Message::Fire { delay_us }, State::Running) = (armed, message, self.controller.state()) {
@@ -110,6 +119,7 @@ impl Emulator {
         let mut board = Board {
             now_us: self.now_us,
             plant: &mut self.plant,
+            switches: &mut self.switches,
         };
         self.controller.poll(&mut board);
     }
@@ -158,9 +168,13 @@ impl Emulator {
                         self.poll(d);
                     }
                     for &b in &buf[..n] {
-                        if let Some(Ok((seq, m))) = decoder.push(b) {
-                            fired |= matches!(m, Message::Fire { .. });
-                            self.receive(seq, m, t);
+                        match decoder.push(b) {
+                            Some(Ok((seq, m))) => {
+                                fired |= matches!(m, Message::Fire { .. });
+                                self.receive(seq, m, t);
+                            }
+                            Some(Err(_)) => self.controller.frame_error(),
+                            None => {}
                         }
                     }
                     self.flush(port)?;
@@ -187,7 +201,8 @@ impl Emulator {
     fn flush<P: Write>(&mut self, port: &mut P) -> std::io::Result<()> {
         let mut frame = [0u8; MAX_FRAME];
         while let Some(m) = self.pop_outgoing() {
-            let Ok(n) = encode_frame(0, &m, &mut frame) else {
+            self.out_seq = self.out_seq.wrapping_add(1);
+            let Ok(n) = encode_frame(self.out_seq, &m, &mut frame) else {
                 continue;
             };
             match port.write_all(&frame[..n]) {

@@ -85,6 +85,7 @@ pub fn describe_nack(reason: &NackReason) -> String {
             max_us / 1000
         ),
         NackReason::Unexpected => "the message is one the controller sends, not one it takes".into(),
+        NackReason::Corrupt => "a frame arrived corrupted (CRC or framing); the host resends".into(),
     }
 }
 

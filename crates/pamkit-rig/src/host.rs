@@ -5,7 +5,7 @@ use std::io::{ErrorKind, Read, Write};
 use std::time::{Duration, Instant};
 
 use pamkit_wire::{
-    CHUNK_EVENTS, Event, FrameDecoder, HEARTBEAT_TIMEOUT_US, MAX_FRAME, Message, PROTOCOL_VERSION, Sample,
+    CHUNK_EVENTS, Event, FrameDecoder, HEARTBEAT_TIMEOUT_US, MAX_FRAME, Message, NackReason, PROTOCOL_VERSION, Sample,
     encode_frame, schedule_crc,
 };
 
@@ -18,6 +18,21 @@ const REPLY_TIMEOUT: Duration = Duration::from_millis(500);
 const HEARTBEAT_EVERY: Duration = Duration::from_millis(50);
 /// Silence while running that ends the run as a lost link, at least.
 const LINK_TIMEOUT: Duration = Duration::from_millis(500);
+
+/// How many tries a command gets (a corrupted or lost frame is resent with the same sequence
+/// number; the controller answers a resend without doing it twice).
+const ATTEMPTS: usize = 4;
+
+/// The link's health over a session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LinkStats {
+    /// Frames from the controller that failed their CRC or framing.
+    pub bad_frames: u64,
+    /// Frames from the controller missing from its sequence numbers (lost or corrupted).
+    pub frames_lost: u64,
+    /// Commands sent again (no answer in time, or the controller saw a corrupted frame).
+    pub retries: u64,
+}
 
 /// What the controller said of itself.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,8 +67,9 @@ pub struct Session<P> {
     inbox: VecDeque<Message>,
     last_heartbeat: Instant,
     last_received: Instant,
-    /// Frames that failed their CRC or framing (line noise).
-    pub bad_frames: usize,
+    last_rx_seq: Option<u16>,
+    /// The link's health so far.
+    pub link: LinkStats,
 }
 
 impl<P: Read + Write> Session<P> {
@@ -67,7 +83,8 @@ impl<P: Read + Write> Session<P> {
             inbox: VecDeque::new(),
             last_heartbeat: Instant::now(),
             last_received: Instant::now(),
-            bad_frames: 0,
+            last_rx_seq: None,
+            link: LinkStats::default(),
         }
     }
 
@@ -80,14 +97,19 @@ impl<P: Read + Write> Session<P> {
 
     fn send(&mut self, m: &Message) -> Result<u16, RigError> {
         self.seq = self.seq.wrapping_add(1);
+        self.send_as(self.seq, m)?;
+        Ok(self.seq)
+    }
+
+    /// Send `m` with sequence number `seq` (a resend keeps its first number).
+    fn send_as(&mut self, seq: u16, m: &Message) -> Result<(), RigError> {
         let mut buf = [0u8; MAX_FRAME];
-        let n =
-            encode_frame(self.seq, m, &mut buf).map_err(|e| RigError::Schedule(format!("cannot encode {m:?}: {e}")))?;
+        let n = encode_frame(seq, m, &mut buf).map_err(|e| RigError::Schedule(format!("cannot encode {m:?}: {e}")))?;
         self.port.write_all(&buf[..n]).map_err(|e| self.io(e))?;
         self.port.flush().map_err(|e| self.io(e))?;
         // The controller takes any frame as a sign of life.
         self.last_heartbeat = Instant::now();
-        Ok(self.seq)
+        Ok(())
     }
 
     /// One read from the port (it returns after its timeout when nothing comes).
@@ -99,8 +121,17 @@ impl<P: Read + Write> Session<P> {
                 self.last_received = Instant::now();
                 for &b in &buf[..n] {
                     match self.decoder.push(b) {
-                        Some(Ok((_, m))) => self.inbox.push_back(m),
-                        Some(Err(_)) => self.bad_frames += 1,
+                        Some(Ok((seq, m))) => {
+                            if let Some(prev) = self.last_rx_seq {
+                                let gap = seq.wrapping_sub(prev).wrapping_sub(1);
+                                if gap < 0x8000 {
+                                    self.link.frames_lost += u64::from(gap);
+                                }
+                            }
+                            self.last_rx_seq = Some(seq);
+                            self.inbox.push_back(m);
+                        }
+                        Some(Err(_)) => self.link.bad_frames += 1,
                         None => {}
                     }
                 }
@@ -140,16 +171,28 @@ impl<P: Read + Write> Session<P> {
         }
     }
 
-    /// Send `m` and wait for its Ack.
+    /// Send `m` and wait for its Ack, resending it (same sequence number) when no answer comes
+    /// in time or the controller reports a corrupted frame.
     fn request(&mut self, what: &'static str, m: &Message) -> Result<(), RigError> {
-        let seq = self.send(m)?;
-        let deadline = Instant::now() + REPLY_TIMEOUT;
-        while let Some(reply) = self.next_message(deadline)? {
-            match reply {
-                Message::Ack { seq: s } if s == seq => return Ok(()),
-                Message::Nack { seq: s, reason } if s == seq => return Err(RigError::Refused { what, reason }),
-                Message::Fault { reason } => return Err(RigError::Fault { reason }),
-                _ => {}
+        self.seq = self.seq.wrapping_add(1);
+        let seq = self.seq;
+        for attempt in 0..ATTEMPTS {
+            if attempt > 0 {
+                self.link.retries += 1;
+            }
+            self.send_as(seq, m)?;
+            let deadline = Instant::now() + REPLY_TIMEOUT;
+            while let Some(reply) = self.next_message(deadline)? {
+                match reply {
+                    Message::Ack { seq: s } if s == seq => return Ok(()),
+                    Message::Nack {
+                        reason: NackReason::Corrupt,
+                        ..
+                    } => break,
+                    Message::Nack { seq: s, reason } if s == seq => return Err(RigError::Refused { what, reason }),
+                    Message::Fault { reason } => return Err(RigError::Fault { reason }),
+                    _ => {}
+                }
             }
         }
         Err(self.no_reply(what))
@@ -163,12 +206,15 @@ impl<P: Read + Write> Session<P> {
         }
     }
 
-    /// Open the session (three tries, for a controller that is still booting or a line with
-    /// stale bytes); resets the controller to idle with every muscle vented.
+    /// Open the session (four tries, for a controller that is still booting or a line with
+    /// stale or corrupted bytes); resets the controller to idle with every muscle vented.
     pub fn hello(&mut self) -> Result<ControllerInfo, RigError> {
         // A lone delimiter ends whatever partial frame the controller holds.
         self.port.write_all(&[0]).map_err(|e| self.io(e))?;
-        for _ in 0..3 {
+        for attempt in 0..ATTEMPTS {
+            if attempt > 0 {
+                self.link.retries += 1;
+            }
             let seq = self.send(&Message::Hello {
                 protocol: PROTOCOL_VERSION,
             })?;
@@ -188,6 +234,10 @@ impl<P: Read + Write> Session<P> {
                             max_events,
                         });
                     }
+                    Message::Nack {
+                        reason: NackReason::Corrupt,
+                        ..
+                    } => break,
                     Message::Nack { seq: s, reason } if s == seq => {
                         return Err(RigError::Refused { what: "hello", reason });
                     }
@@ -263,6 +313,7 @@ impl<P: Read + Write> Session<P> {
             t0_us: None,
             samples: Vec::new(),
             status: RunStatus::Aborted,
+            link: LinkStats::default(),
         };
         self.last_received = Instant::now();
         loop {
@@ -270,6 +321,7 @@ impl<P: Read + Write> Session<P> {
                 // Best effort: the controller's watchdog vents anyway if this is lost.
                 let _ = self.abort();
                 record.status = RunStatus::Aborted;
+                record.link = self.link;
                 return Ok(record);
             }
             let silent = self.last_received.elapsed();
@@ -278,6 +330,7 @@ impl<P: Read + Write> Session<P> {
                     silent_ms: silent.as_millis() as u64,
                     error: None,
                 };
+                record.link = self.link;
                 return Ok(record);
             }
             let m = match self.next_message(Instant::now() + Duration::from_millis(20)) {
@@ -288,6 +341,7 @@ impl<P: Read + Write> Session<P> {
                         silent_ms: self.last_received.elapsed().as_millis() as u64,
                         error: Some(e.to_string()),
                     };
+                    record.link = self.link;
                     return Ok(record);
                 }
             };
@@ -304,10 +358,12 @@ impl<P: Read + Write> Session<P> {
                 }
                 Message::Done { samples, dropped } => {
                     record.status = RunStatus::Done { samples, dropped };
+                    record.link = self.link;
                     return Ok(record);
                 }
                 Message::Fault { reason } => {
                     record.status = RunStatus::Fault(reason);
+                    record.link = self.link;
                     return Ok(record);
                 }
                 _ => {}

@@ -15,5 +15,5 @@ pub mod record;
 
 pub use channels::{ChannelMap, schedule_events};
 pub use error::{RigError, describe_fault, describe_nack};
-pub use host::{ControllerInfo, Progress, Session};
+pub use host::{ControllerInfo, LinkStats, Progress, Session};
 pub use record::{RunRecord, RunStatus};

@@ -4,7 +4,7 @@ use pamkit_wire::{FaultReason, Sample, ValveState};
 
 use crate::channels::ChannelMap;
 use crate::error::describe_fault;
-use crate::host::ControllerInfo;
+use crate::host::{ControllerInfo, LinkStats};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,6 +71,8 @@ pub struct RunRecord {
     pub samples: Vec<Sample>,
     /// How it ended.
     pub status: RunStatus,
+    /// The link's health over the session up to the end of the run.
+    pub link: LinkStats,
 }
 
 /// The numeric code of a valve state in the log's `valve_*` columns: 1 inflate, 0 seal, −1 vent.
@@ -147,6 +149,7 @@ mod tests {
                 },
             ],
             status: RunStatus::Done { samples: 2, dropped: 0 },
+            link: LinkStats::default(),
         };
         let (h, rows) = rec.log_table(&map);
         assert_eq!(

@@ -265,3 +265,162 @@ fn the_controller_s_refusals_reach_the_host_in_words() {
     );
     rig.finish();
 }
+
+/// A port that corrupts one byte of every `every`-th frame written, and of the `read_at`-th
+/// read: line noise in both directions.
+struct Noisy<P> {
+    inner: P,
+    writes: usize,
+    every: usize,
+    reads: usize,
+    read_at: Vec<usize>,
+}
+
+impl<P: std::io::Read> std::io::Read for Noisy<P> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if n > 2 {
+            self.reads += 1;
+            if self.read_at.contains(&self.reads) {
+                buf[n / 2] ^= 0x5A;
+            }
+        }
+        Ok(n)
+    }
+}
+
+impl<P: std::io::Write> std::io::Write for Noisy<P> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writes += 1;
+        if self.writes.is_multiple_of(self.every) && buf.len() > 3 {
+            let mut bad = buf.to_vec();
+            bad[1] ^= 0x21;
+            self.inner.write_all(&bad)?;
+            return Ok(buf.len());
+        }
+        self.inner.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+#[test]
+fn a_thousand_schedule_round_trips_over_a_noisy_line_all_arrive_intact() {
+    let rig = Rig::start(exact());
+    let port = serialport::new(&rig.path, 115_200)
+        .timeout(Duration::from_millis(10))
+        .open()
+        .unwrap();
+    let noisy = Noisy {
+        inner: port,
+        writes: 0,
+        every: 7,
+        reads: 0,
+        read_at: vec![100, 900, 2500],
+    };
+    let mut host = Session::new(noisy, rig.path.clone());
+    host.hello().unwrap();
+    for k in 0..1000u32 {
+        // A different schedule each time: the controller's CRC-32 check at Arm proves it
+        // arrived intact.
+        let events: Vec<Event> = (0..(1 + k % 12))
+            .map(|i| Event {
+                t_us: i * 1000 + k,
+                channel: (i % 4) as u8,
+                state: if i % 2 == 0 {
+                    ValveState::Inflate
+                } else {
+                    ValveState::Seal
+                },
+            })
+            .collect();
+        host.upload(&events).unwrap_or_else(|e| panic!("round trip {k}: {e}"));
+        host.arm(100, true).unwrap_or_else(|e| panic!("round trip {k}: {e}"));
+        host.hello().unwrap_or_else(|e| panic!("round trip {k}: {e}"));
+    }
+    // Every seventh frame written was corrupted and resent; the corrupted reads cost a frame
+    // from the controller, seen by its sequence numbers or its CRC.
+    assert!(host.link.retries > 300, "{:?}", host.link);
+    assert!(host.link.bad_frames + host.link.frames_lost >= 1, "{:?}", host.link);
+    rig.finish();
+}
+
+#[test]
+fn firing_unarmed_is_refused_an_over_pressure_vents_and_valves_switch_on_the_tick() {
+    let rig = Rig::start(exact());
+    let events = schedule_events(&default_job().robot).unwrap();
+    let mut host = rig.host();
+    let info = host.hello().unwrap();
+    host.upload(&events).unwrap();
+    let err = host.fire(info, 100, 0, &|| false, &mut |_| {}).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RigError::Refused {
+                reason: NackReason::State,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    host.arm(100, false).unwrap();
+    let rec = host.fire(info, 100, 20_000, &|| false, &mut |_| {}).unwrap();
+    assert!(
+        matches!(rec.status, RunStatus::Done { dropped: 0, .. }),
+        "{:?}",
+        rec.status
+    );
+    assert_eq!(rec.link, pamkit_rig::LinkStats::default(), "a clean line");
+    let em = rig.finish();
+    // On the emulator's clock every valve switched exactly at t0 + its time (0 ticks off).
+    let t0 = rec.t0_us.unwrap();
+    let scheduled: Vec<(u64, u8, ValveState)> = events
+        .iter()
+        .map(|e| (t0 + u64::from(e.t_us), e.channel, e.state))
+        .collect();
+    let during: Vec<(u64, u8, ValveState)> = em
+        .switches
+        .iter()
+        .copied()
+        .filter(|s| s.0 >= t0 && s.2 != ValveState::Vent)
+        .collect();
+    assert_eq!(during, scheduled);
+
+    // A controller whose limit is below the tank's pressure vents as soon as it samples.
+    let (mut master, slave) = TTYPort::pair().unwrap();
+    master.set_timeout(Duration::from_millis(1)).unwrap();
+    let path = slave.name().unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let thread = std::thread::spawn(move || {
+        let config = Config {
+            pressure_limit_pa: 200_000,
+            ..Config::new(4)
+        };
+        let mut em = Emulator::new(config, Plant::new(default_job(), exact()).unwrap());
+        em.serve(&mut master, &|| flag.load(Ordering::SeqCst), false, &mut |_| {})
+            .unwrap();
+        drop(slave);
+    });
+    let port = serialport::new(&path, 115_200)
+        .timeout(Duration::from_millis(10))
+        .open()
+        .unwrap();
+    let mut host = Session::new(port, path);
+    // The tank (about 448 kPa) is above the limit: the controller faults at its next sample
+    // (every 10 ms when idle), after the Hello that reset it.
+    host.hello().unwrap();
+    let start = std::time::Instant::now();
+    let Err(RigError::Fault { reason: fault }) =
+        host.keep_alive_until(&mut || start.elapsed() > Duration::from_millis(200))
+    else {
+        panic!("no fault within 200 ms");
+    };
+    assert!(
+        matches!(fault, FaultReason::OverPressure { sensor: 4, .. }),
+        "{fault:?}"
+    );
+    stop.store(true, Ordering::SeqCst);
+    thread.join().unwrap();
+}

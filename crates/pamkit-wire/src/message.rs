@@ -167,6 +167,9 @@ pub enum NackReason {
     },
     /// The message is one the controller sends, not one it takes.
     Unexpected,
+    /// A frame failed its CRC or its framing; `seq` is the controller's guess (the one after
+    /// the last command it answered). The host resends its pending command.
+    Corrupt,
 }
 
 /// Why the controller vented every muscle and stopped.

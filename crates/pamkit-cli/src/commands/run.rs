@@ -294,6 +294,11 @@ fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) ->
             "samples_taken": samples,
             "samples_dropped": dropped,
             "channels": map.joints,
+            "link": {
+                "bad_frames": record.link.bad_frames,
+                "frames_lost": record.link.frames_lost,
+                "retries": record.link.retries,
+            },
         }),
     )?;
     let mut plot = LinePlot::new(

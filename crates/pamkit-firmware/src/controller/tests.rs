@@ -679,3 +679,65 @@ fn a_wrong_protocol_version_and_an_overlong_delay_are_refused() {
     );
     assert_eq!(c.state(), State::Armed);
 }
+
+#[test]
+fn a_resent_command_is_answered_again_not_done_twice_and_a_corrupt_frame_asks_for_it() {
+    let (mut c, mut hw) = session(4);
+    let ev = default_schedule();
+    c.handle(
+        1,
+        Message::ScheduleBegin {
+            events: 8,
+            crc32: schedule_crc(&ev),
+        },
+        &mut hw,
+    );
+    let mut evs = [Event::EMPTY; CHUNK_EVENTS];
+    evs.copy_from_slice(&ev);
+    let chunk = Message::ScheduleChunk {
+        first: 0,
+        count: 8,
+        events: evs,
+    };
+    c.handle(2, chunk, &mut hw);
+    // The Ack was lost; the host resends the chunk with the same sequence number.
+    c.handle(2, chunk, &mut hw);
+    assert_eq!(
+        drain(&mut c),
+        [
+            Message::Ack { seq: 1 },
+            Message::Ack { seq: 2 },
+            Message::Ack { seq: 2 }
+        ]
+    );
+    assert_eq!(c.schedule().len(), 8, "the resent chunk was not stored twice");
+    // A corrupted frame is answered with Nack (corrupt), guessing the next number.
+    c.frame_error();
+    assert_eq!(
+        drain(&mut c),
+        [Message::Nack {
+            seq: 3,
+            reason: NackReason::Corrupt
+        }]
+    );
+    c.handle(
+        3,
+        Message::Arm {
+            sample_hz: 100,
+            filter: true,
+        },
+        &mut hw,
+    );
+    assert_eq!(drain(&mut c), [Message::Ack { seq: 3 }]);
+    assert_eq!(c.state(), State::Armed);
+    // The same number with another command (a new session) is a new command.
+    c.handle(
+        3,
+        Message::Hello {
+            protocol: PROTOCOL_VERSION,
+        },
+        &mut hw,
+    );
+    assert!(matches!(drain(&mut c)[..], [Message::HelloAck { .. }]));
+    assert_eq!(c.state(), State::Idle);
+}

@@ -312,13 +312,16 @@ impl TxQueue {
 
 /// Feed every byte the receiver holds to the decoder and every complete frame to the
 /// controller. A receive error (overrun, framing, noise) loses that byte; the frame it was in
-/// then fails its CRC and is dropped, and the host retries.
+/// then fails its CRC, the controller answers Nack (corrupt) and the host resends.
 fn service_rx(rx: &mut Rx<pac::USART2>, decoder: &mut FrameDecoder, controller: &mut Controller, board: &mut Board) {
     loop {
         match rx.read() {
             Ok(byte) => {
-                if let Some(Ok((seq, message))) = decoder.push(byte) {
-                    controller.handle(seq, message, board);
+                match decoder.push(byte) {
+                    Some(Ok((seq, message))) => controller.handle(seq, message, board),
+                    // A corrupted frame: the controller asks the host to resend.
+                    Some(Err(_)) => controller.frame_error(),
+                    None => {}
                 }
             }
             Err(nb::Error::Other(_)) => {}
