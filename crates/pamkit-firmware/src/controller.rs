@@ -145,7 +145,7 @@ impl Controller {
 
     /// The schedule events received so far, in order.
     pub fn schedule(&self) -> &[Event] {
-        &self.events[..usize::from(self.received)]
+        self.events.get(..usize::from(self.received)).unwrap_or(&[])
     }
 
     /// The next outgoing message, if any.
@@ -232,7 +232,9 @@ impl Controller {
                 self.outbox.push(Message::Started { t0_us: self.t0_us });
             }
             while self.next_event < usize::from(self.announced) {
-                let e = self.events[self.next_event];
+                let Some(&e) = self.events.get(self.next_event) else {
+                    break;
+                };
                 if self.t0_us + u64::from(e.t_us) > now {
                     break;
                 }
@@ -265,8 +267,10 @@ impl Controller {
             next = next.min(self.end_us);
             if !self.started {
                 next = next.min(self.t0_us);
-            } else if self.next_event < usize::from(self.announced) {
-                next = next.min(self.t0_us + u64::from(self.events[self.next_event].t_us));
+            } else if self.next_event < usize::from(self.announced)
+                && let Some(e) = self.events.get(self.next_event)
+            {
+                next = next.min(self.t0_us + u64::from(e.t_us));
             }
         }
         next
@@ -322,7 +326,15 @@ impl Controller {
             });
         }
         let at = usize::from(first);
-        self.events[at..at + usize::from(count)].copy_from_slice(&events[..usize::from(count)]);
+        let n = usize::from(count);
+        match (self.events.get_mut(at..at + n), events.get(..n)) {
+            (Some(to), Some(from)) => to.copy_from_slice(from),
+            _ => {
+                return Err(NackReason::Chunk {
+                    expected: self.received,
+                });
+            }
+        }
         self.received += count;
         Ok(())
     }
@@ -336,11 +348,12 @@ impl Controller {
                 received: self.received,
             });
         }
-        let events = &self.events[..usize::from(self.announced)];
+        let events = self.events.get(..usize::from(self.announced)).unwrap_or(&[]);
         let computed = schedule_crc(events);
         if computed != self.crc32 {
             return Err(NackReason::Crc { computed });
         }
+        let mut previous = 0;
         for (i, e) in events.iter().enumerate() {
             if e.channel >= self.config.valves {
                 return Err(NackReason::UnknownChannel {
@@ -348,9 +361,10 @@ impl Controller {
                     channel: e.channel,
                 });
             }
-            if i > 0 && e.t_us < events[i - 1].t_us {
+            if e.t_us < previous {
                 return Err(NackReason::NotMonotone { index: i as u16 });
             }
+            previous = e.t_us;
             if e.t_us > self.config.max_duration_us {
                 return Err(NackReason::TooLong {
                     max_us: self.config.max_duration_us,
@@ -376,7 +390,13 @@ impl Controller {
                 max_us: self.config.max_fire_delay_us,
             });
         }
-        let last = self.events[usize::from(self.announced) - 1].t_us;
+        let Some(last) = usize::from(self.announced)
+            .checked_sub(1)
+            .and_then(|i| self.events.get(i))
+            .map(|e| e.t_us)
+        else {
+            return Err(NackReason::Empty);
+        };
         self.t0_us = now + u64::from(delay_us);
         self.end_us = self.t0_us + u64::from(last) + u64::from(self.config.tail_us);
         self.started = false;
@@ -403,7 +423,10 @@ impl Controller {
             }
             // The safety limit checks the raw reading; the report may be filtered.
             *out = if self.filter {
-                libm::roundf(self.filters[s].step(&self.taps, raw as f32)) as i32
+                match self.filters.get_mut(s) {
+                    Some(f) => libm::roundf(f.step(&self.taps, raw as f32)) as i32,
+                    None => raw,
+                }
             } else {
                 raw
             };
@@ -411,7 +434,7 @@ impl Controller {
         if self.state == State::Running {
             let sample = Message::Sample(Sample {
                 t_us: now,
-                valves: ValveState::pack(&self.valve_states[..usize::from(self.config.valves)]),
+                valves: ValveState::pack(self.valve_states.get(..usize::from(self.config.valves)).unwrap_or(&[])),
                 count: sensors as u8,
                 pressures_pa,
             });
@@ -453,7 +476,9 @@ impl Controller {
 
     fn set_valve<H: Valves>(&mut self, hw: &mut H, channel: u8, state: ValveState) {
         hw.set(channel, state);
-        self.valve_states[usize::from(channel)] = state;
+        if let Some(s) = self.valve_states.get_mut(usize::from(channel)) {
+            *s = state;
+        }
     }
 }
 

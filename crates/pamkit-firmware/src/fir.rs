@@ -62,12 +62,14 @@ impl Fir {
             self.history = [input; FIR_TAPS];
             self.primed = true;
         }
-        self.history[self.next] = input;
+        if let Some(slot) = self.history.get_mut(self.next) {
+            *slot = input;
+        }
         self.next = (self.next + 1) % FIR_TAPS;
-        // history[next] is now the oldest input; taps[0] weighs the newest.
-        (0..FIR_TAPS)
-            .map(|k| taps[k] * self.history[(self.next + FIR_TAPS - 1 - k) % FIR_TAPS])
-            .sum()
+        // history[next] is now the oldest input: walking back from the newest, taps[0] weighs
+        // the newest input and taps[19] the oldest.
+        let (older, newer) = self.history.split_at(self.next);
+        newer.iter().chain(older).rev().zip(taps).map(|(x, t)| t * x).sum()
     }
 }
 

@@ -45,7 +45,10 @@ impl Outbox {
         if self.len == CAPACITY {
             return false;
         }
-        self.ring[(self.head + self.len) % CAPACITY] = m;
+        match self.ring.get_mut((self.head + self.len) % CAPACITY) {
+            Some(slot) => *slot = m,
+            None => return false,
+        }
         self.len += 1;
         true
     }
@@ -58,7 +61,10 @@ impl Outbox {
     /// The message queued at position `index` (0 = oldest), e.g. the first one queued after
     /// the queue held `index` messages.
     pub fn first_since(&self, index: usize) -> Option<Message> {
-        (index < self.len).then(|| self.ring[(self.head + index) % CAPACITY])
+        if index >= self.len {
+            return None;
+        }
+        self.ring.get((self.head + index) % CAPACITY).copied()
     }
 
     /// The oldest message.
@@ -66,7 +72,7 @@ impl Outbox {
         if self.len == 0 {
             return None;
         }
-        let m = self.ring[self.head];
+        let m = *self.ring.get(self.head)?;
         self.head = (self.head + 1) % CAPACITY;
         self.len -= 1;
         Some(m)

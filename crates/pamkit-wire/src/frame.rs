@@ -51,12 +51,16 @@ impl core::fmt::Display for FrameError {
 /// always enough), delimiter included; returns the frame's length.
 pub fn encode_frame(seq: u16, message: &Message, out: &mut [u8]) -> Result<usize, FrameError> {
     let mut raw = [0u8; MAX_RAW];
-    raw[..2].copy_from_slice(&seq.to_le_bytes());
-    let body = postcard::to_slice(message, &mut raw[2..MAX_RAW - 2]).map_err(|_| FrameError::TooLong)?;
-    let n = 2 + body.len();
-    let crc = CRC16.checksum(&raw[..n]);
-    raw[n..n + 2].copy_from_slice(&crc.to_le_bytes());
-    let encoded = cobs::try_encode(&raw[..n + 2], out).map_err(|_| FrameError::TooLong)?;
+    let (head, rest) = raw.split_at_mut(2);
+    head.copy_from_slice(&seq.to_le_bytes());
+    let (room, _) = rest.split_at_mut(MAX_RAW - 4);
+    let body = postcard::to_slice(message, room).map_err(|_| FrameError::TooLong)?.len();
+    let n = 2 + body;
+    let crc = CRC16.checksum(raw.get(..n).ok_or(FrameError::TooLong)?);
+    raw.get_mut(n..n + 2)
+        .ok_or(FrameError::TooLong)?
+        .copy_from_slice(&crc.to_le_bytes());
+    let encoded = cobs::try_encode(raw.get(..n + 2).ok_or(FrameError::TooLong)?, out).map_err(|_| FrameError::TooLong)?;
     let end = out.get_mut(encoded).ok_or(FrameError::TooLong)?;
     *end = 0;
     Ok(encoded + 1)
@@ -65,17 +69,17 @@ pub fn encode_frame(seq: u16, message: &Message, out: &mut [u8]) -> Result<usize
 /// Decode one frame's stuffed bytes (without its delimiter) in place.
 fn decode(stuffed: &mut [u8]) -> Result<(u16, Message), FrameError> {
     let n = cobs::decode_in_place(stuffed).map_err(|_| FrameError::Cobs)?;
-    if n < 4 {
+    let raw = stuffed.get(..n).ok_or(FrameError::Cobs)?;
+    let [s0, s1, middle @ .., c0, c1] = raw else {
         return Err(FrameError::TooShort);
-    }
-    let raw = &stuffed[..n];
-    let received = u16::from_le_bytes([raw[n - 2], raw[n - 1]]);
-    let computed = CRC16.checksum(&raw[..n - 2]);
+    };
+    let received = u16::from_le_bytes([*c0, *c1]);
+    let computed = CRC16.checksum(raw.get(..n - 2).ok_or(FrameError::TooShort)?);
     if received != computed {
         return Err(FrameError::Crc { received, computed });
     }
-    let seq = u16::from_le_bytes([raw[0], raw[1]]);
-    let (message, rest) = postcard::take_from_bytes(&raw[2..n - 2]).map_err(|_| FrameError::Message)?;
+    let seq = u16::from_le_bytes([*s0, *s1]);
+    let (message, rest) = postcard::take_from_bytes(middle).map_err(|_| FrameError::Message)?;
     if !rest.is_empty() {
         return Err(FrameError::Message);
     }
@@ -109,11 +113,12 @@ impl FrameDecoder {
     /// invalid; empty frames (consecutive delimiters) are skipped.
     pub fn push(&mut self, byte: u8) -> Option<Result<(u16, Message), FrameError>> {
         if byte != 0 {
-            if self.len < MAX_FRAME {
-                self.buf[self.len] = byte;
-                self.len += 1;
-            } else {
-                self.overflowed = true;
+            match self.buf.get_mut(self.len) {
+                Some(slot) => {
+                    *slot = byte;
+                    self.len += 1;
+                }
+                None => self.overflowed = true,
             }
             return None;
         }
@@ -126,7 +131,7 @@ impl FrameDecoder {
         if len == 0 {
             return None;
         }
-        Some(decode(&mut self.buf[..len]))
+        Some(self.buf.get_mut(..len).map_or(Err(FrameError::TooLong), decode))
     }
 }
 
