@@ -280,7 +280,7 @@ fn ctrl_c_aborts_the_run_the_controller_vents_and_what_arrived_is_kept() {
 fn unfiltered_the_comparison_with_the_simulation_is_the_injected_noise() {
     let dir = temp_dir("noise");
     let sched = schedule(&dir);
-    let mut emu = Emulator::start(&["--once", "--noise", "2 kPa", "--seed", "7"]);
+    let mut emu = Emulator::start(&["--once", "--noise", "2 kPa", "--seed", "7", "--baud", "0"]);
     let out = dir.join("run");
     let run = pamkit(&[
         "run",

@@ -33,13 +33,13 @@ pub struct Config {
 
 impl Config {
     /// Defaults for a robot with `valves` muscles: a 620 kPa (90 psi) gauge limit, schedules up
-    /// to 2 s, fire delays up to 10 s, 500 ms of sampling after the last event, the 250 ms
+    /// to 120 s, fire delays up to 10 s, 500 ms of sampling after the last event, the 250 ms
     /// heartbeat watchdog.
     pub const fn new(valves: u8) -> Self {
         Config {
             valves,
             pressure_limit_pa: 620_000,
-            max_duration_us: 2_000_000,
+            max_duration_us: 120_000_000,
             max_fire_delay_us: 10_000_000,
             tail_us: 500_000,
             heartbeat_timeout_us: HEARTBEAT_TIMEOUT_US,
@@ -146,6 +146,11 @@ impl Controller {
     /// The schedule events received so far, in order.
     pub fn schedule(&self) -> &[Event] {
         self.events.get(..usize::from(self.received)).unwrap_or(&[])
+    }
+
+    /// Messages waiting to be sent.
+    pub fn outgoing_len(&self) -> usize {
+        self.outbox.len()
     }
 
     /// The next outgoing message, if any.

@@ -44,6 +44,13 @@ pub struct Emulator {
     plant: Plant,
     now_us: u64,
     out_seq: u16,
+    /// The serial line's rate, bits/s (10 bits a byte, 8N1); `None` is unlimited (USB CDC).
+    baud: Option<u32>,
+    /// The frame being sent and how much of it has gone.
+    tx: ([u8; MAX_FRAME], usize, usize),
+    /// Bytes the line may carry now (it fills at the baud rate, up to a 16-byte FIFO).
+    tx_credit: f64,
+    tx_clock_us: u64,
     /// Every valve switch the core made: (MCU µs, channel, state), for checks.
     pub switches: Vec<(u64, u8, ValveState)>,
     /// What happened, for the emulator's console (fire, done, faults, plant errors).
@@ -58,6 +65,10 @@ impl Emulator {
             plant,
             now_us: 0,
             out_seq: 0,
+            baud: None,
+            tx: ([0; MAX_FRAME], 0, 0),
+            tx_credit: 0.0,
+            tx_clock_us: 0,
             switches: Vec::new(),
             log: Vec::new(),
         };
@@ -68,6 +79,13 @@ impl Emulator {
         };
         em.controller.start(&mut board);
         em
+    }
+
+    /// Send at most `baud` bits/s (8N1, as a UART; `None` unlimited): what the core cannot
+    /// send waits in its outbox, and samples are dropped when that fills.
+    pub fn with_baud(mut self, baud: Option<u32>) -> Self {
+        self.baud = baud.filter(|&b| b > 0);
+        self
     }
 
     /// The simulated MCU clock, µs.
@@ -127,14 +145,19 @@ impl Emulator {
     /// The core's next outgoing message.
     pub fn pop_outgoing(&mut self) -> Option<Message> {
         let m = self.controller.pop_outgoing()?;
-        match m {
+        self.log_message(&m);
+        Some(m)
+    }
+
+    /// Note a run's end on the console.
+    fn log_message(&mut self, m: &Message) {
+        match *m {
             Message::Done { samples, dropped } => self.log.push(format!("done: {samples} samples, {dropped} dropped")),
             Message::Fault { reason } => self
                 .log
                 .push(format!("fault: {}", crate::error::describe_fault(&reason))),
             _ => {}
         }
-        Some(m)
     }
 
     /// Serve the protocol on `port` (reads must time out after about a millisecond) until
@@ -186,29 +209,65 @@ impl Emulator {
                     ) => {}
                 Err(e) => return Err(e),
             }
+            // The line keeps sending between events (at its baud rate).
+            let t = wall_us(start);
+            while self.next_deadline_us() <= t {
+                let d = self.next_deadline_us();
+                self.poll(d);
+                self.flush(port)?;
+            }
+            self.advance(t);
+            self.flush(port)?;
             for line in self.log.drain(..) {
                 console(&line);
             }
-            if once && fired && matches!(self.state(), State::Done | State::Fault) {
-                self.flush(port)?;
+            let drained = self.tx.1 == self.tx.2 && self.controller.outgoing_len() == 0;
+            if once && fired && drained && matches!(self.state(), State::Done | State::Fault) {
                 return Ok(());
             }
         }
         Ok(())
     }
 
-    /// Send every queued message; bytes nobody reads are dropped, as on a UART.
+    /// Send what the line carries by now: every queued message when unlimited, else bytes at
+    /// the baud rate. Bytes nobody reads are dropped, as on a UART.
     fn flush<P: Write>(&mut self, port: &mut P) -> std::io::Result<()> {
-        let mut frame = [0u8; MAX_FRAME];
-        while let Some(m) = self.pop_outgoing() {
-            self.out_seq = self.out_seq.wrapping_add(1);
-            let Ok(n) = encode_frame(self.out_seq, &m, &mut frame) else {
+        let now = self.now_us;
+        if let Some(baud) = self.baud {
+            let dt = now.saturating_sub(self.tx_clock_us) as f64 * 1e-6;
+            self.tx_credit = (self.tx_credit + dt * f64::from(baud) / 10.0).min(16.0);
+        }
+        self.tx_clock_us = now;
+        loop {
+            let (frame, len, sent) = &mut self.tx;
+            if *sent == *len {
+                let Some(m) = self.controller.pop_outgoing() else {
+                    break;
+                };
+                self.log_message(&m);
+                self.out_seq = self.out_seq.wrapping_add(1);
+                let Ok(n) = encode_frame(self.out_seq, &m, &mut self.tx.0) else {
+                    continue;
+                };
+                self.tx.1 = n;
+                self.tx.2 = 0;
                 continue;
+            }
+            let room = match self.baud {
+                Some(_) => (self.tx_credit.floor() as usize).min(*len - *sent),
+                None => *len - *sent,
             };
-            match port.write_all(&frame[..n]) {
+            if room == 0 {
+                break;
+            }
+            match port.write_all(&frame[*sent..*sent + room]) {
                 Ok(()) => {}
                 Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
                 Err(e) => return Err(e),
+            }
+            *sent += room;
+            if self.baud.is_some() {
+                self.tx_credit -= room as f64;
             }
         }
         port.flush().or_else(|e| {

@@ -31,13 +31,18 @@ struct Rig {
 
 impl Rig {
     fn start(sensors: SensorModel) -> Rig {
+        Rig::start_at(sensors, None)
+    }
+
+    /// An emulator whose line carries `baud` bits/s (`None`: unlimited).
+    fn start_at(sensors: SensorModel, baud: Option<u32>) -> Rig {
         let (mut master, slave) = TTYPort::pair().unwrap();
         master.set_timeout(Duration::from_millis(1)).unwrap();
         let path = slave.name().unwrap();
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
         let thread = std::thread::spawn(move || {
-            let mut em = Emulator::new(Config::new(4), Plant::new(default_job(), sensors).unwrap());
+            let mut em = Emulator::new(Config::new(4), Plant::new(default_job(), sensors).unwrap()).with_baud(baud);
             em.serve(&mut master, &|| flag.load(Ordering::SeqCst), false, &mut |_| {})
                 .unwrap();
             drop(slave);
@@ -423,4 +428,46 @@ fn firing_unarmed_is_refused_an_over_pressure_vents_and_valves_switch_on_the_tic
     );
     stop.store(true, Ordering::SeqCst);
     thread.join().unwrap();
+}
+
+#[test]
+fn at_115200_baud_100_hz_fits_and_1_khz_drops_samples_the_controller_counts() {
+    let events = [
+        Event {
+            t_us: 0,
+            channel: 0,
+            state: ValveState::Inflate,
+        },
+        Event {
+            t_us: 1_000_000,
+            channel: 0,
+            state: ValveState::Seal,
+        },
+    ];
+    for (hz, fits) in [(100u16, true), (1000, false)] {
+        let rig = Rig::start_at(exact(), Some(115_200));
+        let mut host = rig.host();
+        let info = host.hello().unwrap();
+        host.upload(&events).unwrap();
+        host.arm(hz, true).unwrap();
+        let rec = host.fire(info, hz, 0, &|| false, &mut |_| {}).unwrap();
+        rig.finish();
+        let RunStatus::Done { samples, dropped } = rec.status else {
+            panic!("{:?}", rec.status);
+        };
+        // Every slot of the grid over 1 s of schedule and the 0.5 s tail is taken or dropped.
+        let slots = 1_500_000 / (1_000_000 / u32::from(hz)) + 1;
+        assert_eq!(samples + dropped, slots, "{hz} Hz");
+        assert_eq!(rec.samples.len(), samples as usize, "every sample taken arrived");
+        assert_eq!(rec.link.frames_lost, 0);
+        if fits {
+            assert_eq!(dropped, 0, "{hz} Hz");
+        } else {
+            // About 30 bytes a sample: 115,200 baud carries some 380 a second.
+            assert!(
+                dropped > slots / 2 && samples > slots / 5,
+                "{hz} Hz: {samples} taken, {dropped} dropped"
+            );
+        }
+    }
 }

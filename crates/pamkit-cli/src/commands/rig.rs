@@ -44,6 +44,11 @@ pub struct EmulateArgs {
     /// Any sensor above this gauge pressure vents every muscle.
     #[arg(long, default_value = "90 psi", allow_hyphen_values = true)]
     pub pressure_limit: String,
+    /// The emulated serial line's rate, bits/s (8N1, like the board's UART; 0 for unlimited,
+    /// like USB CDC). At 115,200 baud about 350 samples/s of five sensors fit; more are
+    /// dropped by the controller and counted.
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
     /// Exit after one fired run has ended.
     #[arg(long)]
     pub once: bool,
@@ -90,7 +95,13 @@ fn emulate(a: &EmulateArgs) -> Result<()> {
         pressure_limit_pa: limit.round().min(f64::from(i32::MAX)) as i32,
         ..Config::new(valves as u8)
     };
-    serve_on_pty(Emulator::new(config, plant), valves, noise, limit, a.once)
+    serve_on_pty(
+        Emulator::new(config, plant).with_baud(Some(a.baud)),
+        valves,
+        noise,
+        limit,
+        a.once,
+    )
 }
 
 /// Serve `emulator` on a new pseudo-terminal, printing its path first.

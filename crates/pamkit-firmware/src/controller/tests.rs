@@ -432,11 +432,11 @@ fn invalid_schedules_are_refused_at_arm_with_the_reason() {
         let mut channel = ev.clone();
         channel[6].channel = 4;
         let mut long = ev.clone();
-        long[7].t_us = 2_000_001;
+        long[7].t_us = 120_000_001;
         vec![
             (backwards, None, 100, NackReason::NotMonotone { index: 4 }),
             (channel, None, 100, NackReason::UnknownChannel { index: 6, channel: 4 }),
-            (long, None, 100, NackReason::TooLong { max_us: 2_000_000 }),
+            (long, None, 100, NackReason::TooLong { max_us: 120_000_000 }),
             (
                 ev.clone(),
                 Some(schedule_crc(&ev) ^ 1),
