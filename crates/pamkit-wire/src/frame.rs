@@ -54,13 +54,16 @@ pub fn encode_frame(seq: u16, message: &Message, out: &mut [u8]) -> Result<usize
     let (head, rest) = raw.split_at_mut(2);
     head.copy_from_slice(&seq.to_le_bytes());
     let (room, _) = rest.split_at_mut(MAX_RAW - 4);
-    let body = postcard::to_slice(message, room).map_err(|_| FrameError::TooLong)?.len();
+    let body = postcard::to_slice(message, room)
+        .map_err(|_| FrameError::TooLong)?
+        .len();
     let n = 2 + body;
     let crc = CRC16.checksum(raw.get(..n).ok_or(FrameError::TooLong)?);
     raw.get_mut(n..n + 2)
         .ok_or(FrameError::TooLong)?
         .copy_from_slice(&crc.to_le_bytes());
-    let encoded = cobs::try_encode(raw.get(..n + 2).ok_or(FrameError::TooLong)?, out).map_err(|_| FrameError::TooLong)?;
+    let encoded =
+        cobs::try_encode(raw.get(..n + 2).ok_or(FrameError::TooLong)?, out).map_err(|_| FrameError::TooLong)?;
     let end = out.get_mut(encoded).ok_or(FrameError::TooLong)?;
     *end = 0;
     Ok(encoded + 1)
