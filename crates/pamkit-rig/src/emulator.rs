@@ -10,6 +10,9 @@ use pamkit_wire::{FrameDecoder, MAX_FRAME, Message, ValveState, encode_frame};
 
 use crate::plant::Plant;
 
+/// How long `--once` keeps serving after its run ended, µs.
+const LINGER_US: u64 = 1_000_000;
+
 /// The board the core runs on: the simulated clock and the plant.
 struct Board<'a> {
     now_us: u64,
@@ -176,6 +179,7 @@ impl Emulator {
         let mut decoder = FrameDecoder::new();
         let mut buf = [0u8; 512];
         let mut fired = false;
+        let mut ended_at: Option<u64> = None;
         while !stop() {
             while self.next_deadline_us() <= wall_us(start) {
                 let d = self.next_deadline_us();
@@ -223,6 +227,12 @@ impl Emulator {
             }
             let drained = self.tx.1 == self.tx.2 && self.controller.outgoing_len() == 0;
             if once && fired && drained && matches!(self.state(), State::Done | State::Fault) {
+                // Linger, so the host reads the run's last frames before this side of the
+                // pseudo-terminal closes (closing it discards what the host has not read).
+                let ended = *ended_at.get_or_insert(t);
+                if t.saturating_sub(ended) < LINGER_US {
+                    continue;
+                }
                 return Ok(());
             }
         }
