@@ -1,0 +1,14 @@
+//! Camera calibration for pamkit: the Cal3DS2 / OpenCV pinhole camera with lens distortion
+//! and its analytic Jacobians, synthetic checkerboard images, checkerboard corner detection,
+//! Zhang's calibration refined by Levenberg–Marquardt, and camera files (pamkit's TOML, and
+//! OpenCV's YAML and JSON calibration files).
+//!
+//! Units: metres for every length in the world, pixels for everything in the image.
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
+pub mod camera;
+
+pub use camera::{Camera, Distortion, Intrinsics, Pose, Projection, ProjectionError};
