@@ -302,6 +302,18 @@ impl Camera {
             Err(fail)
         }
     }
+
+    /// [`Camera::unproject`] and its Jacobian ∂(x, y)/∂(u, v) (per px): the inverse of the
+    /// distortion's Jacobian times the inverse camera matrix. Inverse function theorem on the
+    /// OpenCV calib3d model.
+    pub fn unproject_with_jacobian(&self, u_px: f64, v_px: f64) -> Result<([f64; 2], Matrix2<f64>), UnprojectionError> {
+        let [x, y] = self.unproject(u_px, v_px)?;
+        let (_, jd) = distort(&self.distortion, x, y);
+        let i = &self.intrinsics;
+        let k = Matrix2::new(i.fx_px, i.skew_px, 0.0, i.fy_px);
+        let j = (k * jd).try_inverse().ok_or(UnprojectionError::NotInvertible { u_px, v_px })?;
+        Ok(([x, y], j))
+    }
 }
 
 /// Perspective division with the depth check. Pinhole model (Hartley & Zisserman, Eq. 6.1).

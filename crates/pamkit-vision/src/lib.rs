@@ -10,5 +10,8 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod camera;
+pub mod checkerboard;
+pub mod filter;
+pub mod homography;
 
 pub use camera::{Camera, Distortion, Intrinsics, Pose, Projection, ProjectionError};
