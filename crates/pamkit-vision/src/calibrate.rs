@@ -66,7 +66,12 @@ pub enum CalibrationError {
 
 /// Calibrate a camera of `width × height` px from views of `board`, each view's corners (px)
 /// in board order.
-pub fn calibrate(board: &Board, views: &[Vec<[f64; 2]>], width_px: u32, height_px: u32) -> Result<Calibration, CalibrationError> {
+pub fn calibrate(
+    board: &Board,
+    views: &[Vec<[f64; 2]>],
+    width_px: u32,
+    height_px: u32,
+) -> Result<Calibration, CalibrationError> {
     if views.len() < 3 {
         return Err(CalibrationError::TooFewViews(views.len()));
     }
@@ -157,7 +162,9 @@ fn zhang_intrinsics(homs: &[Homography], width_px: u32, height_px: u32) -> Resul
     let gamma = -b12 * fx * fx * fy / lambda;
     let cx = gamma * cy / fy - b13 * fx * fx / lambda;
     let kn = Matrix3::new(fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0);
-    let ti = t.try_inverse().ok_or_else(|| CalibrationError::Degenerate("image scaling".into()))?;
+    let ti = t
+        .try_inverse()
+        .ok_or_else(|| CalibrationError::Degenerate("image scaling".into()))?;
     let k = ti * kn;
     if k.iter().any(|x| !x.is_finite()) {
         return Err(CalibrationError::Degenerate("non-finite K".into()));
@@ -169,9 +176,15 @@ fn zhang_intrinsics(homs: &[Homography], width_px: u32, height_px: u32) -> Resul
 /// rotation made orthonormal by SVD, the sign chosen so the board is in front of the camera.
 /// Zhang 2000, §3.1 and Appendix C.
 fn extrinsics(k: &Matrix3<f64>, h: &Homography) -> Result<Pose, CalibrationError> {
-    let ki = k.try_inverse().ok_or_else(|| CalibrationError::Degenerate("singular K".into()))?;
+    let ki = k
+        .try_inverse()
+        .ok_or_else(|| CalibrationError::Degenerate("singular K".into()))?;
     let m = ki * h.0;
-    let (c0, c1, c2) = (m.column(0).into_owned(), m.column(1).into_owned(), m.column(2).into_owned());
+    let (c0, c1, c2) = (
+        m.column(0).into_owned(),
+        m.column(1).into_owned(),
+        m.column(2).into_owned(),
+    );
     let mut lambda = 1.0 / c0.norm();
     if c2.z * lambda < 0.0 {
         lambda = -lambda;
@@ -195,12 +208,19 @@ fn extrinsics(k: &Matrix3<f64>, h: &Homography) -> Result<Pose, CalibrationError
 
 /// The stacked residuals (px) of all views, or the first view with a corner that cannot be
 /// projected.
-fn residuals(board: &Board, views: &[Vec<[f64; 2]>], cam: &Camera, poses: &[Pose]) -> Result<Vec<f64>, CalibrationError> {
+fn residuals(
+    board: &Board,
+    views: &[Vec<[f64; 2]>],
+    cam: &Camera,
+    poses: &[Pose],
+) -> Result<Vec<f64>, CalibrationError> {
     let obj = board.corners();
     let mut r = Vec::with_capacity(2 * obj.len() * views.len());
     for (view, (c, pose)) in views.iter().zip(poses).enumerate() {
         for (p, m) in obj.iter().zip(c) {
-            let uv = cam.project(pose, p).map_err(|source| CalibrationError::Projection { view, source })?;
+            let uv = cam
+                .project(pose, p)
+                .map_err(|source| CalibrationError::Projection { view, source })?;
             r.push(uv[0] - m[0]);
             r.push(uv[1] - m[1]);
         }
@@ -211,7 +231,12 @@ fn residuals(board: &Board, views: &[Vec<[f64; 2]>], cam: &Camera, poses: &[Pose
 /// Joint refinement of the camera and all poses by Levenberg–Marquardt with Marquardt's
 /// diagonal scaling on the normal equations, the poses updated on SO(3) × R³.
 /// Levenberg 1944, Marquardt 1963; the bundle over one camera as in Zhang 2000, §3.3.
-fn refine(board: &Board, views: &[Vec<[f64; 2]>], mut cam: Camera, mut poses: Vec<Pose>) -> Result<Calibration, CalibrationError> {
+fn refine(
+    board: &Board,
+    views: &[Vec<[f64; 2]>],
+    mut cam: Camera,
+    mut poses: Vec<Pose>,
+) -> Result<Calibration, CalibrationError> {
     let obj = board.corners();
     let nc = FREE.len();
     let n = nc + 6 * poses.len();
@@ -230,8 +255,8 @@ fn refine(board: &Board, views: &[Vec<[f64; 2]>], mut cam: Camera, mut poses: Ve
                 let pr = cam
                     .project_with_jacobians(pose, p)
                     .map_err(|source| CalibrationError::Projection { view, source })?;
-                for row in 0..2 {
-                    let res = pr.pixel[row] - m[row];
+                for (row, mv) in m.iter().enumerate() {
+                    let res = pr.pixel[row] - mv;
                     let mut idx = [0usize; 14];
                     let mut val = [0.0f64; 14];
                     for (k, &f) in FREE.iter().enumerate() {

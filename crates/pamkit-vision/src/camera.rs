@@ -218,7 +218,11 @@ impl Camera {
 
     /// [`Camera::project`] with its analytic Jacobians with respect to the camera parameters,
     /// the pose and the point. Chain rule through the OpenCV calib3d / Cal3DS2 model.
-    pub fn project_with_jacobians(&self, pose: &Pose, point_world: &Vector3<f64>) -> Result<Projection, ProjectionError> {
+    pub fn project_with_jacobians(
+        &self,
+        pose: &Pose,
+        point_world: &Vector3<f64>,
+    ) -> Result<Projection, ProjectionError> {
         let pc = pose.transform(point_world);
         let [x, y] = normalize(&pc)?;
         let d = &self.distortion;
@@ -257,7 +261,12 @@ impl Camera {
         let rx = pose.rotation * point_world;
         d_pose.fixed_view_mut::<2, 3>(0, 0).copy_from(&(j_pc * (-hat(&rx))));
         d_pose.fixed_view_mut::<2, 3>(0, 3).copy_from(&j_pc);
-        if d_camera.iter().chain(d_pose.iter()).chain(d_point.iter()).any(|v| !v.is_finite()) {
+        if d_camera
+            .iter()
+            .chain(d_pose.iter())
+            .chain(d_point.iter())
+            .any(|v| !v.is_finite())
+        {
             return Err(ProjectionError::NonFinite);
         }
         Ok(Projection {
@@ -311,7 +320,9 @@ impl Camera {
         let (_, jd) = distort(&self.distortion, x, y);
         let i = &self.intrinsics;
         let k = Matrix2::new(i.fx_px, i.skew_px, 0.0, i.fy_px);
-        let j = (k * jd).try_inverse().ok_or(UnprojectionError::NotInvertible { u_px, v_px })?;
+        let j = (k * jd)
+            .try_inverse()
+            .ok_or(UnprojectionError::NotInvertible { u_px, v_px })?;
         Ok(([x, y], j))
     }
 }

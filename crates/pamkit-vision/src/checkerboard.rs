@@ -67,7 +67,9 @@ impl Board {
     /// The inner corners in the board frame (m), numbered row by row.
     pub fn corners(&self) -> Vec<Vector3<f64>> {
         (0..self.rows)
-            .flat_map(|j| (0..self.cols).map(move |i| Vector3::new(i as f64 * self.square_m, j as f64 * self.square_m, 0.0)))
+            .flat_map(|j| {
+                (0..self.cols).map(move |i| Vector3::new(i as f64 * self.square_m, j as f64 * self.square_m, 0.0))
+            })
             .collect()
     }
 

@@ -45,11 +45,14 @@ impl Plane {
     /// The plane blurred by a Gaussian of standard deviation `sigma_px` (separable, kernel
     /// radius ⌈3σ⌉, border clamped); `sigma_px <= 0` returns a copy. Gaussian scale space.
     pub fn blurred(&self, sigma_px: f64) -> Plane {
-        if !(sigma_px > 0.0) || self.data.is_empty() {
+        let blurs = sigma_px > 0.0;
+        if !blurs || self.data.is_empty() {
             return self.clone();
         }
         let r = (3.0 * sigma_px).ceil() as isize;
-        let k: Vec<f32> = (-r..=r).map(|i| (-(i * i) as f64 / (2.0 * sigma_px * sigma_px)).exp() as f32).collect();
+        let k: Vec<f32> = (-r..=r)
+            .map(|i| (-(i * i) as f64 / (2.0 * sigma_px * sigma_px)).exp() as f32)
+            .collect();
         let sum: f32 = k.iter().sum();
         let k: Vec<f32> = k.iter().map(|v| v / sum).collect();
         let (w, h) = (self.width, self.height);

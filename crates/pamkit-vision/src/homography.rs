@@ -43,12 +43,15 @@ impl Homography {
             bv += r * d[1];
         }
         let scale = ata.abs().max();
-        if !(ata.determinant().abs() > 1e-9 * scale.powi(3)) {
+        let invertible = ata.determinant().abs() > 1e-9 * scale.powi(3);
+        if !invertible {
             return None;
         }
         let inv = ata.try_inverse()?;
         let (pu, pv) = (inv * bu, inv * bv);
-        Some(Homography(Matrix3::new(pu.x, pu.y, pu.z, pv.x, pv.y, pv.z, 0.0, 0.0, 1.0)))
+        Some(Homography(Matrix3::new(
+            pu.x, pu.y, pu.z, pv.x, pv.y, pv.z, 0.0, 0.0, 1.0,
+        )))
     }
 }
 
@@ -57,7 +60,11 @@ impl Homography {
 fn normalizer(p: &[[f64; 2]]) -> Option<Matrix3<f64>> {
     let n = p.len() as f64;
     let (mx, my) = p.iter().fold((0.0, 0.0), |(a, b), q| (a + q[0] / n, b + q[1] / n));
-    let mean_d = p.iter().map(|q| ((q[0] - mx).powi(2) + (q[1] - my).powi(2)).sqrt()).sum::<f64>() / n;
+    let mean_d = p
+        .iter()
+        .map(|q| ((q[0] - mx).powi(2) + (q[1] - my).powi(2)).sqrt())
+        .sum::<f64>()
+        / n;
     if !(mean_d > 1e-12 && mean_d.is_finite()) {
         return None;
     }
@@ -89,18 +96,28 @@ pub fn fit_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<Homography, 
     let svd = a.svd(false, true);
     let vt = svd.v_t.ok_or(HomographyError::Degenerate)?;
     let sv = &svd.singular_values;
-    let (kmin, _) = sv.iter().enumerate().fold((0, f64::MAX), |b, (k, &v)| if v < b.1 { (k, v) } else { b });
+    let (kmin, _) = sv
+        .iter()
+        .enumerate()
+        .fold((0, f64::MAX), |b, (k, &v)| if v < b.1 { (k, v) } else { b });
     // The second smallest singular value must stand clear of zero, else the fit is ambiguous.
     let mut sorted: Vec<f64> = sv.iter().copied().collect();
     sorted.sort_by(f64::total_cmp);
-    if sorted.get(1).is_none_or(|&s2| s2 < 1e-6 * sorted.last().copied().unwrap_or(1.0)) {
+    if sorted
+        .get(1)
+        .is_none_or(|&s2| s2 < 1e-6 * sorted.last().copied().unwrap_or(1.0))
+    {
         return Err(HomographyError::Degenerate);
     }
     let h = Matrix3::from_fn(|r, c| vt[(kmin, 3 * r + c)]);
     let tdi = td.try_inverse().ok_or(HomographyError::Degenerate)?;
     let hm = tdi * h * ts;
     let scale = hm[(2, 2)];
-    let hm = if scale.abs() > 1e-300 { hm / scale } else { hm / hm.norm() };
+    let hm = if scale.abs() > 1e-300 {
+        hm / scale
+    } else {
+        hm / hm.norm()
+    };
     if hm.iter().any(|v| !v.is_finite()) {
         return Err(HomographyError::Degenerate);
     }

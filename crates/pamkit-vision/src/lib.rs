@@ -11,6 +11,7 @@
 
 pub mod calibrate;
 pub mod camera;
+pub mod camera_file;
 pub mod checkerboard;
 pub mod filter;
 pub mod homography;

@@ -36,7 +36,10 @@ fn check(cal: &Calibration, truth: &Camera, rms_max: f64) {
 #[test]
 fn exact_corners_recover_the_camera_exactly() {
     let (cam, b) = (reference_camera(), board());
-    let views: Vec<Vec<[f64; 2]>> = view_poses(&cam, &b, 12, 1).iter().map(|p| corners_inside(&cam, &b, p, 0.0).unwrap()).collect();
+    let views: Vec<Vec<[f64; 2]>> = view_poses(&cam, &b, 12, 1)
+        .iter()
+        .map(|p| corners_inside(&cam, &b, p, 0.0).unwrap())
+        .collect();
     let cal = calibrate(&b, &views, 640, 480).unwrap();
     check(&cal, &cam, 1e-6);
     let d = cal.camera.distortion;
@@ -58,8 +61,14 @@ fn rendered_board_set_meets_the_acceptance_bounds() {
 fn too_few_or_parallel_views_are_errors() {
     let (cam, b) = (reference_camera(), board());
     let poses = view_poses(&cam, &b, 3, 1);
-    let views: Vec<Vec<[f64; 2]>> = poses.iter().map(|p| corners_inside(&cam, &b, p, 0.0).unwrap()).collect();
-    assert!(matches!(calibrate(&b, &views[..2], 640, 480), Err(CalibrationError::TooFewViews(2))));
+    let views: Vec<Vec<[f64; 2]>> = poses
+        .iter()
+        .map(|p| corners_inside(&cam, &b, p, 0.0).unwrap())
+        .collect();
+    assert!(matches!(
+        calibrate(&b, &views[..2], 640, 480),
+        Err(CalibrationError::TooFewViews(2))
+    ));
     let mut short = views.clone();
     short[1].pop();
     let e = calibrate(&b, &short, 640, 480).unwrap_err().to_string();
@@ -67,7 +76,15 @@ fn too_few_or_parallel_views_are_errors() {
     // Three fronto-parallel views at different distances: no constraint on the focal length.
     let flat: Vec<Vec<[f64; 2]>> = [0.4, 0.45, 0.5]
         .iter()
-        .map(|&z| corners_inside(&cam, &b, &Pose::from_rotation_vector([0.0, 0.0, 0.0], [-0.1, -0.06, z]), 0.0).unwrap())
+        .map(|&z| {
+            corners_inside(
+                &cam,
+                &b,
+                &Pose::from_rotation_vector([0.0, 0.0, 0.0], [-0.1, -0.06, z]),
+                0.0,
+            )
+            .unwrap()
+        })
         .collect();
     assert!(calibrate(&b, &flat, 640, 480).is_err());
 }

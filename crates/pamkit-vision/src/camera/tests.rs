@@ -51,7 +51,11 @@ fn camera_jacobian_matches_finite_differences_including_distortion() {
             b[k] -= h;
             let fa = Camera::from_params(640, 480, &a).project(&pose, &p).unwrap();
             let fb = Camera::from_params(640, 480, &b).project(&pose, &p).unwrap();
-            check([j.d_camera[(0, k)], j.d_camera[(1, k)]], central(fa, fb, h), &format!("camera param {k}"));
+            check(
+                [j.d_camera[(0, k)], j.d_camera[(1, k)]],
+                central(fa, fb, h),
+                &format!("camera param {k}"),
+            );
         }
     }
 }
@@ -68,7 +72,11 @@ fn pose_jacobian_matches_finite_differences() {
             let fa = cam.project(&pose.retract(&d), &p).unwrap();
             d[k] = -h;
             let fb = cam.project(&pose.retract(&d), &p).unwrap();
-            check([j.d_pose[(0, k)], j.d_pose[(1, k)]], central(fa, fb, h), &format!("pose dof {k}"));
+            check(
+                [j.d_pose[(0, k)], j.d_pose[(1, k)]],
+                central(fa, fb, h),
+                &format!("pose dof {k}"),
+            );
         }
     }
 }
@@ -85,7 +93,11 @@ fn point_jacobian_matches_finite_differences() {
             b[k] -= h;
             let fa = cam.project(&pose, &a).unwrap();
             let fb = cam.project(&pose, &b).unwrap();
-            check([j.d_point[(0, k)], j.d_point[(1, k)]], central(fa, fb, h), &format!("point coord {k}"));
+            check(
+                [j.d_point[(0, k)], j.d_point[(1, k)]],
+                central(fa, fb, h),
+                &format!("point coord {k}"),
+            );
         }
     }
 }
@@ -105,7 +117,10 @@ fn point_behind_the_camera_is_a_bounded_typed_error_not_nan() {
     let cam = camera();
     for z in [-1e300, -2.0, -1e-9, 0.0, 1e-9] {
         let p = Vector3::new(0.1, 0.2, z);
-        for r in [cam.project(&Pose::identity(), &p), cam.project_with_jacobians(&Pose::identity(), &p).map(|j| j.pixel)] {
+        for r in [
+            cam.project(&Pose::identity(), &p),
+            cam.project_with_jacobians(&Pose::identity(), &p).map(|j| j.pixel),
+        ] {
             match r {
                 Err(ProjectionError::BehindCamera { depth_m }) => {
                     assert!(depth_m.is_finite() && depth_m.abs() <= 1e12 && depth_m < MIN_DEPTH_M);
@@ -116,7 +131,10 @@ fn point_behind_the_camera_is_a_bounded_typed_error_not_nan() {
     }
     let nan = Vector3::new(f64::NAN, 0.0, 1.0);
     assert_eq!(cam.project(&Pose::identity(), &nan), Err(ProjectionError::NonFinite));
-    let msg = cam.project(&Pose::identity(), &Vector3::new(0.0, 0.0, -1.0)).unwrap_err().to_string();
+    let msg = cam
+        .project(&Pose::identity(), &Vector3::new(0.0, 0.0, -1.0))
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("behind the camera"), "{msg}");
 }
 

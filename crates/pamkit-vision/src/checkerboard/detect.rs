@@ -45,7 +45,9 @@ pub enum DetectError {
         rows: usize,
     },
     /// Corners were found but no complete grid of the board's size.
-    #[error("board not found: the largest grid of corners is {got_cols}x{got_rows} ({count} corners), expected {cols}x{rows} (is the whole board in view and the size right?)")]
+    #[error(
+        "board not found: the largest grid of corners is {got_cols}x{got_rows} ({count} corners), expected {cols}x{rows} (is the whole board in view and the size right?)"
+    )]
     NoGrid {
         /// Width of the largest grid grown.
         got_cols: usize,
@@ -129,7 +131,11 @@ fn candidates(s: &Plane) -> Vec<[f64; 2]> {
             }
             let sub = |a: f32, b: f32, c: f32| {
                 let d = a - 2.0 * b + c;
-                if d < 0.0 { f64::from((0.5 * (a - c) / d).clamp(-0.5, 0.5)) } else { 0.0 }
+                if d < 0.0 {
+                    f64::from((0.5 * (a - c) / d).clamp(-0.5, 0.5))
+                } else {
+                    0.0
+                }
             };
             let px = x as f64 + sub(at(x - 1, y), r, at(x + 1, y));
             let py = y as f64 + sub(at(x, y - 1), r, at(x, y + 1));
@@ -150,7 +156,9 @@ fn ring_is_x_junction(s: &Plane, x: f64, y: f64) -> bool {
             s.sample(x + RING_RADIUS_PX * a.cos(), y + RING_RADIUS_PX * a.sin())
         })
         .collect();
-    let (lo, hi) = vals.iter().fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
     if hi - lo < MIN_CONTRAST {
         return false;
     }
@@ -179,7 +187,9 @@ type Grid = HashMap<(i32, i32), [f64; 2]>;
 /// Grow grids from seeds near the candidates' centre until one has exactly the board's size.
 fn find_grid(cands: &[[f64; 2]], board: &Board) -> Result<Grid, DetectError> {
     let n = cands.len();
-    let (mx, my) = cands.iter().fold((0.0, 0.0), |(a, b), p| (a + p[0] / n as f64, b + p[1] / n as f64));
+    let (mx, my) = cands
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p[0] / n as f64, b + p[1] / n as f64));
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| dist2(cands[a], [mx, my]).total_cmp(&dist2(cands[b], [mx, my])));
     let mut best = (0, 0, 0);
@@ -215,7 +225,11 @@ fn extent(g: &Grid) -> (usize, usize) {
     for &(i, j) in g.keys() {
         (i0, i1, j0, j1) = (i0.min(i), i1.max(i), j0.min(j), j1.max(j));
     }
-    if g.is_empty() { (0, 0) } else { ((i1 - i0 + 1) as usize, (j1 - j0 + 1) as usize) }
+    if g.is_empty() {
+        (0, 0)
+    } else {
+        ((i1 - i0 + 1) as usize, (j1 - j0 + 1) as usize)
+    }
 }
 
 /// Grow a grid from `seed`: its nearest neighbour and the nearest one roughly square to it
@@ -311,7 +325,9 @@ fn predict(grid: &Grid, cell: (i32, i32)) -> Option<([f64; 2], f64)> {
 /// `cols + rows` even, whose colours cannot tell, the one with corner 0 nearer the image's
 /// top-left).
 fn orient(grid: &Grid, smooth: &Plane, board: &Board) -> Vec<[f64; 2]> {
-    let (i0, j0) = grid.keys().fold((i32::MAX, i32::MAX), |(a, b), &(i, j)| (a.min(i), b.min(j)));
+    let (i0, j0) = grid
+        .keys()
+        .fold((i32::MAX, i32::MAX), |(a, b), &(i, j)| (a.min(i), b.min(j)));
     let (w, h) = extent(grid);
     let (w, h) = (w as i32, h as i32);
     let get = |i: i32, j: i32| grid.get(&(i + i0, j + j0)).copied().unwrap_or([0.0, 0.0]);
@@ -335,9 +351,9 @@ fn orient(grid: &Grid, smooth: &Plane, board: &Board) -> Vec<[f64; 2]> {
     let handed = |i: i32, j: i32| if flip_j { get(i, h - 1 - j) } else { get(i, j) };
     let (cols, rows) = (board.cols as i32, board.rows as i32);
     // Candidate maps from board corner (i, j) to a pixel, keeping the handedness.
-    let mut maps: Vec<Box<dyn Fn(i32, i32) -> [f64; 2] + '_>> = Vec::new();
+    let mut maps: Vec<CornerMap<'_>> = Vec::new();
     if w == cols && h == rows {
-        maps.push(Box::new(move |i, j| handed(i, j)));
+        maps.push(Box::new(handed));
         maps.push(Box::new(move |i, j| handed(w - 1 - i, h - 1 - j)));
     }
     if w == rows && h == cols {
@@ -366,7 +382,9 @@ fn orient(grid: &Grid, smooth: &Plane, board: &Board) -> Vec<[f64; 2]> {
         let tl = o[0] + o[1];
         let better = match best {
             None => true,
-            Some((bs, btl, _)) => sc > bs + 1e-6 * bs.abs().max(1.0) || ((sc - bs).abs() <= 1e-6 * bs.abs().max(1.0) && tl < btl),
+            Some((bs, btl, _)) => {
+                sc > bs + 1e-6 * bs.abs().max(1.0) || ((sc - bs).abs() <= 1e-6 * bs.abs().max(1.0) && tl < btl)
+            }
         };
         if better {
             best = Some((sc, tl, k));
@@ -376,8 +394,14 @@ fn orient(grid: &Grid, smooth: &Plane, board: &Board) -> Vec<[f64; 2]> {
         return Vec::new();
     };
     let m = &maps[k];
-    (0..rows).flat_map(|j| (0..cols).map(move |i| (i, j))).map(|(i, j)| m(i, j)).collect()
+    (0..rows)
+        .flat_map(|j| (0..cols).map(move |i| (i, j)))
+        .map(|(i, j)| m(i, j))
+        .collect()
 }
+
+/// A map from board corner (i, j) to its pixel.
+type CornerMap<'a> = Box<dyn Fn(i32, i32) -> [f64; 2] + 'a>;
 
 /// The smallest distance between grid neighbours (px).
 fn min_spacing(c: &[[f64; 2]], cols: usize) -> f64 {
@@ -419,7 +443,8 @@ pub fn corner_subpix(img: &Plane, start: [f64; 2], half: isize) -> [f64; 2] {
             }
         }
         let det = a * c - b * b;
-        if !(det.abs() > 1e-12 * (a * c).abs().max(1e-300)) {
+        let well_posed = det.abs() > 1e-12 * (a * c).abs().max(1e-300);
+        if !well_posed {
             break;
         }
         let nq = [(c * b1 - b * b2) / det, (a * b2 - b * b1) / det];

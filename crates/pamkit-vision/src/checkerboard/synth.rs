@@ -131,14 +131,21 @@ pub fn view_poses(camera: &Camera, board: &Board, n: usize, seed: u64) -> Vec<Po
 }
 
 /// The true corner pixels of `board` at `pose`, or the first corner outside the image.
-pub fn corners_inside(camera: &Camera, board: &Board, pose: &Pose, margin_px: f64) -> Result<Vec<[f64; 2]>, SynthError> {
+pub fn corners_inside(
+    camera: &Camera,
+    board: &Board,
+    pose: &Pose,
+    margin_px: f64,
+) -> Result<Vec<[f64; 2]>, SynthError> {
     let (w, h) = (camera.width_px as f64, camera.height_px as f64);
     board
         .corners()
         .iter()
         .enumerate()
         .map(|(k, p)| match camera.project(pose, p) {
-            Ok([u, v]) if u >= margin_px && v >= margin_px && u <= w - 1.0 - margin_px && v <= h - 1.0 - margin_px => Ok([u, v]),
+            Ok([u, v]) if u >= margin_px && v >= margin_px && u <= w - 1.0 - margin_px && v <= h - 1.0 - margin_px => {
+                Ok([u, v])
+            }
             _ => Err(SynthError::CornerOutside { corner: k, margin_px }),
         })
         .collect()
@@ -148,7 +155,13 @@ pub fn corners_inside(camera: &Camera, board: &Board, pose: &Pose, margin_px: f6
 /// pixel centre's unprojected through the distortion (Newton), all intersected with the board
 /// plane; then
 /// blur and noise (seeded). Ray casting through the OpenCV calib3d camera model.
-pub fn render(camera: &Camera, board: &Board, pose: &Pose, opts: &RenderOptions, seed: u64) -> Result<SynthView, SynthError> {
+pub fn render(
+    camera: &Camera,
+    board: &Board,
+    pose: &Pose,
+    opts: &RenderOptions,
+    seed: u64,
+) -> Result<SynthView, SynthError> {
     if opts.supersample == 0 {
         return Err(SynthError::Supersample);
     }
@@ -187,7 +200,11 @@ pub fn render(camera: &Camera, board: &Board, pose: &Pose, opts: &RenderOptions,
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut bytes = Vec::with_capacity(w * h);
     for v in &plane.data {
-        let noise = if opts.noise_sigma > 0.0 { opts.noise_sigma * gaussian(&mut rng) } else { 0.0 };
+        let noise = if opts.noise_sigma > 0.0 {
+            opts.noise_sigma * gaussian(&mut rng)
+        } else {
+            0.0
+        };
         bytes.push((f64::from(*v) + noise).round().clamp(0.0, 255.0) as u8);
     }
     let image = GrayImage::from_raw(camera.width_px, camera.height_px, bytes).ok_or(SynthError::Supersample)?;
@@ -199,7 +216,13 @@ pub fn render(camera: &Camera, board: &Board, pose: &Pose, opts: &RenderOptions,
 }
 
 /// Render one view per pose, in parallel; view `k` takes noise seed `seed + k`.
-pub fn render_set(camera: &Camera, board: &Board, poses: &[Pose], opts: &RenderOptions, seed: u64) -> Result<Vec<SynthView>, SynthError> {
+pub fn render_set(
+    camera: &Camera,
+    board: &Board,
+    poses: &[Pose],
+    opts: &RenderOptions,
+    seed: u64,
+) -> Result<Vec<SynthView>, SynthError> {
     poses
         .iter()
         .enumerate()

@@ -43,7 +43,8 @@ fn blank_and_partial_boards_are_not_found() {
     let cam = reference_camera();
     let p = view_poses(&cam, &b, 1, 3);
     let v = render(&cam, &b, &p[0], &RenderOptions::default(), 0).unwrap();
-    let e = detect(&v.image, &Board::new(10, 6, 0.025).unwrap()).unwrap_err().to_string();
+    let e = detect(&v.image, &Board::new(10, 6, 0.025).unwrap())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("board not found") && e.contains("10x6"), "{e}");
 }
-
