@@ -79,19 +79,23 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    // A full block: sixteen 1 kHz samples of five sensors.
     let (mut ctl, mut hw) = running();
-    hw.now = 1000;
-    ctl.poll(&mut hw);
-    let sample = core::iter::from_fn(|| ctl.pop_outgoing())
-        .find(|m| matches!(m, Message::Sample(_)))
-        .expect("a sample");
-    c.bench_function("encode_sample_frame", |b| {
+    let mut block = None;
+    while block.is_none() && hw.now < 1_000_000 {
+        hw.now = ctl.next_deadline_us();
+        ctl.handle(2, Message::Heartbeat, &mut hw);
+        ctl.poll(&mut hw);
+        block = core::iter::from_fn(|| ctl.pop_outgoing()).find(|m| matches!(m, Message::Samples(_)));
+    }
+    let sample = block.expect("a block of samples");
+    c.bench_function("encode_sample_block_frame", |b| {
         let mut buf = [0u8; MAX_FRAME];
         b.iter(|| encode_frame(black_box(7), black_box(&sample), &mut buf))
     });
     let mut buf = [0u8; MAX_FRAME];
     let n = encode_frame(7, &sample, &mut buf).expect("encodes");
-    c.bench_function("decode_sample_frame", |b| {
+    c.bench_function("decode_sample_block_frame", |b| {
         b.iter(|| {
             let mut d = FrameDecoder::new();
             let mut out = None;

@@ -2,7 +2,7 @@
 
 use pamkit_wire::{
     CHUNK_EVENTS, DEFAULT_SAMPLE_HZ, Event, FaultReason, HEARTBEAT_TIMEOUT_US, MAX_SAMPLE_HZ, MAX_SENSORS, MAX_VALVES,
-    Message, NackReason, PROTOCOL_VERSION, Sample, ValveState, schedule_crc,
+    Message, NackReason, PROTOCOL_VERSION, SampleBlock, SensorScale, ValveState, schedule_crc,
 };
 
 use crate::fir::{FIR_TAPS, Fir, lowpass_taps};
@@ -13,6 +13,11 @@ use crate::outbox::Outbox;
 pub const MAX_EVENTS: usize = 64;
 /// The filter's cutoff (thesis §3.1.2: 10 Hz).
 const FIR_CUTOFF_HZ: f32 = 10.0;
+/// A block of samples is sent once it is full or spans this long, µs (so that slow sampling
+/// still reaches the host within a tenth of a second).
+const BLOCK_SPAN_US: u64 = 100_000;
+/// Full scale of the default pressure transducers, gauge Pa (100 psi).
+const DEFAULT_FULL_SCALE_PA: i32 = 689_476;
 
 /// Limits and settings of a controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,12 +34,14 @@ pub struct Config {
     pub tail_us: u32,
     /// Heartbeat watchdog, µs.
     pub heartbeat_timeout_us: u64,
+    /// How pressures become the wire's 14-bit codes (and back, on the host).
+    pub scale: SensorScale,
 }
 
 impl Config {
     /// Defaults for a robot with `valves` muscles: a 620 kPa (90 psi) gauge limit, schedules up
     /// to 120 s, fire delays up to 10 s, 500 ms of sampling after the last event, the 250 ms
-    /// heartbeat watchdog.
+    /// heartbeat watchdog, 0–100 psi transducers on a 14-bit ADC.
     pub const fn new(valves: u8) -> Self {
         Config {
             valves,
@@ -43,6 +50,7 @@ impl Config {
             max_fire_delay_us: 10_000_000,
             tail_us: 500_000,
             heartbeat_timeout_us: HEARTBEAT_TIMEOUT_US,
+            scale: SensorScale::transducer(DEFAULT_FULL_SCALE_PA),
         }
     }
 
@@ -92,6 +100,8 @@ pub struct Controller {
     last_answer: Option<(u16, Message, Message)>,
     samples: u32,
     dropped: u32,
+    /// Samples not yet sent.
+    block: SampleBlock,
     outbox: Outbox,
 }
 
@@ -123,14 +133,16 @@ impl Controller {
             last_answer: None,
             samples: 0,
             dropped: 0,
+            block: SampleBlock::new(0, 0, 0),
             outbox: Outbox::new(),
         }
     }
 
     /// Boot: vent every muscle and start sampling (for the pressure limit).
     pub fn start<H: Timer + Valves>(&mut self, hw: &mut H) {
-        self.vent_all(hw);
-        self.next_sample_us = hw.now_us();
+        let now = hw.now_us();
+        self.vent_all(hw, now);
+        self.next_sample_us = now;
     }
 
     /// The current state.
@@ -200,13 +212,14 @@ impl Controller {
             Message::Fire { delay_us } => self.fire(delay_us, now),
             Message::Abort => {
                 self.outbox.push(Message::Ack { seq });
-                self.fault(FaultReason::Aborted, hw);
+                self.fault(FaultReason::Aborted, now, hw);
                 return;
             }
             Message::Heartbeat => return,
             Message::HelloAck { .. }
             | Message::Started { .. }
-            | Message::Sample(_)
+            | Message::Switched { .. }
+            | Message::Samples(_)
             | Message::Done { .. }
             | Message::Ack { .. }
             | Message::Nack { .. }
@@ -229,12 +242,15 @@ impl Controller {
         if let Some(heard) = self.last_heard_us
             && now.saturating_sub(heard) > self.config.heartbeat_timeout_us
         {
-            self.fault(FaultReason::HeartbeatLost, hw);
+            self.fault(FaultReason::HeartbeatLost, now, hw);
         }
         if self.state == State::Running && now >= self.t0_us {
             if !self.started {
                 self.started = true;
-                self.outbox.push(Message::Started { t0_us: self.t0_us });
+                self.outbox.push(Message::Started {
+                    t0_us: self.t0_us,
+                    valves: self.valves_packed(),
+                });
             }
             while self.next_event < usize::from(self.announced) {
                 let Some(&e) = self.events.get(self.next_event) else {
@@ -243,15 +259,21 @@ impl Controller {
                 if self.t0_us + u64::from(e.t_us) > now {
                     break;
                 }
-                self.set_valve(hw, e.channel, e.state);
+                self.set_valve(hw, now, e.channel, e.state);
                 self.next_event += 1;
             }
+        }
+        // The run's end vents before its last sample, as valve events switch before the sample
+        // of their time: a switch at t is in force for a sample due at t.
+        let ending = self.state == State::Running && now >= self.end_us;
+        if ending {
+            self.vent_all(hw, now);
         }
         if now >= self.next_sample_us {
             self.sample(now, hw);
         }
-        if self.state == State::Running && now >= self.end_us {
-            self.vent_all(hw);
+        if ending && self.state == State::Running {
+            self.send_block();
             self.state = State::Done;
             self.outbox.push(Message::Done {
                 samples: self.samples,
@@ -290,7 +312,7 @@ impl Controller {
                 supported: PROTOCOL_VERSION,
             });
         }
-        self.vent_all(hw);
+        self.vent_all(hw, hw.now_us());
         self.state = State::Idle;
         self.announced = 0;
         self.received = 0;
@@ -299,6 +321,7 @@ impl Controller {
             valves: self.config.valves,
             sensors: self.config.sensors() as u8,
             max_events: MAX_EVENTS as u16,
+            scale: self.config.scale,
         });
         Ok(())
     }
@@ -408,6 +431,7 @@ impl Controller {
         self.next_event = 0;
         self.samples = 0;
         self.dropped = 0;
+        self.block = SampleBlock::new(now, self.sample_period_us as u32, self.config.sensors() as u8);
         self.next_sample_us = now;
         for f in &mut self.filters {
             f.reset();
@@ -416,74 +440,102 @@ impl Controller {
         Ok(())
     }
 
-    /// Read every sensor, filter, enforce the limit and, while running, report the sample.
+    /// Read every sensor, filter, enforce the limit and, while running, add the sample to the
+    /// block (stamped with the time it was due on the sampling grid).
     fn sample<H: Timer + Valves + Adc>(&mut self, now: u64, hw: &mut H) {
         let sensors = self.config.sensors();
-        let mut pressures_pa = [0i32; MAX_SENSORS];
+        // A poll later than a whole period takes the latest grid slot it reached and skips
+        // the ones before (the stamp is then at most a period early).
+        let late_slots = now.saturating_sub(self.next_sample_us) / self.sample_period_us.max(1);
+        let due = self.next_sample_us + late_slots * self.sample_period_us;
+        if self.state == State::Running {
+            self.dropped = self.dropped.saturating_add(late_slots as u32);
+        }
+        let mut codes = [0u16; MAX_SENSORS];
         let mut over = None;
-        for (s, out) in pressures_pa.iter_mut().enumerate().take(sensors) {
+        for (s, out) in codes.iter_mut().enumerate().take(sensors) {
             let raw = hw.read_pa(s as u8);
             if raw > self.config.pressure_limit_pa && over.is_none() {
                 over = Some((s as u8, raw));
             }
             // The safety limit checks the raw reading; the report may be filtered.
-            *out = if self.filter {
-                match self.filters.get_mut(s) {
-                    Some(f) => libm::roundf(f.step(&self.taps, raw as f32)) as i32,
-                    None => raw,
-                }
-            } else {
-                raw
+            let reported = match (self.filter, self.filters.get_mut(s)) {
+                (true, Some(f)) => f.step(&self.taps, raw as f32),
+                _ => raw as f32,
             };
+            *out = self.config.scale.code(reported);
         }
         if self.state == State::Running {
-            let sample = Message::Sample(Sample {
-                t_us: now,
-                valves: ValveState::pack(self.valve_states.get(..usize::from(self.config.valves)).unwrap_or(&[])),
-                count: sensors as u8,
-                pressures_pa,
-            });
-            if self.outbox.push_sample(sample) {
-                self.samples += 1;
-            } else {
-                self.dropped += 1;
+            if self.block.count > 0 && self.block.next_time_us() != due {
+                self.send_block();
+            }
+            if self.block.count == 0 {
+                self.block = SampleBlock::new(due, self.sample_period_us as u32, sensors as u8);
+            }
+            self.block.push(codes.get(..sensors).unwrap_or(&[]));
+            if self.block.is_full() || due + self.sample_period_us - self.block.t_us >= BLOCK_SPAN_US {
+                self.send_block();
             }
         }
-        // The next sample on the grid; a poll that came late skips the samples it missed.
-        self.next_sample_us += self.sample_period_us;
-        if self.next_sample_us <= now {
-            let missed = (now - self.next_sample_us) / self.sample_period_us + 1;
-            if self.state == State::Running {
-                self.dropped = self.dropped.saturating_add(missed as u32);
-            }
-            self.next_sample_us += missed * self.sample_period_us;
-        }
+        self.next_sample_us = due + self.sample_period_us;
         if let Some((sensor, pressure_pa)) = over
             && self.state != State::Fault
         {
-            self.fault(FaultReason::OverPressure { sensor, pressure_pa }, hw);
+            self.fault(FaultReason::OverPressure { sensor, pressure_pa }, now, hw);
         }
     }
 
+    /// Queue the samples not yet sent, or count them dropped when the link is behind.
+    fn send_block(&mut self) {
+        let n = u32::from(self.block.count);
+        if n == 0 {
+            return;
+        }
+        if self.outbox.push_sample(Message::Samples(self.block)) {
+            self.samples += n;
+        } else {
+            self.dropped += n;
+        }
+        self.block.count = 0;
+        self.block.codes = SampleBlock::new(0, 0, 0).codes;
+    }
+
     /// Vent every muscle, stop and tell the host why; the watchdog stops too (it is told once).
-    fn fault<H: Valves>(&mut self, reason: FaultReason, hw: &mut H) {
-        self.vent_all(hw);
+    fn fault<H: Valves>(&mut self, reason: FaultReason, now: u64, hw: &mut H) {
+        let running = self.state == State::Running;
+        self.vent_all(hw, now);
+        if running {
+            self.send_block();
+        }
         self.state = State::Fault;
         self.last_heard_us = None;
         self.outbox.push(Message::Fault { reason });
     }
 
-    fn vent_all<H: Valves>(&mut self, hw: &mut H) {
+    fn vent_all<H: Valves>(&mut self, hw: &mut H, now: u64) {
         for c in 0..self.config.valves {
-            self.set_valve(hw, c, ValveState::Vent);
+            self.set_valve(hw, now, c, ValveState::Vent);
         }
     }
 
-    fn set_valve<H: Valves>(&mut self, hw: &mut H, channel: u8, state: ValveState) {
+    /// Switch a valve; during a run the host is told when (valve states are not in samples).
+    fn set_valve<H: Valves>(&mut self, hw: &mut H, now: u64, channel: u8, state: ValveState) {
         hw.set(channel, state);
         if let Some(s) = self.valve_states.get_mut(usize::from(channel)) {
+            let changed = *s != state;
             *s = state;
+            if changed && self.state == State::Running {
+                self.outbox.push(Message::Switched {
+                    t_us: now,
+                    channel,
+                    state,
+                });
+            }
         }
+    }
+
+    fn valves_packed(&self) -> u16 {
+        ValveState::pack(self.valve_states.get(..usize::from(self.config.valves)).unwrap_or(&[]))
     }
 }
 

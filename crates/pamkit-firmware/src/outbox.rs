@@ -4,8 +4,9 @@ use pamkit_wire::Message;
 
 /// Ring capacity, messages.
 pub const CAPACITY: usize = 64;
-/// Slots kept free for replies and faults: samples are dropped before these fill.
-pub const RESERVED: usize = 8;
+/// Slots kept free for replies, valve switches and faults: samples are dropped before these
+/// fill (a run's end vents up to eight valves, each reported, then says Done).
+pub const RESERVED: usize = 24;
 
 /// A first-in first-out queue of messages.
 pub struct Outbox {

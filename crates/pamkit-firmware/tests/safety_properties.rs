@@ -157,8 +157,8 @@ proptest! {
                 }
             }
             while let Some(m) = c.pop_outgoing() {
-                // Samples are only ever reported while running.
-                if let Message::Sample(_) = m {
+                // Samples and switches are only ever reported while running.
+                if let Message::Samples(_) | Message::Switched { .. } = m {
                     prop_assert!(matches!(c.state(), State::Running | State::Done | State::Fault));
                 }
             }

@@ -61,8 +61,13 @@ pub struct Emulator {
 }
 
 impl Emulator {
-    /// The firmware core with `config`, booted at MCU time 0, driving `plant`.
+    /// The firmware core with `config`, booted at MCU time 0, driving `plant`; its sensors are
+    /// the plant's, so their scale replaces `config.scale`.
     pub fn new(config: Config, plant: Plant) -> Self {
+        let config = Config {
+            scale: plant.scale(),
+            ..config
+        };
         let mut em = Emulator {
             controller: Controller::new(config),
             plant,

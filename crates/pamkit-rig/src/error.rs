@@ -43,6 +43,9 @@ pub enum RigError {
     /// The schedule cannot be sent.
     #[error("schedule: {0}")]
     Schedule(String),
+    /// The controller sent something this protocol does not allow.
+    #[error("protocol: {0}")]
+    Protocol(String),
     /// The controller stopped the run.
     #[error("the controller vented every muscle: {}", describe_fault(reason))]
     Fault {

@@ -5,12 +5,12 @@ use std::io::{ErrorKind, Read, Write};
 use std::time::{Duration, Instant};
 
 use pamkit_wire::{
-    CHUNK_EVENTS, Event, FrameDecoder, HEARTBEAT_TIMEOUT_US, MAX_FRAME, Message, NackReason, PROTOCOL_VERSION, Sample,
-    encode_frame, schedule_crc,
+    CHUNK_EVENTS, Event, FrameDecoder, HEARTBEAT_TIMEOUT_US, MAX_FRAME, MAX_SENSORS, Message, NackReason,
+    PROTOCOL_VERSION, Sample, SampleBlock, SensorScale, Unpacker, encode_frame, schedule_crc,
 };
 
 use crate::error::RigError;
-use crate::record::{RunRecord, RunStatus};
+use crate::record::{RunRecord, RunStatus, Switch};
 
 /// How long a request waits for its Ack.
 const REPLY_TIMEOUT: Duration = Duration::from_millis(500);
@@ -32,6 +32,8 @@ pub struct LinkStats {
     pub frames_lost: u64,
     /// Commands sent again (no answer in time, or the controller saw a corrupted frame).
     pub retries: u64,
+    /// Bytes received from the controller.
+    pub bytes_received: u64,
 }
 
 /// What the controller said of itself.
@@ -45,6 +47,8 @@ pub struct ControllerInfo {
     pub sensors: u8,
     /// Most schedule events it stores.
     pub max_events: u16,
+    /// How its sensors' codes map to gauge pressure.
+    pub scale: SensorScale,
 }
 
 /// A run in progress, for a progress display.
@@ -119,6 +123,7 @@ impl<P: Read + Write> Session<P> {
             Ok(0) => Ok(()),
             Ok(n) => {
                 self.last_received = Instant::now();
+                self.link.bytes_received += n as u64;
                 for &b in &buf[..n] {
                     match self.decoder.push(b) {
                         Some(Ok((seq, m))) => {
@@ -226,12 +231,21 @@ impl<P: Read + Write> Session<P> {
                         valves,
                         sensors,
                         max_events,
+                        scale,
                     } => {
+                        if sensors == 0 || usize::from(sensors) > MAX_SENSORS || scale.step_mpa == 0 {
+                            return Err(RigError::Protocol(format!(
+                                "the controller on {} reports {sensors} sensors and a {} mPa code step: \
+                                 expected 1 to {MAX_SENSORS} sensors and a nonzero step",
+                                self.name, scale.step_mpa
+                            )));
+                        }
                         return Ok(ControllerInfo {
                             protocol,
                             valves,
                             sensors,
                             max_events,
+                            scale,
                         });
                     }
                     Message::Nack {
@@ -312,17 +326,38 @@ impl<P: Read + Write> Session<P> {
             sample_hz,
             t0_us: None,
             samples: Vec::new(),
+            switches: Vec::new(),
             status: RunStatus::Aborted,
             link: LinkStats::default(),
+            run_bytes: 0,
+            run_seconds: 0.0,
         };
-        self.last_received = Instant::now();
+        let mut unpacker = Unpacker::new(info.scale);
+        let started = Instant::now();
+        let bytes_before = self.link.bytes_received;
+        self.last_received = started;
+        let result = self.record_run(&mut record, &mut unpacker, link_timeout, abort, progress);
+        record.link = self.link;
+        record.run_bytes = self.link.bytes_received - bytes_before;
+        record.run_seconds = started.elapsed().as_secs_f64();
+        result.map(|()| record)
+    }
+
+    /// Receive the run's messages into `record` until it ends; its status says how.
+    fn record_run(
+        &mut self,
+        record: &mut RunRecord,
+        unpacker: &mut Unpacker,
+        link_timeout: Duration,
+        abort: &dyn Fn() -> bool,
+        progress: &mut dyn FnMut(Progress<'_>),
+    ) -> Result<(), RigError> {
         loop {
             if abort() {
                 // Best effort: the controller's watchdog vents anyway if this is lost.
                 let _ = self.abort();
                 record.status = RunStatus::Aborted;
-                record.link = self.link;
-                return Ok(record);
+                return Ok(());
             }
             let silent = self.last_received.elapsed();
             if silent > link_timeout {
@@ -330,8 +365,7 @@ impl<P: Read + Write> Session<P> {
                     silent_ms: silent.as_millis() as u64,
                     error: None,
                 };
-                record.link = self.link;
-                return Ok(record);
+                return Ok(());
             }
             let m = match self.next_message(Instant::now() + Duration::from_millis(20)) {
                 Ok(Some(m)) => m,
@@ -341,34 +375,65 @@ impl<P: Read + Write> Session<P> {
                         silent_ms: self.last_received.elapsed().as_millis() as u64,
                         error: Some(e.to_string()),
                     };
-                    record.link = self.link;
-                    return Ok(record);
+                    return Ok(());
                 }
             };
             match m {
-                Message::Started { t0_us } => record.t0_us = Some(t0_us),
-                Message::Sample(s) => {
-                    record.samples.push(s);
-                    let t0 = record.t0_us.unwrap_or(s.t_us);
-                    progress(Progress {
-                        time_s: (s.t_us as f64 - t0 as f64) * 1e-6,
-                        samples: record.samples.len(),
-                        last: &s,
-                    });
+                Message::Started { t0_us, valves } => {
+                    record.t0_us = Some(t0_us);
+                    unpacker.started(valves);
+                }
+                Message::Switched { t_us, channel, state } => {
+                    if !unpacker.switched(t_us, channel, state) {
+                        return Err(RigError::Protocol(format!(
+                            "the controller on {} reported more than {} valve switches ahead of its samples",
+                            self.name,
+                            pamkit_wire::unpack::PENDING_SWITCHES
+                        )));
+                    }
+                    record.switches.push(Switch { t_us, channel, state });
+                }
+                Message::Samples(block) => {
+                    self.add_block(record, unpacker, &block)?;
+                    if let Some(last) = record.samples.last() {
+                        let t0 = record.t0_us.unwrap_or(last.t_us);
+                        progress(Progress {
+                            time_s: (last.t_us as f64 - t0 as f64) * 1e-6,
+                            samples: record.samples.len(),
+                            last,
+                        });
+                    }
                 }
                 Message::Done { samples, dropped } => {
                     record.status = RunStatus::Done { samples, dropped };
-                    record.link = self.link;
-                    return Ok(record);
+                    return Ok(());
                 }
                 Message::Fault { reason } => {
                     record.status = RunStatus::Fault(reason);
-                    record.link = self.link;
-                    return Ok(record);
+                    return Ok(());
                 }
                 _ => {}
             }
         }
+    }
+
+    /// Unpack a block of samples into the record, checking it against the controller's
+    /// sensor count.
+    fn add_block(&self, record: &mut RunRecord, unpacker: &mut Unpacker, block: &SampleBlock) -> Result<(), RigError> {
+        let n = usize::from(block.count);
+        if block.sensors != record.info.sensors || n > SampleBlock::capacity(block.sensors) || block.period_us == 0 {
+            return Err(RigError::Protocol(format!(
+                "the controller on {} sent a block of {n} samples of {} sensors every {} µs: expected {} sensors, \
+                 at most {} samples, a nonzero period",
+                self.name,
+                block.sensors,
+                block.period_us,
+                record.info.sensors,
+                SampleBlock::capacity(record.info.sensors)
+            )));
+        }
+        record.samples.extend((0..n).filter_map(|i| unpacker.sample(block, i)));
+        Ok(())
     }
 
     /// The controller's watchdog, ms.

@@ -16,4 +16,4 @@ pub mod record;
 pub use channels::{ChannelMap, schedule_events};
 pub use error::{RigError, describe_fault, describe_nack};
 pub use host::{ControllerInfo, LinkStats, Progress, Session};
-pub use record::{RunRecord, RunStatus};
+pub use record::{RunRecord, RunStatus, Switch};

@@ -5,7 +5,7 @@ use pamkit::pneumatics::{ValveEvent, ValveSchedule};
 use pamkit::sim::outputs::{Column, trajectory_table};
 use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
 use pamkit_outputs::observations;
-use pamkit_wire::Event;
+use pamkit_wire::{Event, SensorScale};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -151,6 +151,12 @@ impl Plant {
         let p = (self.true_pressure(s, now_us) + noise).clamp(lo, hi);
         let lsb = (hi - lo) / f64::from((1u32 << self.sensors.bits.clamp(1, 24)) - 1);
         (lo + ((p - lo) / lsb).round() * lsb).round() as i32
+    }
+
+    /// How the controller reports these transducers on the wire (14-bit codes over the same
+    /// −⅛ … 9⁄8 span).
+    pub fn scale(&self) -> SensorScale {
+        SensorScale::transducer(self.sensors.full_scale_pa.round() as i32)
     }
 
     /// One step of the ADC, Pa.

@@ -58,6 +58,17 @@ impl RunStatus {
     }
 }
 
+/// A valve switch the controller reported during a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Switch {
+    /// MCU clock, µs.
+    pub t_us: u64,
+    /// The channel.
+    pub channel: u8,
+    /// Its new state.
+    pub state: ValveState,
+}
+
 /// One run: the controller, its samples on its own clock, and how it ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRecord {
@@ -69,10 +80,16 @@ pub struct RunRecord {
     pub t0_us: Option<u64>,
     /// The samples, in order.
     pub samples: Vec<Sample>,
+    /// The valve switches, in order.
+    pub switches: Vec<Switch>,
     /// How it ended.
     pub status: RunStatus,
     /// The link's health over the session up to the end of the run.
     pub link: LinkStats,
+    /// Bytes received from Fire's acknowledgement to the run's end.
+    pub run_bytes: u64,
+    /// How long that took on the host's clock, s.
+    pub run_seconds: f64,
 }
 
 /// The numeric code of a valve state in the log's `valve_*` columns: 1 inflate, 0 seal, −1 vent.
@@ -85,6 +102,12 @@ pub fn valve_code(s: ValveState) -> f64 {
 }
 
 impl RunRecord {
+    /// The share of a UART's capacity at `baud` (8N1: ten bits a byte) the run's stream used.
+    pub fn link_utilisation(&self, baud: u32) -> Option<f64> {
+        (self.run_seconds > 0.0 && baud > 0)
+            .then(|| self.run_bytes as f64 * 10.0 / (f64::from(baud) * self.run_seconds))
+    }
+
     /// The pressure log: `time_s` (s after the schedule's time zero, MCU clock; negative before
     /// it), one `<joint>_pressure_kPa` per muscle and `tank_pressure_kPa` (gauge kPa), then one
     /// `valve_<joint>` per muscle ([`valve_code`]). Returns the header and the rows.
@@ -131,6 +154,7 @@ mod tests {
                 valves: 2,
                 sensors: 3,
                 max_events: 64,
+                scale: pamkit_wire::SensorScale::transducer(689_476),
             },
             sample_hz: 100,
             t0_us: Some(2_000_000),
@@ -148,8 +172,11 @@ mod tests {
                     pressures_pa: p,
                 },
             ],
+            switches: Vec::new(),
             status: RunStatus::Done { samples: 2, dropped: 0 },
             link: LinkStats::default(),
+            run_bytes: 0,
+            run_seconds: 0.0,
         };
         let (h, rows) = rec.log_table(&map);
         assert_eq!(

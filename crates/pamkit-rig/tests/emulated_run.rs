@@ -129,6 +129,7 @@ fn the_log_is_the_simulated_jump_sampled_on_the_controller_clock() {
     let (header, rows) = rec.log_table(&map);
     assert_eq!(header[1..6], map.pressure_columns()[..]);
     let lsb_kpa = 1.25 * SensorModel::default().full_scale_pa / 16383.0 * 1e-3;
+    let end_us = u64::from(events.iter().map(|e| e.t_us).max().unwrap()) + 500_000;
     let mut compared = 0;
     for (s, row) in rec.samples.iter().zip(&rows) {
         let t = row[0];
@@ -155,8 +156,9 @@ fn the_log_is_the_simulated_jump_sampled_on_the_controller_clock() {
             );
             compared += 1;
         }
-        // Valve states: vented before time zero, inflating until 150 ms, then sealed.
-        let want = if t < 0.0 {
+        // Valve states: vented before time zero, inflating until 150 ms, then sealed; the run's
+        // end (500 ms after the last event) vents.
+        let want = if t < 0.0 || s.t_us >= t0 + end_us {
             ValveState::Vent
         } else if t < 0.150 {
             ValveState::Inflate
@@ -181,7 +183,7 @@ fn a_host_that_stops_its_heartbeats_gets_its_muscles_vented() {
     let mut stalled = false;
     let rec = host
         .fire(info, 100, 0, &|| false, &mut |p| {
-            if p.samples == 5 && !stalled {
+            if p.samples >= 5 && !stalled {
                 stalled = true;
                 std::thread::sleep(Duration::from_millis(400));
             }
@@ -376,7 +378,18 @@ fn firing_unarmed_is_refused_an_over_pressure_vents_and_valves_switch_on_the_tic
         "{:?}",
         rec.status
     );
-    assert_eq!(rec.link, pamkit_rig::LinkStats::default(), "a clean line");
+    assert_eq!(
+        (rec.link.bad_frames, rec.link.frames_lost, rec.link.retries),
+        (0, 0, 0),
+        "a clean line"
+    );
+    // The host heard every switch with its MCU time.
+    let told: Vec<(u64, u8, ValveState)> = rec
+        .switches
+        .iter()
+        .map(|s| (s.t_us, s.channel, s.state))
+        .filter(|s| s.2 != ValveState::Vent)
+        .collect();
     let em = rig.finish();
     // On the emulator's clock every valve switched exactly at t0 + its time (0 ticks off).
     let t0 = rec.t0_us.unwrap();
@@ -391,6 +404,7 @@ fn firing_unarmed_is_refused_an_over_pressure_vents_and_valves_switch_on_the_tic
         .filter(|s| s.0 >= t0 && s.2 != ValveState::Vent)
         .collect();
     assert_eq!(during, scheduled);
+    assert_eq!(told, scheduled);
 
     // A controller whose limit is below the tank's pressure vents as soon as it samples.
     let (mut master, slave) = TTYPort::pair().unwrap();
@@ -431,7 +445,7 @@ fn firing_unarmed_is_refused_an_over_pressure_vents_and_valves_switch_on_the_tic
 }
 
 #[test]
-fn at_115200_baud_100_hz_fits_and_1_khz_drops_samples_the_controller_counts() {
+fn at_115200_baud_100_hz_and_1_khz_both_arrive_without_a_dropped_sample() {
     let events = [
         Event {
             t_us: 0,
@@ -444,7 +458,7 @@ fn at_115200_baud_100_hz_fits_and_1_khz_drops_samples_the_controller_counts() {
             state: ValveState::Seal,
         },
     ];
-    for (hz, fits) in [(100u16, true), (1000, false)] {
+    for hz in [100u16, 1000] {
         let rig = Rig::start_at(exact(), Some(115_200));
         let mut host = rig.host();
         let info = host.hello().unwrap();
@@ -455,19 +469,24 @@ fn at_115200_baud_100_hz_fits_and_1_khz_drops_samples_the_controller_counts() {
         let RunStatus::Done { samples, dropped } = rec.status else {
             panic!("{:?}", rec.status);
         };
-        // Every slot of the grid over 1 s of schedule and the 0.5 s tail is taken or dropped.
-        let slots = 1_500_000 / (1_000_000 / u32::from(hz)) + 1;
-        assert_eq!(samples + dropped, slots, "{hz} Hz");
+        // Every slot of the grid over 1 s of schedule and the 0.5 s tail is taken and sent.
+        let period = 1_000_000 / u64::from(hz);
+        let slots = 1_500_000 / period as u32 + 1;
+        assert_eq!((samples, dropped), (slots, 0), "{hz} Hz");
         assert_eq!(rec.samples.len(), samples as usize, "every sample taken arrived");
+        assert!(
+            rec.samples.windows(2).all(|w| w[1].t_us - w[0].t_us == period),
+            "{hz} Hz: a gap"
+        );
         assert_eq!(rec.link.frames_lost, 0);
-        if fits {
-            assert_eq!(dropped, 0, "{hz} Hz");
-        } else {
-            // About 30 bytes a sample: 115,200 baud carries some 380 a second.
-            assert!(
-                dropped > slots / 2 && samples > slots / 5,
-                "{hz} Hz: {samples} taken, {dropped} dropped"
-            );
-        }
+        // Blocks of 16 samples of 5 sensors in 155-byte frames: 84 % of the line at 1 kHz.
+        let per_mcu_second = rec.run_bytes as f64 / (1.5 + 0.001);
+        let share = per_mcu_second * 10.0 / 115_200.0;
+        let expect = if hz == 1000 { 0.84 } else { 0.13 };
+        assert!(
+            (share - expect).abs() < 0.03,
+            "{hz} Hz: {:.1} % of the line",
+            100.0 * share
+        );
     }
 }

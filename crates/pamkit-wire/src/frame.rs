@@ -2,8 +2,9 @@
 
 use crate::message::Message;
 
-/// Largest raw (un-stuffed) frame: sequence number, message, CRC.
-const MAX_RAW: usize = 2 + 128 + 2;
+/// Largest raw (un-stuffed) frame: sequence number, message (a full [`crate::SampleBlock`] at
+/// its longest varints is 158 bytes), CRC.
+const MAX_RAW: usize = 2 + 160 + 2;
 /// Largest encoded frame including its zero delimiter, bytes: the size of a send buffer.
 pub const MAX_FRAME: usize = cobs::max_encoding_length(MAX_RAW) + 1;
 
@@ -141,11 +142,27 @@ impl FrameDecoder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::message::{FaultReason, NackReason, Sample};
+    use crate::block::{BLOCK_BYTES, SampleBlock, SensorScale};
+    use crate::message::{FaultReason, NackReason};
     use crate::schedule::{Event, ValveState};
     use crate::{CHUNK_EVENTS, MAX_SENSORS};
 
-    fn every_message() -> [Message; 14] {
+    fn full_block(t_us: u64, period_us: u32, sensors: u8) -> SampleBlock {
+        let mut b = SampleBlock::new(t_us, period_us, sensors);
+        let mut k = 0u32;
+        while !b.is_full() {
+            let codes: std::vec::Vec<u16> = (0..sensors)
+                .map(|_| {
+                    k = k.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                    (k >> 8) as u16
+                })
+                .collect();
+            assert!(b.push(&codes));
+        }
+        b
+    }
+
+    fn every_message() -> [Message; 15] {
         let e = Event {
             t_us: u32::MAX,
             channel: 7,
@@ -158,6 +175,10 @@ mod tests {
                 valves: 4,
                 sensors: 5,
                 max_events: 64,
+                scale: SensorScale {
+                    zero_pa: i32::MIN,
+                    step_mpa: u32::MAX,
+                },
             },
             Message::ScheduleBegin {
                 events: 8,
@@ -175,13 +196,16 @@ mod tests {
             Message::Fire { delay_us: 500_000 },
             Message::Abort,
             Message::Heartbeat,
-            Message::Started { t0_us: u64::MAX },
-            Message::Sample(Sample {
-                t_us: u64::MAX,
+            Message::Started {
+                t0_us: u64::MAX,
                 valves: 0xFFFF,
-                count: MAX_SENSORS as u8,
-                pressures_pa: [i32::MIN; MAX_SENSORS],
-            }),
+            },
+            Message::Switched {
+                t_us: u64::MAX,
+                channel: 7,
+                state: ValveState::Inflate,
+            },
+            Message::Samples(full_block(u64::MAX, u32::MAX, MAX_SENSORS as u8)),
             Message::Done {
                 samples: u32::MAX,
                 dropped: 3,
@@ -228,7 +252,7 @@ mod tests {
             n += encode_frame(i as u16, m, &mut stream[n..]).unwrap();
         }
         let out = decode_all(&stream[..n]);
-        assert_eq!(out.len(), 15);
+        assert_eq!(out.len(), 16);
         assert!(out[0].is_err());
         for (i, m) in every_message().iter().enumerate() {
             assert_eq!(out[i + 1], Ok((i as u16, *m)));
@@ -237,12 +261,7 @@ mod tests {
 
     #[test]
     fn any_single_corrupted_byte_is_detected_and_the_next_frame_still_decodes() {
-        let m = Message::Sample(Sample {
-            t_us: 123_456_789,
-            valves: 0b01_01_00_10,
-            count: 5,
-            pressures_pa: [448_159, 101_325, -1, 0, 7, 0, 0, 0, 0],
-        });
+        let m = Message::Samples(full_block(123_456_789, 1_000, 5));
         let mut good = [0u8; MAX_FRAME];
         let n = encode_frame(42, &m, &mut good).unwrap();
         for pos in 0..n - 1 {
@@ -261,6 +280,23 @@ mod tests {
                 assert_eq!(*last, Ok((42, m)));
             }
         }
+    }
+
+    #[test]
+    fn a_block_of_sixteen_five_sensor_samples_is_a_155_byte_frame_so_1_khz_fits_115200_baud() {
+        // An hour into the MCU's clock (a 5-byte varint), 1 kHz, four muscles and the tank.
+        let m = Message::Samples(full_block(3_600_000_000, 1_000, 5));
+        let mut buf = [0u8; MAX_FRAME];
+        let n = encode_frame(9, &m, &mut buf).unwrap();
+        // seq 2 + variant 1 + t 5 + period 2 + sensors 1 + count 1 + codes + CRC 2, + COBS 1 + 0.
+        assert_eq!(n, 2 + 1 + 5 + 2 + 1 + 1 + BLOCK_BYTES + 2 + 1 + 1);
+        let bytes_per_s = n as f64 * 1000.0 / 16.0;
+        let line = 115_200.0 / 10.0;
+        assert!(
+            bytes_per_s / line < 0.85,
+            "{:.1} % of the line",
+            100.0 * bytes_per_s / line
+        );
     }
 
     #[test]

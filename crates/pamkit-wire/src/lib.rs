@@ -28,19 +28,23 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod block;
 pub mod frame;
 pub mod message;
 pub mod schedule;
+pub mod unpack;
 
+pub use block::{BLOCK_BYTES, CODE_BITS, CODE_MAX, SampleBlock, SensorScale};
 pub use frame::{FrameDecoder, FrameError, MAX_FRAME, encode_frame};
 pub use message::{FaultReason, Message, NackReason, Sample};
 pub use schedule::{Event, ValveState, schedule_crc};
+pub use unpack::Unpacker;
 
 /// Protocol version, exchanged in [`Message::Hello`] / [`Message::HelloAck`].
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 /// Most valve channels a controller can drive.
 pub const MAX_VALVES: usize = 8;
-/// Most pressure sensors in a [`Sample`] (one per muscle plus the source tank).
+/// Most pressure sensors in a [`SampleBlock`] (one per muscle plus the source tank).
 pub const MAX_SENSORS: usize = MAX_VALVES + 1;
 /// Schedule events carried by one [`Message::ScheduleChunk`].
 pub const CHUNK_EVENTS: usize = 8;

@@ -1,10 +1,11 @@
 //! The protocol's messages. The host sends Hello, the schedule (Begin then chunks), Arm, Fire,
 //! Abort and Heartbeat; the controller answers each with Ack or Nack and streams Started,
-//! Sample, Done and Fault.
+//! Switched, Samples, Done and Fault.
 
 use serde::{Deserialize, Serialize};
 
-use crate::schedule::Event;
+use crate::block::{SampleBlock, SensorScale};
+use crate::schedule::{Event, ValveState};
 use crate::{CHUNK_EVENTS, MAX_SENSORS};
 
 /// One message of the protocol.
@@ -25,6 +26,8 @@ pub enum Message {
         sensors: u8,
         /// Most schedule events it stores.
         max_events: u16,
+        /// How its sensors' codes map to gauge pressure.
+        scale: SensorScale,
     },
     /// Host → controller: a schedule of `events` events follows in chunks; its
     /// [`crate::schedule_crc`] is `crc32`. Discards any earlier schedule.
@@ -64,9 +67,20 @@ pub enum Message {
     Started {
         /// MCU clock at the schedule's time zero, µs.
         t0_us: u64,
+        /// Every valve channel's state then, two bits each ([`ValveState::pack`]).
+        valves: u16,
     },
-    /// Controller → host: one pressure sample.
-    Sample(Sample),
+    /// Controller → host: during a run, valve `channel` switched to `state` at MCU time `t_us`.
+    Switched {
+        /// MCU clock, µs.
+        t_us: u64,
+        /// The channel.
+        channel: u8,
+        /// Its new state.
+        state: ValveState,
+    },
+    /// Controller → host: consecutive pressure samples of the run.
+    Samples(SampleBlock),
     /// Controller → host: the schedule and its sampling window ended.
     Done {
         /// Samples taken.
@@ -93,10 +107,11 @@ pub enum Message {
     },
 }
 
-/// One pressure sample, taken on the controller's clock.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// One pressure sample as the host records it (decoded from a [`SampleBlock`], with the valve
+/// states the [`Message::Switched`] messages give at its time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sample {
-    /// MCU clock, µs.
+    /// MCU clock when it was due, µs.
     pub t_us: u64,
     /// Every valve channel's state, two bits each ([`crate::ValveState::pack`]).
     pub valves: u16,

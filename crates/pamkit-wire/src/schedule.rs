@@ -14,7 +14,7 @@ pub enum ValveState {
 }
 
 impl ValveState {
-    /// The two-bit code of this state in [`crate::Sample::valves`].
+    /// The two-bit code of this state in [`crate::Sample::valves`] and [`crate::Message::Started`].
     pub const fn code(self) -> u8 {
         match self {
             ValveState::Seal => 0,

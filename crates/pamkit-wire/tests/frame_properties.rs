@@ -1,7 +1,7 @@
 //! Properties of the framing on arbitrary input: no panic, every frame found again, every
 //! corruption of a frame rejected.
 
-use pamkit_wire::{Event, FrameDecoder, MAX_FRAME, Message, Sample, ValveState, encode_frame};
+use pamkit_wire::{Event, FrameDecoder, MAX_FRAME, Message, SampleBlock, ValveState, encode_frame};
 use proptest::prelude::*;
 
 fn state() -> impl Strategy<Value = ValveState> {
@@ -23,16 +23,22 @@ fn message() -> impl Strategy<Value = Message> {
         Just(Message::Heartbeat),
         (
             any::<u64>(),
-            any::<u16>(),
-            any::<u8>(),
-            proptest::array::uniform9(any::<i32>())
+            any::<u32>(),
+            1u8..=9,
+            proptest::collection::vec(any::<u16>(), 0..80)
         )
-            .prop_map(|(t_us, valves, count, pressures_pa)| Message::Sample(Sample {
-                t_us,
-                valves,
-                count,
-                pressures_pa
-            })),
+            .prop_map(|(t_us, period_us, sensors, codes)| {
+                let mut b = SampleBlock::new(t_us, period_us, sensors);
+                for sample in codes.chunks_exact(usize::from(sensors)) {
+                    b.push(sample);
+                }
+                Message::Samples(b)
+            }),
+        (any::<u64>(), any::<u8>(), state()).prop_map(|(t_us, channel, state)| Message::Switched {
+            t_us,
+            channel,
+            state
+        }),
         (any::<u32>(), any::<u32>()).prop_map(|(samples, dropped)| Message::Done { samples, dropped }),
     ]
 }

@@ -134,6 +134,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let compared = compare_with_simulation(&job, &record, &map, &out);
     out.commit()?;
     println!("{}", record.status.describe());
+    println!("{}", link_text(&record, a.baud));
     match compared {
         Ok(c) => print!("{}", report(&c, &a.out.join("compare"))),
         Err(e) => eprintln!("warning: the log was not compared with the simulation: {e:#}"),
@@ -152,6 +153,21 @@ pub fn run(a: &RunArgs) -> Result<()> {
             record.status.describe(),
             a.out.display()
         ),
+    }
+}
+
+/// The run's share of the serial line, in words.
+fn link_text(record: &RunRecord, baud: u32) -> String {
+    let rate = record.run_bytes as f64 / record.run_seconds.max(1e-9);
+    match record.link_utilisation(baud) {
+        Some(u) => format!(
+            "link: {} bytes in {:.2} s ({:.0} B/s, {:.0} % of {baud} baud 8N1)",
+            record.run_bytes,
+            record.run_seconds,
+            rate,
+            100.0 * u
+        ),
+        None => format!("link: {} bytes", record.run_bytes),
     }
 }
 
@@ -277,6 +293,18 @@ fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) ->
         RunStatus::Done { samples, dropped } => (Some(samples), Some(dropped)),
         _ => (None, None),
     };
+    let t0 = record.t0_us.unwrap_or(0) as i64;
+    let switches: Vec<serde_json::Value> = record
+        .switches
+        .iter()
+        .map(|s| {
+            json!({
+                "time_s": (s.t_us as i64 - t0) as f64 * 1e-6,
+                "joint": map.joints.get(usize::from(s.channel)),
+                "state": pamkit_rig::channels::valve_action(s.state).name(),
+            })
+        })
+        .collect();
     write_json(
         &out.path("run.json"),
         &json!({
@@ -294,10 +322,16 @@ fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) ->
             "samples_taken": samples,
             "samples_dropped": dropped,
             "channels": map.joints,
+            "pressure_step_Pa": f64::from(record.info.scale.step_mpa) * 1e-3,
+            "valve_switches": switches,
             "link": {
                 "bad_frames": record.link.bad_frames,
                 "frames_lost": record.link.frames_lost,
                 "retries": record.link.retries,
+                "run_bytes": record.run_bytes,
+                "run_s": record.run_seconds,
+                "baud": a.baud,
+                "utilisation": record.link_utilisation(a.baud),
             },
         }),
     )?;

@@ -3,6 +3,8 @@
 use std::vec;
 use std::vec::Vec;
 
+use pamkit_wire::Sample;
+
 use crate::outbox;
 
 use super::*;
@@ -52,6 +54,26 @@ impl Adc for Mock {
 
 fn drain(c: &mut Controller) -> Vec<Message> {
     core::iter::from_fn(|| c.pop_outgoing()).collect()
+}
+
+/// The samples in a run's messages, rebuilt as the host does.
+fn samples_of(out: &[Message], scale: SensorScale) -> Vec<Sample> {
+    let mut u = pamkit_wire::Unpacker::new(scale);
+    let mut samples = Vec::new();
+    for m in out {
+        match m {
+            Message::Started { valves, .. } => u.started(*valves),
+            Message::Switched { t_us, channel, state } => assert!(u.switched(*t_us, *channel, *state)),
+            Message::Samples(b) => samples.extend((0..usize::from(b.count)).map(|i| u.sample(b, i).unwrap())),
+            _ => {}
+        }
+    }
+    samples
+}
+
+/// What a gauge pressure reads after the wire's 14-bit quantisation, Pa.
+fn on_the_wire(scale: SensorScale, pa: i32) -> i32 {
+    scale.pressure_pa(scale.code(pa as f32))
 }
 
 /// The jumping robot's default schedule: every valve inflates at 0 and seals at 150 ms.
@@ -121,6 +143,7 @@ fn session(valves: u8) -> (Controller, Mock) {
             valves,
             sensors: valves + 1,
             max_events: MAX_EVENTS as u16,
+            scale: Config::new(valves).scale,
         }]
     );
     (c, hw)
@@ -197,7 +220,10 @@ fn a_valid_schedule_runs_to_the_microsecond_and_samples_on_the_grid() {
     let out = run_until(&mut c, &mut hw, fired + 1_000_000);
     let t0 = fired + 20_000;
     assert_eq!(out.iter().filter(|m| matches!(m, Message::Started { .. })).count(), 1);
-    assert!(out.contains(&Message::Started { t0_us: t0 }));
+    assert!(out.contains(&Message::Started {
+        t0_us: t0,
+        valves: ValveState::pack(&[ValveState::Vent; 4])
+    }));
     // Every event at t0 + its time, exactly; then everything vents at the end.
     let expect: Vec<(u64, u8, ValveState)> = ev
         .iter()
@@ -205,19 +231,35 @@ fn a_valid_schedule_runs_to_the_microsecond_and_samples_on_the_grid() {
         .chain((0..4).map(|ch| (t0 + 150_021 + 500_000, ch, ValveState::Vent)))
         .collect();
     assert_eq!(hw.switches, expect);
-    let samples: Vec<Sample> = out
+    // The host is told of each switch, with its time.
+    let told: Vec<(u64, u8, ValveState)> = out
         .iter()
-        .filter_map(|m| if let Message::Sample(s) = m { Some(*s) } else { None })
+        .filter_map(|m| match *m {
+            Message::Switched { t_us, channel, state } => Some((t_us, channel, state)),
+            _ => None,
+        })
         .collect();
+    assert_eq!(told, expect);
+    let scale = c.config().scale;
+    let samples = samples_of(&out, scale);
     // Sampling starts at Fire, every 10 ms, until the end (the tail after the last event).
     assert_eq!(samples[0].t_us, fired);
     assert!(samples.windows(2).all(|w| w[1].t_us - w[0].t_us == 10_000));
     assert_eq!(samples.len(), (20_000 + 150_021 + 500_000) / 10_000 + 1);
-    // Constant pressures pass the filter unchanged; valve bits follow the schedule.
+    // Constant pressures pass the filter unchanged (to the wire's 14-bit step); valve bits
+    // follow the schedule.
+    let wire = [1000, 2000, 3000, 4000, 448_000].map(|p| on_the_wire(scale, p));
     assert!(
-        samples
-            .iter()
-            .all(|s| s.count == 5 && s.pressures_pa[..5] == [1000, 2000, 3000, 4000, 448_000])
+        wire.iter()
+            .zip([1000, 2000, 3000, 4000, 448_000])
+            .all(|(w, p)| (w - p).abs() <= 27)
+    );
+    assert!(samples.iter().all(|s| s.count == 5 && s.pressures_pa[..5] == wire));
+    // 100 Hz: a block goes every 100 ms (ten samples), so the host hears within a tenth of a
+    // second.
+    assert!(
+        out.iter()
+            .all(|m| !matches!(m, Message::Samples(b) if b.count > 10 || b.period_us != 10_000))
     );
     let at = |t: u64| samples.iter().find(|s| s.t_us == t).map(|s| s.valves);
     assert_eq!(at(fired), Some(ValveState::pack(&[ValveState::Vent; 4])));
@@ -251,11 +293,9 @@ fn a_board_that_sends_nothing_drops_samples_and_counts_them() {
     let Some(Message::Done { samples, dropped }) = out.last().copied() else {
         panic!("{:?}", out.last());
     };
-    assert_eq!(
-        samples as usize,
-        outbox::CAPACITY - outbox::RESERVED - 1,
-        "Started took a slot"
-    );
+    // Blocks of 16 fill the slots short of the reserved ones, less those Started and the
+    // eight valve switches took.
+    assert_eq!(samples as usize, 16 * (outbox::CAPACITY - outbox::RESERVED - 9));
     assert_eq!(samples + dropped, 651);
 }
 
@@ -287,19 +327,13 @@ fn a_late_poll_skips_the_samples_it_missed_and_counts_them_dropped() {
         }
     }
     let out = drain(&mut c);
-    let times: Vec<u64> = out
+    let times: Vec<u64> = samples_of(&out, c.config().scale)
         .iter()
-        .filter_map(|m| {
-            if let Message::Sample(s) = m {
-                Some(s.t_us - start)
-            } else {
-                None
-            }
-        })
+        .map(|s| s.t_us - start)
         .collect();
-    assert_eq!(times, [0, 45_000, 500_000]);
-    // A late poll takes one sample for the earliest slot it missed and skips the rest: the
-    // grid 0, 10, …, 500 ms has 51 slots, 3 sampled and 48 dropped.
+    assert_eq!(times, [0, 40_000, 500_000]);
+    // A late poll takes the latest grid slot it reached and skips the ones before: the grid
+    // 0, 10, …, 500 ms has 51 slots, 3 sampled and 48 dropped.
     assert_eq!(
         out.last(),
         Some(&Message::Done {
@@ -332,16 +366,7 @@ fn the_state_machine_refuses_commands_out_of_order() {
         },
         &mut hw,
     );
-    c.handle(
-        4,
-        Message::Sample(Sample {
-            t_us: 0,
-            valves: 0,
-            count: 0,
-            pressures_pa: [0; MAX_SENSORS],
-        }),
-        &mut hw,
-    );
+    c.handle(4, Message::Samples(SampleBlock::new(0, 0, 0)), &mut hw);
     assert_eq!(
         drain(&mut c),
         [
@@ -623,15 +648,28 @@ fn over_pressure_and_abort_vent_every_muscle() {
     let (mut c, mut hw) = fired(100);
     let t = hw.now + 50_000;
     run_until(&mut c, &mut hw, t);
+    let aborted = hw.now;
     c.handle(5, Message::Abort, &mut hw);
-    assert_eq!(
-        drain(&mut c),
-        [
-            Message::Ack { seq: 5 },
-            Message::Fault {
-                reason: FaultReason::Aborted
+    // Ack; each valve's vent; the samples not yet sent (0 … 50 ms at 100 Hz); the fault.
+    let out = drain(&mut c);
+    assert_eq!(out.len(), 7, "{out:?}");
+    assert_eq!(out[0], Message::Ack { seq: 5 });
+    for (ch, m) in out[1..5].iter().enumerate() {
+        assert_eq!(
+            *m,
+            Message::Switched {
+                t_us: aborted,
+                channel: ch as u8,
+                state: ValveState::Vent
             }
-        ]
+        );
+    }
+    assert!(matches!(out[5], Message::Samples(b) if b.count == 6 && b.t_us == aborted - 50_000));
+    assert_eq!(
+        out[6],
+        Message::Fault {
+            reason: FaultReason::Aborted
+        }
     );
     assert_eq!(hw.valves[..4], [ValveState::Vent; 4]);
     assert_eq!(c.state(), State::Fault);
