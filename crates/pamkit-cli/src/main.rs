@@ -41,6 +41,9 @@ enum Command {
     Inflate(commands::inflate::InflateArgs),
     /// Linear cam moment arm and muscle displacement against joint angle: CSV and SVG.
     Cam(commands::cam::CamArgs),
+    /// Camera calibration from checkerboard images; synthetic board sets.
+    #[command(subcommand)]
+    Camera(commands::camera::CameraCommand),
     /// Muscle force models.
     #[command(subcommand)]
     Muscle(commands::muscle::MuscleCommand),
@@ -73,6 +76,7 @@ fn main() -> ExitCode {
         Command::Inflate(a) => commands::inflate::run(&a),
         Command::Muscle(c) => commands::muscle::run(&c),
         Command::Cam(a) => commands::cam::run(&a),
+        Command::Camera(c) => commands::camera::run(&c),
         Command::Calib(c) => commands::calib::run(&c),
         Command::Estimate(c) => commands::estimate::run(&c),
         Command::Run(a) => commands::run::run(&a),

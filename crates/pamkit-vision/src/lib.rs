@@ -16,4 +16,7 @@ pub mod checkerboard;
 pub mod filter;
 pub mod homography;
 
+/// The `image` crate, for reading and writing the images this crate works on.
+pub use image;
+
 pub use camera::{Camera, Distortion, Intrinsics, Pose, Projection, ProjectionError};

@@ -2,6 +2,7 @@
 
 pub mod calib;
 pub mod cam;
+pub mod camera;
 pub mod compare;
 pub mod demo;
 pub mod design;
