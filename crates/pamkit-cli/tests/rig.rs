@@ -280,7 +280,8 @@ fn ctrl_c_aborts_the_run_the_controller_vents_and_what_arrived_is_kept() {
 fn unfiltered_the_comparison_with_the_simulation_is_the_injected_noise() {
     let dir = temp_dir("noise");
     let sched = schedule(&dir);
-    let mut emu = Emulator::start(&["--once", "--noise", "2 kPa", "--seed", "7", "--baud", "0"]);
+    // At 1 kHz over the default 115,200-baud line.
+    let mut emu = Emulator::start(&["--once", "--noise", "2 kPa", "--seed", "7"]);
     let out = dir.join("run");
     let run = pamkit(&[
         "run",
@@ -297,6 +298,9 @@ fn unfiltered_the_comparison_with_the_simulation_is_the_injected_noise() {
     ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(emu.child.wait().unwrap().success());
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(rec["samples_dropped"], 0, "{rec}");
+    assert_eq!(rec["link"]["frames_lost"], 0, "{rec}");
     let cmp: Value = serde_json::from_str(&std::fs::read_to_string(out.join("compare/compare.json")).unwrap()).unwrap();
     let offset = cmp["offset"]["offset_ms"].as_f64().unwrap();
     assert!(offset.abs() < 0.5, "{offset} ms: no filter, no delay");
