@@ -118,6 +118,9 @@ fn image_files(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// An image's size (px) and corners, or why it has none.
+type Found = Result<((u32, u32), Vec<[f64; 2]>), String>;
+
 fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -129,7 +132,7 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<()> {
     let board = board(&a.board, &a.square)?;
     let files = image_files(&a.images)?;
     let pb = bar(files.len() as u64, "finding corners");
-    let found: Vec<(String, Result<((u32, u32), Vec<[f64; 2]>), String>)> = files
+    let found: Vec<(String, Found)> = files
         .par_iter()
         .map(|p| {
             let r = image::open(p)
