@@ -61,6 +61,9 @@ enum Command {
     Estimate(commands::estimate::EstimateCommand),
     /// Compare a measured time series with a simulated one: time offset, RMS errors, plots.
     Compare(commands::compare::CompareArgs),
+    /// Fit model parameters (tendon stiffness, tube diameter, damping, …) to measured jumps,
+    /// with confidence intervals; write the fitted actuation file.
+    Identify(commands::identify::IdentifyArgs),
 }
 
 fn main() -> ExitCode {
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::run(&a),
         Command::Rig(c) => commands::rig::run(&c),
         Command::Compare(a) => commands::compare::run(&a),
+        Command::Identify(a) => commands::identify::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,6 +9,7 @@ pub mod design;
 pub mod dynamics;
 pub mod estimate;
 pub mod flow;
+pub mod identify;
 pub mod inflate;
 pub mod model;
 pub mod muscle;

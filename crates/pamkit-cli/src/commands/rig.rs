@@ -45,8 +45,8 @@ pub struct EmulateArgs {
     #[arg(long, default_value = "90 psi", allow_hyphen_values = true)]
     pub pressure_limit: String,
     /// The emulated serial line's rate, bits/s (8N1, like the board's UART; 0 for unlimited,
-    /// like USB CDC). At 115,200 baud about 350 samples/s of five sensors fit; more are
-    /// dropped by the controller and counted.
+    /// like USB CDC). At 115,200 baud 1 kHz of five sensors uses about 84 % of the line; what
+    /// a slower line cannot carry is dropped by the controller and counted.
     #[arg(long, default_value_t = 115_200)]
     pub baud: u32,
     /// Exit after one fired run has ended.

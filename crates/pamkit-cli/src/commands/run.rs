@@ -281,7 +281,8 @@ fn compare_with_simulation(
     Ok(c)
 }
 
-/// Write `pressure_log.csv`, `run.json` and `pressure_log.svg` into `out`.
+/// Write `pressure_log.csv`, `schedule.toml` (a copy of the fired schedule), `run.json` and
+/// `pressure_log.svg` into `out`.
 fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) -> Result<()> {
     let (header, rows) = record.log_table(map);
     let mut csv = Csv::with_header(header.clone());
@@ -289,6 +290,10 @@ fn write_run(record: &RunRecord, map: &ChannelMap, a: &RunArgs, out: &OutDir) ->
         csv.push(r);
     }
     csv.write(&out.path("pressure_log.csv"))?;
+    // The schedule beside its log, so the folder is a jump `pamkit identify --jumps` reads.
+    let schedule =
+        std::fs::read(&a.schedule).with_context(|| format!("cannot read schedule {}", a.schedule.display()))?;
+    write_atomic(&out.path("schedule.toml"), &schedule)?;
     let (samples, dropped) = match record.status {
         RunStatus::Done { samples, dropped } => (Some(samples), Some(dropped)),
         _ => (None, None),

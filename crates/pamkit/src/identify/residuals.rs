@@ -1,0 +1,224 @@
+//! The residuals of a parameter vector: every measured channel against the simulation of its
+//! jump, sample by sample, each divided by the channel's noise level.
+
+use super::parameter::{IdParameter, apply};
+use crate::compare::align::interpolate;
+use crate::compare::{TimeSeries, matches_pattern};
+use crate::model::RobotWorkspace;
+use crate::sim::outputs::{Column, trajectory_table};
+use crate::sim::{EndCondition, IntegratorChoice, PreparedJump, SimWorkspace, observe, simulate};
+
+/// The channels fitted by default: every muscle's and the tank's pressure, every joint angle
+/// and the torso's height, where a measured file has them.
+pub const DEFAULT_CHANNELS: [&str; 3] = ["*_pressure_kPa", "*_angle_rad", "torso_z_m"];
+
+/// The integrator tolerance of identification runs (tighter than a jump's default, so that
+/// finite differences of the residuals are smooth).
+const RTOL: f64 = 1e-8;
+
+/// One measured jump: the job it fired (robot, start, tank, schedule) and its measurements,
+/// on the schedule's clock (time zero = the schedule's time zero).
+#[derive(Debug, Clone)]
+pub struct Jump {
+    /// A name for reports (e.g. its folder).
+    pub name: String,
+    /// The job: the model with its starting parameters and the fired schedule.
+    pub job: PreparedJump,
+    /// Measured series (a pressure log, kinematics, …) with `simulate`'s column names.
+    pub measured: Vec<TimeSeries>,
+}
+
+/// One channel in the residual vector.
+#[derive(Debug, Clone)]
+pub(super) struct Channel {
+    pub jump: String,
+    pub column: String,
+    pub samples: usize,
+    /// Noise level, in the column's unit.
+    pub sigma: f64,
+    job: usize,
+    times: Vec<f64>,
+    values: Vec<f64>,
+}
+
+/// The jumps, their channels and a workspace per jump.
+pub(super) struct Problem {
+    params: Vec<IdParameter>,
+    bases: Vec<PreparedJump>,
+    jobs: Vec<PreparedJump>,
+    channels: Vec<Channel>,
+    workspaces: Vec<SimWorkspace>,
+    simulations: usize,
+}
+
+impl Problem {
+    /// Set up: simulate every jump once with its own parameters to find the window where a
+    /// measurement and its simulation overlap (up to the apex), and pick the channels.
+    pub fn new(jumps: &[Jump], params: &[IdParameter], patterns: &[String]) -> Result<Self, String> {
+        if jumps.is_empty() {
+            return Err("no measured jumps".into());
+        }
+        let mut bases = Vec::new();
+        let mut channels = Vec::new();
+        for (j, jump) in jumps.iter().enumerate() {
+            let mut base = jump.job.clone();
+            if let IntegratorChoice::Dopri5 { max_step, .. } = base.scenario.integrator {
+                base.scenario.integrator = IntegratorChoice::Dopri5 { rtol: RTOL, max_step };
+            }
+            let names: Vec<String> = simulated_table(&base, &mut SimWorkspace::new(&base.robot))
+                .map_err(|e| format!("{}: {e}", jump.name))?
+                .into_iter()
+                .map(|(n, _)| n)
+                .collect();
+            let apex = last_time(&base).map_err(|e| format!("{}: {e}", jump.name))?;
+            // Past the apex the simulation is run on to the same time by the time limit, so
+            // every parameter vector compares the same samples.
+            base.scenario.end = EndCondition::TimeLimit;
+            base.scenario.time_limit = apex;
+            for series in &jump.measured {
+                for col in &series.columns {
+                    let wanted = patterns.iter().any(|p| matches_pattern(p, &col.name));
+                    if !wanted || !names.contains(&col.name) {
+                        continue;
+                    }
+                    let (times, values): (Vec<f64>, Vec<f64>) = series
+                        .time
+                        .iter()
+                        .zip(&col.values)
+                        .filter(|(t, v)| (0.0..=apex).contains(*t) && v.is_finite())
+                        .map(|(&t, &v)| (t, v))
+                        .unzip();
+                    if times.len() < 2 {
+                        continue;
+                    }
+                    let mean = values.iter().sum::<f64>() / values.len() as f64;
+                    let spread = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64).sqrt();
+                    channels.push(Channel {
+                        jump: format!("{} ({})", jump.name, series.source_name),
+                        column: col.name.clone(),
+                        samples: times.len(),
+                        sigma: spread.max(1e-12),
+                        job: j,
+                        times,
+                        values,
+                    });
+                }
+            }
+            bases.push(base);
+        }
+        if channels.is_empty() {
+            return Err(format!(
+                "no measured column matches {} and the simulation between time zero and the apex",
+                patterns.join(", ")
+            ));
+        }
+        let total: usize = channels.iter().map(|c| c.samples).sum();
+        if total <= params.len() {
+            return Err(format!(
+                "{total} measured samples cannot determine {} parameters",
+                params.len()
+            ));
+        }
+        Ok(Problem {
+            params: params.to_vec(),
+            jobs: bases.clone(),
+            workspaces: bases.iter().map(|b| SimWorkspace::new(&b.robot)).collect(),
+            bases,
+            channels,
+            simulations: 0,
+        })
+    }
+
+    /// The parameters' values in the model as given.
+    pub fn start_values(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.get(&self.bases[0])).collect()
+    }
+
+    /// The channels, in residual order.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// Simulations run so far.
+    pub fn simulations(&self) -> usize {
+        self.simulations
+    }
+
+    /// Number of residuals.
+    pub fn len(&self) -> usize {
+        self.channels.iter().map(|c| c.samples).sum()
+    }
+
+    /// The normalised residuals (measured − simulated) / σ at `x`, channel after channel.
+    pub fn residuals(&mut self, x: &[f64], out: &mut Vec<f64>) -> Result<(), String> {
+        out.clear();
+        for j in 0..self.jobs.len() {
+            apply(&self.bases[j], &mut self.jobs[j], &self.params, x)?;
+            self.simulations += 1;
+            let table = simulated_table(&self.jobs[j], &mut self.workspaces[j])?;
+            let time = numbers(&table, "time_s")?;
+            for c in self.channels.iter().filter(|c| c.job == j) {
+                let sim = numbers(&table, &c.column)?;
+                let last = sim.last().copied().unwrap_or(0.0);
+                for (&t, &v) in c.times.iter().zip(&c.values) {
+                    let s = interpolate(time, sim, t).unwrap_or(last);
+                    out.push((v - s) / c.sigma);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// RMS of measured − simulated per channel at `x`, in each column's unit.
+    pub fn channel_rms(&mut self, x: &[f64]) -> Result<Vec<f64>, String> {
+        let mut r = Vec::new();
+        self.residuals(x, &mut r)?;
+        let mut at = 0;
+        Ok(self
+            .channels
+            .iter()
+            .map(|c| {
+                let part = &r[at..at + c.samples];
+                at += c.samples;
+                c.sigma * (part.iter().map(|v| v * v).sum::<f64>() / c.samples as f64).sqrt()
+            })
+            .collect())
+    }
+
+    /// Weight every channel by its residual RMS at `x` (its noise, once the model fits).
+    pub fn reweight(&mut self, x: &[f64]) -> Result<(), String> {
+        let rms = self.channel_rms(x)?;
+        for (c, r) in self.channels.iter_mut().zip(rms) {
+            c.sigma = r.max(c.sigma * 1e-9).max(1e-15);
+        }
+        Ok(())
+    }
+}
+
+/// Simulate `job` and build `simulate`'s trajectory table.
+fn simulated_table(job: &PreparedJump, sw: &mut SimWorkspace) -> Result<Vec<(String, Column)>, String> {
+    let res = simulate(job, sw, true).map_err(|e| format!("simulation failed: {e}"))?;
+    let mut rw = RobotWorkspace::new(&job.robot);
+    let obs = res
+        .samples
+        .iter()
+        .map(|s| observe(&job.robot, &mut rw, s, &job.scenario).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(trajectory_table(&job.robot, &obs))
+}
+
+/// The last recorded time of `job`'s simulation (its apex, for a jump that ends there), s.
+fn last_time(job: &PreparedJump) -> Result<f64, String> {
+    let res = simulate(job, &mut SimWorkspace::new(&job.robot), true).map_err(|e| format!("simulation failed: {e}"))?;
+    res.samples
+        .last()
+        .map(|s| s.time)
+        .ok_or_else(|| "the simulation recorded no samples".into())
+}
+
+fn numbers<'a>(table: &'a [(String, Column)], name: &str) -> Result<&'a [f64], String> {
+    match table.iter().find(|(n, _)| n == name) {
+        Some((_, Column::Numbers(v))) => Ok(v),
+        _ => Err(format!("the simulation has no numeric column {name}")),
+    }
+}
