@@ -2,14 +2,14 @@
 //! valve delay) to measured jumps by bounded least squares over simulations, with confidence
 //! intervals, and write the fitted actuation file.
 
-use crate::commands::simulate::{SimulateArgs, build_job};
+use crate::commands::simulate::{SimulateArgs, build_job, scenario_source};
 use crate::output::{OutDir, write_atomic, write_json};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::compare::TimeSeries;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
-use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, parse_scenario};
+use pamkit::description::scenario::{FileRef, parse_scenario};
 use pamkit::identify::{Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify};
 use pamkit::sim::outputs::{Column, trajectory_table};
 use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
@@ -227,18 +227,7 @@ fn actuation_source(a: &IdentifyArgs) -> Result<(String, String)> {
     if let Some(p) = &a.actuation {
         return read(p);
     }
-    let (text, name, dir) = match &a.scenario {
-        Some(p) => (
-            std::fs::read_to_string(p).with_context(|| format!("cannot read scenario {}", p.display()))?,
-            p.display().to_string(),
-            p.parent().map(Path::to_path_buf).unwrap_or_default(),
-        ),
-        None => (
-            DEFAULT_SCENARIO.to_string(),
-            "default scenario".to_string(),
-            PathBuf::new(),
-        ),
-    };
+    let (text, name, dir) = scenario_source(a.scenario.as_deref())?;
     match parse_scenario(&text, &name)?.actuation {
         FileRef::Builtin => Ok((
             JUMPING_ROBOT_ACTUATION.to_string(),

@@ -71,18 +71,7 @@ fn scenario_label(a: &SimulateArgs) -> String {
 /// Read the scenario, robot and actuation, apply the command-line overrides, prepare, and
 /// check the run's size (refused past the guard's limits unless `--force`).
 pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
-    let (text, name, dir) = match &a.scenario {
-        Some(p) => (
-            std::fs::read_to_string(p).with_context(|| format!("cannot read scenario {}", p.display()))?,
-            p.display().to_string(),
-            p.parent().map(Path::to_path_buf).unwrap_or_default(),
-        ),
-        None => (
-            DEFAULT_SCENARIO.to_string(),
-            "default scenario (built in)".to_string(),
-            PathBuf::new(),
-        ),
-    };
+    let (text, name, dir) = scenario_source(a.scenario.as_deref())?;
     let file = parse_scenario(&text, &name)?;
     let resolve = |p: &Path| if p.is_relative() { dir.join(p) } else { p.to_path_buf() };
     let model = match (&a.robot, &file.robot) {
@@ -120,6 +109,23 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         .check(a.force)
         .with_context(|| scenario_label(a))?;
     Ok(job)
+}
+
+/// The scenario file's text, its name for messages and the folder its relative paths start
+/// from (the built-in default scenario when `scenario` is `None`).
+pub fn scenario_source(scenario: Option<&Path>) -> Result<(String, String, PathBuf)> {
+    Ok(match scenario {
+        Some(p) => (
+            std::fs::read_to_string(p).with_context(|| format!("cannot read scenario {}", p.display()))?,
+            p.display().to_string(),
+            p.parent().map(Path::to_path_buf).unwrap_or_default(),
+        ),
+        None => (
+            DEFAULT_SCENARIO.to_string(),
+            "default scenario (built in)".to_string(),
+            PathBuf::new(),
+        ),
+    })
 }
 
 /// Simulate, write every output into `out` (committed by the caller), and return the text
