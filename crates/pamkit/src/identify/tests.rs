@@ -221,3 +221,38 @@ fn the_fitted_actuation_file_loads_with_the_fitted_values() {
         assert!(f.loads.spring_stiffness > 0.0);
     }
 }
+
+#[test]
+fn two_jumps_with_different_schedules_are_fitted_together() {
+    let params = [
+        IdParameter::TendonStiffness,
+        IdParameter::TubeDiameter,
+        IdParameter::Damping,
+    ];
+    let long = nominal();
+    let mut short = long.clone();
+    let window = crate::pneumatics::ValveSchedule::window(0.0, 0.09).unwrap();
+    short.scenario.valves.iter_mut().for_each(|(_, s)| *s = window.clone());
+    let short = prepare(&short.robot, &short.scenario).unwrap();
+    let start: Vec<f64> = params.iter().map(|p| p.get(&long)).collect();
+    let truth = [start[0] * 0.8, start[1] * 1.05, start[2] * 0.7];
+    let jumps: Vec<Jump> = [(&long, 11), (&short, 12)]
+        .into_iter()
+        .map(|(job, seed)| Jump {
+            name: format!("seed {seed}"),
+            measured: measured(job, &params, &truth, seed),
+            job: job.clone(),
+        })
+        .collect();
+    let fit = identify(&jumps, &Settings::new(&params), &mut |_, _| {}).unwrap();
+    assert_eq!(fit.channels.len(), 20, "ten channels from each jump");
+    assert!(fit.channels.iter().any(|c| c.jump.starts_with("seed 12")));
+    for (p, &t) in fit.parameters.iter().zip(&truth) {
+        let v = p.value.unwrap();
+        assert!(
+            (v / t - 1.0).abs() < 0.03,
+            "{}: fitted {v}, truth {t}",
+            p.parameter.name()
+        );
+    }
+}
