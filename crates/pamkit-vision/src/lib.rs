@@ -1,7 +1,8 @@
-//! Camera calibration for pamkit: the Cal3DS2 / OpenCV pinhole camera with lens distortion
-//! and its analytic Jacobians, synthetic checkerboard images, checkerboard corner detection,
-//! Zhang's calibration refined by Levenberg–Marquardt, and camera files (pamkit's TOML, and
-//! OpenCV's YAML and JSON calibration files).
+//! Camera calibration and marker tracking for pamkit: the Cal3DS2 / OpenCV pinhole camera with
+//! lens distortion and its analytic Jacobians, synthetic checkerboard images, checkerboard
+//! corner detection, Zhang's calibration refined by Levenberg–Marquardt, camera files (pamkit's
+//! TOML, and OpenCV's YAML and JSON calibration files), frames from a folder or a video (through
+//! ffmpeg), HSV marker tracking, and synthetic marker video.
 //!
 //! Units: metres for every length in the world, pixels for everything in the image.
 
@@ -14,7 +15,10 @@ pub mod camera;
 pub mod camera_file;
 pub mod checkerboard;
 pub mod filter;
+pub mod frames;
 pub mod homography;
+pub mod synth_video;
+pub mod track;
 
 /// The `image` crate, for reading and writing the images this crate works on.
 pub use image;
