@@ -64,6 +64,9 @@ enum Command {
     /// Fit model parameters (tendon stiffness, tube diameter, damping, …) to measured jumps,
     /// with confidence intervals; write the fitted actuation file.
     Identify(commands::identify::IdentifyArgs),
+    /// Marker tracking in video frames (HSV windows, sub-pixel centroids); synthetic marker video.
+    #[command(subcommand)]
+    Video(commands::video::VideoCommand),
 }
 
 fn main() -> ExitCode {
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Command::Rig(c) => commands::rig::run(&c),
         Command::Compare(a) => commands::compare::run(&a),
         Command::Identify(a) => commands::identify::run(&a),
+        Command::Video(c) => commands::video::run(&c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

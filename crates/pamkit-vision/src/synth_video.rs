@@ -11,12 +11,15 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+/// A marker's world trajectory: time (s) → centre (m).
+pub type PathFn = dyn Fn(f64) -> Vector3<f64> + Sync;
+
 /// One marker: its colour and its world trajectory, time (s) → centre (m).
 pub struct SynthMarker<'a> {
     /// Its colour (8-bit RGB).
     pub rgb: [u8; 3],
     /// Its centre at a time (s → m, world frame).
-    pub path_m: &'a (dyn Fn(f64) -> Vector3<f64> + Sync),
+    pub path_m: &'a PathFn,
 }
 
 /// How the frames are rendered.

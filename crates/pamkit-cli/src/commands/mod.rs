@@ -17,3 +17,4 @@ pub mod plan;
 pub mod rig;
 pub mod run;
 pub mod simulate;
+pub mod video;
