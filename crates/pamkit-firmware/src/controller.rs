@@ -5,14 +5,12 @@ use pamkit_wire::{
     Message, NackReason, PROTOCOL_VERSION, SampleBlock, SensorScale, ValveState, schedule_crc,
 };
 
-use crate::fir::{FIR_TAPS, Fir, lowpass_taps};
+use crate::fir::{FIR_CUTOFF_HZ, FIR_TAPS, Fir, lowpass_taps};
 use crate::hal::{Adc, Timer, Valves};
 use crate::outbox::Outbox;
 
 /// Most schedule events the controller stores.
 pub const MAX_EVENTS: usize = 64;
-/// The filter's cutoff (thesis §3.1.2: 10 Hz).
-const FIR_CUTOFF_HZ: f32 = 10.0;
 /// A block of samples is sent once it is full or spans this long, µs (so that slow sampling
 /// still reaches the host within a tenth of a second).
 const BLOCK_SPAN_US: u64 = 100_000;

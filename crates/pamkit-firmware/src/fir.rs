@@ -3,6 +3,8 @@
 
 /// Filter length (the thesis' "20th-order" filter, as 20 taps).
 pub const FIR_TAPS: usize = 20;
+/// The filter's cutoff, Hz (thesis §3.1.2: 10 Hz).
+pub const FIR_CUTOFF_HZ: f32 = 10.0;
 
 /// Windowed-sinc (Hamming) low-pass taps with unit gain at DC: cutoff `cutoff_hz` at sampling
 /// rate `sample_hz`, the cutoff capped at 0.45 of the sampling rate. Thesis §3.1.2.

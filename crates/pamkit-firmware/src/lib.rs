@@ -34,5 +34,5 @@ pub mod hal;
 pub mod outbox;
 
 pub use controller::{Config, Controller, State};
-pub use fir::{FIR_TAPS, Fir, lowpass_taps};
+pub use fir::{FIR_CUTOFF_HZ, FIR_TAPS, Fir, lowpass_taps};
 pub use hal::{Adc, Timer, Valves};

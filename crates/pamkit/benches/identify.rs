@@ -51,6 +51,7 @@ fn bench(c: &mut Criterion) {
         name: "synthetic".into(),
         job: base,
         measured: vec![TimeSeries::new("synthetic", time, columns).expect("a series")],
+        pressure_filter: None,
     }];
     let settings = Settings::new(&params);
     let mut group = c.benchmark_group("identify");

@@ -10,9 +10,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::compare::TimeSeries;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::description::scenario::{FileRef, parse_scenario};
-use pamkit::identify::{Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify};
+use pamkit::identify::{Fit, IdParameter, Jump, PressureFilter, Settings, apply, fitted_actuation_toml, identify};
 use pamkit::sim::outputs::{Column, trajectory_table};
 use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
+use pamkit_firmware::{FIR_CUTOFF_HZ, FIR_TAPS, lowpass_taps};
 use pamkit_outputs::observations;
 use pamkit_report::{LinePlot, LineStyle, Series};
 use serde_json::json;
@@ -81,12 +82,13 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         }
     }
     let mut jumps = Vec::new();
-    let mut warnings = Vec::new();
+    let mut notes = Vec::new();
     for dir in &a.jumps {
-        let (jump, w) = load_jump(a, dir)?;
+        let (jump, n) = load_jump(a, dir)?;
         jumps.push(jump);
-        warnings.extend(w);
+        notes.extend(n);
     }
+    let mut warnings = Vec::new();
     let out = OutDir::create("--out", &a.out)?;
     let pb = ProgressBar::new_spinner();
     pb.set_style(ProgressStyle::with_template("{spinner} {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
@@ -120,9 +122,12 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let toml =
         fitted_actuation_toml(&source, &source_name, &params, &values, &fitted, &header).map_err(|e| anyhow!(e))?;
     write_atomic(&out.path("fitted_actuation.toml"), toml.as_bytes())?;
-    write_json(&out.path("identify.json"), &fit_json(&fit, &warnings))?;
+    write_json(&out.path("identify.json"), &fit_json(&fit, &notes, &warnings))?;
     let plots = write_plots(&fit, &jumps[0], &fitted, &out)?;
     out.commit()?;
+    for n in &notes {
+        println!("note: {n}");
+    }
     print!("{}", report(&fit, &warnings));
     println!(
         "wrote {0}/identify.json, {0}/fitted_actuation.toml (simulate --actuation reads it) and {plots} plots ({0}/fit_*.svg)",
@@ -165,7 +170,8 @@ fn parse_bounds(spec: &str) -> Result<Vec<(IdParameter, (f64, f64))>> {
         .collect()
 }
 
-/// One jump folder: its job (the scenario with the folder's schedule) and measurements.
+/// One jump folder: its job (the scenario with the folder's schedule), its measurements, the
+/// controller's filter when its `run.json` says the pressures were filtered, and notes.
 fn load_jump(a: &IdentifyArgs, dir: &Path) -> Result<(Jump, Vec<String>)> {
     if !dir.is_dir() {
         bail!("--jumps: {} is not a folder", dir.display());
@@ -198,13 +204,25 @@ fn load_jump(a: &IdentifyArgs, dir: &Path) -> Result<(Jump, Vec<String>)> {
             MEASURED_FILES.join(", ")
         );
     }
-    let mut warnings = Vec::new();
+    let mut notes = Vec::new();
+    let mut pressure_filter = None;
     if let Ok(text) = std::fs::read_to_string(dir.join("run.json"))
         && let Ok(run) = serde_json::from_str::<serde_json::Value>(&text)
         && run["filtered"] == true
     {
-        warnings.push(format!(
-            "{}: the controller low-pass filtered these pressures (a 9.5-sample delay and smoothing the model does not have): identify from a run with --no-filter",
+        let hz = run["sample_rate_Hz"]
+            .as_f64()
+            .filter(|&h| h > 0.0)
+            .ok_or_else(|| anyhow!("{}: filtered but no sample_rate_Hz", dir.join("run.json").display()))?;
+        pressure_filter = Some(PressureFilter {
+            taps: lowpass_taps(FIR_CUTOFF_HZ, hz as f32)
+                .iter()
+                .map(|&t| f64::from(t))
+                .collect(),
+            period_s: 1.0 / hz,
+        });
+        notes.push(format!(
+            "{}: the controller low-pass filtered these pressures ({FIR_TAPS}-tap FIR, {FIR_CUTOFF_HZ} Hz at {hz} Hz): the simulated pressures pass through the same filter",
             dir.display()
         ));
     }
@@ -213,8 +231,9 @@ fn load_jump(a: &IdentifyArgs, dir: &Path) -> Result<(Jump, Vec<String>)> {
             name: dir.display().to_string(),
             job,
             measured,
+            pressure_filter,
         },
-        warnings,
+        notes,
     ))
 }
 
@@ -238,7 +257,7 @@ fn actuation_source(a: &IdentifyArgs) -> Result<(String, String)> {
     }
 }
 
-fn fit_json(fit: &Fit, warnings: &[String]) -> serde_json::Value {
+fn fit_json(fit: &Fit, notes: &[String], warnings: &[String]) -> serde_json::Value {
     json!({
         "parameters": fit.parameters.iter().map(|p| json!({
             "name": p.parameter.name(),
@@ -265,6 +284,7 @@ fn fit_json(fit: &Fit, warnings: &[String]) -> serde_json::Value {
         "iterations": fit.iterations,
         "simulations": fit.simulations,
         "unidentifiable": fit.unidentifiable.iter().map(|p| p.name()).collect::<Vec<_>>(),
+        "notes": notes,
         "warnings": warnings,
     })
 }

@@ -26,6 +26,39 @@ pub struct Jump {
     pub job: PreparedJump,
     /// Measured series (a pressure log, kinematics, …) with `simulate`'s column names.
     pub measured: Vec<TimeSeries>,
+    /// The filter the measured pressures passed through, if any (the controller's FIR): the
+    /// simulated pressures pass through it too before they are compared.
+    pub pressure_filter: Option<PressureFilter>,
+}
+
+/// A causal FIR on a sampled signal: output(t) = Σⱼ taps[j] · input(t − j · period).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PressureFilter {
+    /// The taps, newest input first.
+    pub taps: Vec<f64>,
+    /// The sampling period it ran at, s.
+    pub period_s: f64,
+}
+
+impl PressureFilter {
+    /// The filter's output at `t` for the signal `y` sampled at `time` (held at its first value
+    /// before it, as a filter primed with its first input, and at its last after).
+    pub fn at(&self, time: &[f64], y: &[f64], t: f64) -> f64 {
+        let first = y.first().copied().unwrap_or(0.0);
+        let last = y.last().copied().unwrap_or(0.0);
+        self.taps
+            .iter()
+            .enumerate()
+            .map(|(j, h)| {
+                let tj = t - j as f64 * self.period_s;
+                let v = match time.first() {
+                    Some(&t0) if tj < t0 => first,
+                    _ => interpolate(time, y, tj).unwrap_or(last),
+                };
+                h * v
+            })
+            .sum()
+    }
 }
 
 /// One channel in the residual vector.
@@ -37,6 +70,7 @@ pub(super) struct Channel {
     /// Noise level, in the column's unit.
     pub sigma: f64,
     job: usize,
+    filter: Option<PressureFilter>,
     times: Vec<f64>,
     values: Vec<f64>,
 }
@@ -99,6 +133,10 @@ impl Problem {
                         samples: times.len(),
                         sigma: spread.max(1e-12),
                         job: j,
+                        filter: jump
+                            .pressure_filter
+                            .clone()
+                            .filter(|_| col.name.ends_with("_pressure_kPa")),
                         times,
                         values,
                     });
@@ -161,7 +199,10 @@ impl Problem {
                 let sim = numbers(&table, &c.column)?;
                 let last = sim.last().copied().unwrap_or(0.0);
                 for (&t, &v) in c.times.iter().zip(&c.values) {
-                    let s = interpolate(time, sim, t).unwrap_or(last);
+                    let s = match &c.filter {
+                        Some(f) => f.at(time, sim, t),
+                        None => interpolate(time, sim, t).unwrap_or(last),
+                    };
                     out.push((v - s) / c.sigma);
                 }
             }

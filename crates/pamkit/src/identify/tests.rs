@@ -35,6 +35,17 @@ fn exact(mut job: PreparedJump) -> PreparedJump {
 /// The "measured" jump: `truth` simulated, its pressures (1 kPa noise), joint angles
 /// (0.003 rad ≈ 0.17°) and torso height (1 mm), every 1 ms, as a pressure log and kinematics.
 fn measured(base: &PreparedJump, params: &[IdParameter], truth: &[f64], seed: u64) -> Vec<TimeSeries> {
+    measured_through(base, params, truth, seed, None)
+}
+
+/// [`measured`], the pressures passed through `filter` before the noise.
+fn measured_through(
+    base: &PreparedJump,
+    params: &[IdParameter],
+    truth: &[f64],
+    seed: u64,
+    filter: Option<&PressureFilter>,
+) -> Vec<TimeSeries> {
     let base = exact(base.clone());
     let mut job = base.clone();
     apply(&base, &mut job, params, truth).unwrap();
@@ -52,9 +63,16 @@ fn measured(base: &PreparedJump, params: &[IdParameter], truth: &[f64], seed: u6
     };
     let time = col("time_s");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut noisy = |name: &str, sigma: f64| SeriesColumn {
-        name: name.into(),
-        values: col(name).iter().map(|v| v + sigma * normal(&mut rng)).collect(),
+    let mut noisy = |name: &str, sigma: f64| {
+        let clean = col(name);
+        let seen: Vec<f64> = match filter.filter(|_| name.ends_with("_kPa")) {
+            Some(f) => time.iter().map(|&t| f.at(&time, &clean, t)).collect(),
+            None => clean,
+        };
+        SeriesColumn {
+            name: name.into(),
+            values: seen.iter().map(|v| v + sigma * normal(&mut rng)).collect(),
+        }
     };
     let joints = ["knee_r", "hip_r", "hip_l", "knee_l"];
     let mut pressures: Vec<SeriesColumn> = joints
@@ -87,6 +105,7 @@ fn tendon_stiffness_tube_diameter_and_damping_are_recovered_within_3_percent_ins
         let jumps = [Jump {
             name: "synthetic".into(),
             measured: measured(&base, &params, &truth, seed),
+            pressure_filter: None,
             job: base.clone(),
         }];
         let fit = identify(&jumps, &Settings::new(&params), &mut |_, _| {}).unwrap();
@@ -150,6 +169,7 @@ fn a_parameter_the_jump_never_feels_is_named_unidentifiable() {
     let jumps = [Jump {
         name: "synthetic".into(),
         measured: measured(&base, &params, &truth, 2),
+        pressure_filter: None,
         job: base,
     }];
     let fit = identify(&jumps, &Settings::new(&params), &mut |_, _| {}).unwrap();
@@ -170,6 +190,7 @@ fn bad_settings_are_refused_with_the_reason() {
         name: "synthetic".into(),
         job: nominal(),
         measured: measured(&nominal(), &[IdParameter::Damping], &[0.03], 3),
+        pressure_filter: None,
     }];
     let twice = Settings::new(&[IdParameter::Damping, IdParameter::Damping]);
     assert!(identify(&jumps, &twice, &mut |_, _| {}).unwrap_err().contains("twice"));
@@ -241,6 +262,7 @@ fn two_jumps_with_different_schedules_are_fitted_together() {
         .map(|(job, seed)| Jump {
             name: format!("seed {seed}"),
             measured: measured(job, &params, &truth, seed),
+            pressure_filter: None,
             job: job.clone(),
         })
         .collect();
@@ -255,4 +277,68 @@ fn two_jumps_with_different_schedules_are_fitted_together() {
             p.parameter.name()
         );
     }
+}
+
+#[test]
+fn the_pressure_filter_is_the_causal_fir_it_says() {
+    // A ten-tap moving average of a ramp y = t (held before t = 0): t − 4.5 T once all ten
+    // inputs are past zero, and the mean of the held zeros and the ramp before.
+    let f = PressureFilter {
+        taps: vec![0.1; 10],
+        period_s: 0.01,
+    };
+    let time: Vec<f64> = (0..=100).map(|k| k as f64 * 0.001).collect();
+    let y = time.clone();
+    assert!((f.at(&time, &y, 0.095) - (0.095 - 0.045)).abs() < 1e-12);
+    let early: f64 = (0..10).map(|j| (0.02 - j as f64 * 0.01_f64).max(0.0)).sum::<f64>() / 10.0;
+    assert!((f.at(&time, &y, 0.02) - early).abs() < 1e-12);
+    assert!(
+        (f.at(&time, &y, 0.5) - 0.1).abs() < 1e-12,
+        "held at the last value after the series"
+    );
+}
+
+#[test]
+fn a_filtered_pressure_log_is_fitted_through_its_filter_and_biased_without_it() {
+    // The controller's filter delays and smooths the pressures: a 20-tap moving average at
+    // 1 kHz here (10 ms of delay).
+    let filter = PressureFilter {
+        taps: vec![0.05; 20],
+        period_s: 0.001,
+    };
+    let params = [
+        IdParameter::TendonStiffness,
+        IdParameter::TubeDiameter,
+        IdParameter::Damping,
+    ];
+    let base = nominal();
+    let start: Vec<f64> = params.iter().map(|p| p.get(&base)).collect();
+    let truth = [start[0] * 1.25, start[1] * 0.92, start[2] * 1.6];
+    let data = measured_through(&base, &params, &truth, 21, Some(&filter));
+    let fit_with = |f: Option<PressureFilter>| {
+        let jumps = [Jump {
+            name: "filtered".into(),
+            job: base.clone(),
+            measured: data.clone(),
+            pressure_filter: f,
+        }];
+        identify(&jumps, &Settings::new(&params), &mut |_, _| {}).unwrap()
+    };
+    let with = fit_with(Some(filter.clone()));
+    for (p, &t) in with.parameters.iter().zip(&truth) {
+        let v = p.value.unwrap();
+        assert!(
+            (v / t - 1.0).abs() < 0.03,
+            "{}: fitted {v}, truth {t}",
+            p.parameter.name()
+        );
+    }
+    // Without the filter in the model the same data pull the fit off: some interval misses.
+    let without = fit_with(None);
+    let missed = without
+        .parameters
+        .iter()
+        .zip(&truth)
+        .any(|(p, &t)| p.ci95().is_none_or(|(lo, hi)| t < lo || t > hi));
+    assert!(missed, "{:?}", without.parameters);
 }
