@@ -31,7 +31,7 @@ pub struct Jump {
     pub pressure_filter: Option<PressureFilter>,
 }
 
-/// A causal FIR on a sampled signal: output(t) = Σⱼ taps[j] · input(t − j · period).
+/// A causal FIR on a sampled signal: output(t) = Σⱼ tapsⱼ · input(t − j · period).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PressureFilter {
     /// The taps, newest input first.
