@@ -9,6 +9,7 @@
 pub mod channels;
 pub mod emulator;
 pub mod error;
+pub mod filter;
 pub mod host;
 pub mod plant;
 pub mod record;

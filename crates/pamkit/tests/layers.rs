@@ -25,6 +25,7 @@ const LAYERS: &[&str] = &[
     "design",
     "calib",
     "compare",
+    "identify",
 ];
 
 /// One `crate::` path that names a module at or above the importing one.

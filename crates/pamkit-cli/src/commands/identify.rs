@@ -10,12 +10,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::compare::TimeSeries;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::description::scenario::{FileRef, parse_scenario};
-use pamkit::identify::{Fit, IdParameter, Jump, PressureFilter, Settings, apply, fitted_actuation_toml, identify};
+use pamkit::identify::{Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify};
 use pamkit::sim::outputs::{Column, trajectory_table};
 use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
-use pamkit_firmware::{FIR_CUTOFF_HZ, FIR_TAPS, lowpass_taps};
+use pamkit_firmware::FIR_CUTOFF_HZ;
 use pamkit_outputs::observations;
 use pamkit_report::{LinePlot, LineStyle, Series};
+use pamkit_rig::filter::logged_filter;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -205,25 +206,17 @@ fn load_jump(a: &IdentifyArgs, dir: &Path) -> Result<(Jump, Vec<String>)> {
         );
     }
     let mut notes = Vec::new();
-    let mut pressure_filter = None;
-    if let Ok(text) = std::fs::read_to_string(dir.join("run.json"))
-        && let Ok(run) = serde_json::from_str::<serde_json::Value>(&text)
-        && run["filtered"] == true
-    {
-        let hz = run["sample_rate_Hz"]
-            .as_f64()
-            .filter(|&h| h > 0.0)
-            .ok_or_else(|| anyhow!("{}: filtered but no sample_rate_Hz", dir.join("run.json").display()))?;
-        pressure_filter = Some(PressureFilter {
-            taps: lowpass_taps(FIR_CUTOFF_HZ, hz as f32)
-                .iter()
-                .map(|&t| f64::from(t))
-                .collect(),
-            period_s: 1.0 / hz,
-        });
+    let run_json = dir.join("run.json");
+    let pressure_filter = match std::fs::read_to_string(&run_json) {
+        Ok(text) => logged_filter(&text, &run_json.display().to_string()).map_err(|e| anyhow!(e))?,
+        Err(_) => None,
+    };
+    if let Some(f) = &pressure_filter {
         notes.push(format!(
-            "{}: the controller low-pass filtered these pressures ({FIR_TAPS}-tap FIR, {FIR_CUTOFF_HZ} Hz at {hz} Hz): the simulated pressures pass through the same filter",
-            dir.display()
+            "{}: the controller low-pass filtered these pressures ({}-tap FIR, {FIR_CUTOFF_HZ} Hz at {:.0} Hz): the simulated pressures pass through the same filter",
+            dir.display(),
+            f.taps.len(),
+            1.0 / f.period_s
         ));
     }
     Ok((
