@@ -10,11 +10,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::compare::TimeSeries;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::description::scenario::{FileRef, parse_scenario};
-use pamkit::identify::{Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify};
-use pamkit::sim::outputs::{Column, trajectory_table};
-use pamkit::sim::{PreparedJump, SimWorkspace, simulate};
+use pamkit::identify::{
+    Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify, numbers, simulated_table,
+};
+use pamkit::sim::outputs::Column;
+use pamkit::sim::{PreparedJump, SimWorkspace};
 use pamkit_firmware::FIR_CUTOFF_HZ;
-use pamkit_outputs::observations;
 use pamkit_report::{LinePlot, LineStyle, Series};
 use pamkit_rig::filter::logged_filter;
 use serde_json::json;
@@ -335,10 +336,14 @@ fn report(fit: &Fit, warnings: &[String]) -> String {
 
 /// One overlay per fitted channel of the first jump: measured, the model before and after.
 fn write_plots(fit: &Fit, jump: &Jump, fitted: &PreparedJump, out: &OutDir) -> Result<usize> {
-    let before = table(&jump.job)?;
-    let after = table(fitted)?;
-    let time = |t: &[(String, Column)]| numbers(t, "time_s").unwrap_or_default();
-    let (tb, ta) = (time(&before), time(&after));
+    let table = |job: &PreparedJump| -> Result<Vec<(String, Column)>> {
+        simulated_table(job, &mut SimWorkspace::new(&job.robot)).map_err(|e| anyhow!("simulating the model: {e}"))
+    };
+    let (before, after) = (table(&jump.job)?, table(fitted)?);
+    let (tb, ta) = (
+        numbers(&before, "time_s").unwrap_or(&[]),
+        numbers(&after, "time_s").unwrap_or(&[]),
+    );
     let mut n = 0;
     for series in &jump.measured {
         for col in &series.columns {
@@ -349,7 +354,7 @@ fn write_plots(fit: &Fit, jump: &Jump, fitted: &PreparedJump, out: &OutDir) -> R
             if !fitted_column {
                 continue;
             }
-            let (Some(b), Some(f)) = (numbers(&before, &col.name), numbers(&after, &col.name)) else {
+            let (Ok(b), Ok(f)) = (numbers(&before, &col.name), numbers(&after, &col.name)) else {
                 continue;
             };
             let t_end = ta.last().copied().unwrap_or(0.0);
@@ -365,24 +370,17 @@ fn write_plots(fit: &Fit, jump: &Jump, fitted: &PreparedJump, out: &OutDir) -> R
             }
             let plot = LinePlot::new(&format!("{} — identification", col.name), "time (s)", &col.name)
                 .series(Series::new("measured", meas))
-                .series(Series::new("model before", tb.iter().copied().zip(b).collect()).style(LineStyle::Dashed))
-                .series(Series::new("fitted model", ta.iter().copied().zip(f).collect()));
+                .series(
+                    Series::new("model before", tb.iter().copied().zip(b.iter().copied()).collect())
+                        .style(LineStyle::Dashed),
+                )
+                .series(Series::new(
+                    "fitted model",
+                    ta.iter().copied().zip(f.iter().copied()).collect(),
+                ));
             write_atomic(&out.path(format!("fit_{}.svg", col.name)), plot.to_svg().as_bytes())?;
             n += 1;
         }
     }
     Ok(n)
-}
-
-fn table(job: &PreparedJump) -> Result<Vec<(String, Column)>> {
-    let res = simulate(job, &mut SimWorkspace::new(&job.robot), true).context("simulating the model")?;
-    let obs = observations(job, &res).map_err(|e| anyhow!(e))?;
-    Ok(trajectory_table(&job.robot, &obs))
-}
-
-fn numbers(table: &[(String, Column)], name: &str) -> Option<Vec<f64>> {
-    match table.iter().find(|(n, _)| n == name) {
-        Some((_, Column::Numbers(v))) => Some(v.clone()),
-        _ => None,
-    }
 }

@@ -13,7 +13,7 @@ mod residuals;
 pub use actuation_file::fitted_actuation_toml;
 pub use covariance::{CONDITION_WARNING, Uncertainty};
 pub use parameter::{IdParameter, apply};
-pub use residuals::{DEFAULT_CHANNELS, Jump, PressureFilter};
+pub use residuals::{DEFAULT_CHANNELS, Jump, PressureFilter, numbers, simulated_table};
 
 use residuals::Problem;
 

@@ -99,12 +99,13 @@ impl Problem {
             if let IntegratorChoice::Dopri5 { max_step, .. } = base.scenario.integrator {
                 base.scenario.integrator = IntegratorChoice::Dopri5 { rtol: RTOL, max_step };
             }
-            let names: Vec<String> = simulated_table(&base, &mut SimWorkspace::new(&base.robot))
-                .map_err(|e| format!("{}: {e}", jump.name))?
-                .into_iter()
-                .map(|(n, _)| n)
-                .collect();
-            let apex = last_time(&base).map_err(|e| format!("{}: {e}", jump.name))?;
+            let table = simulated_table(&base, &mut SimWorkspace::new(&base.robot))
+                .map_err(|e| format!("{}: {e}", jump.name))?;
+            let apex = numbers(&table, "time_s")?
+                .last()
+                .copied()
+                .ok_or_else(|| format!("{}: the simulation recorded no samples", jump.name))?;
+            let names: Vec<String> = table.into_iter().map(|(n, _)| n).collect();
             // Past the apex the simulation is run on to the same time by the time limit, so
             // every parameter vector compares the same samples.
             base.scenario.end = EndCondition::TimeLimit;
@@ -236,8 +237,8 @@ impl Problem {
     }
 }
 
-/// Simulate `job` and build `simulate`'s trajectory table.
-fn simulated_table(job: &PreparedJump, sw: &mut SimWorkspace) -> Result<Vec<(String, Column)>, String> {
+/// Simulate `job` and build `simulate`'s trajectory table (its column names and units).
+pub fn simulated_table(job: &PreparedJump, sw: &mut SimWorkspace) -> Result<Vec<(String, Column)>, String> {
     let res = simulate(job, sw, true).map_err(|e| format!("simulation failed: {e}"))?;
     let mut rw = RobotWorkspace::new(&job.robot);
     let obs = res
@@ -248,16 +249,8 @@ fn simulated_table(job: &PreparedJump, sw: &mut SimWorkspace) -> Result<Vec<(Str
     Ok(trajectory_table(&job.robot, &obs))
 }
 
-/// The last recorded time of `job`'s simulation (its apex, for a jump that ends there), s.
-fn last_time(job: &PreparedJump) -> Result<f64, String> {
-    let res = simulate(job, &mut SimWorkspace::new(&job.robot), true).map_err(|e| format!("simulation failed: {e}"))?;
-    res.samples
-        .last()
-        .map(|s| s.time)
-        .ok_or_else(|| "the simulation recorded no samples".into())
-}
-
-fn numbers<'a>(table: &'a [(String, Column)], name: &str) -> Result<&'a [f64], String> {
+/// The numeric column `name` of a trajectory table.
+pub fn numbers<'a>(table: &'a [(String, Column)], name: &str) -> Result<&'a [f64], String> {
     match table.iter().find(|(n, _)| n == name) {
         Some((_, Column::Numbers(v))) => Ok(v),
         _ => Err(format!("the simulation has no numeric column {name}")),
