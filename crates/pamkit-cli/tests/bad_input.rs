@@ -3,7 +3,9 @@
 //! on stderr and in `summary.json`, never a silent wrong result.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod common;
+use common::pamkit_in as pamkit;
 
 const SCENARIO: &str = include_str!("../../../models/default_scenario.toml");
 const ACTUATION: &str = include_str!("../../../models/jumping_robot.toml");
@@ -11,18 +13,7 @@ const STUDY: &str = include_str!("../../../models/example_study.toml");
 
 /// A fresh, empty folder for one test.
 fn sandbox(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pamkit-bad-input-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn pamkit(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run pamkit")
+    common::sandbox("bad-input", name)
 }
 
 /// `args` must fail (exit 2) with one error line containing every needle, and write no `out`.

@@ -3,30 +3,13 @@
 //! 2 px, reprojection RMS under 0.2 px), and bad input refused with a clear error.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod common;
+use common::{pamkit_in as pamkit, text};
 
 /// A fresh, empty folder for one test.
 fn sandbox(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pamkit-camera-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn pamkit(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run pamkit")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+    common::sandbox("camera", name)
 }
 
 /// `args` must fail with exit 2, no panic, and an error containing every needle.

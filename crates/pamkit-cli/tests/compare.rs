@@ -4,27 +4,14 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-/// Run `pamkit` with `args`.
-fn pamkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .args(args)
-        .output()
-        .expect("run pamkit")
-}
+mod common;
+use common::{arg, pamkit};
+use std::process::Command;
 
-/// A fresh empty folder for one test.
+/// A fresh, empty folder for one test.
 fn scratch(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pamkit-compare-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// `p` as a command-line argument.
-fn arg(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::sandbox("compare", tag)
 }
 
 /// Simulate the default jump into `dir/sim` and return its trajectory's path.

@@ -4,24 +4,13 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn pamkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .args(args)
-        .output()
-        .expect("run pamkit")
-}
+mod common;
+use common::{arg, pamkit};
 
+/// A fresh, empty folder for one test.
 fn scratch(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pamkit-identify-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn arg(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::sandbox("identify", tag)
 }
 
 fn json(p: &Path) -> Value {

@@ -4,30 +4,14 @@
 //! ffmpeg refused with clear errors, and (when ffmpeg is installed) a video file tracked.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+mod common;
+use common::{pamkit_in as pamkit, text};
 
 /// A fresh, empty folder for one test.
 fn sandbox(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pamkit-video-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn pamkit(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run pamkit")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+    common::sandbox("video", name)
 }
 
 /// `args` must fail with exit 2, no panic, no `out` folder, and an error containing every needle.
