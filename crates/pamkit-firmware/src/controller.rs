@@ -495,7 +495,6 @@ impl Controller {
             self.dropped += n;
         }
         self.block.count = 0;
-        self.block.codes = SampleBlock::new(0, 0, 0).codes;
     }
 
     /// Vent every muscle, stop and tell the host why; the watchdog stops too (it is told once).
