@@ -29,6 +29,7 @@
 //! ```
 
 use crate::camera::{Camera, Distortion, Intrinsics};
+use crate::placement::Placement;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -83,6 +84,9 @@ pub struct CameraFile {
     /// How it was calibrated, if known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration: Option<CalibrationInfo>,
+    /// Where the camera stood in the robot's world frame, if known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placement: Option<Placement>,
 }
 
 impl CameraFile {
@@ -96,6 +100,7 @@ impl CameraFile {
             intrinsics: camera.intrinsics,
             distortion: camera.distortion,
             calibration,
+            placement: None,
         }
     }
 
@@ -153,7 +158,30 @@ pub fn validate(camera: &Camera) -> Result<(), String> {
 pub fn parse_camera_toml(text: &str) -> Result<CameraFile, String> {
     let f: CameraFile = toml::from_str(text).map_err(|e| e.to_string())?;
     validate(&f.camera())?;
+    if let Some(p) = &f.placement {
+        p.pose()?;
+    }
     Ok(f)
+}
+
+/// Read a camera and its placement, if the file has one (only pamkit's TOML can).
+pub fn read_camera_and_placement(path: &Path) -> Result<(Camera, Option<Placement>), CameraFileError> {
+    let is_toml = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if !is_toml {
+        return read_camera(path).map(|c| (c, None));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| CameraFileError {
+        path: path.to_path_buf(),
+        message: format!("cannot read: {e}"),
+    })?;
+    let f = parse_camera_toml(&text).map_err(|message| CameraFileError {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    Ok((f.camera(), f.placement))
 }
 
 /// Read a camera from a file: pamkit's TOML (`.toml`), or an OpenCV calibration file

@@ -10,6 +10,8 @@
 //! v = [80, 255]        # value from, to (0–255)
 //! min_area_px = 12     # optional: smallest blob (px, default 5)
 //! max_area_px = 5000   # optional: largest blob (px, default no limit)
+//! point_m = [0.1, 0, 0] # optional: the marker's centre in the link's frame (m), which
+//!                       # `pamkit video kinematics` needs
 //! ```
 
 use super::hsv::HsvWindow;
@@ -31,6 +33,8 @@ pub struct MarkerSpec {
     pub min_area_px: usize,
     /// Largest blob area (px).
     pub max_area_px: usize,
+    /// The marker's centre in its link's frame (m), when given.
+    pub point_m: Option<[f64; 3]>,
 }
 
 /// A `markers.toml` that cannot be used.
@@ -81,10 +85,10 @@ pub fn parse_markers(text: &str) -> Result<Vec<MarkerSpec>, String> {
         for key in t.keys() {
             if !matches!(
                 key.as_str(),
-                "name" | "link" | "h" | "s" | "v" | "min_area_px" | "max_area_px"
+                "name" | "link" | "h" | "s" | "v" | "min_area_px" | "max_area_px" | "point_m"
             ) {
                 return Err(format!(
-                    "{at}.{key}: unknown key: expected name, link, h, s, v, min_area_px or max_area_px"
+                    "{at}.{key}: unknown key: expected name, link, h, s, v, min_area_px, max_area_px or point_m"
                 ));
             }
         }
@@ -122,12 +126,14 @@ pub fn parse_markers(text: &str) -> Result<Vec<MarkerSpec>, String> {
                 "{at}.max_area_px = {max_area_px}: expected at least min_area_px ({min_area_px})"
             ));
         }
+        let point_m = point(t, &at)?;
         out.push(MarkerSpec {
             name,
             link,
             window: HsvWindow { h, s, v },
             min_area_px,
             max_area_px,
+            point_m,
         });
     }
     Ok(out)
@@ -164,6 +170,34 @@ fn range(t: &toml::Table, at: &str, key: &str, max: f64, what: &str) -> Result<[
     }
 }
 
+/// `point_m = [x, y, z]`, finite metres within 10 m of the link origin.
+fn point(t: &toml::Table, at: &str) -> Result<Option<[f64; 3]>, String> {
+    let Some(v) = t.get("point_m") else {
+        return Ok(None);
+    };
+    let bad = || {
+        format!(
+            "{at}.point_m = {v}: expected [x, y, z], the marker's centre in its link's frame in m (each within ±10 m)"
+        )
+    };
+    let a = v.as_array().ok_or_else(bad)?;
+    if a.len() != 3 {
+        return Err(bad());
+    }
+    let mut p = [0.0; 3];
+    for (i, x) in a.iter().enumerate() {
+        let x = x
+            .as_float()
+            .or_else(|| x.as_integer().map(|i| i as f64))
+            .ok_or_else(bad)?;
+        if !(x.is_finite() && x.abs() <= 10.0) {
+            return Err(bad());
+        }
+        p[i] = x;
+    }
+    Ok(Some(p))
+}
+
 fn area(t: &toml::Table, at: &str, key: &str) -> Result<Option<usize>, String> {
     match t.get(key) {
         None => Ok(None),
@@ -194,6 +228,7 @@ s = [100, 255]
 v = [60, 255]
 min_area_px = 12
 max_area_px = 4000
+point_m = [0, 0.05, -0.3]
 "#;
 
     #[test]
@@ -204,6 +239,7 @@ max_area_px = 4000
         assert_eq!(m[0].min_area_px, DEFAULT_MIN_AREA_PX);
         assert_eq!(m[1].max_area_px, 4000);
         assert_eq!(m[1].link, "shank_r");
+        assert_eq!((m[0].point_m, m[1].point_m), (None, Some([0.0, 0.05, -0.3])));
     }
 
     #[test]
@@ -226,6 +262,8 @@ max_area_px = 4000
         assert!(e.contains("max_area_px = -1"), "{e}");
         let e = parse_markers(&GOOD.replace("shank_r\"\nlink", "torso_a\"\nlink")).unwrap_err();
         assert!(e.contains("not used by an earlier marker"), "{e}");
+        let e = parse_markers(&GOOD.replace("[0, 0.05, -0.3]", "[0, 0.05]")).unwrap_err();
+        assert!(e.contains("marker[1].point_m = [0, 0.05]") && e.contains("in m"), "{e}");
         assert!(parse_markers("").unwrap_err().contains("no [[marker]]"));
         assert!(parse_markers("[[marker]\n").unwrap_err().contains("not valid TOML"));
     }
