@@ -18,6 +18,7 @@ pub mod filter;
 pub mod frames;
 pub mod homography;
 pub mod placement;
+pub mod synth_jump;
 pub mod synth_video;
 pub mod track;
 
