@@ -17,6 +17,7 @@ pub mod checkerboard;
 pub mod filter;
 pub mod frames;
 pub mod homography;
+pub mod kinematics;
 pub mod placement;
 pub mod synth_jump;
 pub mod synth_video;

@@ -153,7 +153,7 @@ fn muscle_observations(robot: &Robot, rw: &RobotWorkspace, s: &Sample) -> Vec<Mu
 }
 
 /// Roll, pitch and yaw (x–y–z Euler angles) of a pose, rad.
-fn roll_pitch_yaw(root: &Pose) -> Vector3<f64> {
+pub fn roll_pitch_yaw(root: &Pose) -> Vector3<f64> {
     let r = root.rot;
     Vector3::new(
         r[(2, 1)].atan2(r[(2, 2)]),
