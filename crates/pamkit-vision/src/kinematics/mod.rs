@@ -20,7 +20,10 @@ mod table;
 mod tests;
 
 pub use solve::estimate;
-pub use table::{KinematicsErrors, errors_against, kinematics_columns, kinematics_csv};
+pub use table::{
+    KinematicsErrors, differences, errors_against, jump_height_m, kinematics_columns, kinematics_csv, kinematics_json,
+    standing_height_m,
+};
 
 use crate::camera::{Camera, Pose};
 use crate::track::MarkerSpec;

@@ -126,3 +126,112 @@ pub fn errors_against(model: &Model, k: &Kinematics, truth: &TimeSeries) -> Resu
         frames: n,
     })
 }
+
+/// The root's standing height (m): its height above the lowest contact at the neutral pose,
+/// the reference of `simulate`'s jump height.
+pub fn standing_height_m(model: &Model) -> f64 {
+    let mut ws = Workspace::new(model);
+    forward_kinematics(model, &mut ws, &model.neutral());
+    let lowest = model
+        .contacts
+        .iter()
+        .map(|c| ws.pose[c.link].transform_point(&c.point).z)
+        .fold(f64::INFINITY, f64::min);
+    ws.pose[0].trans.z - if lowest.is_finite() { lowest } else { 0.0 }
+}
+
+/// The jump height read from the video: the highest root height over the standing height (m).
+pub fn jump_height_m(model: &Model, k: &Kinematics) -> f64 {
+    let mut ws = Workspace::new(model);
+    let top = k
+        .frames
+        .iter()
+        .map(|f| {
+            forward_kinematics(model, &mut ws, &f.config);
+            ws.pose[0].trans.z
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    top - standing_height_m(model)
+}
+
+/// RMS differences between two readings of the same frames: all joints (rad) and the root's
+/// position (m).
+pub fn differences(model: &Model, a: &Kinematics, b: &Kinematics) -> (f64, f64) {
+    let (ra, rb) = (rows(model, a), rows(model, b));
+    let nq = model.nq;
+    let (mut q2, mut p2, mut n) = (0.0, 0.0, 0usize);
+    for (x, y) in ra.iter().zip(&rb) {
+        q2 += (1..1 + nq).map(|i| (x[i] - y[i]).powi(2)).sum::<f64>();
+        p2 += (1 + nq..4 + nq).map(|i| (x[i] - y[i]).powi(2)).sum::<f64>();
+        n += 1;
+    }
+    let n = n.max(1) as f64;
+    ((q2 / (n * nq.max(1) as f64)).sqrt(), (p2 / n).sqrt())
+}
+
+/// One reading's summary for the report.
+fn reading_json(model: &Model, k: &Kinematics, truth: Option<&KinematicsErrors>) -> serde_json::Value {
+    let placement = crate::placement::Placement::of_pose(&k.pose);
+    let names: Vec<&str> = model.contacts.iter().map(|c| c.name.as_str()).collect();
+    let liftoff: serde_json::Map<String, serde_json::Value> = names
+        .iter()
+        .zip(&k.liftoff_frame)
+        .map(|(n, f)| {
+            let v = f.map_or(serde_json::Value::Null, |f| serde_json::json!(k.frames[f].time_s));
+            (n.to_string(), v)
+        })
+        .collect();
+    let mut v = serde_json::json!({
+        "camera_model": k.camera_model.name(),
+        "reprojection_rms_px": k.reprojection_rms_px,
+        "jump_height_m": jump_height_m(model, k),
+        "liftoff_time_s": liftoff,
+        "camera_placement": {
+            "position_m": placement.position_m,
+            "look_at_m": placement.look_at_m,
+            "up": placement.up,
+        },
+        "camera_params_fx_fy_s_cx_cy_k1_k2_p1_p2": k.camera.params(),
+        "solve": {
+            "passes": k.passes,
+            "iterations": k.report.iterations,
+            "termination": k.report.termination.to_string(),
+            "final_error": k.report.final_error,
+            "time_s": k.report.time.as_secs_f64(),
+            "variables": k.size.0,
+            "factors": k.size.1,
+        },
+    });
+    if let Some(e) = truth {
+        v["against_truth"] = serde_json::json!({
+            "frames": e.frames,
+            "joints_rms_deg": e.joints_rms_rad.to_degrees(),
+            "joint_rms_deg": e.joint_rms_rad.iter().map(|(j, r)| (j.clone(), serde_json::json!(r.to_degrees()))).collect::<serde_json::Map<_, _>>(),
+            "torso_rmse_mm": e.torso_rmse_m * 1e3,
+            "apex_error_mm": e.apex_error_m * 1e3,
+        });
+    }
+    v
+}
+
+/// `kinematics.json`: both readings (the projection model and the planar assumption), how far
+/// apart they are, and with a truth each one's errors (thesis Table 5.3's kinematic rows).
+pub fn kinematics_json(
+    model: &Model,
+    projection: &Kinematics,
+    planar: &Kinematics,
+    truth: Option<(&KinematicsErrors, &KinematicsErrors)>,
+) -> String {
+    let (dq, dp) = differences(model, projection, planar);
+    let v = serde_json::json!({
+        "frames": projection.frames.len(),
+        "standing_height_m": standing_height_m(model),
+        "projection": reading_json(model, projection, truth.map(|t| t.0)),
+        "planar": reading_json(model, planar, truth.map(|t| t.1)),
+        "planar_minus_projection": {
+            "joints_rms_deg": dq.to_degrees(),
+            "torso_rms_mm": dp * 1e3,
+        },
+    });
+    serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
+}
