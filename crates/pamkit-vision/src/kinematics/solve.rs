@@ -282,7 +282,11 @@ fn check_inputs(model: &Model, markers: &[RobotMarker], tracks: &Tracks, s: &Set
             tracks.time_s.len()
         ));
     }
-    if tracks.time_s.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+    if tracks
+        .time_s
+        .windows(2)
+        .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
         return bad("frame times must increase strictly (s)".into());
     }
     if let Some(k) = tracks.pixels_px.iter().position(|row| row.len() != markers.len()) {
