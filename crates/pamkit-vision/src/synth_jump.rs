@@ -189,7 +189,18 @@ impl JumpMotion {
         let mut t = self.truth_columns.join(",");
         t.push('\n');
         for row in &self.truth {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.9}")).collect();
+            let cells: Vec<String> = row
+                .iter()
+                .map(|v| {
+                    let c = format!("{v:.9}");
+                    // No "-0.000000000": a value that rounds to zero is written as zero.
+                    if c.trim_start_matches('-').trim_start_matches(['0', '.']).is_empty() {
+                        "0.000000000".to_string()
+                    } else {
+                        c
+                    }
+                })
+                .collect();
             t.push_str(&cells.join(","));
             t.push('\n');
         }

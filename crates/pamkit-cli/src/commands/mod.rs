@@ -18,3 +18,4 @@ pub mod rig;
 pub mod run;
 pub mod simulate;
 pub mod video;
+pub mod video_synth;

@@ -2,6 +2,7 @@
 //! a CSV of pixel positions, a CSV of flagged frames and QA overlays; and a synthetic marker
 //! sequence with its true centroids and a matching markers file, to try the tracker on.
 
+use crate::commands::video_synth::{self, SynthJumpArgs};
 use crate::output::{OutDir, write_atomic, write_csv_text};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
@@ -28,6 +29,10 @@ pub enum VideoCommand {
     /// Render a short synthetic marker sequence (2 markers, known paths) with its true
     /// centroids and a matching markers.toml, to try `pamkit video track` on.
     SynthMarkers(SynthMarkersArgs),
+    /// Render the built-in robot's simulated jump (10 markers, 2 per link) through the
+    /// reference camera turned out of the robot's plane: PNG frames, markers.toml, the nominal
+    /// and true camera files, the true kinematics and centroids, and checkerboard images.
+    Synth(SynthJumpArgs),
 }
 
 /// `pamkit video track`.
@@ -81,6 +86,7 @@ pub fn run(c: &VideoCommand) -> Result<()> {
     match c {
         VideoCommand::Track(a) => run_track(a),
         VideoCommand::SynthMarkers(a) => run_synth(a),
+        VideoCommand::Synth(a) => video_synth::run(a),
     }
 }
 
