@@ -18,4 +18,5 @@ pub mod rig;
 pub mod run;
 pub mod simulate;
 pub mod video;
+pub mod video_kinematics;
 pub mod video_synth;

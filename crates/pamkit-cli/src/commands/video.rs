@@ -2,6 +2,7 @@
 //! a CSV of pixel positions, a CSV of flagged frames and QA overlays; and a synthetic marker
 //! sequence with its true centroids and a matching markers file, to try the tracker on.
 
+use crate::commands::video_kinematics::{self, KinematicsArgs};
 use crate::commands::video_synth::{self, SynthJumpArgs};
 use crate::output::{OutDir, write_atomic, write_csv_text};
 use anyhow::{Context, Result, anyhow, bail};
@@ -33,6 +34,10 @@ pub enum VideoCommand {
     /// reference camera turned out of the robot's plane: PNG frames, markers.toml, the nominal
     /// and true camera files, the true kinematics and centroids, and checkerboard images.
     Synth(SynthJumpArgs),
+    /// Joint angles and the torso's trajectory from tracked markers (thesis §5.2): the factor
+    /// graph with the camera's pose and calibration, read with the projection model and with
+    /// the planar assumption; kinematics.csv in `simulate`'s columns.
+    Kinematics(KinematicsArgs),
 }
 
 /// `pamkit video track`.
@@ -87,6 +92,7 @@ pub fn run(c: &VideoCommand) -> Result<()> {
         VideoCommand::Track(a) => run_track(a),
         VideoCommand::SynthMarkers(a) => run_synth(a),
         VideoCommand::Synth(a) => video_synth::run(a),
+        VideoCommand::Kinematics(a) => video_kinematics::run(a),
     }
 }
 
