@@ -20,6 +20,7 @@ pub mod homography;
 pub mod kinematics;
 pub mod placement;
 pub mod synth_jump;
+pub mod synth_pipeline;
 pub mod synth_video;
 pub mod track;
 

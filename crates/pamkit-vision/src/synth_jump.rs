@@ -12,7 +12,7 @@ use crate::track::hsv::HsvWindow;
 use nalgebra::Vector3;
 use pamkit::model::{Robot, RobotWorkspace};
 use pamkit::multibody::{Configuration, Workspace, forward_kinematics};
-use pamkit::sim::{EndCondition, Scenario, SimWorkspace, observe, prepare, simulate};
+use pamkit::sim::{EndCondition, PreparedJump, Scenario, SimWorkspace, observe, prepare, simulate};
 use pamkit::spatial::Pose as LinkPose;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -224,6 +224,22 @@ struct Instant {
 /// rounding), the configuration's forward kinematics, and each marker's world centre
 /// `T_world,link · point_m`.
 pub fn simulate_jump(layout: &[JumpMarker], fps: f64, duration_s: Option<f64>) -> Result<JumpMotion, SynthJumpError> {
+    let sim = |e: String| SynthJumpError::Simulation(e);
+    let robot = Robot::jumping_robot().map_err(|e| sim(e.to_string()))?;
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let scenario = Scenario::default_jump(&joints);
+    let job = prepare(&robot, &scenario).map_err(|e| sim(e.to_string()))?;
+    simulate_job(&job, layout, fps, duration_s)
+}
+
+/// [`simulate_jump`] of any prepared jump of the built-in robot (another actuation file or
+/// valve schedule: the robot a measurement saw); its output interval is set to `1/fps`.
+pub fn simulate_job(
+    job: &PreparedJump,
+    layout: &[JumpMarker],
+    fps: f64,
+    duration_s: Option<f64>,
+) -> Result<JumpMotion, SynthJumpError> {
     if !(fps.is_finite() && (1.0..=MAX_FPS).contains(&fps)) {
         return Err(SynthJumpError::Setting(format!(
             "fps = {fps}: expected a capture rate of 1 to {MAX_FPS} frames/s"
@@ -237,8 +253,7 @@ pub fn simulate_jump(layout: &[JumpMarker], fps: f64, duration_s: Option<f64>) -
         )));
     }
     let sim = |e: String| SynthJumpError::Simulation(e);
-    let robot = Robot::jumping_robot().map_err(|e| sim(e.to_string()))?;
-    let model = &robot.model;
+    let model = &job.robot.model;
     let links: Vec<usize> = layout
         .iter()
         .map(|m| {
@@ -250,14 +265,12 @@ pub fn simulate_jump(layout: &[JumpMarker], fps: f64, duration_s: Option<f64>) -
             })
         })
         .collect::<Result<_, _>>()?;
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
-    let mut scenario = Scenario::default_jump(&joints);
-    scenario.output_interval = 1.0 / fps;
+    let mut job = job.clone();
+    job.scenario.output_interval = 1.0 / fps;
     if let Some(d) = duration_s {
-        scenario.end = EndCondition::TimeLimit;
-        scenario.time_limit = d;
+        job.scenario.end = EndCondition::TimeLimit;
+        job.scenario.time_limit = d;
     }
-    let job = prepare(&robot, &scenario).map_err(|e| sim(e.to_string()))?;
     let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).map_err(|e| sim(e.to_string()))?;
     let mut rw = RobotWorkspace::new(&job.robot);
     let instants: Vec<Instant> = res
