@@ -11,7 +11,7 @@ use pamkit::compare::TimeSeries;
 use pamkit::description::actuation::JUMPING_ROBOT_ACTUATION;
 use pamkit::description::scenario::{FileRef, parse_scenario};
 use pamkit::identify::{
-    Fit, IdParameter, Jump, Settings, apply, fitted_actuation_toml, identify, numbers, simulated_table,
+    Fit, IdParameter, Jump, Settings, SignalTerm, apply, fitted_actuation_toml, identify, numbers, simulated_table,
 };
 use pamkit::sim::outputs::Column;
 use pamkit::sim::{PreparedJump, SimWorkspace};
@@ -44,6 +44,11 @@ pub struct IdentifyArgs {
     /// Measured columns to fit, comma-separated, `*` matching any text.
     #[arg(long, default_value = "*_pressure_kPa,*_angle_rad,torso_z_m")]
     pub channels: String,
+    /// Per-signal corrections fitted for every channel, comma-separated: delay (s, ±20 ms),
+    /// gain (0.5–2×) and/or bias (± the channel's spread): measured ≈ gain · model(t − delay)
+    /// + bias. None by default.
+    #[arg(long)]
+    pub signals: Option<String>,
     /// Scenario file (robot, actuation, start pose, tank); the built-in one when omitted.
     pub scenario: Option<PathBuf>,
     /// Actuation file (TOML), overriding the scenario's: the model the fit starts from.
@@ -75,6 +80,13 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
         .collect();
+    if let Some(spec) = &a.signals {
+        settings.signal_terms = spec
+            .split(',')
+            .filter(|s| !s.trim().is_empty())
+            .map(|s| SignalTerm::parse(s).map_err(|e| anyhow!("--signals: {e}")))
+            .collect::<Result<Vec<_>>>()?;
+    }
     if let Some(spec) = &a.bounds {
         for (p, b) in parse_bounds(spec)? {
             match settings.params.iter_mut().find(|(q, _)| *q == p) {
@@ -273,6 +285,17 @@ fn fit_json(fit: &Fit, notes: &[String], warnings: &[String]) -> serde_json::Val
             "sigma": c.sigma,
             "normalised_rms_fit": c.rms_fit / c.sigma,
         })).collect::<Vec<_>>(),
+        "signals": fit.signals.iter().map(|g| json!({
+            "jump": g.jump,
+            "column": g.column,
+            "term": g.term.name(),
+            "unit": g.term.unit(pamkit::compare::unit_of(&g.column)),
+            "bounds": [g.bounds.0, g.bounds.1],
+            "value": g.value,
+            "std": g.std,
+            "ci95": g.ci95().map(|(lo, hi)| [lo, hi]),
+            "at_bound": g.at_bound,
+        })).collect::<Vec<_>>(),
         "condition_JtJ": if fit.condition.is_finite() { json!(fit.condition) } else { json!(null) },
         "residual_variance": fit.residual_variance,
         "iterations": fit.iterations,
@@ -321,6 +344,30 @@ fn report(fit: &Fit, warnings: &[String]) -> String {
             c.rms_start,
             c.rms_fit,
             c.rms_fit / c.sigma
+        );
+    }
+    if !fit.signals.is_empty() {
+        let _ = writeln!(
+            s,
+            "{:<22} {:<6} {:>12} {:>25}  unit",
+            "signal", "term", "fitted", "95 % interval"
+        );
+    }
+    for g in &fit.signals {
+        let value = g.value.map_or("—".to_string(), |v| format!("{v:.4e}"));
+        let ci = match (g.ci95(), g.value) {
+            (Some((lo, hi)), _) => format!("{lo:.4e} … {hi:.4e}"),
+            (None, Some(_)) => "at its bound".to_string(),
+            (None, None) => "not identifiable".to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "{:<22} {:<6} {:>12} {:>25}  {}",
+            g.column,
+            g.term.name(),
+            value,
+            ci,
+            g.term.unit(pamkit::compare::unit_of(&g.column))
         );
     }
     let _ = writeln!(

@@ -9,11 +9,13 @@ mod covariance;
 mod lm;
 mod parameter;
 mod residuals;
+mod signal;
 
 pub use actuation_file::fitted_actuation_toml;
 pub use covariance::{CONDITION_WARNING, Uncertainty};
 pub use parameter::{IdParameter, apply};
 pub use residuals::{DEFAULT_CHANNELS, Jump, PressureFilter, numbers, simulated_table};
+pub use signal::{SignalFit, SignalTerm};
 
 use residuals::Problem;
 
@@ -25,6 +27,9 @@ pub struct Settings {
     /// Measured columns to fit, by name or `*` pattern (default [`DEFAULT_CHANNELS`]); only
     /// those the simulation also has are used.
     pub channels: Vec<String>,
+    /// Correction terms fitted for every channel (`measured ≈ gain · model(t − delay) +
+    /// bias`); none by default.
+    pub signal_terms: Vec<SignalTerm>,
     /// Most Levenberg–Marquardt iterations per stage.
     pub max_iterations: usize,
 }
@@ -35,6 +40,7 @@ impl Settings {
         Settings {
             params: params.iter().map(|&p| (p, None)).collect(),
             channels: DEFAULT_CHANNELS.iter().map(|s| s.to_string()).collect(),
+            signal_terms: Vec::new(),
             max_iterations: 40,
         }
     }
@@ -90,6 +96,8 @@ pub struct Fit {
     pub parameters: Vec<ParameterFit>,
     /// Per measured channel.
     pub channels: Vec<ChannelFit>,
+    /// Per channel and correction term, when any were fitted.
+    pub signals: Vec<SignalFit>,
     /// Levenberg–Marquardt iterations, both stages.
     pub iterations: usize,
     /// Simulations run.
@@ -125,7 +133,12 @@ pub fn identify(jumps: &[Jump], settings: &Settings, progress: &mut dyn FnMut(us
             return Err(format!("{} is listed twice", p.name()));
         }
     }
-    let mut problem = Problem::new(jumps, &params, &settings.channels)?;
+    for (k, t) in settings.signal_terms.iter().enumerate() {
+        if settings.signal_terms[..k].contains(t) {
+            return Err(format!("signal term {} is listed twice", t.name()));
+        }
+    }
+    let mut problem = Problem::new(jumps, &params, &settings.signal_terms, &settings.channels)?;
     let start = problem.start_values();
     let bounds: Vec<(f64, f64)> = settings
         .params
@@ -142,7 +155,15 @@ pub fn identify(jumps: &[Jump], settings: &Settings, progress: &mut dyn FnMut(us
             ));
         }
     }
-    let scale: Vec<f64> = params.iter().zip(&start).map(|(p, &x0)| p.scale(x0)).collect();
+    let mut scale: Vec<f64> = params.iter().zip(&start).map(|(p, &x0)| p.scale(x0)).collect();
+    let n_phys = params.len();
+    let mut start = start;
+    let mut bounds = bounds;
+    for (x0, b, sc) in problem.signal_start() {
+        start.push(x0);
+        bounds.push(b);
+        scale.push(sc);
+    }
     let rms_start = problem.channel_rms(&start)?;
     let mut iterations = 0;
     let mut x = start.clone();
@@ -195,7 +216,46 @@ pub fn identify(jumps: &[Jump], settings: &Settings, progress: &mut dyn FnMut(us
             at_bound,
         });
     }
-    let unidentifiable: Vec<IdParameter> = unc.unidentifiable.iter().map(|&k| params[k]).collect();
+    let terms = problem.terms().to_vec();
+    let mut signals = Vec::new();
+    for (ci, c) in problem.channels().iter().enumerate() {
+        for (ti, &term) in terms.iter().enumerate() {
+            let k = n_phys + ci * terms.len() + ti;
+            let (lo, hi) = bounds[k];
+            let tol = 1e-6 * (hi - lo);
+            let at_bound = x[k] - lo < tol || hi - x[k] < tol;
+            let unidentifiable = unc.unidentifiable.contains(&k);
+            if unidentifiable {
+                warnings.push(format!(
+                    "the {} of {} is not identifiable from these data",
+                    term.name(),
+                    c.column
+                ));
+            } else if at_bound {
+                warnings.push(format!(
+                    "the {} of {} ended on its bound {}: no interval is given",
+                    term.name(),
+                    c.column,
+                    x[k]
+                ));
+            }
+            signals.push(SignalFit {
+                jump: c.jump.clone(),
+                column: c.column.clone(),
+                term,
+                bounds: (lo, hi),
+                value: (!unidentifiable).then_some(x[k]),
+                std: (!unidentifiable && !at_bound).then(|| unc.std[k]).flatten(),
+                at_bound,
+            });
+        }
+    }
+    let unidentifiable: Vec<IdParameter> = unc
+        .unidentifiable
+        .iter()
+        .filter(|&&k| k < n_phys)
+        .map(|&k| params[k])
+        .collect();
     if !unidentifiable.is_empty() {
         let names: Vec<&str> = unidentifiable.iter().map(|p| p.name()).collect();
         warnings.push(format!(
@@ -219,6 +279,7 @@ pub fn identify(jumps: &[Jump], settings: &Settings, progress: &mut dyn FnMut(us
     Ok(Fit {
         parameters: fits,
         channels,
+        signals,
         iterations,
         simulations: problem.simulations(),
         condition: unc.condition,

@@ -2,6 +2,7 @@
 //! jump, sample by sample, each divided by the channel's noise level.
 
 use super::parameter::{IdParameter, apply};
+use super::signal::{SignalTerm, corrections};
 use crate::compare::align::interpolate;
 use crate::compare::{TimeSeries, matches_pattern};
 use crate::model::RobotWorkspace;
@@ -61,6 +62,9 @@ impl PressureFilter {
     }
 }
 
+/// A simulated trajectory table: named columns.
+type Table = Vec<(String, Column)>;
+
 /// One channel in the residual vector.
 #[derive(Debug, Clone)]
 pub(super) struct Channel {
@@ -69,6 +73,8 @@ pub(super) struct Channel {
     pub samples: usize,
     /// Noise level, in the column's unit.
     pub sigma: f64,
+    /// The spread of its measured values, in the column's unit.
+    pub spread: f64,
     job: usize,
     filter: Option<PressureFilter>,
     times: Vec<f64>,
@@ -83,12 +89,22 @@ pub(super) struct Problem {
     channels: Vec<Channel>,
     workspaces: Vec<SimWorkspace>,
     simulations: usize,
+    /// The correction terms every channel gets (after the model's parameters in `x`).
+    terms: Vec<SignalTerm>,
+    /// Per job, the model parameters it was last simulated with and its table, so that a
+    /// change of a correction term alone runs no simulation.
+    cache: Vec<Option<(Vec<f64>, Table)>>,
 }
 
 impl Problem {
     /// Set up: simulate every jump once with its own parameters to find the window where a
     /// measurement and its simulation overlap (up to the apex), and pick the channels.
-    pub fn new(jumps: &[Jump], params: &[IdParameter], patterns: &[String]) -> Result<Self, String> {
+    pub fn new(
+        jumps: &[Jump],
+        params: &[IdParameter],
+        terms: &[SignalTerm],
+        patterns: &[String],
+    ) -> Result<Self, String> {
         if jumps.is_empty() {
             return Err("no measured jumps".into());
         }
@@ -133,6 +149,7 @@ impl Problem {
                         column: col.name.clone(),
                         samples: times.len(),
                         sigma: spread.max(1e-12),
+                        spread,
                         job: j,
                         filter: jump
                             .pressure_filter
@@ -152,20 +169,39 @@ impl Problem {
             ));
         }
         let total: usize = channels.iter().map(|c| c.samples).sum();
-        if total <= params.len() {
+        let unknowns = params.len() + terms.len() * channels.len();
+        if total <= unknowns {
             return Err(format!(
-                "{total} measured samples cannot determine {} parameters",
-                params.len()
+                "{total} measured samples cannot determine {unknowns} parameters"
             ));
         }
         Ok(Problem {
+            cache: vec![None; bases.len()],
             params: params.to_vec(),
             jobs: bases.clone(),
             workspaces: bases.iter().map(|b| SimWorkspace::new(&b.robot)).collect(),
             bases,
             channels,
             simulations: 0,
+            terms: terms.to_vec(),
         })
+    }
+
+    /// The correction terms' start, search interval and scale, channel after channel.
+    pub fn signal_start(&self) -> Vec<(f64, (f64, f64), f64)> {
+        self.channels
+            .iter()
+            .flat_map(|c| {
+                self.terms
+                    .iter()
+                    .map(|t| (t.neutral(), t.bounds(c.spread), t.scale(c.spread)))
+            })
+            .collect()
+    }
+
+    /// The correction terms every channel gets.
+    pub fn terms(&self) -> &[SignalTerm] {
+        &self.terms
     }
 
     /// The parameters' values in the model as given.
@@ -188,23 +224,37 @@ impl Problem {
         self.channels.iter().map(|c| c.samples).sum()
     }
 
-    /// The normalised residuals (measured − simulated) / σ at `x`, channel after channel.
+    /// The normalised residuals (measured − corrected simulation) / σ at `x` (the model's
+    /// parameters, then each channel's correction terms), channel after channel.
     pub fn residuals(&mut self, x: &[f64], out: &mut Vec<f64>) -> Result<(), String> {
         out.clear();
+        let n = self.params.len();
+        let (phys, signal) = x.split_at(n.min(x.len()));
+        let nt = self.terms.len();
         for j in 0..self.jobs.len() {
-            apply(&self.bases[j], &mut self.jobs[j], &self.params, x)?;
-            self.simulations += 1;
-            let table = simulated_table(&self.jobs[j], &mut self.workspaces[j])?;
-            let time = numbers(&table, "time_s")?;
-            for c in self.channels.iter().filter(|c| c.job == j) {
-                let sim = numbers(&table, &c.column)?;
-                let last = sim.last().copied().unwrap_or(0.0);
+            let fresh = !matches!(&self.cache[j], Some((p, _)) if p.as_slice() == phys);
+            if fresh {
+                apply(&self.bases[j], &mut self.jobs[j], &self.params, phys)?;
+                self.simulations += 1;
+                let table = simulated_table(&self.jobs[j], &mut self.workspaces[j])?;
+                self.cache[j] = Some((phys.to_vec(), table));
+            }
+            let Some((_, table)) = &self.cache[j] else {
+                return Err("internal: no simulation cached".into());
+            };
+            let time = numbers(table, "time_s")?;
+            for (ci, c) in self.channels.iter().enumerate().filter(|(_, c)| c.job == j) {
+                let (d, g, b) = corrections(&self.terms, signal.get(ci * nt..(ci + 1) * nt).unwrap_or(&[]));
+                let sim = numbers(table, &c.column)?;
+                let (first, last) = (sim.first().copied().unwrap_or(0.0), sim.last().copied().unwrap_or(0.0));
                 for (&t, &v) in c.times.iter().zip(&c.values) {
+                    let at = t - d;
                     let s = match &c.filter {
-                        Some(f) => f.at(time, sim, t),
-                        None => interpolate(time, sim, t).unwrap_or(last),
+                        Some(f) => f.at(time, sim, at),
+                        None if time.first().is_some_and(|&t0| at < t0) => first,
+                        None => interpolate(time, sim, at).unwrap_or(last),
                     };
-                    out.push((v - s) / c.sigma);
+                    out.push((v - (g * s + b)) / c.sigma);
                 }
             }
         }

@@ -342,3 +342,79 @@ fn a_filtered_pressure_log_is_fitted_through_its_filter_and_biased_without_it() 
         .any(|(p, &t)| p.ci95().is_none_or(|(lo, hi)| t < lo || t > hi));
     assert!(missed, "{:?}", without.parameters);
 }
+
+#[test]
+fn a_sensor_gain_and_bias_and_a_video_clock_delay_are_fitted_per_signal_and_the_model_stays_right() {
+    let params = [
+        IdParameter::TendonStiffness,
+        IdParameter::TubeDiameter,
+        IdParameter::Damping,
+    ];
+    let base = nominal();
+    let start: Vec<f64> = params.iter().map(|p| p.get(&base)).collect();
+    let truth = [start[0] * 1.25, start[1] * 0.92, start[2] * 1.6];
+    let mut series = measured(&base, &params, &truth, 3);
+    // The knee_r pressure sensor reads 5 % high and 3 kPa above; the video's clock runs 4 ms
+    // late (every kinematic channel shows the motion 4 ms after it happened).
+    for s in &mut series {
+        if let Some(c) = s.columns.iter_mut().find(|c| c.name == "knee_r_pressure_kPa") {
+            c.values.iter_mut().for_each(|v| *v = 1.05 * *v + 3.0);
+        }
+        if s.source_name == "kinematics.csv" {
+            s.time.iter_mut().for_each(|t| *t += 0.004);
+        }
+    }
+    let jumps = [Jump {
+        name: "synthetic".into(),
+        measured: series,
+        pressure_filter: None,
+        job: base.clone(),
+    }];
+    let plain = identify(&jumps, &Settings::new(&params), &mut |_, _| {}).unwrap();
+    let mut settings = Settings::new(&params);
+    settings.signal_terms = vec![SignalTerm::Delay, SignalTerm::Gain, SignalTerm::Bias];
+    let fit = identify(&jumps, &settings, &mut |_, _| {}).unwrap();
+    let worst = |f: &Fit| {
+        f.parameters
+            .iter()
+            .zip(&truth)
+            .map(|(p, t)| (p.value.unwrap_or(p.start) / t - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(worst(&fit) < 0.03, "{:?}", fit.parameters);
+    assert!(
+        worst(&plain) > 2.0 * worst(&fit),
+        "plain {} vs corrected {}",
+        worst(&plain),
+        worst(&fit)
+    );
+    let term = |column: &str, term: SignalTerm| {
+        fit.signals
+            .iter()
+            .find(|s| s.column == column && s.term == term)
+            .and_then(|s| s.value)
+            .unwrap_or(f64::NAN)
+    };
+    assert!(
+        (term("knee_r_pressure_kPa", SignalTerm::Gain) - 1.05).abs() < 0.01,
+        "{:?}",
+        fit.signals
+    );
+    assert!(
+        (term("knee_r_pressure_kPa", SignalTerm::Bias) - 3.0).abs() < 1.0,
+        "{:?}",
+        fit.signals
+    );
+    assert!((term("hip_l_pressure_kPa", SignalTerm::Gain) - 1.0).abs() < 0.01);
+    for j in ["knee_r", "hip_r", "hip_l", "knee_l"] {
+        let d = term(&format!("{j}_angle_rad"), SignalTerm::Delay);
+        assert!((d - 0.004).abs() < 0.001, "{j}: delay {d} s");
+    }
+    // A correction changed alone runs no simulation: about two per iteration and parameter.
+    assert!(
+        fit.simulations < plain.simulations * 4,
+        "{} vs {}",
+        fit.simulations,
+        plain.simulations
+    );
+}
