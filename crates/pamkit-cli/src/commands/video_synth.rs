@@ -3,6 +3,7 @@
 //! camera files, the true kinematics and centroids, and a checkerboard image set through the
 //! same camera — a test set for marker-based kinematics.
 
+use crate::commands::simulate::{SimulateArgs, build_job};
 use crate::output::{OutDir, write_atomic, write_csv_text};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
@@ -13,7 +14,7 @@ use pamkit_vision::checkerboard::Board;
 use pamkit_vision::checkerboard::synth::{RenderOptions, reference_camera, render, view_poses};
 use pamkit_vision::synth_jump::{
     DEFAULT_TILT_DEG, JumpScene, MAX_DURATION_S, MAX_FPS, MAX_TILT_DEG, centroids_csv, markers_toml, nominal_placement,
-    simulate_jump, standard_layout, true_placement,
+    simulate_job, simulate_jump, standard_layout, true_placement,
 };
 use pamkit_vision::synth_video::VideoOptions;
 use rayon::prelude::*;
@@ -52,6 +53,14 @@ pub struct SynthJumpArgs {
     /// Length of the video, e.g. "0.3 s" (default: to the apex of the jump).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<String>,
+    /// Actuation file of the robot filmed (default: the built-in one), e.g. the robot an
+    /// emulated run played, so its video and its pressure log show the same jump.
+    #[arg(long)]
+    pub actuation: Option<PathBuf>,
+    /// Valve schedule fired (a `[valves]` TOML such as `pamkit plan`'s schedule.toml; default:
+    /// the built-in scenario's valves).
+    #[arg(long)]
+    pub schedule: Option<PathBuf>,
 }
 
 /// Run `pamkit video synth`.
@@ -86,7 +95,21 @@ pub fn run(a: &SynthJumpArgs) -> Result<()> {
     };
 
     let layout = standard_layout();
-    let motion = simulate_jump(&layout, a.fps, duration_s).map_err(|e| anyhow!("{e}"))?;
+    let motion = if a.actuation.is_none() && a.schedule.is_none() {
+        simulate_jump(&layout, a.fps, duration_s).map_err(|e| anyhow!("{e}"))?
+    } else {
+        let job = build_job(&SimulateArgs {
+            robot: None,
+            scenario: None,
+            valves: None,
+            schedule: a.schedule.clone(),
+            source: None,
+            actuation: a.actuation.clone(),
+            out: a.out.clone(),
+            force: true,
+        })?;
+        simulate_job(&job, &layout, a.fps, duration_s).map_err(|e| anyhow!("{e}"))?
+    };
     let cam = reference_camera();
     let nominal = nominal_placement();
     let truth = true_placement(a.tilt).map_err(|e| anyhow!("--tilt: {e}"))?;
