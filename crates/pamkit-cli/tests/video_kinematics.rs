@@ -105,59 +105,37 @@ fn a_camera_without_a_placement_and_markers_without_points_are_refused_by_name()
         "frame,time_s,a_u_px,a_v_px\n0,0,300,200\n1,0.01,301,200\n2,0.02,302,200\n",
     )
     .unwrap();
-    let o = pamkit(&[
-        "video",
-        "kinematics",
-        arg(&tracks),
-        "--markers",
-        arg(&markers),
-        "--camera",
-        arg(&camera),
-    ]);
-    let t = text(&o);
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "video",
+            "kinematics",
+            arg(&tracks),
+            "--markers",
+            arg(&markers),
+            "--camera",
+            arg(&camera),
+        ];
+        args.extend_from_slice(extra);
+        let o = pamkit(&args);
+        (o.status.success(), text(&o))
+    };
+    let (ok, t) = run(&[]);
     assert!(
-        !o.status.success() && t.contains("no [placement]") && t.contains("--camera-position"),
+        !ok && t.contains("no [placement]") && t.contains("--camera-position"),
         "{t}"
     );
-    let o = pamkit(&[
-        "video",
-        "kinematics",
-        arg(&tracks),
-        "--markers",
-        arg(&markers),
-        "--camera",
-        arg(&camera),
-        "--camera-position",
-        "0,-2",
-        "--look-at",
-        "0,0,0.7",
-    ]);
-    let t = text(&o);
+    let (ok, t) = run(&["--camera-position", "0,-2", "--look-at", "0,0,0.7"]);
     assert!(
-        !o.status.success() && t.contains("--camera-position \"0,-2\"") && t.contains("X,Y,Z in m"),
+        !ok && t.contains("--camera-position \"0,-2\"") && t.contains("X,Y,Z in m"),
         "{t}"
     );
+    let (ok, t) = run(&["--camera-position", "0,-2,0.7"]);
+    assert!(!ok && t.contains("go together"), "{t}");
     std::fs::write(
         &markers,
         "[[marker]]\nname = \"a\"\nlink = \"torso\"\nh = [0, 10]\ns = [100, 255]\nv = [80, 255]\n",
     )
     .unwrap();
-    let o = pamkit(&[
-        "video",
-        "kinematics",
-        arg(&tracks),
-        "--markers",
-        arg(&markers),
-        "--camera",
-        arg(&camera),
-        "--camera-position",
-        "0,-2,0.7",
-        "--look-at",
-        "0,0,0.7",
-    ]);
-    let t = text(&o);
-    assert!(
-        !o.status.success() && t.contains("no point_m") && !t.contains("panicked"),
-        "{t}"
-    );
+    let (ok, t) = run(&["--camera-position", "0,-2,0.7", "--look-at", "0,0,0.7"]);
+    assert!(!ok && t.contains("no point_m") && !t.contains("panicked"), "{t}");
 }

@@ -4,6 +4,7 @@
 //! read back by marker tracking, marker kinematics and identification, and the fitted model is
 //! simulated. Each stage is timed, for the benchmark.
 
+use crate::checkerboard::synth::gaussian;
 use crate::checkerboard::synth::reference_camera;
 use crate::frames::Frame;
 use crate::kinematics::{self, Kinematics, RobotMarker, Settings as KinematicsSettings, Tracks};
@@ -16,7 +17,7 @@ use pamkit::identify::{self, Fit, IdParameter, Jump};
 use pamkit::model::{Robot, RobotWorkspace};
 use pamkit::sim::outputs::{Column, trajectory_table};
 use pamkit::sim::{IntegratorChoice, PreparedJump, Scenario, SimWorkspace, observe, prepare, simulate};
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
 
@@ -105,13 +106,6 @@ fn job_of(robot: &Robot) -> Result<PreparedJump, String> {
     Ok(job)
 }
 
-/// One standard normal draw (Box–Muller).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>();
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 /// The pressure log of a jump: every `*_pressure_kPa` column at `rate_hz`, with noise.
 fn pressure_log(job: &PreparedJump, rate_hz: f64, noise_kpa: f64, seed: u64) -> Result<TimeSeries, String> {
     let mut job = job.clone();
@@ -136,7 +130,7 @@ fn pressure_log(job: &PreparedJump, rate_hz: f64, noise_kpa: f64, seed: u64) -> 
         .filter_map(|(n, c)| match c {
             Column::Numbers(v) => Some(SeriesColumn {
                 name: n.clone(),
-                values: v.iter().map(|x| x + noise_kpa * normal(&mut rng)).collect(),
+                values: v.iter().map(|x| x + noise_kpa * gaussian(&mut rng)).collect(),
             }),
             Column::Names(_) => None,
         })

@@ -250,7 +250,7 @@ fn shade(board: &Board, rt: &Rotation3<f64>, centre_w: &Vector3<f64>, x: f64, y:
 }
 
 /// A standard normal deviate. Box–Muller transform (Box & Muller 1958).
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = rng.random::<f64>().max(1e-300);
     let u2: f64 = rng.random::<f64>();
     (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()

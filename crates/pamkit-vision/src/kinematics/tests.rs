@@ -8,6 +8,7 @@ use super::projection::{BEHIND_CAMERA_PX, Projection, project_in_camera};
 use super::smoothness::{AngleAcceleration, PoseAcceleration};
 use super::*;
 use crate::camera::Pose;
+use crate::checkerboard::synth::gaussian;
 use crate::checkerboard::synth::reference_camera;
 use crate::placement::Placement;
 use nalgebra::{Rotation3, Vector3};
@@ -19,12 +20,6 @@ use pamkit::sim::{Scenario, SimWorkspace, observe, prepare, simulate};
 use pamkit::spatial::Pose as WorldPose;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>();
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
 
 fn some_pose(seed: u64) -> WorldPose {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -262,7 +257,7 @@ fn observed(
                         "marker {} leaves the image",
                         m.name
                     );
-                    Some([u + sigma_px * normal(&mut rng), v + sigma_px * normal(&mut rng)])
+                    Some([u + sigma_px * gaussian(&mut rng), v + sigma_px * gaussian(&mut rng)])
                 })
                 .collect()
         })
