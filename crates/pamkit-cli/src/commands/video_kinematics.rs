@@ -201,6 +201,13 @@ pub fn run(a: &KinematicsArgs) -> Result<()> {
         .map(|i| (cam.position_m[i] - placement.position_m[i]).powi(2))
         .sum::<f64>()
         .sqrt();
+    if !full.rejected.is_empty() {
+        println!(
+            "{} tracked positions dropped as outliers (reprojection error over {} px; listed in kinematics.json)",
+            full.rejected.len(),
+            settings.outlier_px
+        );
+    }
     println!(
         "projection model: reprojection {:.3} px RMS, jump height {:.3} m; camera found {:.2}° and {:.1} mm from its placement ({} passes, {} iterations, {:.1} s)",
         full.reprojection_rms_px,

@@ -182,6 +182,8 @@ pub(super) struct FrameInputs<'a> {
     pub pins: &'a [PinnedFoot],
     /// A planar robot's plane normal.
     pub plane: Option<[f64; 3]>,
+    /// Per marker, a factor on its pixel σ (robust reweighting; `None`: all 1).
+    pub sigma_scale: Option<&'a [f64]>,
 }
 
 /// The kinematic chain, the plane, the pinned feet, the marker-on-link ties and a projection
@@ -230,7 +232,7 @@ pub(super) fn add_frame_factors(
                 shared.calibration,
                 point,
                 *px,
-                Noise::isotropic(2, s.pixel_sigma_px)?,
+                Noise::isotropic(2, s.pixel_sigma_px * inputs.sigma_scale.map_or(1.0, |w| w[k]))?,
             )?);
             seen += 1;
         }

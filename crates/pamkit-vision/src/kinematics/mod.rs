@@ -171,7 +171,11 @@ pub struct Settings {
     pub root_acceleration_sigma: f64,
     /// A foot has lifted off once it rose this far above its first frame (m).
     pub liftoff_rise_m: f64,
-    /// Most Levenberg–Marquardt iterations of the whole-video solve.
+    /// A tracked marker whose reprojection error exceeds this (px) or five times the median,
+    /// after robust reweighting, is dropped (projection model only; `f64::INFINITY`: keep
+    /// every one).
+    pub outlier_px: f64,
+    /// Most Levenberg–Marquardt iterations of each whole-video solve.
     pub max_iterations: usize,
 }
 
@@ -196,7 +200,8 @@ impl Default for Settings {
             root_angular_acceleration_sigma: 2000.0,
             root_acceleration_sigma: 300.0,
             liftoff_rise_m: 0.003,
-            max_iterations: 60,
+            outlier_px: 3.0,
+            max_iterations: 100,
         }
     }
 }
@@ -239,6 +244,9 @@ pub struct Kinematics {
     pub size: (usize, usize),
     /// Whole-video solves run (the stance frames are settled between them).
     pub passes: usize,
+    /// Tracked markers dropped as outliers: (frame, marker, reprojection error px) at the
+    /// solve before the last.
+    pub rejected: Vec<(usize, usize, f64)>,
 }
 
 /// Why kinematics cannot be estimated.

@@ -24,6 +24,13 @@ const MIN_MARKERS_PER_FRAME: usize = 3;
 /// stance frames settle.
 const MAX_PASSES: usize = 4;
 
+/// Robust reweighting rounds before outliers are dropped.
+const ROBUST_ROUNDS: usize = 3;
+
+/// The outlier limit is at least this many times the median reprojection error (so a reading
+/// whose errors are all large, such as the planar one, keeps its pixels).
+const OUTLIER_MEDIANS: f64 = 5.0;
+
 /// Estimate the robot's kinematics over a video (thesis §5.2).
 ///
 /// `placement` is the camera's nominal world-to-camera pose (its `[placement]`), `camera` its
@@ -93,24 +100,85 @@ pub fn estimate(
         &first_only,
         markers,
         tracks,
+        None,
         plane,
         s,
     )?;
     optimize(&pass.graph, &mut pass.values, params.clone())?;
+    let mut passes = 1;
+    // A marker seen where the solution cannot put it (a blob of a half-hidden marker, a
+    // reflection) would drag its link: when any reprojection error exceeds the limit, the
+    // pixels are reweighted (Cauchy, k = a third of the limit) until the outliers stand out,
+    // then those above the limit are dropped for every later solve (projection model only).
+    let limit = |e: &[Vec<f64>]| {
+        let mut all: Vec<f64> = e
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .collect();
+        all.sort_by(f64::total_cmp);
+        let median = all.get(all.len() / 2).copied().unwrap_or(0.0);
+        s.outlier_px.max(OUTLIER_MEDIANS * median)
+    };
+    let mut errors = reprojection_errors(&pass, tracks)?;
+    let mut rejected = Vec::new();
+    let cleaned;
+    // The planar reading keeps every pixel: its large errors are the model's, not the tracker's.
+    let clean = s.camera_model == CameraModel::Planar || errors.iter().flatten().all(|&e| e <= limit(&errors));
+    let tracks = if clean {
+        tracks
+    } else {
+        let from = pass.read(model)?;
+        for _ in 0..ROBUST_ROUNDS {
+            let k = limit(&errors) / 3.0;
+            let scales: Vec<Vec<f64>> = errors
+                .iter()
+                .map(|row| row.iter().map(|&e| (1.0 + (e / k).powi(2)).sqrt().min(1e6)).collect())
+                .collect();
+            pass = Pass::build(
+                model,
+                &mut ws,
+                &priors,
+                &from,
+                &pins,
+                &first_only,
+                markers,
+                tracks,
+                Some(&scales),
+                plane,
+                s,
+            )?;
+            optimize(&pass.graph, &mut pass.values, params.clone())?;
+            passes += 1;
+            errors = reprojection_errors(&pass, tracks)?;
+        }
+        let lim = limit(&errors);
+        let mut t = tracks.clone();
+        for (f, row) in errors.iter().enumerate() {
+            for (m, &e) in row.iter().enumerate() {
+                if e > lim {
+                    t.pixels_px[f][m] = None;
+                    rejected.push((f, m, e));
+                }
+            }
+        }
+        cleaned = t;
+        &cleaned
+    };
     let mut start = pass.read(model)?;
     let mut liftoff = liftoff_frames(model, &mut ws, &start.configs, s);
     // Then every stance frame pinned, until the liftoffs seen in the result are those it was
     // solved with: a foot released too early shows it stood on.
-    let mut passes = 1;
     let report = loop {
         let mut pass = Pass::build(
-            model, &mut ws, &priors, &start, &pins, &liftoff, markers, tracks, plane, s,
+            model, &mut ws, &priors, &start, &pins, &liftoff, markers, tracks, None, plane, s,
         )?;
         let report = optimize(&pass.graph, &mut pass.values, params.clone())?;
         start = pass.read(model)?;
         passes += 1;
         let seen = liftoff_frames(model, &mut ws, &start.configs, s);
-        if seen == liftoff || passes >= MAX_PASSES {
+        if seen == liftoff || passes >= MAX_PASSES + ROBUST_ROUNDS {
             break (report, pass);
         }
         liftoff = seen;
@@ -146,7 +214,33 @@ pub fn estimate(
         report,
         size: (values.len(), graph.len()),
         passes,
+        rejected,
     })
+}
+
+/// Every tracked marker's reprojection error at a pass's solution (px; 0 where untracked,
+/// infinite behind the camera), `[frame][marker]`.
+fn reprojection_errors(pass: &Pass, tracks: &Tracks) -> Result<Vec<Vec<f64>>, KinematicsError> {
+    let values = &pass.values;
+    let k = values.vector(pass.shared.calibration)?;
+    let inv = values.pose(pass.shared.camera)?.inverse();
+    pass.frames
+        .iter()
+        .zip(&tracks.pixels_px)
+        .map(|(keys, row)| {
+            row.iter()
+                .enumerate()
+                .map(|(m, px)| {
+                    let Some(px) = px else { return Ok(0.0) };
+                    let pc = inv.transform_point(&Vector3::from(values.vector(keys.points[m])?));
+                    Ok(match project_in_camera(&k, &[pc.x, pc.y, pc.z]) {
+                        Some(uv) => ((uv[0] - px[0]).powi(2) + (uv[1] - px[1]).powi(2)).sqrt(),
+                        None => f64::INFINITY,
+                    })
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Whether each contact is pinned in frame `k`: before its liftoff frame.
@@ -188,6 +282,7 @@ impl Pass {
         pinned_until: &[Option<usize>],
         markers: &[RobotMarker],
         tracks: &Tracks,
+        sigma_scale: Option<&[Vec<f64>]>,
         plane: Option<[f64; 3]>,
         s: &Settings,
     ) -> Result<Pass, KinematicsError> {
@@ -212,6 +307,7 @@ impl Pass {
                 pixels_px: &tracks.pixels_px[k],
                 pins: &frame_pins,
                 plane,
+                sigma_scale: sigma_scale.map(|w| w[k].as_slice()),
             };
             add_frame_factors(&mut graph, model, &shared, &keys, markers, &inputs, s)?;
             frames.push(keys);
@@ -307,6 +403,7 @@ fn check_inputs(model: &Model, markers: &[RobotMarker], tracks: &Tracks, s: &Set
         ("joint acceleration σ (rad/s²)", s.joint_acceleration_sigma),
         ("root acceleration σ (m/s²)", s.root_acceleration_sigma),
         ("liftoff rise (m)", s.liftoff_rise_m),
+        ("outlier limit (px)", s.outlier_px),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return bad(format!("{name} = {v}: expected a positive number"));
@@ -372,6 +469,7 @@ impl FrameFit<'_> {
             pixels_px: pixels,
             pins,
             plane: self.plane,
+            sigma_scale: None,
         };
         add_frame_factors(&mut graph, model, &shared, &keys, self.markers, &inputs, s)?;
         for (key, x) in keys.q.iter().zip(&start.q) {

@@ -192,6 +192,8 @@ fn reading_json(model: &Model, k: &Kinematics, truth: Option<&KinematicsErrors>)
             "up": placement.up,
         },
         "camera_params_fx_fy_s_cx_cy_k1_k2_p1_p2": k.camera.params(),
+        "outliers_dropped": k.rejected.len(),
+        "outliers": k.rejected.iter().map(|&(f, m, e)| serde_json::json!({"frame": f, "marker_index": m, "error_px": e})).collect::<Vec<_>>(),
         "solve": {
             "passes": k.passes,
             "iterations": k.report.iterations,

@@ -279,6 +279,14 @@ fn a_jump_seen_five_degrees_out_of_plane_comes_out_within_a_degree_and_five_mill
     for row in tracks.pixels_px.iter_mut().skip(30).take(4) {
         row[5] = None;
     }
+    // Three wild detections (a reflection, a half-hidden marker) are found and dropped.
+    let wild = [(12, 2), (50, 7), (90, 9)];
+    for &(f, m) in &wild {
+        if let Some(p) = tracks.pixels_px[f][m].as_mut() {
+            p[0] += 15.0;
+            p[1] -= 8.0;
+        }
+    }
     let cam = reference_camera();
     let nominal = nominal_placement().pose().unwrap();
     let full = estimate(&model, &cam, &nominal, &markers, &tracks, &Settings::default()).unwrap();
@@ -299,6 +307,8 @@ fn a_jump_seen_five_degrees_out_of_plane_comes_out_within_a_degree_and_five_mill
         planar.reprojection_rms_px
     );
     assert_eq!(e.frames, times.len());
+    let dropped: Vec<(usize, usize)> = full.rejected.iter().map(|&(f, m, _)| (f, m)).collect();
+    assert_eq!(dropped, wild, "{:?}", full.rejected);
     assert!(e.joints_rms_rad.to_degrees() < 1.0, "{e:?}");
     assert!(e.joint_rms_rad.iter().all(|(_, r)| r.to_degrees() < 1.0), "{e:?}");
     assert!(e.torso_rmse_m < 0.005, "{e:?}");
