@@ -64,12 +64,36 @@ enum Command {
     /// Fit model parameters (tendon stiffness, tube diameter, damping, …) to measured jumps,
     /// with confidence intervals; write the fitted actuation file.
     Identify(commands::identify::IdentifyArgs),
-    /// Marker tracking in video frames (HSV windows, sub-pixel centroids); synthetic marker video.
+    /// Video: marker tracking (HSV windows, sub-pixel centroids), kinematics from the tracked
+    /// markers (thesis §5.2), and synthetic videos of markers and of a simulated jump.
     #[command(subcommand)]
     Video(commands::video::VideoCommand),
 }
 
+/// Exit status of a program whose output pipe was closed: 128 + SIGPIPE, what a shell shows
+/// for a writer the pipe stopped.
+const BROKEN_PIPE_STATUS: i32 = 141;
+
+/// A closed standard output (`pamkit … | head`) ends the program quietly, as it does any Unix
+/// tool, instead of with the panic `println!` raises on a broken pipe.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("Broken pipe") || message.contains("os error 32") {
+            std::process::exit(BROKEN_PIPE_STATUS);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(a) => commands::demo::run(&a),

@@ -277,3 +277,20 @@ fn an_estimate_baseline_longer_than_the_log_is_refused() {
     ]);
     refused(&d, &args, &["baseline", "covers all of trial"]);
 }
+
+#[test]
+fn a_closed_output_pipe_ends_quietly_not_with_a_panic() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .args(["model", "show"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the reading end before pamkit prints, as `pamkit … | head -0` would.
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(matches!(o.status.code(), Some(0 | 141)), "{:?}: {err}", o.status);
+}
