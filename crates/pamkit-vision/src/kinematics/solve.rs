@@ -184,7 +184,7 @@ pub fn estimate(
         liftoff = seen;
     };
     let (report, pass) = report;
-    let (values, graph, shared, frames) = (&pass.values, &pass.graph, &pass.shared, &pass.frames);
+    let (values, graph, shared) = (&pass.values, &pass.graph, &pass.shared);
     let end = pass.read(model)?;
     let estimates: Vec<FrameEstimate> = end
         .configs
@@ -200,7 +200,7 @@ pub fn estimate(
     let k = values.vector(shared.calibration)?;
     let camera_est = Camera::from_params(camera.width_px, camera.height_px, &k);
     let pose = world_to_camera(&values.pose(shared.camera)?);
-    let (reprojection_rms_px, marker_rms_px) = reprojection(values, &shared.camera, &k, frames, tracks)?;
+    let (reprojection_rms_px, marker_rms_px) = reprojection(&pass, tracks)?;
     let marker_points_m = end.local;
     Ok(Kinematics {
         camera_model: s.camera_model,
@@ -569,29 +569,18 @@ fn liftoff_frames(model: &Model, ws: &mut Workspace, starts: &[Configuration], s
         .collect()
 }
 
-/// RMS reprojection error over every tracked marker and per marker (px).
-fn reprojection(
-    values: &Values,
-    camera: &pamkit::plan::graph::PoseKey,
-    k: &[f64; N_CAMERA_PARAMS],
-    frames: &[FrameKeys],
-    tracks: &Tracks,
-) -> Result<(f64, Vec<f64>), KinematicsError> {
-    let cam = values.pose(*camera)?;
-    let inv = cam.inverse();
+/// RMS reprojection error over every tracked marker and per marker (px; NaN for a marker
+/// never tracked), from [`reprojection_errors`].
+fn reprojection(pass: &Pass, tracks: &Tracks) -> Result<(f64, Vec<f64>), KinematicsError> {
+    let errors = reprojection_errors(pass, tracks)?;
     let n_markers = tracks.pixels_px.first().map_or(0, Vec::len);
     let (mut sum, mut n) = (vec![0.0; n_markers], vec![0usize; n_markers]);
-    for (keys, row) in frames.iter().zip(&tracks.pixels_px) {
-        for (m, px) in row.iter().enumerate() {
-            let Some(px) = px else { continue };
-            let p = Vector3::from(values.vector(keys.points[m])?);
-            let pc = inv.transform_point(&p);
-            let e2 = match project_in_camera(k, &[pc.x, pc.y, pc.z]) {
-                Some(uv) => (uv[0] - px[0]).powi(2) + (uv[1] - px[1]).powi(2),
-                None => f64::INFINITY,
-            };
-            sum[m] += e2;
-            n[m] += 1;
+    for (e_row, row) in errors.iter().zip(&tracks.pixels_px) {
+        for (m, (e, px)) in e_row.iter().zip(row).enumerate() {
+            if px.is_some() {
+                sum[m] += e * e;
+                n[m] += 1;
+            }
         }
     }
     let total = (sum.iter().sum::<f64>() / n.iter().sum::<usize>().max(1) as f64).sqrt();
