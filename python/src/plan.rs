@@ -14,7 +14,7 @@ use pyo3::types::PyDict;
 use std::sync::Arc;
 
 /// Tolerance on the simulated height for a plan to count as reaching its target, m (the CLI's).
-const HEIGHT_TOLERANCE: f64 = 0.02;
+const HEIGHT_TOLERANCE: f64 = 0.01;
 
 /// A planned jump: valve times, the graph's and the simulation's heights, the solver report.
 #[pyclass(frozen, module = "pamkit")]
@@ -59,7 +59,7 @@ impl Plan {
         self.simulated
     }
 
-    /// Whether the simulated jump is within 2 cm of the target.
+    /// Whether the simulated jump is within 1 cm of the target.
     #[getter]
     fn reached(&self) -> bool {
         self.miss.is_none()
@@ -92,22 +92,22 @@ impl Plan {
 }
 
 /// Plan the valve times for a jump of `height` (m, or a string with a unit) from `scenario`'s
-/// crouch and tank. Releases the GIL while it runs; `progress(iteration, simulated_height_m)` is
+/// crouch and tank. Releases the GIL while it runs; `progress(iteration, planned_height_m)` (the graph's own apex) is
 /// called after each outer iteration. With `strict` (default) a plan whose simulated jump misses
-/// the target by more than 2 cm raises `pamkit.SolverError` with the CLI's explanation; otherwise
+/// the target by more than 1 cm raises `pamkit.SolverError` with the CLI's explanation; otherwise
 /// the plan is returned with `.reached` False and `.miss` set.
 ///
 /// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
 /// >>> res = pamkit.simulate(pamkit.Robot.builtin(), p.schedule)
 #[pyfunction]
-#[pyo3(signature = (robot=None, height=None, scenario=None, knots_per_phase=12, symmetric=true, max_iterations=40, progress=None, strict=true))]
+#[pyo3(signature = (robot=None, height=None, scenario=None, intervals_per_phase=10, symmetric=false, max_iterations=40, progress=None, strict=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     py: Python<'_>,
     robot: Option<&Bound<'_, Robot>>,
     height: Option<&Bound<'_, PyAny>>,
     scenario: Option<&Bound<'_, Scenario>>,
-    knots_per_phase: usize,
+    intervals_per_phase: usize,
     symmetric: bool,
     max_iterations: usize,
     progress: Option<Py<PyAny>>,
@@ -128,9 +128,9 @@ pub fn plan(
     if !(target > 0.0 && target.is_finite()) {
         return Err(errors::input(format!("height: {target} m must be positive")));
     }
-    if knots_per_phase < 2 {
+    if intervals_per_phase < 2 {
         return Err(errors::input(format!(
-            "knots_per_phase: {knots_per_phase} is too few: expected at least 2"
+            "intervals_per_phase: {intervals_per_phase} is too few: expected at least 2"
         )));
     }
     let robot = match robot {
@@ -144,7 +144,7 @@ pub fn plan(
     let job = scenario.get().job(&robot)?;
     let settings = PlanSettings {
         target_height: target,
-        steps_per_phase: knots_per_phase,
+        steps_per_phase: intervals_per_phase,
         symmetric,
         ..PlanSettings::default()
     };
@@ -153,7 +153,7 @@ pub fn plan(
             plan_jump_with_progress(&job, &settings, planner_lm(max_iterations), &mut |p| {
                 if let Some(cb) = &progress {
                     Python::attach(|py| {
-                        if let Err(e) = cb.call1(py, (p.iteration, p.simulated_height)) {
+                        if let Err(e) = cb.call1(py, (p.iteration, p.planned_height)) {
                             e.print(py);
                         }
                     });

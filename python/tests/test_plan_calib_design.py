@@ -14,7 +14,7 @@ def test_a_plan_simulates_to_its_target():
     assert p.reached and p.miss is None
     assert set(p.valves) == set(robot.actuators)
     res = pamkit.simulate(robot, p.schedule)
-    assert abs(res.summary["jump_height_m"] - 0.15) < 0.02
+    assert abs(res.summary["jump_height_m"] - 0.15) < 0.01
     # The planner verifies with the thesis' pinned feet; the default scenario's Coulomb feet
     # jump within millimetres of it.
     assert res.summary["jump_height_m"] == pytest.approx(p.simulated_height, abs=5e-3)

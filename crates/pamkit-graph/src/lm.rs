@@ -63,6 +63,10 @@ pub struct LmParams {
     pub initial_lambda: f64,
     /// Give up when λ exceeds this.
     pub max_lambda: f64,
+    /// λ never falls below this after a good step (0: no floor). A floor just above where the
+    /// factorization stops being positive definite saves the failed factorizations of
+    /// bouncing off it on graphs with weakly determined directions.
+    pub min_lambda: f64,
     /// Stop when an accepted step lowers the error by less than this fraction.
     pub relative_error_tol: f64,
     /// Stop when the total error is at most this.
@@ -85,6 +89,7 @@ impl Default for LmParams {
             damping: Damping::Identity,
             initial_lambda: 1e-5,
             max_lambda: 1e16,
+            min_lambda: 0.0,
             relative_error_tol: 1e-10,
             absolute_error_tol: 0.0,
             gradient_tol: 1e-10,
@@ -146,6 +151,12 @@ impl LmSolver {
     /// Symbolic analyses done so far (1 for the solver's lifetime).
     pub fn symbolic_analyses(&self) -> usize {
         self.normal.analyses
+    }
+
+    /// Whether `graph` and `values` have the structure this solver was built for, so that it
+    /// (and its symbolic analysis) can solve them.
+    pub fn fits(&self, graph: &Graph, values: &Values) -> bool {
+        self.check_structure(graph, values).is_ok()
     }
 
     /// Check that `graph` and `values` still have the structure this solver was built for.
@@ -440,7 +451,7 @@ impl LmSolver {
                         error = trial_error;
                         // Nielsen: shrink λ by up to 3× after a good step; ρ unknown ⇒ treat as poor.
                         let r = if rho.is_finite() { rho.min(1.0) } else { 1e-3 };
-                        lambda *= f64::max(1.0 / 3.0, 1.0 - (2.0 * r - 1.0).powi(3));
+                        lambda = (lambda * f64::max(1.0 / 3.0, 1.0 - (2.0 * r - 1.0).powi(3))).max(p.min_lambda);
                         nu = 2.0;
                         let t0 = Instant::now();
                         self.linearize_all(graph, values)?;

@@ -1,7 +1,7 @@
 //! `pamkit demo`: the main job on the built-in jumping robot, no arguments needed.
 //!
-//! The full pipeline of thesis ch. 5: plan the valve times for a 0.3 m jump — or, since the
-//! built-in robot cannot jump that high, the largest round target it can — by factor-graph
+//! The full pipeline of thesis ch. 5: plan the valve times for the thesis' 0.2 m jump — or, if
+//! the robot cannot jump that high, the largest whole centimetre it can — by factor-graph
 //! trajectory optimization, simulate the plan with hard valves, and write the plan, the
 //! simulated trajectory, summary, plots and animation, plus the robot's description and the
 //! static torques that hold the start crouch.

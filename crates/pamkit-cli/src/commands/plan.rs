@@ -9,9 +9,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::scenario::schedule_toml;
 use pamkit::model::RobotWorkspace;
 use pamkit::plan::graph::LmParams;
-use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::assemble::{Collocation, PlanSettings};
 use pamkit::plan::jump::explain;
-use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json};
+use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json, tie_breaks};
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::ValveSchedule;
 use pamkit::sim::{LOADED_FRACTION, observe};
@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Tolerance on the simulated height for a plan to count as reaching its target, m.
-pub const HEIGHT_TOLERANCE: f64 = 0.02;
+pub const HEIGHT_TOLERANCE: f64 = 0.01;
 
 /// `pamkit plan`.
 #[derive(Args)]
@@ -31,13 +31,19 @@ pub struct PlanArgs {
     pub height: String,
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
     pub scenario: Option<PathBuf>,
-    /// Collocation steps per contact phase (the planned height's discretization bias falls as
-    /// 1/n²; the hard-valve simulation corrects it either way).
-    #[arg(long, default_value_t = 12)]
-    pub knots_per_phase: usize,
-    /// Plan each muscle's valve separately instead of one window per left/right pair.
+    /// Collocation intervals per contact phase (Hermite–Simpson adds a midpoint knot to each).
+    #[arg(long, default_value_t = 10)]
+    pub intervals_per_phase: usize,
+    /// Collocation method: `hermite-simpson` (fourth order) or `trapezoidal` (thesis Eq. 5.5).
+    #[arg(long, default_value = "hermite-simpson", value_parser = ["hermite-simpson", "trapezoidal"])]
+    pub collocation: String,
+    /// Mesh refinement passes that move each phase's intervals to where the collocation error is
+    /// (0: equal intervals).
+    #[arg(long, default_value_t = 3)]
+    pub mesh_passes: usize,
+    /// One valve window per left/right pair (4 times) instead of one per muscle (8 times).
     #[arg(long)]
-    pub no_symmetry: bool,
+    pub symmetric: bool,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
@@ -55,10 +61,10 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     if height <= 0.0 {
         bail!("--height: {:?} must be positive", a.height);
     }
-    if a.knots_per_phase < 2 {
+    if a.intervals_per_phase < 2 {
         bail!(
-            "--knots-per-phase: {} is too few: expected at least 2",
-            a.knots_per_phase
+            "--intervals-per-phase: {} is too few: expected at least 2",
+            a.intervals_per_phase
         );
     }
     let out = OutDir::create("--out", &a.out)?;
@@ -74,8 +80,14 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     })?;
     let settings = PlanSettings {
         target_height: height,
-        steps_per_phase: a.knots_per_phase,
-        symmetric: !a.no_symmetry,
+        steps_per_phase: a.intervals_per_phase,
+        collocation: if a.collocation == "trapezoidal" {
+            Collocation::Trapezoidal
+        } else {
+            Collocation::HermiteSimpson
+        },
+        mesh_passes: a.mesh_passes,
+        symmetric: a.symmetric,
         ..PlanSettings::default()
     };
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
@@ -102,7 +114,7 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
     let target = settings.target_height;
     let plan = plan_jump_with_progress(job, settings, lm, &mut |p| {
         pb.set_position(p.iteration as u64);
-        pb.set_message(format!("simulated {:.3} m for {target:.3} m", p.simulated_height));
+        pb.set_message(format!("the graph's apex {:.3} m for {target:.3} m", p.planned_height));
     });
     pb.finish_and_clear();
     plan.context("planning")
@@ -113,8 +125,11 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
 /// friction demand is compared with it).
 pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     let mut s = format!(
-        "plan for a {:.3} m jump: planned {:.3} m, simulated {:.3} m (hard valves)\n",
-        plan.target_height, plan.planned_height, plan.simulated_height
+        "plan for a {:.3} m jump: planned {:.4} m (the graph's own apex), simulated {:.4} m (hard valves), in {:.0} ms\n",
+        plan.target_height,
+        plan.planned_height,
+        plan.simulated_height,
+        plan.timing.total.as_secs_f64() * 1e3
     );
     for (j, (o, c)) in joints.iter().zip(&plan.windows) {
         let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
@@ -133,16 +148,24 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
             String::new()
         }
     );
+    let tie: Vec<String> = tie_breaks(plan)
+        .iter()
+        .map(|(what, sigma, unit)| match *unit {
+            "s" => format!("{what} (σ {:.0} ms)", sigma * 1e3),
+            _ => format!("{what} (σ {:.0} mm)", sigma * 1e3),
+        })
+        .collect();
+    let _ = writeln!(s, "  tie-breaks: {}", tie.join("; "));
     let r = &plan.report;
+    let [lin, fac, build, sim] = plan.timing.shares().map(|x| x * 100.0);
     let _ = writeln!(
         s,
-        "solver: {} solves, {} iterations, error {:.3e} → {:.3e}, {:.0} ms, last: {} ({} variables, {} factors)",
+        "solver: {} {} intervals per phase, {} solves, {} iterations, {} symbolic analyses ({} variables, {} factors); time in linearize {lin:.0} %, factorize {fac:.0} %, build {build:.0} %, simulate {sim:.0} %",
+        plan.settings.steps_per_phase,
+        plan.settings.collocation.name(),
         plan.solves,
         r.iterations,
-        r.initial_error,
-        r.final_error,
-        r.time.as_secs_f64() * 1e3,
-        r.termination,
+        plan.symbolic_analyses,
         plan.size.0,
         plan.size.1
     );

@@ -26,14 +26,14 @@ fn check_steps(factor: &'static str, steps: usize) -> Result<f64, GraphError> {
     }
 }
 
-/// Knot times of a phase: keys `(t_k, t_{k+1}, Δt_p)`; `r = (t_{k+1} − t_k − Δt_p/n_p) / scale`
-/// (scale in s, default 1).
+/// Knot times of a phase: keys `(t_k, t_{k+1}, Δt_p)`; `r = (t_{k+1} − t_k − s_k Δt_p) / scale`
+/// with the step's share `s_k` of the phase (`1/n_p` for equal steps; scale in s, default 1).
 #[derive(Debug, Clone)]
 pub struct KnotTime {
     keys: [Key; 3],
     t: [ScalarKey; 2],
     duration: ScalarKey,
-    steps: f64,
+    share: f64,
     scale: f64,
     noise: Noise,
 }
@@ -43,11 +43,24 @@ impl KnotTime {
     pub fn new(t: [ScalarKey; 2], duration: ScalarKey, steps: usize, noise: Noise) -> Result<Self, GraphError> {
         check_noise("knot_time", &noise, 1)?;
         let steps = check_steps("knot_time", steps)?;
+        Self::with_share(t, duration, 1.0 / steps, noise)
+    }
+
+    /// Consecutive knot times `share` (finite, in (0, 1]) of a phase of duration `duration`
+    /// apart (a non-uniform mesh); 1-D noise.
+    pub fn with_share(t: [ScalarKey; 2], duration: ScalarKey, share: f64, noise: Noise) -> Result<Self, GraphError> {
+        check_noise("knot_time", &noise, 1)?;
+        if !(share.is_finite() && share > 0.0 && share <= 1.0) {
+            return Err(GraphError::InvalidParameter {
+                factor: "knot_time",
+                reason: format!("step share {share} of the phase must be in (0, 1]"),
+            });
+        }
         Ok(Self {
             keys: [t[0].into(), t[1].into(), duration.into()],
             t,
             duration,
-            steps,
+            share,
             scale: 1.0,
             noise,
         })
@@ -65,10 +78,10 @@ factor_base!(KnotTime, "knot_time", 1);
 
 impl Factor for KnotTime {
     const TANGENT_DIM: usize = 3;
-    /// `(t_{k+1} − t_k − Δt_p/n_p) / scale`.
+    /// `(t_{k+1} − t_k − s_k Δt_p) / scale`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let (t0, t1) = (x.scalar(self.t[0])?, x.scalar(self.t[1])?);
-        r[0] = (t1 - t0 - x.scalar(self.duration)? / self.steps) / self.scale;
+        r[0] = (t1 - t0 - x.scalar(self.duration)? * self.share) / self.scale;
         Ok(())
     }
 }

@@ -52,7 +52,7 @@ pub use muscle_force::{MuscleForceFactor, muscle_force};
 pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
 pub use tendon::TendonFactor;
 pub use tube_flow::TubeFlow;
-pub use valve_step::{ValveStepMass, sigmoid, softplus, window_integral};
+pub use valve_step::{ValveIntervalMass, ValveStepMass, sigmoid, softplus, window_integral};
 
 use crate::plan::graph::GraphError;
 

@@ -150,6 +150,132 @@ impl Factor for ValveStepMass {
     }
 }
 
+/// The valve window's edge at `tau` clipped smoothly to `[t0, t1]`: `ũ = t1 − ∫_{t0}^{t1} step`,
+/// so that the window over the interval is `[ũ_o, ũ_c]` with exactly the length
+/// [`window_integral`] gives (t0 when the edge is long past, t1 when it is still to come).
+#[inline]
+fn clipped_edge<T: AdScalar>(t0: T, t1: T, tau: T, time_constant: f64) -> T {
+    t1 - step_integral(t0, t1, tau, time_constant)
+}
+
+/// `∫₀^σ` of the quadratic Lagrange basis on the nodes 0, ½, 1, as weights of `(f_a, f_m, f_b)`.
+#[inline]
+fn quadratic_weights<T: AdScalar>(s: T) -> [T; 3] {
+    let (s2, s3) = (s * s, s * s * s);
+    [
+        s3 * c::<T>(2.0 / 3.0) - s2 * c::<T>(1.5) + s,
+        s2 * c::<T>(2.0) - s3 * c::<T>(4.0 / 3.0),
+        s3 * c::<T>(2.0 / 3.0) - s2 * c::<T>(0.5),
+    ]
+}
+
+/// The air through the valve over `[t_a, t_a + σ_end·H]` of an interval of length `H`: the
+/// quadratic through the open-valve flows `f` at `t_a`, the midpoint and `t_b`, integrated over
+/// the part of the span the window leaves open (edges clipped by [`clipped_edge`]), kg.
+fn interval_air<T: AdScalar>(f: [T; 3], ta: T, big_h: T, span_end: T, valve: (T, T), time_constant: f64) -> T {
+    let t1 = ta + big_h * span_end;
+    let open = (clipped_edge(ta, t1, valve.0, time_constant) - ta) / big_h;
+    let close = (clipped_edge(ta, t1, valve.1, time_constant) - ta) / big_h;
+    let (wc, wo) = (quadratic_weights(close), quadratic_weights(open));
+    (0..3).fold(c::<T>(0.0), |acc, i| acc + f[i] * (wc[i] - wo[i])) * big_h
+}
+
+/// Muscle air mass over one Hermite–Simpson interval `a → m → b` with the valve window
+/// integrated over each part (Eqs. 5.13 + 5.16, fourth-order in the step): the open-valve
+/// flow is the quadratic through its three knot values, integrated over the window's open
+/// part of `[t_a, t_m]` and of `[t_a, t_b]`, whose edges are the window's softplus integrals
+/// ([`window_integral`]), so the air is smooth in every time and exact for a hard valve as
+/// c → 0. Keys `(m_a, m_m, m_b, ṁ_open,a, ṁ_open,m, ṁ_open,b, t_a, t_b, t_o, t_c)`, the
+/// midpoint time being `½(t_a + t_b)`.
+///
+/// `r = [(m_m − m_a − ∫_{t_a}^{t_m} w ṁ), (m_b − m_a − ∫_{t_a}^{t_b} w ṁ)] / scale`.
+#[derive(Debug, Clone)]
+pub struct ValveIntervalMass {
+    keys: [Key; 10],
+    mass: [ScalarKey; 3],
+    open_flow: [ScalarKey; 3],
+    time: [ScalarKey; 2],
+    t_open: ScalarKey,
+    t_close: ScalarKey,
+    time_constant: f64,
+    scale: f64,
+    noise: Noise,
+}
+
+impl ValveIntervalMass {
+    /// One interval of muscle `mass` at the knots a, m, b with open-valve flows `open_flow`
+    /// there, end times `time = [t_a, t_b]` and the valve times; sigmoid time constant
+    /// `time_constant` (s, > 0); 2-D noise.
+    pub fn new(
+        mass: [ScalarKey; 3],
+        open_flow: [ScalarKey; 3],
+        time: [ScalarKey; 2],
+        t_open: ScalarKey,
+        t_close: ScalarKey,
+        time_constant: f64,
+        noise: Noise,
+    ) -> Result<Self, GraphError> {
+        check_noise("valve_interval_mass", &noise, 2)?;
+        require_positive("valve_interval_mass", "sigmoid time constant", time_constant)?;
+        Ok(Self {
+            keys: [
+                mass[0].into(),
+                mass[1].into(),
+                mass[2].into(),
+                open_flow[0].into(),
+                open_flow[1].into(),
+                open_flow[2].into(),
+                time[0].into(),
+                time[1].into(),
+                t_open.into(),
+                t_close.into(),
+            ],
+            mass,
+            open_flow,
+            time,
+            t_open,
+            t_close,
+            time_constant,
+            scale: 1.0,
+            noise,
+        })
+    }
+
+    /// Divide the residuals by `scale` (kg, finite, > 0; e.g. 1e-6 for mg).
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, GraphError> {
+        require_positive("valve_interval_mass", "scale", scale)?;
+        self.scale = scale;
+        Ok(self)
+    }
+}
+
+factor_base!(ValveIntervalMass, "valve_interval_mass", 2);
+
+impl Factor for ValveIntervalMass {
+    const TANGENT_DIM: usize = 10;
+    /// The air into the midpoint and into the end, each against the window-weighted flow.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        let m = [
+            x.scalar(self.mass[0])?,
+            x.scalar(self.mass[1])?,
+            x.scalar(self.mass[2])?,
+        ];
+        let f = [
+            x.scalar(self.open_flow[0])?,
+            x.scalar(self.open_flow[1])?,
+            x.scalar(self.open_flow[2])?,
+        ];
+        let (ta, tb) = (x.scalar(self.time[0])?, x.scalar(self.time[1])?);
+        let valve = (x.scalar(self.t_open)?, x.scalar(self.t_close)?);
+        let big_h = tb - ta;
+        let half = interval_air(f, ta, big_h, c::<T>(0.5), valve, self.time_constant);
+        let whole = interval_air(f, ta, big_h, c::<T>(1.0), valve, self.time_constant);
+        r[0] = (m[1] - m[0] - half) / self.scale;
+        r[1] = (m[2] - m[0] - whole) / self.scale;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,6 +387,85 @@ mod tests {
             assert!(r[0].abs() < 1e-3, "{}", r[0]);
             assert_jacobians_match_fd(&f, &v, 1e-5);
         }
+    }
+
+    /// The interval mass against quadrature of the window times the quadratic flow, exact for a
+    /// quadratic flow under any window; fourth-order (×16 per halving over a fixed span) for a
+    /// smooth flow through a valve open over the span; and its Jacobians match.
+    #[test]
+    fn interval_mass_is_the_window_weighted_quadratic_and_fourth_order() {
+        let k = 1e-3;
+        let quad = |t0: f64, t1: f64, flow: &dyn Fn(f64) -> f64, to: f64, tc: f64| {
+            let n = 20000;
+            let h = (t1 - t0) / n as f64;
+            let g = |t: f64| window(t, to, tc, k) * flow(t);
+            let mut s = g(t0) + g(t1);
+            for i in 1..n {
+                s += g(t0 + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            s * h / 3.0
+        };
+        let air_k = |ta: f64, tb: f64, f: [f64; 3], to: f64, tc: f64, span: f64, k: f64| {
+            interval_air(f, ta, tb - ta, span, (to, tc), k)
+        };
+        let air = |ta, tb, f, to, tc, span| air_k(ta, tb, f, to, tc, span, k);
+        // A quadratic flow, with the valve closing inside the interval and opening before it.
+        let flow = |t: f64| 2e-3 + 0.03 * (t - 0.05) - 0.4 * (t - 0.05).powi(2);
+        let (ta, tb, to, tc) = (0.05, 0.07, 0.0, 0.063);
+        let f = [flow(ta), flow(0.5 * (ta + tb)), flow(tb)];
+        let antiderivative = |t: f64| 2e-3 * t + 0.015 * (t - 0.05).powi(2) - 0.4 / 3.0 * (t - 0.05).powi(3);
+        for span in [0.5, 1.0] {
+            let t1 = ta + span * (tb - ta);
+            let hard = antiderivative(t1.min(tc)) - antiderivative(ta.max(to));
+            let smooth = quad(ta, t1, &flow, to, tc);
+            // The sigmoid window's air, to O(c²ḟ) where the flow changes across an edge; and
+            // as c → 0 exactly the hard valve's, as the simulator has it.
+            let ours = air(ta, tb, f, to, tc, span);
+            assert!(
+                (ours - smooth).abs() < 2.0 * k * k * 0.03,
+                "span {span}: {ours} vs sigmoid {smooth}"
+            );
+            let sharp = air_k(ta, tb, f, to, tc, span, 1e-7);
+            assert!((sharp - hard).abs() < 1e-13, "span {span}: {sharp} vs hard {hard}");
+        }
+        // A smooth non-polynomial flow through an open valve: fourth order in the interval.
+        let smooth = |t: f64| 1e-3 * (1.0 + (30.0 * t).cos());
+        let mut prev: Option<f64> = None;
+        for h in [0.01, 0.005, 0.0025] {
+            let f = [smooth(0.1), smooth(0.1 + h / 2.0), smooth(0.1 + h)];
+            let e = (air(0.1, 0.1 + h, f, 0.0, 10.0, 1.0) - quad(0.1, 0.1 + h, &smooth, 0.0, 10.0)).abs() / h;
+            if let Some(p) = prev {
+                assert!(p / e > 12.0 && p / e < 20.0, "h = {h}: ratio {}", p / e);
+            }
+            prev = Some(e);
+        }
+        let mut v = Values::new();
+        let keys = [3e-4, 3.1e-4, 3.3e-4, f[0], f[1], f[2], ta, tb, 0.01, tc].map(|x| v.add_scalar(x));
+        let factor = ValveIntervalMass::new(
+            [keys[0], keys[1], keys[2]],
+            [keys[3], keys[4], keys[5]],
+            [keys[6], keys[7]],
+            keys[8],
+            keys[9],
+            k,
+            Noise::constraint(2),
+        )
+        .unwrap()
+        .with_scale(1e-6)
+        .unwrap();
+        assert_jacobians_match_fd(&factor, &v, 1e-4);
+        assert!(
+            ValveIntervalMass::new(
+                [keys[0]; 3],
+                [keys[3]; 3],
+                [keys[6]; 2],
+                keys[8],
+                keys[9],
+                k,
+                Noise::unit(1)
+            )
+            .is_err()
+        );
     }
 
     #[test]

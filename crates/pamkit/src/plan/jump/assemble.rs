@@ -3,8 +3,8 @@
 //! durations, valve times, start priors and apex goals.
 
 use super::PlanError;
-use super::goal::{TorsoHeight, VerticalVelocity};
-use super::initial::{KnotInit, Phase};
+use super::goal::{TorsoHeight, TorsoTwist, VerticalVelocity};
+use super::initial::{KnotInit, MeshPlan, Phase};
 use crate::actuation::Actuation;
 use crate::model::Robot;
 use crate::multibody::Model;
@@ -15,13 +15,42 @@ use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
 use crate::plan::factors::rigid::collocation::add_knot_collocation;
 use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
+use crate::plan::factors::rigid::hermite_simpson::add_interval_collocation;
 use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, PinLevels, add_knot_factors_with};
 use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::tube_flow::TubeFlow;
-use crate::plan::factors::valve_step::ValveStepMass;
+use crate::plan::factors::valve_step::{ValveIntervalMass, ValveStepMass};
 use crate::plan::graph::factors::{BetweenScalar, Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
 use crate::plan::graph::{Graph, Noise, ScalarKey, Values};
 use crate::pneumatics::tube_mass_flow;
+
+/// How consecutive knots of a phase are tied in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Collocation {
+    /// Thesis Eq. 5.5: one step per interval, second-order accurate.
+    Trapezoidal,
+    /// Hermite–Simpson (separated form): each interval has a midpoint knot with its own
+    /// dynamics, fourth-order accurate ([`crate::plan::factors::rigid::hermite_simpson`]).
+    HermiteSimpson,
+}
+
+impl Collocation {
+    /// Knot-to-knot steps in a phase of `intervals` collocation intervals.
+    pub fn knot_steps(self, intervals: usize) -> usize {
+        match self {
+            Collocation::Trapezoidal => intervals,
+            Collocation::HermiteSimpson => 2 * intervals,
+        }
+    }
+
+    /// Name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Collocation::Trapezoidal => "trapezoidal",
+            Collocation::HermiteSimpson => "Hermite–Simpson",
+        }
+    }
+}
 
 /// Settings of a plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,9 +58,14 @@ pub struct PlanSettings {
     /// Jump height asked for: apex torso height minus the standing height, m (default 0.2 m,
     /// the thesis' jump of Figs. 5.6–5.8).
     pub target_height: f64,
-    /// Collocation steps per phase.
+    /// Collocation intervals per phase (Hermite–Simpson adds a midpoint knot to each).
     pub steps_per_phase: usize,
-    /// One valve window per joint group (left = right), for vertical jumps.
+    /// The collocation method.
+    pub collocation: Collocation,
+    /// Mesh refinement passes on the initial simulation (0: equal intervals).
+    pub mesh_passes: usize,
+    /// One valve window per joint group (left = right) instead of one per muscle (the thesis'
+    /// eight valve times, the default).
     pub symmetric: bool,
     /// Sigmoid time constant of the valves in the graph, s (thesis Eq. 5.13 c_o, c_c; the window
     /// is integrated over each step, so it may be far shorter than a step).
@@ -43,21 +77,41 @@ pub struct PlanSettings {
     /// σ of the weak tie-break priors, s: each valve opening toward 0 s, and the valve groups'
     /// close times toward each other.
     pub open_prior_sigma: f64,
-    /// σ of the height goal, m (the planner's apex condition has its own, looser σ).
+    /// σ of the height goal, m: 10 µm, so a step of the goal-constrained graph meets the goal
+    /// instead of trading a millimetre of it against the dynamics' remaining fractions of
+    /// their σ (the planner's apex condition has its own, looser σ).
     pub goal_sigma: f64,
+}
+
+impl PlanSettings {
+    /// Knot-to-knot steps per phase.
+    pub fn knot_steps(&self) -> usize {
+        self.collocation.knot_steps(self.steps_per_phase)
+    }
+
+    /// The initial knots' layout.
+    pub fn mesh(&self) -> MeshPlan {
+        MeshPlan {
+            intervals: self.steps_per_phase,
+            method: self.collocation,
+            passes: self.mesh_passes,
+        }
+    }
 }
 
 impl Default for PlanSettings {
     fn default() -> Self {
         Self {
             target_height: 0.2,
-            steps_per_phase: 12,
-            symmetric: true,
+            steps_per_phase: 10,
+            collocation: Collocation::HermiteSimpson,
+            mesh_passes: 3,
+            symmetric: false,
             valve_time_constant: 1e-3,
             horizon: 0.4,
             constraint_sigma: 1e-4,
             open_prior_sigma: 0.05,
-            goal_sigma: 1e-3,
+            goal_sigma: 1e-5,
         }
     }
 }
@@ -173,7 +227,7 @@ pub fn assemble(
 
     for (n, k) in knots.iter().enumerate() {
         rigid_knot_factors(model, phases, &knots, n, &feet, s.constraint_sigma, &mut graph)?;
-        actuator_knot_factors(robot, k, s.constraint_sigma, &mut graph)?;
+        actuator_knot_factors(robot, k, &init[n], s.constraint_sigma, &mut graph)?;
     }
     collocation_factors(robot, &knots, &durations, &valves, phases, s, &mut graph)?;
     start_priors(robot, &knots, init, &mut graph)?;
@@ -327,9 +381,23 @@ fn rigid_knot_factors(
     Ok(())
 }
 
+/// σ of the prior holding each muscle's contraction near its simulated value, m. A slack muscle
+/// (tendon slack, no force) on the flat parts of its force and volume models has a contraction
+/// no equation of the graph determines — the simulator puts it at its free contraction or on
+/// the path — and without the prior the solver's damping alone holds it, which slows every
+/// solve to linear convergence. A taut muscle's contraction is fixed by the tendon balance some
+/// 10⁹ times more stiffly, so there the prior moves nothing.
+pub const SLACK_CONTRACTION_SIGMA: f64 = 1e-3;
+
 /// One knot's tank and per-muscle joint-torque sub-graph (Fig. 5.4); undriven joints get zero
 /// torque.
-fn actuator_knot_factors(robot: &Robot, k: &KnotVars, c: f64, graph: &mut Graph) -> Result<(), PlanError> {
+fn actuator_knot_factors(
+    robot: &Robot,
+    k: &KnotVars,
+    init: &KnotInit,
+    c: f64,
+    graph: &mut Graph,
+) -> Result<(), PlanError> {
     let (model, act) = (&robot.model, &robot.actuation);
     let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
     graph.add(TankGas::new(k.tank_pressure, k.tank_mass, &act.tank, &act.gas, noise(1)?).map_err(err)?);
@@ -355,6 +423,14 @@ fn actuator_knot_factors(robot: &Robot, k: &KnotVars, c: f64, graph: &mut Graph)
             MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?,
         );
         graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
+        graph.add(
+            PriorScalar::new(
+                m.contraction,
+                init.actuators[i].balance.contraction,
+                Noise::isotropic(1, SLACK_CONTRACTION_SIGMA).map_err(err)?,
+            )
+            .map_err(err)?,
+        );
         graph
             .add(ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?);
     }
@@ -366,8 +442,9 @@ fn actuator_knot_factors(robot: &Robot, k: &KnotVars, c: f64, graph: &mut Graph)
     Ok(())
 }
 
-/// Collocation between consecutive knots of a phase: knot times, the rigid-body trapezoids,
-/// the valve step masses and air conservation.
+/// Collocation between consecutive knots of a phase: knot times and air conservation between
+/// every pair of knots; the rigid-body states and the muscles' air by the trapezoid over each
+/// step or by Hermite–Simpson over each interval of two steps.
 fn collocation_factors(
     robot: &Robot,
     knots: &[KnotVars],
@@ -377,22 +454,77 @@ fn collocation_factors(
     s: &PlanSettings,
     graph: &mut Graph,
 ) -> Result<(), PlanError> {
-    let (model, na, c) = (&robot.model, robot.actuation.actuators.len(), s.constraint_sigma);
+    let (na, c) = (robot.actuation.actuators.len(), s.constraint_sigma);
     let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
-    // Collocation between consecutive knots of a phase (the boundary knot ends one phase and
-    // starts the next).
+    // The boundary knot ends one phase and starts the next; the step ending at knot n + 1
+    // belongs to that knot's phase.
     for n in 0..knots.len().saturating_sub(1) {
         let (a, b) = (&knots[n], &knots[n + 1]);
-        // The step ending at knot n + 1 belongs to that knot's phase.
         let p = b.phase;
-        let steps = phases[p].steps;
-        let dt = durations[p];
         // Knot times are bookkeeping, not physics: held exactly, or the valve sigmoids could
         // be satisfied by sliding the clock instead of changing the valve times.
-        graph.add(KnotTime::new([a.time, b.time], dt, steps, Noise::isotropic(1, 1e-7).map_err(err)?).map_err(err)?);
-        add_knot_collocation(graph, model, [&a.rigid, &b.rigid], dt, 1.0 / steps as f64, c).map_err(err)?;
-        let mut masses = Vec::with_capacity(na);
-        for i in 0..na {
+        let share = phases[p].shares[n - phase_start(phases, p)];
+        graph.add(
+            KnotTime::with_share(
+                [a.time, b.time],
+                durations[p],
+                share,
+                Noise::isotropic(1, 1e-7).map_err(err)?,
+            )
+            .map_err(err)?,
+        );
+        let masses: Vec<[ScalarKey; 2]> = (0..na).map(|i| [a.muscles[i].mass, b.muscles[i].mass]).collect();
+        graph.add(
+            AirConservation::new([a.tank_mass, b.tank_mass], &masses, noise(1)?)
+                .and_then(|t| t.with_scale(1e-6))
+                .map_err(err)?,
+        );
+    }
+    let mut start = 0;
+    for (p, phase) in phases.iter().enumerate() {
+        let span = Span {
+            knots: &knots[start..=start + phase.steps()],
+            shares: &phase.shares,
+            dt: durations[p],
+        };
+        match s.collocation {
+            Collocation::Trapezoidal => trapezoid_phase(robot, &span, valves, s, graph)?,
+            Collocation::HermiteSimpson => hermite_simpson_phase(robot, &span, valves, s, graph)?,
+        }
+        start += phase.steps();
+    }
+    Ok(())
+}
+
+/// One phase's knots (its first, the boundary it shares, included), step shares and duration.
+struct Span<'a> {
+    knots: &'a [KnotVars],
+    shares: &'a [f64],
+    dt: ScalarKey,
+}
+
+/// Trapezoidal collocation (Eq. 5.5) of one phase: the rigid-body states and each muscle's air
+/// over every step.
+fn trapezoid_phase(
+    robot: &Robot,
+    span: &Span<'_>,
+    valves: &[(ScalarKey, ScalarKey)],
+    s: &PlanSettings,
+    graph: &mut Graph,
+) -> Result<(), PlanError> {
+    let noise = Noise::isotropic(1, s.constraint_sigma).map_err(err)?;
+    for (pair, &share) in span.knots.windows(2).zip(span.shares) {
+        let (a, b) = (&pair[0], &pair[1]);
+        add_knot_collocation(
+            graph,
+            &robot.model,
+            [&a.rigid, &b.rigid],
+            span.dt,
+            share,
+            s.constraint_sigma,
+        )
+        .map_err(err)?;
+        for (i, valve) in valves.iter().enumerate() {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
             // Air masses in mg, so σ means the same as for the other residuals.
             graph.add(
@@ -400,24 +532,64 @@ fn collocation_factors(
                     [ma.mass, mb.mass],
                     [ma.open_flow, mb.open_flow],
                     [a.time, b.time],
-                    valves[i].0,
-                    valves[i].1,
+                    valve.0,
+                    valve.1,
                     s.valve_time_constant,
-                    noise(1)?,
+                    noise.clone(),
                 )
                 .and_then(|t| t.with_scale(1e-6))
                 .map_err(err)?,
             );
-            masses.push([ma.mass, mb.mass]);
         }
-        graph.add(
-            AirConservation::new([a.tank_mass, b.tank_mass], &masses, noise(1)?)
+    }
+    Ok(())
+}
+
+/// Hermite–Simpson collocation of one phase: the rigid-body states and each muscle's air over
+/// every interval of two steps (its midpoint a knot of its own).
+fn hermite_simpson_phase(
+    robot: &Robot,
+    span: &Span<'_>,
+    valves: &[(ScalarKey, ScalarKey)],
+    s: &PlanSettings,
+    graph: &mut Graph,
+) -> Result<(), PlanError> {
+    let noise = Noise::isotropic(2, s.constraint_sigma).map_err(err)?;
+    for (i, triple) in span.knots.windows(3).step_by(2).enumerate() {
+        let (a, m, b) = (&triple[0], &triple[1], &triple[2]);
+        let share = span.shares[2 * i] + span.shares[2 * i + 1];
+        add_interval_collocation(
+            graph,
+            &robot.model,
+            [&a.rigid, &m.rigid, &b.rigid],
+            span.dt,
+            share,
+            s.constraint_sigma,
+        )
+        .map_err(err)?;
+        for (j, valve) in valves.iter().enumerate() {
+            let (ma, mm, mb) = (&a.muscles[j], &m.muscles[j], &b.muscles[j]);
+            graph.add(
+                ValveIntervalMass::new(
+                    [ma.mass, mm.mass, mb.mass],
+                    [ma.open_flow, mm.open_flow, mb.open_flow],
+                    [a.time, b.time],
+                    valve.0,
+                    valve.1,
+                    s.valve_time_constant,
+                    noise.clone(),
+                )
                 .and_then(|t| t.with_scale(1e-6))
                 .map_err(err)?,
-        );
+            );
+        }
     }
-
     Ok(())
+}
+
+/// The index of phase `p`'s first knot (the boundary knot it shares with the phase before).
+fn phase_start(phases: &[Phase], p: usize) -> usize {
+    phases[..p].iter().map(Phase::steps).sum()
 }
 
 /// Priors fixing the start: t = 0, the simulated pose at rest, the air masses.
@@ -476,20 +648,53 @@ impl TrajectoryGraph {
         Ok(())
     }
 
+    /// The rest of the thesis' final state (§5.2): the last knot's whole torso twist zero (σ in
+    /// rad/s and m/s), so an asymmetric robot must land its apex without spin or drift.
+    pub fn add_still_torso(&mut self, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        self.graph
+            .add(TorsoTwist::new(last.rigid.twist[0], Noise::isotropic(6, sigma).map_err(err)?).map_err(err)?);
+        Ok(())
+    }
+
     /// Hold every valve time at `windows` (per actuator, (open, close) s) by tight priors, so
     /// a solve only restores the dynamics.
     pub fn hold_valves(&mut self, windows: &[(f64, f64)], sigma: f64) -> Result<(), PlanError> {
+        self.hold_valves_each(windows, &mut |_| sigma)
+    }
+
+    /// Hold each distinct valve-time key at its value in `windows` by a prior of σ
+    /// `sigma(key)` s (one factor per key, so the structure does not depend on the σ).
+    pub fn hold_valves_each(
+        &mut self,
+        windows: &[(f64, f64)],
+        sigma: &mut dyn FnMut(ScalarKey) -> f64,
+    ) -> Result<(), PlanError> {
         let mut held: Vec<ScalarKey> = Vec::new();
         for (&(o, c), &(wo, wc)) in self.valves.iter().zip(windows) {
             for (k, w) in [(o, wo), (c, wc)] {
                 if !held.contains(&k) {
                     held.push(k);
-                    self.graph
-                        .add(PriorScalar::new(k, w, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
+                    let noise = Noise::isotropic(1, sigma(k)).map_err(err)?;
+                    self.graph.add(PriorScalar::new(k, w, noise).map_err(err)?);
                 }
             }
         }
         Ok(())
+    }
+
+    /// The distinct valve-time keys (a key shared by a symmetric pair once), each with its
+    /// actuator and whether it is the close time.
+    pub fn valve_keys(&self) -> Vec<(ScalarKey, usize, bool)> {
+        let mut out: Vec<(ScalarKey, usize, bool)> = Vec::new();
+        for (i, &(o, c)) in self.valves.iter().enumerate() {
+            for (k, close) in [(o, false), (c, true)] {
+                if !out.iter().any(|x| x.0 == k) {
+                    out.push((k, i, close));
+                }
+            }
+        }
+        out
     }
 }
 

@@ -72,9 +72,9 @@ pub fn limiting_bound(target: f64, (upper, lower, best): (f64, f64, f64), horizo
         Some((
             upper.max(best),
             format!(
-                "every valve open over the whole planning horizon (0–{:.0} ms) jumps {upper:.3} m and the best plan \
-                 {best:.3} m: the valve-time bounds allow no more; a higher jump needs a higher source pressure, a \
-                 deeper crouch or a later horizon",
+                "the best plan found jumps {best:.3} m and every valve open from 0 s to the planning horizon ({:.0} ms) \
+                 {upper:.3} m: the close times stop at the horizon, the bound that limits the jump; a higher jump \
+                 needs a later horizon, a higher source pressure or a deeper crouch",
                 horizon * 1e3
             ),
         ))
@@ -173,7 +173,7 @@ mod tests {
         let (h, why) = limiting_bound(0.3, (0.244, 0.01, 0.2), 0.4).unwrap();
         assert_eq!(h, 0.244);
         assert!(
-            why.starts_with("every valve open over the whole planning horizon (0–400 ms) jumps 0.244 m"),
+            why.starts_with("the best plan found jumps 0.200 m and every valve open from 0 s to the planning horizon (400 ms) 0.244 m"),
             "{why}"
         );
         // A plan that beats the bound's jump is the closest.

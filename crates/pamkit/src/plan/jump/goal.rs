@@ -1,5 +1,5 @@
 //! Goal factors of a jump plan (thesis §5.2): the torso at a height, with no vertical velocity
-//! (the apex).
+//! (the apex) and, for the whole goal, no twist at all.
 
 use crate::plan::graph::lie::mat_vec;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, PoseKey, VectorKey, factor_base};
@@ -85,6 +85,43 @@ impl Factor for VerticalVelocity {
     }
 }
 
+/// The torso at rest at the apex (thesis §5.2: the final state's whole twist is zero):
+/// `r = V`, the body twist (ω, v) in rad/s and m/s.
+#[derive(Debug, Clone)]
+pub struct TorsoTwist {
+    twist: VectorKey<6>,
+    keys: [Key; 1],
+    noise: Noise,
+}
+
+impl TorsoTwist {
+    /// Zero body twist `twist`; 6-D noise.
+    pub fn new(twist: VectorKey<6>, noise: Noise) -> Result<Self, GraphError> {
+        if noise.dim() != 6 {
+            return Err(GraphError::InvalidParameter {
+                factor: "goal_torso_twist",
+                reason: format!("a {}-D noise: expected 6-D", noise.dim()),
+            });
+        }
+        Ok(Self {
+            twist,
+            keys: [twist.into()],
+            noise,
+        })
+    }
+}
+
+factor_base!(TorsoTwist, "goal_torso_twist", 6, "The torso's body twist.");
+
+impl Factor for TorsoTwist {
+    const TANGENT_DIM: usize = 6;
+    /// Thesis §5.2 final state: `r = V`.
+    fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
+        r.copy_from_slice(&x.vector(self.twist)?);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,5 +147,11 @@ mod tests {
         let _ = Pose::identity();
         assert!(TorsoHeight::new(p, f64::NAN, Noise::unit(1)).is_err());
         assert!(VerticalVelocity::new(p, tw, Noise::unit(2)).is_err());
+        let still = TorsoTwist::new(tw, Noise::unit(6)).unwrap();
+        assert_jacobians_match_fd(&still, &v, 1e-6);
+        let mut r6 = [0.0; 6];
+        crate::plan::graph::Linearize::evaluate(&still, &v, &mut r6).unwrap();
+        assert_eq!(r6, [0.3, -0.2, 0.5, 0.7, -0.4, 1.3]);
+        assert!(TorsoTwist::new(tw, Noise::unit(1)).is_err());
     }
 }

@@ -3,6 +3,8 @@
 //! state — rigid body, pneumatics, muscles — from that trajectory.
 
 use super::PlanError;
+use super::assemble::Collocation;
+use super::mesh::{equidistribute, interval_errors, knot_shares, uniform};
 use crate::actuation::{ActuatorOutput, Switching};
 use crate::model::{RobotWorkspace, robot_derivative};
 use crate::multibody::Workspace;
@@ -16,8 +18,33 @@ pub struct Phase {
     pub held: Vec<usize>,
     /// Start and end time in the initial trajectory, s.
     pub span: (f64, f64),
-    /// Steps in the phase (knots = steps + 1, the last shared with the next phase).
-    pub steps: usize,
+    /// Each knot-to-knot step's share of the phase duration (they sum to 1; knots = steps + 1,
+    /// the last shared with the next phase; two equal steps per interval for Hermite–Simpson).
+    pub shares: Vec<f64>,
+}
+
+impl Phase {
+    /// Knot-to-knot steps in the phase.
+    pub fn steps(&self) -> usize {
+        self.shares.len()
+    }
+
+    /// The knot times of the phase from its start `t0` over `duration`, s (steps + 1 of them).
+    pub fn knot_times(&self, t0: f64, duration: f64) -> Vec<f64> {
+        let mut t = Vec::with_capacity(self.shares.len() + 1);
+        let mut acc = 0.0;
+        t.push(t0);
+        for (k, s) in self.shares.iter().enumerate() {
+            acc += s;
+            // The last knot is the phase's end exactly, whatever the rounding of the shares.
+            t.push(if k + 1 == self.shares.len() {
+                t0 + duration
+            } else {
+                t0 + duration * acc
+            });
+        }
+        t
+    }
 }
 
 /// Everything one knot needs, from the simulated trajectory.
@@ -40,7 +67,7 @@ pub struct KnotInit {
 }
 
 /// The phases of a simulated jump up to its apex: all contacts held, then each liftoff ends a
-/// phase (simultaneous liftoffs within `merge` seconds count as one).
+/// phase (simultaneous liftoffs within `merge` seconds count as one); `steps` equal steps each.
 pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f64) -> Result<Vec<Phase>, PlanError> {
     let apex = result.apex_time.ok_or_else(|| {
         PlanError::Initialization(format!(
@@ -75,7 +102,7 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
         phases.push(Phase {
             held: held.clone(),
             span: (start, t),
-            steps,
+            shares: uniform(steps),
         });
         held.retain(|c| !lifted.contains(c));
         start = t;
@@ -89,14 +116,32 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
     phases.push(Phase {
         held,
         span: (start, apex),
-        steps,
+        shares: uniform(steps),
     });
     Ok(phases)
 }
 
-/// Simulate `job` with its feet pinned (as the graph pins them), cut it into phases of `steps`
-/// steps each and fill every knot.
-pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Vec<KnotInit>, JumpResult), PlanError> {
+/// Liftoffs closer than this count as one (s): a phase of a fraction of a millisecond (one foot
+/// of an asymmetric robot leaving 0.4 ms before the other) is below what the graph's phase
+/// durations resolve, and holding the early foot that long changes the jump by micrometres.
+pub const LIFTOFF_MERGE: f64 = 2e-3;
+
+/// How the initial knots are laid out: intervals per phase, the collocation method, and how
+/// many refinement passes move the intervals to where the method's error is (0: uniform).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshPlan {
+    /// Collocation intervals per phase.
+    pub intervals: usize,
+    /// The collocation method.
+    pub method: Collocation,
+    /// Equidistribution passes ([`super::mesh`]).
+    pub passes: usize,
+}
+
+/// Simulate `job` with its feet pinned (as the graph pins them), cut it into phases of
+/// `mesh.intervals` intervals each, place the intervals by [`super::mesh`] refinement on the
+/// simulated trajectory, and fill every knot.
+pub fn initial_knots(job: &PreparedJump, mesh: MeshPlan) -> Result<(Vec<Phase>, Vec<KnotInit>, JumpResult), PlanError> {
     let robot = &job.robot;
     let mut fine = job.clone();
     fine.scenario.friction = Friction::Pinned;
@@ -109,22 +154,50 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
     if result.end == EndReason::Fell {
         return Err(PlanError::Initialization("the initial simulation falls over".into()));
     }
-    let phases = phases_of(&result, robot.model.contacts.len(), steps, 1e-4)?;
+    let steps = mesh.method.knot_steps(mesh.intervals);
+    let mut phases = phases_of(&result, robot.model.contacts.len(), steps, LIFTOFF_MERGE)?;
+    let mut knots = sample_knots(job, &result, &phases)?;
+    let mut intervals: Vec<Vec<f64>> = phases.iter().map(|_| uniform(mesh.intervals)).collect();
+    for _ in 0..mesh.passes {
+        let mut start = 0;
+        for (p, phase) in phases.iter_mut().enumerate() {
+            let end = start + phase.steps();
+            let errors = interval_errors(&knots[start..=end], mesh.method);
+            intervals[p] = equidistribute(&intervals[p], &errors, mesh.method);
+            phase.shares = knot_shares(&intervals[p], mesh.method);
+            start = end;
+        }
+        knots = sample_knots(job, &result, &phases)?;
+    }
+    Ok((phases, knots, result))
+}
+
+/// Every knot of `phases`, filled from the simulated `result`.
+fn sample_knots(job: &PreparedJump, result: &JumpResult, phases: &[Phase]) -> Result<Vec<KnotInit>, PlanError> {
+    let robot = &job.robot;
     let mut rw = RobotWorkspace::new(robot);
     let mut ws = Workspace::new(&robot.model);
     let mut dy = vec![0.0; job.y0.len()];
     let mut knots = Vec::new();
     for (p, phase) in phases.iter().enumerate() {
         let first = if p == 0 { 0 } else { 1 };
-        for k in first..=phase.steps {
-            let t = phase.span.0 + (phase.span.1 - phase.span.0) * k as f64 / phase.steps as f64;
-            let y = state_at(&result, t, &rw.layout)?;
+        let times = phase.knot_times(phase.span.0, phase.span.1 - phase.span.0);
+        for (k, &t) in times.iter().enumerate().skip(first) {
             // A knot on a phase boundary belongs to the phase that ends there.
             let held = if k == 0 && p > 0 {
                 &phases[p - 1].held
             } else {
                 &phase.held
             };
+            let layout = rw.layout;
+            let y = state_at(result, t, &layout, &mut |time, y, dy| {
+                robot_derivative(robot, &mut rw, time, Switching::Hard, y, held, &[], dy)
+                    .map(|_| ())
+                    .map_err(|source| PlanError::InitialDynamics {
+                        time_ms: time * 1e3,
+                        source,
+                    })
+            })?;
             robot_derivative(robot, &mut rw, t, Switching::Hard, &y, held, &[], &mut dy).map_err(|source| {
                 PlanError::InitialDynamics {
                     time_ms: t * 1e3,
@@ -147,11 +220,22 @@ pub fn initial_knots(job: &PreparedJump, steps: usize) -> Result<(Vec<Phase>, Ve
             });
         }
     }
-    Ok((phases, knots, result))
+    Ok(knots)
 }
 
-/// The simulated state at time `t`, linear between recorded samples (quaternion renormalized).
-fn state_at(result: &JumpResult, t: f64, layout: &crate::model::StateLayout) -> Result<Vec<f64>, PlanError> {
+/// `rate(t, y, dy)`: the state derivative dy at (t, y).
+type StateRate<'a> = dyn FnMut(f64, &[f64], &mut [f64]) -> Result<(), PlanError> + 'a;
+
+/// The simulated state at time `t`: the cubic Hermite interpolant between the recorded samples
+/// around it, with the state derivatives `rate(t, y, dy)` at both (fourth-order, so the knots
+/// carry the simulator's accuracy rather than a linear interpolation's 10⁻⁷ floor that would
+/// hide Hermite–Simpson's defects); the quaternion renormalized.
+fn state_at(
+    result: &JumpResult,
+    t: f64,
+    layout: &crate::model::StateLayout,
+    rate: &mut StateRate<'_>,
+) -> Result<Vec<f64>, PlanError> {
     let s = &result.samples;
     if s.is_empty() {
         return Err(PlanError::Initialization(
@@ -165,12 +249,25 @@ fn state_at(result: &JumpResult, t: f64, layout: &crate::model::StateLayout) -> 
         s[s.len() - 1].y.clone()
     } else {
         let (a, b) = (&s[i - 1], &s[i]);
-        let w = if b.time > a.time {
-            (t - a.time) / (b.time - a.time)
+        let h = b.time - a.time;
+        if h <= 0.0 {
+            a.y.clone()
         } else {
-            0.0
-        };
-        a.y.iter().zip(&b.y).map(|(u, v)| u + w * (v - u)).collect()
+            let (mut da, mut db) = (vec![0.0; a.y.len()], vec![0.0; b.y.len()]);
+            rate(a.time, &a.y, &mut da)?;
+            rate(b.time, &b.y, &mut db)?;
+            let w = (t - a.time) / h;
+            let (w2, w3) = (w * w, w * w * w);
+            let (h00, h10, h01, h11) = (
+                2.0 * w3 - 3.0 * w2 + 1.0,
+                w3 - 2.0 * w2 + w,
+                3.0 * w2 - 2.0 * w3,
+                w3 - w2,
+            );
+            (0..a.y.len())
+                .map(|k| h00 * a.y[k] + h10 * h * da[k] + h01 * b.y[k] + h11 * h * db[k])
+                .collect()
+        }
     };
     layout.normalize(&mut y);
     Ok(y)

@@ -19,8 +19,12 @@ pub mod assemble;
 pub mod explain;
 pub mod goal;
 pub mod initial;
+pub mod mesh;
 pub mod outputs;
 pub mod solve;
+
+#[cfg(test)]
+mod acceptance_tests;
 
 use crate::multibody::DynamicsError;
 use crate::plan::factors::rigid::RigidError;

@@ -1,6 +1,7 @@
 //! The planner's output formats, for any front end: `plan.json` (targets, valve times,
 //! phases, the solver's report) and the planned trajectory per knot, as numbers and as CSV.
 
+use super::assemble::SLACK_CONTRACTION_SIGMA;
 use super::solve::JumpPlan;
 use crate::plan::graph::GraphError;
 use crate::sim::{LOADED_FRACTION, PreparedJump};
@@ -85,7 +86,16 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
         "feet_slip_at_scenario_friction": plan.verification.slipped(job.scenario.friction.check_coefficient()),
         "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
         "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
+        "graph_vs_simulation_m": plan.planned_height - plan.simulated_height,
+        "tie_breaks": tie_breaks(plan).iter().map(|(what, sigma, unit)| json!({"prior": what, "sigma": sigma, "unit": unit})).collect::<Vec<_>>(),
+        "time_shares": {
+            "linearize": plan.timing.shares()[0],
+            "factorize": plan.timing.shares()[1],
+            "build": plan.timing.shares()[2],
+            "simulate": plan.timing.shares()[3],
+        },
         "solver": {
+            "symbolic_analyses": plan.symbolic_analyses,
             "converged": plan.dynamics_satisfied,
             "solves": plan.solves,
             "termination": r.termination.to_string(),
@@ -98,6 +108,24 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
             "remaining_by_factor_kind": r.by_kind.iter().map(|k| json!({"kind": k.kind, "factors": k.factors, "error": k.error, "max_abs_whitened": k.max_abs_whitened})).collect::<Vec<_>>(),
         },
     })
+}
+
+/// The plan's tie-break priors — the weak priors that choose among the plans the goal allows —
+/// as (what, σ, unit), for its report.
+pub fn tie_breaks(plan: &JumpPlan) -> Vec<(&'static str, f64, &'static str)> {
+    vec![
+        ("each valve opening toward 0 s", plan.settings.open_prior_sigma, "s"),
+        (
+            "the valve groups' close times toward each other",
+            plan.settings.open_prior_sigma,
+            "s",
+        ),
+        (
+            "each muscle's contraction toward its simulated value (only a slack muscle's is free)",
+            SLACK_CONTRACTION_SIGMA,
+            "m",
+        ),
+    ]
 }
 
 #[cfg(test)]

@@ -1,14 +1,15 @@
 //! Planning one jump end to end (thesis §5.2): initialize from a simulated jump, solve the
-//! trajectory graph by Levenberg–Marquardt, read off the valve times, and check them by
-//! simulating with hard valves.
+//! goal-constrained trajectory graph, read off the valve times, and check them by simulating
+//! with hard valves.
 
 use std::rc::Rc;
+use std::time::{Duration, Instant};
 
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::explain::{Explanation, error_shares, limiting_bound};
-use super::initial::{KnotInit, Phase, initial_knots};
-use crate::plan::graph::{Damping, LmParams, LmSolver, SolveReport, Values, optimize};
+use super::initial::{KnotInit, MeshPlan, Phase, initial_knots};
+use crate::plan::graph::{Damping, Graph, LmParams, LmSolver, ScalarKey, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::sim::{Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
 
@@ -23,6 +24,36 @@ pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
     Some((ev[open].time, close))
 }
 
+/// Where a plan's time went, s: linearizing factors (and assembling the normal equations),
+/// factorizing and solving them, building graphs and their symbolic analyses, and simulating
+/// (the initial jump, the mesh's seed runs and the verification).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlanTiming {
+    /// Factor linearization and normal-equation assembly.
+    pub linearize: Duration,
+    /// Numeric factorization and triangular solves.
+    pub factorize: Duration,
+    /// Graph assembly and symbolic analyses.
+    pub build: Duration,
+    /// Simulations.
+    pub simulate: Duration,
+    /// The whole plan, wall clock.
+    pub total: Duration,
+}
+
+impl PlanTiming {
+    fn add_solve(&mut self, r: &SolveReport) {
+        self.linearize += r.time_linearize + r.time_assemble + r.time_evaluate;
+        self.factorize += r.time_solve;
+    }
+
+    /// The four parts as shares of the total (linearize, factorize, build, simulate).
+    pub fn shares(&self) -> [f64; 4] {
+        let t = self.total.as_secs_f64().max(1e-12);
+        [self.linearize, self.factorize, self.build, self.simulate].map(|d| d.as_secs_f64() / t)
+    }
+}
+
 /// A planned jump.
 pub struct JumpPlan {
     /// Valve (open, close) times per actuator, s.
@@ -31,12 +62,12 @@ pub struct JumpPlan {
     pub phases: Vec<(Vec<usize>, f64)>,
     /// Target jump height, m.
     pub target_height: f64,
-    /// Jump height of the planned trajectory, m.
+    /// Jump height of the planned trajectory (the graph's own apex), m.
     pub planned_height: f64,
     /// Jump height when the plan's valve times are simulated with hard valves, m.
     pub simulated_height: f64,
-    /// The last solve's report (remaining error by factor kind); its iteration count and time
-    /// are the totals over all stages.
+    /// The last projection's report (remaining error by factor kind); its iteration count and
+    /// time are the totals over all solves.
     pub report: SolveReport,
     /// Graph size: variables and factors.
     pub size: (usize, usize),
@@ -54,48 +85,61 @@ pub struct JumpPlan {
     /// Where the remaining error of the goal-constrained graph lies, and the bound that limits
     /// the jump (for plans that miss).
     pub explanation: Explanation,
+    /// Where the time went.
+    pub timing: PlanTiming,
+    /// Symbolic analyses run (one per graph structure; reused across solves).
+    pub symbolic_analyses: usize,
+    /// The settings it was planned with.
+    pub settings: PlanSettings,
 }
 
-/// The solver settings the planner uses: Marquardt damping (the graph mixes kPa, g/s, N,
-/// rad and s, so scale-invariant damping converges where λI stalls).
+/// The solver settings the planner uses: Levenberg's damping λI in whitened units, started
+/// small, so the solves are Gauss–Newton on the stiff constraints (λ ≈ 1e-8 against weights of
+/// 1e8) and damped only along directions with little curvature; they stop once every
+/// constraint holds far inside its σ.
 pub fn planner_lm(max_iterations: usize) -> LmParams {
     LmParams {
         max_iterations,
-        step_tol: 1e-14,
-        initial_lambda: 1e-12,
-        damping: Damping::Marquardt {
-            min_diagonal: 1e-6,
-            max_diagonal: 1e40,
-        },
+        step_tol: 1e-12,
+        relative_error_tol: 1e-6,
+        initial_lambda: 1e-7,
+        min_lambda: 2e-8,
+        damping: Damping::Identity,
+        absolute_error_tol: 1e-4,
         ..LmParams::default()
     }
 }
 
 /// Most outer (Gauss–Newton step + projection) iterations of one plan.
-pub const MAX_OUTER: usize = 16;
+pub const MAX_OUTER: usize = 20;
 /// Largest change of any valve time in one outer iteration, s (a trust region on the controls).
-const MAX_VALVE_STEP: f64 = 0.02;
-/// A projection has converged when its total whitened error is below this (every constraint
-/// within about one σ).
-const CONVERGED_ERROR: f64 = 1.0;
-/// The graph's goal is moved only when the bias correction changes it by more than this, m.
-const GOAL_TOLERANCE: f64 = 5e-4;
-/// A plan is accepted when its hard-valve simulation is this close to the target, m.
-const ACCEPT_MISS: f64 = 3e-3;
-/// The plan stops when this many verified iterates in a row bring the simulation less than
-/// [`STALL_GAIN`] closer to the target (a target out of reach).
+const MAX_VALVE_STEP: f64 = 0.03;
+/// A projection has converged when its total whitened error is below this: every constraint
+/// within about 10 σ, i.e. 1 mN, 1 Pa, 1 µm — far below the model's accuracy. (A liftoff of
+/// two feet merged into one knot leaves a few σ on the earlier foot's guard.)
+const CONVERGED_ERROR: f64 = 100.0;
+/// The plan is done when the graph's own apex is this close to the target, m.
+pub const GOAL_TOLERANCE: f64 = 1e-3;
+/// … and the torso's twist there is below this (rad/s, m/s).
+const TWIST_TOLERANCE: f64 = 0.02;
+/// The plan stops when this many converged iterates in a row bring the graph less than
+/// [`STALL_GAIN`] closer to the goal (a target out of reach).
 const STALL_ITERATIONS: usize = 3;
-/// See [`STALL_ITERATIONS`], m.
-const STALL_GAIN: f64 = 2e-3;
+/// See [`STALL_ITERATIONS`]: the least relative gain of the merit (the miss and the twist in
+/// their tolerances, combined).
+const STALL_GAIN: f64 = 0.1;
 /// σ of the priors that hold the valve times during a projection, s.
 const HOLD_SIGMA: f64 = 1e-6;
 /// σ of the apex condition (zero vertical torso velocity), m/s: the apex height is second order
 /// in it (0.01 m/s is 5 µm of height), and a tight σ makes the flight duration stiff.
-const APEX_SIGMA: f64 = 1e-2;
-/// Relative (Marquardt) damping of the Gauss–Newton steps on the controls: as little as keeps
-/// the factorization positive definite (1e-10 already shortens the steps 30×, because the
-/// controls act through thousands of stiffly constrained states).
-const STEP_DAMPING: f64 = 1e-16;
+pub const APEX_SIGMA: f64 = 1e-2;
+/// σ of the goal's zero torso twist at the apex, rad/s and m/s: tight, like the height goal's,
+/// so that the Gauss–Newton step meets the goal rather than trading it against the dynamics'
+/// remaining fractions of their σ.
+pub const TWIST_SIGMA: f64 = 1e-4;
+/// Levenberg damping of the Gauss–Newton steps on the controls (whitened units): as little as
+/// keeps the factorization positive definite.
+const STEP_DAMPING: f64 = 1e-8;
 
 /// A simulated jump cut into phases and knots: what a graph is filled from.
 struct Seed {
@@ -104,12 +148,15 @@ struct Seed {
     sim: JumpResult,
 }
 
-fn seed(job: &PreparedJump, windows: &[(f64, f64)], steps: usize) -> Result<Seed, PlanError> {
-    let (phases, knots, sim) = initial_knots(&job_with_windows(job, windows)?, steps)?;
+fn seed(job: &PreparedJump, windows: &[(f64, f64)], mesh: MeshPlan, clock: &mut PlanTiming) -> Result<Seed, PlanError> {
+    let t = Instant::now();
+    let (phases, knots, sim) = initial_knots(&job_with_windows(job, windows)?, mesh)?;
+    clock.simulate += t.elapsed();
     Ok(Seed { phases, knots, sim })
 }
 
-/// The planning graph: the trajectory graph with the apex condition and the height goal.
+/// The planning graph: the trajectory graph with the apex condition and the whole goal — the
+/// torso at `apex_z` with no twist.
 fn planning_graph(
     job: &PreparedJump,
     sd: &Seed,
@@ -120,10 +167,49 @@ fn planning_graph(
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
     tg.add_apex(APEX_SIGMA)?;
     tg.add_height_goal(apex_z, settings.goal_sigma)?;
+    tg.add_still_torso(TWIST_SIGMA)?;
     Ok(tg)
 }
 
+/// A solver kept for one graph structure: its symbolic analysis is reused by every solve whose
+/// graph has the same structure (the same seed's knots and factors), and redone otherwise.
+#[derive(Default)]
+struct Reused {
+    solver: Option<LmSolver>,
+    analyses: usize,
+}
+
+impl Reused {
+    /// The solver for `graph` at `values`, rebuilt if the structure changed.
+    fn for_graph(
+        &mut self,
+        graph: &Graph,
+        values: &Values,
+        lm: &LmParams,
+        clock: &mut PlanTiming,
+    ) -> Result<&mut LmSolver, PlanError> {
+        let fits = self.solver.as_ref().is_some_and(|s| s.fits(graph, values));
+        if !fits {
+            let t = Instant::now();
+            self.solver = Some(LmSolver::new(graph, values, lm.clone()).map_err(PlanError::solving)?);
+            clock.build += t.elapsed();
+            self.analyses += 1;
+        }
+        let solver = self.solver.as_mut().ok_or(PlanError::NoKnots)?;
+        solver.set_params(lm.clone());
+        Ok(solver)
+    }
+}
+
+/// The solvers of a plan: projections and control steps.
+#[derive(Default)]
+struct Solvers {
+    project: Reused,
+    step: Reused,
+}
+
 /// Restore the discretized dynamics at `values` with the valve times held at `windows`.
+#[allow(clippy::too_many_arguments)]
 fn project(
     job: &PreparedJump,
     sd: &Seed,
@@ -131,32 +217,41 @@ fn project(
     values: &mut Values,
     settings: &PlanSettings,
     lm: &LmParams,
+    solvers: &mut Solvers,
+    clock: &mut PlanTiming,
 ) -> Result<SolveReport, PlanError> {
+    let t = Instant::now();
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
     tg.hold_valves(windows, HOLD_SIGMA)?;
     tg.add_apex(APEX_SIGMA)?;
-    optimize(&tg.graph, values, lm.clone()).map_err(PlanError::solving)
+    clock.build += t.elapsed();
+    let solver = solvers.project.for_graph(&tg.graph, values, lm, clock)?;
+    let report = solver.solve(&tg.graph, values).map_err(PlanError::solving)?;
+    clock.add_solve(&report);
+    Ok(report)
 }
 
-/// Plan a jump of `settings.target_height` (thesis §5.2) by a feasible-path Gauss–Newton
-/// method on the trajectory graph.
+/// Plan a jump of `settings.target_height` (thesis §5.2) on the goal-constrained trajectory
+/// graph, by a feasible-path Gauss–Newton (SQP-like) method.
 ///
 /// 1. As in the thesis, the jump is simulated with the scenario's valve times and every
-///    variable of the graph is filled from that trajectory; a first solve with the valve
-///    times held makes it satisfy the discretized dynamics exactly.
-/// 2. Each outer iteration takes the Gauss–Newton step of the whole graph — dynamics, apex
-///    and height goal, bounds and tie-breaks — which moves the valve times and every state
-///    along the linearized dynamics toward the goal (limited to 20 ms on any valve time), then
-///    *projects*: the valve times are held and the graph solved again, so every iterate is a
-///    trajectory that obeys the dynamics rather than a compromise between dynamics and goal.
-///    A projection that fails re-seeds the graph by simulating the current valve times.
-/// 3. Every iterate that obeys the dynamics is simulated with hard valves. Trapezoidal
-///    collocation on 10–20 ms steps biases the planned height (about 1 cm at 12 steps per
-///    phase, falling as 1/n²), so the graph's goal is the target minus the bias measured at
-///    the current valve times; the iteration stops when the simulation is within 3 mm.
+///    variable of the graph is filled from that trajectory (the knots placed by mesh
+///    refinement); a first solve with the valve times held makes it satisfy the discretized
+///    dynamics exactly.
+/// 2. Each outer iteration takes the Gauss–Newton step of the whole goal-constrained graph —
+///    dynamics, apex, the torso at the target height with zero twist, valve-time bounds and
+///    the tie-break priors — which moves the valve times and every state along the linearized
+///    dynamics toward the goal (limited to 30 ms on any valve time), then *projects*: the
+///    valve times are held and the graph solved again, so every iterate is a trajectory that
+///    obeys the dynamics rather than a compromise between dynamics and goal. A projection
+///    that fails re-seeds the graph by simulating the current valve times.
+/// 3. The plan is done when the graph's own apex is within 1 mm of the target and the torso
+///    is still there; the valve times are then simulated with hard valves, an independent
+///    check the plan reports (Hermite–Simpson on the refined mesh agrees with it to about a
+///    millimetre).
 ///
-/// `lm` is used for the projections. The plan returned is the one whose simulation came
-/// closest to the target; the caller decides whether that is close enough.
+/// `lm` is used for the projections. The plan returned is the iterate whose graph came
+/// closest to the goal; the caller decides whether that is close enough.
 pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan, PlanError> {
     plan_jump_with_progress(job, settings, lm, &mut |_| {})
 }
@@ -166,8 +261,8 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
 pub struct PlanProgress {
     /// Outer iteration (1-based; at most [`MAX_OUTER`]).
     pub iteration: usize,
-    /// Hard-valve simulated jump of the current valve times, m.
-    pub simulated_height: f64,
+    /// The graph's own apex above standing at this iterate, m.
+    pub planned_height: f64,
 }
 
 /// [`plan_jump`], calling `progress` after every outer iteration.
@@ -178,73 +273,174 @@ pub fn plan_jump_with_progress(
     progress: &mut dyn FnMut(PlanProgress),
 ) -> Result<JumpPlan, PlanError> {
     check_target(settings)?;
-    let started = std::time::Instant::now();
-    let mut windows = scenario_windows(job, settings)?;
-    let mut sd = Rc::new(seed(job, &windows, settings.steps_per_phase)?);
-    let initial = sd.sim.clone();
+    let started = Instant::now();
+    let mut clock = PlanTiming::default();
+    let mut solvers = Solvers::default();
+    let initial = {
+        let t = Instant::now();
+        let run = simulate_windows(job, &scenario_windows(job, settings)?)?;
+        clock.simulate += t.elapsed();
+        run
+    };
     let standing = initial.max_root_height - initial.jump_height;
-    let mut goal = settings.target_height;
-    let mut tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
-    let mut values = tg.values.clone();
-    let mut proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
-    let mut iterations = proj.iterations;
-    let mut solves = 1;
-    let mut best: Option<(f64, Candidate)> = None;
-    let mut stalled = 0;
+    let goal_z = standing + settings.target_height;
+    let windows = warm_start(job, settings, &mut clock)?;
+    let mut it = feasible(job, windows, settings, goal_z, &lm, &mut solvers, &mut clock)?;
+    let (mut iterations, mut solves) = (it.proj.iterations, 1);
+    let mut best = Best::default();
     for outer in 0..MAX_OUTER {
-        let converged = proj.final_error <= CONVERGED_ERROR;
-        let height = apex_of(&tg, &values, standing)?;
+        let converged = it.proj.final_error <= CONVERGED_ERROR;
         if converged {
-            let it = Iterate {
-                windows: &windows,
-                values: &values,
-                seed: &sd,
-                goal,
-                report: &proj,
-                planned: height,
-            };
-            let (stop, next_goal) = record_converged(job, settings, it, &mut best, &mut stalled, outer, progress)?;
-            if stop {
+            let planned = apex_of(&it.tg, &it.values, standing)?;
+            progress(PlanProgress {
+                iteration: outer + 1,
+                planned_height: planned,
+            });
+            let (miss, twist) = ((planned - settings.target_height).abs(), twist_of(&it.tg, &it.values)?);
+            let stalled = best.record((miss / GOAL_TOLERANCE).hypot(twist / TWIST_TOLERANCE), &it);
+            if (miss <= GOAL_TOLERANCE && twist <= TWIST_TOLERANCE) || stalled {
                 break;
             }
-            if (next_goal - goal).abs() > GOAL_TOLERANCE {
-                goal = next_goal;
-                tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
-            }
         }
-        let (next, moved) = control_step(&tg, &mut values, &lm, &windows, settings.horizon)?;
+        let (next, moved) = control_step(
+            job,
+            &it.seed,
+            settings,
+            goal_z,
+            &it.values,
+            &lm,
+            &it.windows,
+            &mut solvers,
+            &mut clock,
+        )?;
         solves += 1;
-        windows = next;
         if moved < 1e-6 && converged {
             // The bounds stop the controls (the target is out of reach): keep what we have.
             break;
         }
-        proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
-        iterations += proj.iterations;
+        it = feasible(job, next, settings, goal_z, &lm, &mut solvers, &mut clock)?;
+        iterations += it.proj.iterations;
         solves += 1;
-        if proj.final_error > CONVERGED_ERROR {
-            // Too far from the seed for the linearization: re-seed from a simulation.
-            sd = Rc::new(seed(job, &windows, settings.steps_per_phase)?);
-            tg = planning_graph(job, &sd, &windows, settings, standing + goal)?;
-            values = tg.values.clone();
-            proj = project(job, &sd, &windows, &mut values, settings, &lm)?;
-            iterations += proj.iterations;
-            solves += 1;
+    }
+    // No projection converged: report where we are.
+    let c = best.best.map_or_else(|| it.candidate(), |(_, c)| c);
+    let analyses = solvers.project.analyses + solvers.step.analyses;
+    finish_plan(
+        job,
+        settings,
+        c,
+        (standing, initial),
+        (iterations, solves, analyses),
+        (clock, started),
+    )
+}
+
+/// An iterate of the planner: valve times, the seed simulated with them, the planning graph
+/// and its values after the projection onto the dynamics.
+struct Iterate {
+    windows: Vec<(f64, f64)>,
+    seed: Rc<Seed>,
+    tg: TrajectoryGraph,
+    values: Values,
+    proj: SolveReport,
+}
+
+impl Iterate {
+    fn candidate(&self) -> Candidate {
+        Candidate {
+            windows: self.windows.clone(),
+            values: self.values.clone(),
+            seed: Rc::clone(&self.seed),
+            report: self.proj.clone(),
         }
     }
-    let c = match best {
-        Some((_, c)) => c,
-        // The goal was never met (out of reach or not converged): report where we are.
-        None => Candidate {
-            verification: simulate_windows(job, &windows)?,
-            windows,
-            values,
-            seed: sd,
-            goal,
-            report: proj,
-        },
+}
+
+/// The feasible iterate at `windows`: the graph seeded from a simulation of them and projected
+/// onto the dynamics. The graph's linearized state step is a far worse start for the projection
+/// than the simulator's trajectory, which the refined mesh's collocation matches to a fraction
+/// of a millimetre.
+fn feasible(
+    job: &PreparedJump,
+    windows: Vec<(f64, f64)>,
+    settings: &PlanSettings,
+    goal_z: f64,
+    lm: &LmParams,
+    solvers: &mut Solvers,
+    clock: &mut PlanTiming,
+) -> Result<Iterate, PlanError> {
+    let seed = Rc::new(self::seed(job, &windows, settings.mesh(), clock)?);
+    let t = Instant::now();
+    let tg = planning_graph(job, &seed, &windows, settings, goal_z)?;
+    clock.build += t.elapsed();
+    let mut values = tg.values.clone();
+    let proj = project(job, &seed, &windows, &mut values, settings, lm, solvers, clock)?;
+    Ok(Iterate {
+        windows,
+        seed,
+        tg,
+        values,
+        proj,
+    })
+}
+
+/// The best converged iterate so far by its merit (the height miss and the twist in their
+/// tolerances), and how many iterates in a row gained less than [`STALL_GAIN`] on it.
+#[derive(Default)]
+struct Best {
+    best: Option<(f64, Candidate)>,
+    stalled: usize,
+}
+
+impl Best {
+    /// Record an iterate of merit `merit`; whether the plan has stalled.
+    fn record(&mut self, merit: f64, it: &Iterate) -> bool {
+        match &self.best {
+            Some((m, _)) if merit > m * (1.0 - STALL_GAIN) => self.stalled += 1,
+            _ => self.stalled = 0,
+        }
+        if self.best.as_ref().is_none_or(|(m, _)| merit < *m) {
+            self.best = Some((merit, it.candidate()));
+        }
+        self.stalled >= STALL_ITERATIONS
+    }
+}
+
+/// Bisection steps of the warm start on the common close time (400 ms / 2¹² ≈ 0.1 ms).
+const WARM_START_STEPS: usize = 12;
+
+/// The warm start: every valve open from 0 s and closing together at the time whose simulated
+/// jump is the target (bisection on hard-valve simulations, about a millisecond each). The
+/// thesis seeds its graph with a simulated jump; seeding it with one near the goal keeps the
+/// Gauss–Newton steps out of the plateau where closing later adds nothing (the muscles are
+/// already full) and the graph's sensitivity to the valve times vanishes.
+fn warm_start(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    clock: &mut PlanTiming,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    let t = Instant::now();
+    let n = job.robot.actuation.actuators.len();
+    let height = |close: f64| simulate_windows(job, &vec![(0.0, close); n]).map(|r| r.jump_height);
+    let target = settings.target_height;
+    let (mut lo, mut hi) = (2e-3, settings.horizon);
+    let close = if height(hi)? <= target {
+        hi
+    } else if height(lo)? >= target {
+        lo
+    } else {
+        for _ in 0..WARM_START_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if height(mid)? < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     };
-    finish_plan(job, settings, c, standing, initial, (iterations, solves), started)
+    clock.simulate += t.elapsed();
+    Ok(vec![(0.0, close); n])
 }
 
 /// The target height must be positive and finite.
@@ -261,78 +457,97 @@ fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
     }
 }
 
-/// A converged iterate of the planner, by reference.
-struct Iterate<'a> {
-    windows: &'a [(f64, f64)],
-    values: &'a Values,
-    seed: &'a Rc<Seed>,
-    goal: f64,
-    report: &'a SolveReport,
-    /// Its planned jump height, m.
-    planned: f64,
-}
+/// σ of a free valve time in a control step's graph, s: no hold at all.
+const FREE_SIGMA: f64 = 1e6;
+/// Rounds of the control step's active set.
+const ACTIVE_SET_ROUNDS: usize = 4;
 
-/// Every converged iterate is a plan: simulate it with hard valves (about a millisecond),
-/// keep it if it misses the target least, count stalls, and aim the graph at the target
-/// corrected by its discretization bias there, `goal = target − (simulated − planned)`.
-/// Returns whether to stop, and that next goal.
-fn record_converged(
-    job: &PreparedJump,
-    settings: &PlanSettings,
-    it: Iterate<'_>,
-    best: &mut Option<(f64, Candidate)>,
-    stalled: &mut usize,
-    outer: usize,
-    progress: &mut dyn FnMut(PlanProgress),
-) -> Result<(bool, f64), PlanError> {
-    let verification = simulate_windows(job, it.windows)?;
-    progress(PlanProgress {
-        iteration: outer + 1,
-        simulated_height: verification.jump_height,
-    });
-    let miss = verification.jump_height - settings.target_height;
-    let next_goal = settings.target_height - (verification.jump_height - it.planned);
-    let candidate = Candidate {
-        windows: it.windows.to_vec(),
-        values: it.values.clone(),
-        seed: Rc::clone(it.seed),
-        goal: it.goal,
-        report: it.report.clone(),
-        verification,
-    };
-    match best {
-        Some((m, _)) if miss.abs() > m.abs() - STALL_GAIN => *stalled += 1,
-        _ => *stalled = 0,
-    }
-    if best.as_ref().is_none_or(|(m, _)| miss.abs() < m.abs()) {
-        *best = Some((miss, candidate));
-    }
-    Ok((miss.abs() <= ACCEPT_MISS || *stalled >= STALL_ITERATIONS, next_goal))
-}
-
-/// The Gauss–Newton step of the whole graph, scaled so no valve time moves more than
-/// [`MAX_VALVE_STEP`], then clamped to valid windows: the new windows and how far they moved, s.
+/// The Gauss–Newton step of the whole goal-constrained graph at `values`, its valve-time part
+/// scaled so no valve time moves more than [`MAX_VALVE_STEP`], then clamped to valid windows:
+/// the new windows and how far they moved, s. The valve-time bounds are inequalities the
+/// linearization does not see inside them, so the step is taken with an active set: a valve
+/// time the step would push past its bound (0 ≤ t_o ≤ t_c − 2 ms, t_c ≤ horizon) is held by a
+/// tight prior and the step recomputed, so the free times take the whole step.
+#[allow(clippy::too_many_arguments)]
 fn control_step(
-    tg: &TrajectoryGraph,
-    values: &mut Values,
+    job: &PreparedJump,
+    sd: &Seed,
+    settings: &PlanSettings,
+    goal_z: f64,
+    values: &Values,
     lm: &LmParams,
     windows: &[(f64, f64)],
-    horizon: f64,
+    solvers: &mut Solvers,
+    clock: &mut PlanTiming,
 ) -> Result<(Vec<(f64, f64)>, f64), PlanError> {
-    let mut solver = LmSolver::new(&tg.graph, values, lm.clone()).map_err(PlanError::solving)?;
-    solver
-        .gauss_newton_step(&tg.graph, values, STEP_DAMPING)
-        .map_err(PlanError::solving)?;
-    let largest = tg
-        .valves
-        .iter()
-        .flat_map(|&(o, c)| [solver.step_of(o), solver.step_of(c)])
-        .flatten()
-        .fold(0.0, |m: f64, d| m.max(d.abs()));
-    let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
-    solver.apply_step(values, scale);
-    let next = clamp_windows(tg, values, horizon)?;
-    write_windows(tg, values, &next)?;
+    let horizon = settings.horizon;
+    let mut active: Vec<ScalarKey> = Vec::new();
+    let mut next = windows.to_vec();
+    for round in 0..ACTIVE_SET_ROUNDS {
+        let t = Instant::now();
+        let mut tg = planning_graph(job, sd, windows, settings, goal_z)?;
+        tg.hold_valves_each(windows, &mut |k| {
+            if active.contains(&k) { HOLD_SIGMA } else { FREE_SIGMA }
+        })?;
+        clock.build += t.elapsed();
+        let solver = solvers.step.for_graph(&tg.graph, values, lm, clock)?;
+        let t = Instant::now();
+        solver
+            .gauss_newton_step(&tg.graph, values, STEP_DAMPING)
+            .map_err(PlanError::solving)?;
+        clock.factorize += t.elapsed();
+        let keys = tg.valve_keys();
+        let step = |k: ScalarKey| {
+            if active.contains(&k) {
+                0.0
+            } else {
+                solver.step_of(k).unwrap_or(0.0)
+            }
+        };
+        let mut grew = Vec::new();
+        for &(k, i, close) in &keys {
+            let (o, c) = windows[i];
+            let moved = if close { c } else { o } + step(k);
+            let out = if close {
+                moved > horizon || moved < o + 2e-3
+            } else {
+                moved < 0.0 || moved > c - 2e-3
+            };
+            if out {
+                grew.push(k);
+            }
+        }
+        let largest = keys.iter().fold(0.0, |m: f64, x| m.max(step(x.0).abs()));
+        let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
+        if grew.is_empty() || round + 1 == ACTIVE_SET_ROUNDS {
+            for &(k, i, close) in &keys {
+                let w = &mut next[i];
+                if close {
+                    w.1 += scale * step(k);
+                } else {
+                    w.0 += scale * step(k);
+                }
+            }
+            // A key shared by a symmetric pair moves both of its actuators' windows.
+            for (i, &(o, c)) in tg.valves.iter().enumerate() {
+                if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == o) {
+                    next[i].0 = next[j].0;
+                }
+                if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == c) {
+                    next[i].1 = next[j].1;
+                }
+            }
+            break;
+        }
+        active.extend(grew);
+    }
+    let next: Vec<(f64, f64)> = next
+        .into_iter()
+        .map(|(o, c)| {
+            let close = c.clamp(2e-3, horizon);
+            (o.clamp(0.0, close - 2e-3), close)
+        })
+        .collect();
     let moved = next
         .iter()
         .zip(windows)
@@ -340,20 +555,24 @@ fn control_step(
     Ok((next, moved))
 }
 
-/// The plan of the chosen candidate: its graph rebuilt at its goal, the phase durations, the
-/// planned and simulated heights, and the totals `(LM iterations, solves)`.
+/// The plan of the chosen candidate: its planning graph, the phase durations, the planned and
+/// simulated heights, and the totals `(LM iterations, solves, symbolic analyses)`.
 fn finish_plan(
     job: &PreparedJump,
     settings: &PlanSettings,
     c: Candidate,
-    standing: f64,
-    initial: JumpResult,
-    (iterations, solves): (usize, usize),
-    started: std::time::Instant,
+    (standing, initial): (f64, JumpResult),
+    (iterations, solves, analyses): (usize, usize, usize),
+    (mut clock, started): (PlanTiming, Instant),
 ) -> Result<JumpPlan, PlanError> {
-    let explanation = explain(job, settings, &c, standing)?;
-    let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + c.goal)?;
+    let t = Instant::now();
+    let verification = simulate_windows(job, &c.windows)?;
+    clock.simulate += t.elapsed();
+    let t = Instant::now();
+    let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + settings.target_height)?;
     graph.values = c.values;
+    let explanation = explain(job, settings, &graph, &c.windows, verification.jump_height)?;
+    clock.simulate += t.elapsed();
     let mut report = c.report;
     let dynamics_satisfied = report.final_error <= CONVERGED_ERROR;
     report.iterations = iterations;
@@ -362,9 +581,10 @@ fn finish_plan(
     for (p, &d) in graph.phases.iter().zip(&graph.durations) {
         phases.push((p.held.clone(), graph.values.scalar(d).map_err(PlanError::solving)?));
     }
+    clock.total = started.elapsed();
     Ok(JumpPlan {
         planned_height: apex_height(&graph, standing)?,
-        simulated_height: c.verification.jump_height,
+        simulated_height: verification.jump_height,
         windows: c.windows,
         phases,
         target_height: settings.target_height,
@@ -372,69 +592,50 @@ fn finish_plan(
         size: (graph.values.len(), graph.graph.len()),
         solves,
         dynamics_satisfied,
-        verification: c.verification,
+        verification,
         initial,
         graph,
         explanation,
+        timing: clock,
+        symbolic_analyses: analyses,
+        settings: settings.clone(),
     })
 }
 
-/// The error shares of the graph with its goal at the target itself (not the bias-shifted
-/// goal the iterate solved for), and the limiting valve bound.
+/// The error shares of the goal-constrained graph at the plan, and the limiting valve bound
+/// (from hard-valve simulations at the bounds).
 fn explain(
     job: &PreparedJump,
     settings: &PlanSettings,
-    c: &Candidate,
-    standing: f64,
+    tg: &TrajectoryGraph,
+    windows: &[(f64, f64)],
+    simulated: f64,
 ) -> Result<Explanation, PlanError> {
-    let tg = planning_graph(job, &c.seed, &c.windows, settings, standing + settings.target_height)?;
-    let mut values = c.values.clone();
     let evaluation = LmParams {
         max_iterations: 0,
         ..LmParams::default()
     };
-    let report = optimize(&tg.graph, &mut values, evaluation).map_err(PlanError::solving)?;
-    let n = c.windows.len();
+    let by_kind = optimize(&tg.graph, &mut tg.values.clone(), evaluation)
+        .map_err(PlanError::solving)?
+        .by_kind;
+    let n = windows.len();
     let at = |close: f64| simulate_windows(job, &vec![(0.0, close); n]).map_or(0.0, |r| r.jump_height);
     Ok(Explanation {
-        shares: error_shares(&report.by_kind),
+        shares: error_shares(&by_kind),
         limiting_bound: limiting_bound(
             settings.target_height,
-            (at(settings.horizon), at(2e-3), c.verification.jump_height),
+            (at(settings.horizon), at(2e-3), simulated),
             settings.horizon,
         ),
     })
 }
 
-/// A verified iterate of the planner.
+/// A converged iterate of the planner.
 struct Candidate {
     windows: Vec<(f64, f64)>,
     values: Values,
     seed: Rc<Seed>,
-    goal: f64,
     report: SolveReport,
-    verification: JumpResult,
-}
-
-/// The valve windows held in `values`, clamped to 0 ≤ t_o ≤ t_c − 2 ms, t_c ≤ `horizon`.
-fn clamp_windows(tg: &TrajectoryGraph, values: &Values, horizon: f64) -> Result<Vec<(f64, f64)>, PlanError> {
-    let get = |k| values.scalar(k).map_err(PlanError::solving);
-    tg.valves
-        .iter()
-        .map(|&(o, c)| {
-            let close = get(c)?.clamp(2e-3, horizon);
-            Ok((get(o)?.clamp(0.0, close - 2e-3), close))
-        })
-        .collect()
-}
-
-/// Write `windows` into the valve-time variables.
-fn write_windows(tg: &TrajectoryGraph, values: &mut Values, windows: &[(f64, f64)]) -> Result<(), PlanError> {
-    for (&(o, c), &(wo, wc)) in tg.valves.iter().zip(windows) {
-        values.set_scalar(o, wo).map_err(PlanError::solving)?;
-        values.set_scalar(c, wc).map_err(PlanError::solving)?;
-    }
-    Ok(())
 }
 
 /// The apex height of `values` in `tg`'s layout, m above standing.
@@ -442,6 +643,13 @@ fn apex_of(tg: &TrajectoryGraph, values: &Values, standing: f64) -> Result<f64, 
     let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
     let torso = values.pose(last.rigid.pose[0]).map_err(PlanError::solving)?;
     Ok(torso.trans.z - standing)
+}
+
+/// The largest component of the last knot's torso twist (rad/s, m/s).
+fn twist_of(tg: &TrajectoryGraph, values: &Values) -> Result<f64, PlanError> {
+    let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
+    let v = values.vector(last.rigid.twist[0]).map_err(PlanError::solving)?;
+    Ok(v.iter().fold(0.0, |m: f64, x| m.max(x.abs())))
 }
 
 /// The valve windows of the scenario (per actuator, (open, close) s, closes capped at the
@@ -475,10 +683,21 @@ pub fn solve_consistent(
         Some(w) => w.to_vec(),
         None => scenario_windows(job, settings)?,
     };
-    let sd = seed(job, &windows, settings.steps_per_phase)?;
+    let mut clock = PlanTiming::default();
+    let sd = seed(job, &windows, settings.mesh(), &mut clock)?;
     let standing = sd.sim.max_root_height - sd.sim.jump_height;
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, &windows, settings)?;
-    let report = project(job, &sd, &windows, &mut tg.values, settings, &lm)?;
+    let mut solvers = Solvers::default();
+    let report = project(
+        job,
+        &sd,
+        &windows,
+        &mut tg.values,
+        settings,
+        &lm,
+        &mut solvers,
+        &mut clock,
+    )?;
     Ok(Consistent {
         graph: tg,
         report,
@@ -549,220 +768,4 @@ pub fn phase_names(phases: &[Phase], contact_names: &[&str]) -> Vec<String> {
             ),
         })
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::Robot;
-    use crate::sim::{Scenario, prepare};
-
-    fn default_job() -> PreparedJump {
-        let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
-        prepare(&robot, &Scenario::default_jump(&joints)).unwrap()
-    }
-
-    fn lm() -> LmParams {
-        planner_lm(300)
-    }
-
-    /// The default jump with each antagonistic spring engaging at the start pose (the
-    /// pre-correction model), for the tests of the collocation method itself: its legs do not
-    /// swing through hyperextension in flight, so 10–20 knots resolve the flight. On the
-    /// built-in robot the springs engage only past straight, the knees swing 1.3 rad past it at
-    /// 25 rad/s, and 12 knots bias the apex by 3.5 cm (20 knots: 1.6 cm) with consistency
-    /// solves of 500–1000 iterations — the planner issue's to fix.
-    fn resolved_flight_job() -> PreparedJump {
-        let mut job = default_job();
-        for a in &mut job.robot.actuation.actuators {
-            a.loads.spring_engage_angle = a.attach_angle;
-        }
-        job
-    }
-
-    /// The largest whitened residual of each kind at the values as initialized.
-    fn initial_residuals(steps: usize) -> Vec<(&'static str, f64)> {
-        let job = default_job();
-        let settings = PlanSettings {
-            steps_per_phase: steps,
-            ..PlanSettings::default()
-        };
-        let (phases, knots, _) = initial_knots(&job, steps).unwrap();
-        let windows: Vec<(f64, f64)> = job
-            .robot
-            .actuation
-            .actuators
-            .iter()
-            .map(|a| inflate_window(&a.valve).unwrap())
-            .collect();
-        let mut tg = assemble(&job.robot, &phases, &knots, &windows, &settings).unwrap();
-        let r = optimize(
-            &tg.graph,
-            &mut tg.values,
-            LmParams {
-                max_iterations: 0,
-                ..LmParams::default()
-            },
-        )
-        .unwrap();
-        r.by_kind
-            .iter()
-            .map(|k| (k.kind, k.max_abs_whitened * settings.constraint_sigma))
-            .collect()
-    }
-
-    #[test]
-    fn the_graph_on_a_simulated_jump_is_consistent_and_collocation_error_shrinks_with_knots() {
-        let coarse = initial_residuals(10);
-        let fine = initial_residuals(20);
-        let get = |v: &[(&str, f64)], k: &str| v.iter().find(|x| x.0 == k).map(|x| x.1).expect(k);
-        // Every algebraic physics factor holds on the simulator's own states (in its units).
-        for kind in [
-            "joint_pose",
-            "joint_twist",
-            "joint_acceleration",
-            "link_wrench",
-            "pin_moment",
-            "aerial",
-            "ideal_gas",
-            "tank_gas",
-            "tube_flow",
-            "muscle_volume",
-            "muscle_force",
-            "tendon",
-            "joint_torque",
-            "foot_acceleration",
-            "air_conservation",
-        ] {
-            assert!(get(&fine, kind) < 1e-6, "{kind}: {}", get(&fine, kind));
-        }
-        // Trapezoidal collocation error shrinks as knots are added (halving the step at least
-        // halves it; the hard valve switches of the simulated jump keep it from full order).
-        for kind in [
-            "scalar_trapezoid",
-            "vector_trapezoid",
-            "pose_trapezoid",
-            "valve_step_mass",
-        ] {
-            let (c, f) = (get(&coarse, kind), get(&fine, kind));
-            assert!(f < c / 2.0, "{kind}: {c:e} at 10 steps, {f:e} at 20");
-        }
-    }
-
-    #[test]
-    fn the_consistent_trajectory_tracks_the_simulated_jump_and_its_valve_times() {
-        let job = resolved_flight_job();
-        let settings = PlanSettings {
-            steps_per_phase: 20,
-            ..PlanSettings::default()
-        };
-        let mut heights = Vec::new();
-        for close in [0.15, 0.12] {
-            let w = vec![(0.0, close); 4];
-            let Consistent {
-                graph: tg,
-                report,
-                standing,
-                ..
-            } = solve_consistent(&job, &settings, Some(&w), lm()).unwrap();
-            assert!(report.converged() && report.final_error < 1e-3, "{report}");
-            let planned = apex_height(&tg, standing).unwrap();
-            let simulated = simulate_windows(&job, &w).unwrap().jump_height;
-            assert!(
-                (planned - simulated).abs() < 0.015,
-                "close {close}: planned {planned} simulated {simulated}"
-            );
-            heights.push(planned);
-        }
-        // Closing the valves earlier lowers the planned jump, as it lowers the simulated one.
-        assert!(heights[1] < heights[0] - 0.01, "{heights:?}");
-    }
-
-    #[test]
-    fn a_lower_jump_is_planned_by_closing_the_valves_earlier_and_simulates_near_its_target() {
-        let job = resolved_flight_job();
-        let settings = PlanSettings {
-            target_height: 0.12,
-            ..PlanSettings::default()
-        };
-        let plan = plan_jump(&job, &settings, lm()).unwrap();
-        // The default schedule (0–150 ms) jumps 0.153 m; 0.12 m needs less air.
-        assert!(plan.windows.iter().all(|w| w.1 < 0.14), "{:?}", plan.windows);
-        assert!(
-            (plan.simulated_height - 0.12).abs() <= ACCEPT_MISS,
-            "simulated {}",
-            plan.simulated_height
-        );
-        // The tie-breaks: openings stay at 0 s, the groups close together.
-        assert!(plan.windows.iter().all(|w| w.0 < 3e-3), "{:?}", plan.windows);
-        let closes: Vec<f64> = plan.windows.iter().map(|w| w.1).collect();
-        let spread = closes.iter().fold(0.0, |m: f64, c| m.max((c - closes[0]).abs()));
-        assert!(spread < 5e-3, "{closes:?}");
-        // The planned trajectory obeys the discretized dynamics and meets its (bias-shifted)
-        // goal: 12 steps per phase plan about 1 cm low.
-        assert!(plan.report.final_error < CONVERGED_ERROR, "{}", plan.report);
-        let bias = plan.simulated_height - plan.planned_height;
-        assert!(
-            bias > 0.0 && bias < 0.02,
-            "planned {} simulated {}",
-            plan.planned_height,
-            plan.simulated_height
-        );
-    }
-
-    #[test]
-    fn an_unreachable_target_returns_its_closest_plan_and_no_false_success() {
-        let job = default_job();
-        let settings = PlanSettings {
-            target_height: 0.3,
-            ..PlanSettings::default()
-        };
-        let plan = plan_jump(&job, &settings, lm()).unwrap();
-        let open = simulate_windows(&job, &[(0.0, settings.horizon); 4])
-            .unwrap()
-            .jump_height;
-        // No panic and no false success: the best plan found is reported, at least as high as
-        // the valves held open to the horizon and far below the target.
-        assert!(plan.simulated_height < 0.25, "{}", plan.simulated_height);
-        assert!(plan.dynamics_satisfied, "the closest plan still obeys the dynamics");
-        assert!(
-            plan.simulated_height > open - 0.01,
-            "best {} open to the horizon {open}",
-            plan.simulated_height
-        );
-        // It explains itself: the closest reachable height is the valves held open to the
-        // horizon (the bound), and the goal carries most of the remaining error.
-        let e = &plan.explanation;
-        let (closest, why) = e.limiting_bound.clone().expect("the horizon limits a 0.3 m jump");
-        assert_eq!(
-            closest,
-            open.max(plan.simulated_height),
-            "the better of the bound's and the plan's"
-        );
-        assert!(why.contains("whole planning horizon (0–400 ms)"), "{why}");
-        assert_eq!(e.shares.first().map(|s| s.0), Some("goal"), "{e:?}");
-        assert!(e.shares[0].1 > 0.5, "{e:?}");
-    }
-
-    #[test]
-    fn the_planning_bias_falls_as_the_square_of_the_step() {
-        // Planned against simulated height at the same valve times, from consistency solves.
-        let job = resolved_flight_job();
-        let w = vec![(0.0, 0.12); 4];
-        let simulated = simulate_windows(&job, &w).unwrap().jump_height;
-        let bias = |steps| {
-            let settings = PlanSettings {
-                steps_per_phase: steps,
-                ..PlanSettings::default()
-            };
-            let c = solve_consistent(&job, &settings, Some(&w), lm()).unwrap();
-            assert!(c.report.final_error < CONVERGED_ERROR, "{}", c.report);
-            simulated - apex_height(&c.graph, c.standing).unwrap()
-        };
-        let (coarse, fine) = (bias(10), bias(20));
-        assert!(coarse > 0.0 && fine > 0.0, "{coarse} {fine}");
-        // Second order: halving the step divides the bias by about 4 (at least 3).
-        assert!(coarse / fine > 3.0, "bias {coarse} at 10 steps, {fine} at 20");
-    }
 }

@@ -25,7 +25,8 @@
 //! - [`JointTorque`] (5.10): τ = Aᵀ F.
 //! - [`contact`]: a pinned foot's pose/twist/acceleration and zero pin moment; an aerial foot's
 //!   zero wrench; the liftoff and touchdown guards.
-//! - [`collocation`]: trapezoidal collocation (5.5) of scalar pairs, vectors and poses.
+//! - [`collocation`]: trapezoidal collocation (5.5) of scalar pairs, vectors and poses;
+//!   [`hermite_simpson`]: the fourth-order Hermite–Simpson collocation of the same quantities.
 //! - [`add_knot_factors`]: every factor of one knot for a given contact mode;
 //!   [`add_knot_collocation`]: the collocation factors between two knots.
 //!
@@ -84,6 +85,7 @@
 
 pub mod collocation;
 pub mod contact;
+pub mod hermite_simpson;
 pub mod joint;
 pub mod joint_acceleration;
 pub mod joint_pose;
@@ -98,6 +100,7 @@ mod consistency_tests;
 
 pub use collocation::{PoseTrapezoid, ScalarTrapezoid, VectorTrapezoid, add_knot_collocation};
 pub use contact::{Aerial, FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot, TouchdownGuard};
+pub use hermite_simpson::{PoseHermiteSimpson, ScalarHermiteSimpson, VectorHermiteSimpson, add_interval_collocation};
 pub use joint::JointModel;
 pub use joint_acceleration::JointAcceleration;
 pub use joint_pose::JointPose;
