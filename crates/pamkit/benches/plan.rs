@@ -1,11 +1,13 @@
-//! Time to plan one jump target from initialization to convergence (thesis §5.2): the
-//! default-valve simulation, the trajectory graph (12 steps per phase), the feasible-path
-//! Gauss–Newton iterations and the hard-valve verification, for a low and a high target.
+//! Time to plan one jump target from initialization to convergence (thesis §5.2), with the
+//! default settings (Hermite–Simpson, 10 intervals per phase on a refined mesh, eight valve
+//! times): the warm start, the seed simulations, the projections and steps of the
+//! goal-constrained graph and the hard-valve verification — for the thesis' targets and an
+//! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
-use pamkit::plan::jump::solve::{plan_jump, planner_lm};
+use pamkit::plan::jump::solve::{plan_jump, planner_lm, simulate_windows};
 use pamkit::sim::{Scenario, prepare};
 use std::hint::black_box;
 
@@ -13,25 +15,30 @@ fn bench(c: &mut Criterion) {
     let robot = Robot::jumping_robot().expect("built-in robot");
     let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints)).expect("default scenario");
-    for target in [0.10, 0.14] {
+    let defaults = PlanSettings::default();
+    let open = simulate_windows(&job, &vec![(0.0, defaults.horizon); joints.len()])
+        .expect("valves open over the horizon")
+        .jump_height;
+    let mut targets = vec![0.10, 0.15, 0.20];
+    targets.extend((0..8).map(|i| 0.1 + (0.95 * open - 0.1) * f64::from(i) / 7.0));
+    let mut group = c.benchmark_group("plan_jump");
+    group.sample_size(10);
+    for target in targets {
         let settings = PlanSettings {
             target_height: target,
-            ..PlanSettings::default()
+            ..defaults.clone()
         };
         let plan = plan_jump(&job, &settings, planner_lm(40)).expect("plan");
         println!(
-            "target {target} m: simulated {:.4} m, {} variables, {} factors, {} solves, {} LM iterations",
-            plan.simulated_height, plan.size.0, plan.size.1, plan.solves, plan.report.iterations
+            "target {target:.4} m: graph {:.4} m, simulated {:.4} m, {} variables, {} factors, {} solves, {} LM iterations",
+            plan.planned_height, plan.simulated_height, plan.size.0, plan.size.1, plan.solves, plan.report.iterations
         );
-        c.bench_function(&format!("plan_jump_{:.0}cm", target * 100.0), |b| {
+        group.bench_function(format!("{:.1}cm", target * 100.0), |b| {
             b.iter(|| plan_jump(black_box(&job), &settings, planner_lm(40)).expect("plan"))
         });
     }
+    group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10);
-    targets = bench
-}
+criterion_group!(benches, bench);
 criterion_main!(benches);

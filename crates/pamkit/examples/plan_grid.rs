@@ -1,19 +1,23 @@
-//! The planner's acceptance grid: eight targets from 0.1 m up to 90 % of a reference height —
-//! by default the default scenario's jump with every valve open from 0 s to the planning
-//! horizon — each planned from the default initialization and verified by a hard-valve
-//! simulation. It also prints the highest jump a pattern search with the simulator finds over
+//! The planner's acceptance grid: the thesis' targets (0.10, 0.15, 0.20 m) and eight from 0.1 m
+//! up to 95 % of a reference height — by default the default scenario's jump with every valve
+//! open from 0 s to the planning horizon — each planned with eight valve times, for the
+//! built-in robot and for one with a 10 % smaller left knee pulley, and checked against a
+//! tight-tolerance simulation. It also prints the highest jump a pattern search with the simulator finds over
 //! the four symmetric valve times (with late openings the robot first sags into a deeper
-//! crouch, a counter-movement the default start pose does not have). Prints a table (target, planned, simulated, miss, solves,
-//! iterations, time).
-//! `cargo run --release --example plan_grid [steps per phase] [reference height m]`.
+//! crouch, a counter-movement the default start pose does not have). Prints a table per robot
+//! (target, the graph's apex, the simulation, their difference, the miss, the apex twist, the
+//! friction the pinned feet need, solves, time).
+//! `cargo run --release --example plan_grid [intervals per phase] [reference height m]`.
 
+use pamkit::description::scenario::IntegratorChoice;
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::solve::{job_with_windows, plan_jump, planner_lm, simulate_windows};
 use pamkit::sim::{Scenario, SimWorkspace, prepare, simulate};
+use pamkit::transmission::{Pulley, Transmission};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let steps: usize = std::env::args().nth(1).map_or(Ok(12), |s| s.parse())?;
+    let steps: usize = std::env::args().nth(1).map_or(Ok(10), |s| s.parse())?;
     let robot = Robot::jumping_robot()?;
     let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints))?;
@@ -89,37 +93,62 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(r) => r.parse()?,
         None => open,
     };
-    println!("grid: 0.1 m to 90 % of {max:.4} m; {steps} steps per phase");
-    println!("target_m  planned_m  simulated_m  miss_cm  solves  iterations  time_s");
     let n = 8;
-    let mut within = 0;
-    let mut times = Vec::new();
-    for i in 0..n {
-        let target = 0.1 + (0.9 * max - 0.1) * i as f64 / (n - 1) as f64;
-        let s = PlanSettings {
-            target_height: target,
-            steps_per_phase: steps,
-            ..settings.clone()
+    let mut targets = vec![0.10, 0.15, 0.20];
+    targets.extend((0..n).map(|i| 0.1 + (0.95 * max - 0.1) * i as f64 / (n - 1) as f64));
+    println!(
+        "the thesis' targets and {n} from 0.1 m to 95 % of {max:.4} m; {steps} intervals per phase, eight valve times"
+    );
+    let small = {
+        let mut robot = Robot::jumping_robot()?;
+        if let Some(a) = robot.actuation.actuators.iter_mut().find(|a| a.joint == "knee_l")
+            && let Transmission::Pulley(p) = &a.transmission
+        {
+            a.transmission = Pulley::new(0.9 * p.radius())?.into();
+        }
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        prepare(&robot, &Scenario::default_jump(&joints))?
+    };
+    for (name, job) in [("built-in robot", &job), ("left knee pulley 10 % smaller", &small)] {
+        let mut tight = job.clone();
+        tight.scenario.integrator = IntegratorChoice::Dopri5 {
+            rtol: 1e-10,
+            max_step: 2e-4,
         };
-        let t = std::time::Instant::now();
-        let plan = plan_jump(&job, &s, planner_lm(40))?;
-        let dt = t.elapsed().as_secs_f64();
-        times.push(dt);
-        let miss = plan.simulated_height - target;
-        within += usize::from(miss.abs() <= 0.02);
+        println!("\n{name}");
+        println!("target_m  planned_m  simulated_m  graph-sim_mm  sim-target_mm  twist  mu_needed  solves  time_s");
+        let (mut ok, mut times) = (0, Vec::new());
+        for &target in &targets {
+            let s = PlanSettings {
+                target_height: target,
+                steps_per_phase: steps,
+                ..settings.clone()
+            };
+            let plan = plan_jump(job, &s, planner_lm(40))?;
+            let dt = plan.timing.total.as_secs_f64();
+            times.push(dt);
+            let simulated = simulate_windows(&tight, &plan.windows)?.jump_height;
+            let last = plan.graph.knots.last().ok_or("no knots")?;
+            let twist = plan.graph.values.vector(last.rigid.twist[0])?;
+            let spin = twist.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let (gs, st) = (plan.planned_height - simulated, simulated - target);
+            ok += usize::from(plan.dynamics_satisfied && gs.abs() <= 3e-3 && st.abs() <= 0.01);
+            println!(
+                "{target:8.4}  {:9.4}  {simulated:11.4}  {:+12.2}  {:+13.2}  {spin:5.3}  {:9.2}  {:6}  {dt:6.3}",
+                plan.planned_height,
+                gs * 1e3,
+                st * 1e3,
+                plan.verification.friction_demand(),
+                plan.solves
+            );
+        }
+        times.sort_by(f64::total_cmp);
         println!(
-            "{target:8.4}  {:9.4}  {:11.4}  {:+7.2}  {:6}  {:10}  {dt:6.2}",
-            plan.planned_height,
-            plan.simulated_height,
-            miss * 100.0,
-            plan.solves,
-            plan.report.iterations
+            "{ok}/{} converged, graph within 3 mm of the simulation and the simulation within 1 cm of the target; time median {:.3} s, max {:.3} s",
+            targets.len(),
+            times[times.len() / 2],
+            times[times.len() - 1]
         );
     }
-    times.sort_by(f64::total_cmp);
-    println!(
-        "{within}/{n} within 2 cm; median time {:.2} s",
-        (times[n / 2 - 1] + times[n / 2]) / 2.0
-    );
     Ok(())
 }

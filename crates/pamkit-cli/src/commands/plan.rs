@@ -160,7 +160,7 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     let [lin, fac, build, sim] = plan.timing.shares().map(|x| x * 100.0);
     let _ = writeln!(
         s,
-        "solver: {} {} intervals per phase, {} solves, {} iterations, {} symbolic analyses ({} variables, {} factors); time in linearize {lin:.0} %, factorize {fac:.0} %, build {build:.0} %, simulate {sim:.0} %",
+        "solver: {} {} intervals per phase; solves {}, LM iterations {}, symbolic analyses {} ({} variables, {} factors); time in linearize {lin:.0} %, factorize {fac:.0} %, build {build:.0} %, simulate {sim:.0} %",
         plan.settings.steps_per_phase,
         plan.settings.collocation.name(),
         plan.solves,
