@@ -19,11 +19,11 @@ fn bench(c: &mut Criterion) {
     let open = simulate_windows(&job, &vec![(0.0, defaults.horizon); joints.len()])
         .expect("valves open over the horizon")
         .jump_height;
-    let mut targets = vec![0.10, 0.15, 0.20];
-    targets.extend((0..8).map(|i| 0.1 + (0.95 * open - 0.1) * f64::from(i) / 7.0));
+    let mut targets: Vec<(&str, f64)> = vec![("thesis", 0.10), ("thesis", 0.15), ("thesis", 0.20)];
+    targets.extend((0..8).map(|i| ("grid", 0.1 + (0.95 * open - 0.1) * f64::from(i) / 7.0)));
     let mut group = c.benchmark_group("plan_jump");
     group.sample_size(10);
-    for target in targets {
+    for (kind, target) in targets {
         let settings = PlanSettings {
             target_height: target,
             ..defaults.clone()
@@ -33,7 +33,7 @@ fn bench(c: &mut Criterion) {
             "target {target:.4} m: graph {:.4} m, simulated {:.4} m, {} variables, {} factors, {} solves, {} LM iterations",
             plan.planned_height, plan.simulated_height, plan.size.0, plan.size.1, plan.solves, plan.report.iterations
         );
-        group.bench_function(format!("{:.1}cm", target * 100.0), |b| {
+        group.bench_function(format!("{kind}_{:.2}cm", target * 100.0), |b| {
             b.iter(|| plan_jump(black_box(&job), &settings, planner_lm(40)).expect("plan"))
         });
     }

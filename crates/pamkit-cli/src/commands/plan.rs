@@ -44,6 +44,10 @@ pub struct PlanArgs {
     /// One valve window per left/right pair (4 times) instead of one per muscle (8 times).
     #[arg(long)]
     pub symmetric: bool,
+    /// Add the stance inequalities (normal force ≥ 0, |F_t| ≤ μ F_n with the scenario's μ) at
+    /// every knot of a held foot.
+    #[arg(long)]
+    pub friction_cone: bool,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
@@ -88,6 +92,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         },
         mesh_passes: a.mesh_passes,
         symmetric: a.symmetric,
+        friction_cone: a.friction_cone.then(|| job.scenario.friction.check_coefficient()),
         ..PlanSettings::default()
     };
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
@@ -147,6 +152,14 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
         } else {
             String::new()
         }
+    );
+    let _ = writeln!(
+        s,
+        "  friction cone in the graph: {}",
+        plan.settings.friction_cone.map_or(
+            "none (the thesis' pinned feet; --friction-cone adds it)".to_string(),
+            |mu| format!("|F_t| ≤ {mu} F_n and F_n ≥ 0 at every knot of a held foot")
+        )
     );
     let tie: Vec<String> = tie_breaks(plan)
         .iter()

@@ -245,6 +245,7 @@ fn every_factor_of_the_jump_graph_responds_to_its_inputs() {
         let settings = PlanSettings {
             steps_per_phase: 3,
             collocation: method,
+            friction_cone: Some(0.9),
             ..PlanSettings::default()
         };
         let (phases, knots, sim) = initial_knots(&job, settings.mesh()).unwrap();
@@ -259,6 +260,7 @@ fn every_factor_of_the_jump_graph_responds_to_its_inputs() {
         tg.add_apex(1e-2).unwrap();
         tg.add_height_goal(sim.max_root_height + 0.01, 1e-3).unwrap();
         tg.add_still_torso(1e-2).unwrap();
+        tg.add_friction_cone(&job.robot.model, 0.9, 1e-4).unwrap();
         tg.hold_valves(&windows, 1e-6).unwrap();
         let mut kinds = std::collections::BTreeSet::new();
         for (i, f) in tg.graph.factors().iter().enumerate() {
@@ -275,7 +277,12 @@ fn every_factor_of_the_jump_graph_responds_to_its_inputs() {
             kinds.insert(f.kind());
         }
         let expected: &[&str] = match method {
-            Collocation::HermiteSimpson => &["pose_hermite_simpson", "valve_interval_mass", "goal_torso_twist"],
+            Collocation::HermiteSimpson => &[
+                "pose_hermite_simpson",
+                "valve_interval_mass",
+                "goal_torso_twist",
+                "friction_cone",
+            ],
             Collocation::Trapezoidal => &["pose_trapezoid", "valve_step_mass", "liftoff_guard"],
         };
         for k in expected {

@@ -15,6 +15,7 @@ use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
 use crate::plan::factors::rigid::collocation::add_knot_collocation;
 use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
+use crate::plan::factors::rigid::friction_cone::FrictionCone;
 use crate::plan::factors::rigid::hermite_simpson::add_interval_collocation;
 use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, PinLevels, add_knot_factors_with};
 use crate::plan::factors::tendon::TendonFactor;
@@ -64,6 +65,10 @@ pub struct PlanSettings {
     pub collocation: Collocation,
     /// Mesh refinement passes on the initial simulation (0: equal intervals).
     pub mesh_passes: usize,
+    /// The stance inequalities at every knot of a held foot — normal force ≥ 0 and
+    /// |F_t| ≤ μ F_n with this μ — or none (the default: the thesis' pinned feet; with the cone
+    /// the planner trades the height goal for it and most targets are missed, see the README).
+    pub friction_cone: Option<f64>,
     /// One valve window per joint group (left = right) instead of one per muscle (the thesis'
     /// eight valve times, the default).
     pub symmetric: bool,
@@ -106,6 +111,7 @@ impl Default for PlanSettings {
             steps_per_phase: 10,
             collocation: Collocation::HermiteSimpson,
             mesh_passes: 3,
+            friction_cone: None,
             symmetric: false,
             valve_time_constant: 1e-3,
             horizon: 0.4,
@@ -645,6 +651,21 @@ impl TrajectoryGraph {
         let last = self.knots.last().ok_or(PlanError::NoKnots)?;
         self.graph
             .add(TorsoHeight::new(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
+        Ok(())
+    }
+
+    /// The stance inequalities (normal force ≥ 0, |F_t| ≤ μ F_n) at every knot of every held
+    /// contact, σ in N: part of the goal-constrained graph, not of the dynamics a projection
+    /// restores (with the valve times held no state can move into the cone).
+    pub fn add_friction_cone(&mut self, model: &Model, mu: f64, sigma: f64) -> Result<(), PlanError> {
+        for k in &self.knots {
+            for &c in &self.phases[k.phase].held {
+                let link = model.contacts[c].link;
+                let noise = Noise::isotropic(2, sigma).map_err(err)?;
+                self.graph
+                    .add(FrictionCone::new(mu, k.rigid.pose[link], k.rigid.contact_wrench[c], noise).map_err(err)?);
+            }
+        }
         Ok(())
     }
 

@@ -9,8 +9,17 @@ pub fn family(kind: &str) -> &'static str {
     match kind {
         k if k.starts_with("goal_") => "goal",
         "bounds" | "ordering" => "bounds",
+        "friction_cone" => "friction cone",
         "prior_scalar" | "between_scalar" | "prior_pose" | "prior_vector" => "start and tie-break priors",
-        "knot_time" | "scalar_trapezoid" | "vector_trapezoid" | "pose_trapezoid" | "valve_step_mass"
+        "knot_time"
+        | "scalar_trapezoid"
+        | "vector_trapezoid"
+        | "pose_trapezoid"
+        | "valve_step_mass"
+        | "scalar_hermite_simpson"
+        | "vector_hermite_simpson"
+        | "pose_hermite_simpson"
+        | "valve_interval_mass"
         | "air_conservation" => "collocation",
         _ => "dynamics",
     }
@@ -166,6 +175,10 @@ mod tests {
         assert!(error_shares(&[kind("bounds", 0.0)]).is_empty());
         assert_eq!(family("link_wrench"), "dynamics");
         assert_eq!(family("goal_vertical_velocity"), "goal");
+        assert_eq!(family("goal_torso_twist"), "goal");
+        for k in ["pose_hermite_simpson", "valve_interval_mass", "scalar_hermite_simpson"] {
+            assert_eq!(family(k), "collocation", "{k}");
+        }
     }
 
     #[test]

@@ -45,7 +45,7 @@ fn order(method: Collocation) -> i32 {
 
 /// The local truncation error of each interval of one phase on the simulated knots `knots`
 /// (the phase's own, its first knot included): the largest joint-angle defect and
-/// [`RATE_WEIGHT`] times the largest rate defect of the joints and of the floating root's twist.
+/// 0.05 s times the largest rate defect of the joints and of the floating root's twist.
 pub fn interval_errors(knots: &[KnotInit], method: Collocation) -> Vec<f64> {
     let per = match method {
         Collocation::Trapezoidal => 1,

@@ -128,6 +128,8 @@ const STALL_ITERATIONS: usize = 3;
 /// See [`STALL_ITERATIONS`]: the least relative gain of the merit (the miss and the twist in
 /// their tolerances, combined).
 const STALL_GAIN: f64 = 0.1;
+/// … and, with the friction cone, a held foot's force is at most this far outside it, N.
+const CONE_TOLERANCE: f64 = 0.1;
 /// σ of the priors that hold the valve times during a projection, s.
 const HOLD_SIGMA: f64 = 1e-6;
 /// σ of the apex condition (zero vertical torso velocity), m/s: the apex height is second order
@@ -168,6 +170,9 @@ fn planning_graph(
     tg.add_apex(APEX_SIGMA)?;
     tg.add_height_goal(apex_z, settings.goal_sigma)?;
     tg.add_still_torso(TWIST_SIGMA)?;
+    if let Some(mu) = settings.friction_cone {
+        tg.add_friction_cone(&job.robot.model, mu, settings.constraint_sigma)?;
+    }
     Ok(tg)
 }
 
@@ -297,8 +302,15 @@ pub fn plan_jump_with_progress(
                 planned_height: planned,
             });
             let (miss, twist) = ((planned - settings.target_height).abs(), twist_of(&it.tg, &it.values)?);
-            let stalled = best.record((miss / GOAL_TOLERANCE).hypot(twist / TWIST_TOLERANCE), &it);
-            if (miss <= GOAL_TOLERANCE && twist <= TWIST_TOLERANCE) || stalled {
+            let slip = match settings.friction_cone {
+                Some(mu) => cone_violation(&job.robot.model, &it.tg, &it.values, mu)?,
+                None => 0.0,
+            };
+            let merit = (miss / GOAL_TOLERANCE)
+                .hypot(twist / TWIST_TOLERANCE)
+                .hypot(slip / CONE_TOLERANCE);
+            let stalled = best.record(merit, &it);
+            if (miss <= GOAL_TOLERANCE && twist <= TWIST_TOLERANCE && slip <= CONE_TOLERANCE) || stalled {
                 break;
             }
         }
@@ -318,7 +330,28 @@ pub fn plan_jump_with_progress(
             // The bounds stop the controls (the target is out of reach): keep what we have.
             break;
         }
-        it = feasible(job, next, settings, goal_z, &lm, &mut solvers, &mut clock)?;
+        // A step that leaves the jumps (no liftoff or no apex in the seed simulation) is
+        // halved toward the current valve times, up to three times.
+        let mut trial = next;
+        let mut found = None;
+        for _ in 0..4 {
+            match feasible(job, trial.clone(), settings, goal_z, &lm, &mut solvers, &mut clock) {
+                Ok(next_it) => {
+                    found = Some(next_it);
+                    break;
+                }
+                Err(PlanError::Initialization(_)) => {
+                    trial = trial
+                        .iter()
+                        .zip(&it.windows)
+                        .map(|(a, b)| (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1)))
+                        .collect();
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        let Some(next_it) = found else { break };
+        it = next_it;
         iterations += it.proj.iterations;
         solves += 1;
     }
@@ -643,6 +676,28 @@ fn apex_of(tg: &TrajectoryGraph, values: &Values, standing: f64) -> Result<f64, 
     let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
     let torso = values.pose(last.rigid.pose[0]).map_err(PlanError::solving)?;
     Ok(torso.trans.z - standing)
+}
+
+/// The largest excess of a held foot's ground force over the friction cone at any knot, N:
+/// `max(−F_n, |F_t| − μ F_n, 0)`.
+fn cone_violation(
+    model: &crate::multibody::Model,
+    tg: &TrajectoryGraph,
+    values: &Values,
+    mu: f64,
+) -> Result<f64, PlanError> {
+    let mut worst: f64 = 0.0;
+    for k in &tg.knots {
+        for &c in &tg.phases[k.phase].held {
+            let pose = values
+                .pose(k.rigid.pose[model.contacts[c].link])
+                .map_err(PlanError::solving)?;
+            let w = values.vector(k.rigid.contact_wrench[c]).map_err(PlanError::solving)?;
+            let f = pose.rot * nalgebra::Vector3::new(w[3], w[4], w[5]);
+            worst = worst.max(-f.z).max(f.x.hypot(f.y) - mu * f.z);
+        }
+    }
+    Ok(worst)
 }
 
 /// The largest component of the last knot's torso twist (rad/s, m/s).

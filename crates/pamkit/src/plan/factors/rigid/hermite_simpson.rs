@@ -192,7 +192,7 @@ pub fn exp_coordinate_rate<T: AdScalar>(xi: &Six<T>, v: &Six<T>) -> Six<T> {
 
 /// Hermite–Simpson on SE(3) for the floating base, in exponential coordinates about `T_a`:
 /// with `ξ_m = log(T_a⁻¹T_m)`, `ξ_b = log(T_a⁻¹T_b)` and their rates
-/// [`exp_coordinate_rate`] (`ξ̇_a = V_a`), the defects of [`defects`] on `ξ` (12: midpoint,
+/// [`exp_coordinate_rate`] (`ξ̇_a = V_a`), the Hermite and Simpson defects on `ξ` (12: midpoint,
 /// then end). Body twists (ω, v). Keys: T_a, T_m, T_b, V_a, V_m, V_b, Δt.
 #[derive(Debug, Clone)]
 pub struct PoseHermiteSimpson {

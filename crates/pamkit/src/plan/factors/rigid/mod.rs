@@ -24,7 +24,8 @@
 //! - [`LinkWrench`] (5.9): Newton–Euler balance of one link, with gravity and contacts.
 //! - [`JointTorque`] (5.10): τ = Aᵀ F.
 //! - [`contact`]: a pinned foot's pose/twist/acceleration and zero pin moment; an aerial foot's
-//!   zero wrench; the liftoff and touchdown guards.
+//!   zero wrench; the liftoff and touchdown guards; [`friction_cone`]: a held foot's unilateral
+//!   normal force and Coulomb cone.
 //! - [`collocation`]: trapezoidal collocation (5.5) of scalar pairs, vectors and poses;
 //!   [`hermite_simpson`]: the fourth-order Hermite–Simpson collocation of the same quantities.
 //! - [`add_knot_factors`]: every factor of one knot for a given contact mode;
@@ -85,6 +86,7 @@
 
 pub mod collocation;
 pub mod contact;
+pub mod friction_cone;
 pub mod hermite_simpson;
 pub mod joint;
 pub mod joint_acceleration;
@@ -100,6 +102,7 @@ mod consistency_tests;
 
 pub use collocation::{PoseTrapezoid, ScalarTrapezoid, VectorTrapezoid, add_knot_collocation};
 pub use contact::{Aerial, FootAcceleration, FootPose, FootTwist, LiftoffGuard, PinMoment, PinnedFoot, TouchdownGuard};
+pub use friction_cone::FrictionCone;
 pub use hermite_simpson::{PoseHermiteSimpson, ScalarHermiteSimpson, VectorHermiteSimpson, add_interval_collocation};
 pub use joint::JointModel;
 pub use joint_acceleration::JointAcceleration;
