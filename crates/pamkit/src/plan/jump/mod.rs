@@ -1,19 +1,21 @@
 //! The jump planner (thesis §5.1–5.2): a target jump height in, valve open/close times out.
 //!
 //! The trajectory is transcribed by hybrid multi-phase direct collocation (§5.1.2): one phase
-//! per contact mode of the initial (simulated) jump — both feet held, then flight — each with
-//! its duration as a decision variable and its knots joined by trapezoidal collocation. Every
-//! knot carries the rigid-body sub-graph of Fig. 5.3 ([`crate::plan::factors::rigid`]) and,
-//! per muscle, the joint-torque sub-graph of Fig. 5.4 ([`crate::plan::factors`]), sharing the
-//! source-tank nodes; the valve window of Eq. 5.13 is integrated over each step
-//! ([`crate::plan::factors::ValveStepMass`]). Priors fix the start state; the last knot is the
-//! apex (zero vertical torso velocity) and the goal puts the torso there at the standing
-//! height plus the target (§5.2). Valve times are bounded (0 ≤ t_o < t_c ≤ horizon); weak
-//! priors pull each opening toward 0 s and the valve groups' close times together, the
-//! tie-breaks for the freedom the goal leaves.
+//! per contact mode of a simulated jump — both feet held, then flight — each with its duration
+//! as a decision variable and its knots joined by Hermite–Simpson collocation (or the thesis'
+//! trapezoid, Eq. 5.5) on a mesh refined to the jump ([`mesh`]). Every knot carries the
+//! rigid-body sub-graph of Fig. 5.3 ([`crate::plan::factors::rigid`]) and, per muscle, the
+//! joint-torque sub-graph of Fig. 5.4 ([`crate::plan::factors`]), sharing the source-tank
+//! nodes; the valve window of Eq. 5.13 is integrated over each step or interval. Priors fix
+//! the start state; the goal (§5.2) puts the last knot's torso at the standing height plus the
+//! target with its whole twist zero — the apex, without spin or drift — and, optionally, the
+//! stance inequalities hold at every held knot. Eight valve times (t_o, t_c per muscle) are
+//! bounded (0 ≤ t_o < t_c ≤ horizon); weak, reported priors pull each opening toward 0 s and
+//! the valve groups' close times together, the tie-breaks for the freedom the goal leaves.
 //!
-//! [`solve::plan_jump`] solves it by a feasible-path Gauss–Newton method (the graph's own
-//! step, then a projection back onto the dynamics) and checks every iterate by simulation.
+//! [`solve::plan_jump`] solves the goal-constrained graph by a feasible-path SQP: Gauss–Newton
+//! steps of the whole graph move the valve times, projections with the valve times held keep
+//! every iterate on the discretized dynamics, and one hard-valve simulation checks the result.
 
 pub mod assemble;
 pub mod explain;

@@ -281,12 +281,7 @@ pub fn plan_jump_with_progress(
     let started = Instant::now();
     let mut clock = PlanTiming::default();
     let mut solvers = Solvers::default();
-    let initial = {
-        let t = Instant::now();
-        let run = simulate_windows(job, &scenario_windows(job, settings)?)?;
-        clock.simulate += t.elapsed();
-        run
-    };
+    let initial = timed_simulation(job, &scenario_windows(job, settings)?, &mut clock)?;
     let standing = initial.max_root_height - initial.jump_height;
     let goal_z = standing + settings.target_height;
     let windows = warm_start(job, settings, &mut clock)?;
@@ -330,27 +325,11 @@ pub fn plan_jump_with_progress(
             // The bounds stop the controls (the target is out of reach): keep what we have.
             break;
         }
-        // A step that leaves the jumps (no liftoff or no apex in the seed simulation) is
-        // halved toward the current valve times, up to three times.
-        let mut trial = next;
-        let mut found = None;
-        for _ in 0..4 {
-            match feasible(job, trial.clone(), settings, goal_z, &lm, &mut solvers, &mut clock) {
-                Ok(next_it) => {
-                    found = Some(next_it);
-                    break;
-                }
-                Err(PlanError::Initialization(_)) => {
-                    trial = trial
-                        .iter()
-                        .zip(&it.windows)
-                        .map(|(a, b)| (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1)))
-                        .collect();
-                }
-                Err(e) => return Err(e),
-            }
-        }
-        let Some(next_it) = found else { break };
+        let Some(next_it) =
+            feasible_or_halved(job, next, &it.windows, settings, goal_z, &lm, &mut solvers, &mut clock)?
+        else {
+            break;
+        };
         it = next_it;
         iterations += it.proj.iterations;
         solves += 1;
@@ -417,6 +396,61 @@ fn feasible(
     })
 }
 
+/// Add `step(key)` to each distinct valve-time key's window entry in `windows`; a key shared by
+/// a symmetric pair moves both of its actuators' windows.
+fn take_step(
+    windows: &mut [(f64, f64)],
+    tg: &TrajectoryGraph,
+    keys: &[(ScalarKey, usize, bool)],
+    step: &dyn Fn(ScalarKey) -> f64,
+) {
+    for &(k, i, close) in keys {
+        if close {
+            windows[i].1 += step(k);
+        } else {
+            windows[i].0 += step(k);
+        }
+    }
+    for (i, &(o, c)) in tg.valves.iter().enumerate() {
+        if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == o) {
+            windows[i].0 = windows[j].0;
+        }
+        if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == c) {
+            windows[i].1 = windows[j].1;
+        }
+    }
+}
+
+/// [`feasible`] at `next`, or, if its seed simulation is no jump (no liftoff or no apex), at the
+/// valve times halfway back toward `current`, up to three times; `None` if none is a jump.
+#[allow(clippy::too_many_arguments)]
+fn feasible_or_halved(
+    job: &PreparedJump,
+    next: Vec<(f64, f64)>,
+    current: &[(f64, f64)],
+    settings: &PlanSettings,
+    goal_z: f64,
+    lm: &LmParams,
+    solvers: &mut Solvers,
+    clock: &mut PlanTiming,
+) -> Result<Option<Iterate>, PlanError> {
+    let mut trial = next;
+    for _ in 0..4 {
+        match feasible(job, trial.clone(), settings, goal_z, lm, solvers, clock) {
+            Ok(it) => return Ok(Some(it)),
+            Err(PlanError::Initialization(_)) => {
+                trial = trial
+                    .iter()
+                    .zip(current)
+                    .map(|(a, b)| (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1)))
+                    .collect();
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(None)
+}
+
 /// The best converged iterate so far by its merit (the height miss and the twist in their
 /// tolerances), and how many iterates in a row gained less than [`STALL_GAIN`] on it.
 #[derive(Default)]
@@ -474,6 +508,18 @@ fn warm_start(
     };
     clock.simulate += t.elapsed();
     Ok(vec![(0.0, close); n])
+}
+
+/// [`simulate_windows`], its time added to the clock's simulation share.
+fn timed_simulation(
+    job: &PreparedJump,
+    windows: &[(f64, f64)],
+    clock: &mut PlanTiming,
+) -> Result<JumpResult, PlanError> {
+    let t = Instant::now();
+    let run = simulate_windows(job, windows);
+    clock.simulate += t.elapsed();
+    run
 }
 
 /// The target height must be positive and finite.
@@ -553,23 +599,7 @@ fn control_step(
         let largest = keys.iter().fold(0.0, |m: f64, x| m.max(step(x.0).abs()));
         let scale = (MAX_VALVE_STEP / largest.max(1e-300)).min(1.0);
         if grew.is_empty() || round + 1 == ACTIVE_SET_ROUNDS {
-            for &(k, i, close) in &keys {
-                let w = &mut next[i];
-                if close {
-                    w.1 += scale * step(k);
-                } else {
-                    w.0 += scale * step(k);
-                }
-            }
-            // A key shared by a symmetric pair moves both of its actuators' windows.
-            for (i, &(o, c)) in tg.valves.iter().enumerate() {
-                if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == o) {
-                    next[i].0 = next[j].0;
-                }
-                if let Some(&(_, j, _)) = keys.iter().find(|x| x.0 == c) {
-                    next[i].1 = next[j].1;
-                }
-            }
+            take_step(&mut next, &tg, &keys, &|k| scale * step(k));
             break;
         }
         active.extend(grew);
@@ -598,9 +628,7 @@ fn finish_plan(
     (iterations, solves, analyses): (usize, usize, usize),
     (mut clock, started): (PlanTiming, Instant),
 ) -> Result<JumpPlan, PlanError> {
-    let t = Instant::now();
-    let verification = simulate_windows(job, &c.windows)?;
-    clock.simulate += t.elapsed();
+    let verification = timed_simulation(job, &c.windows, &mut clock)?;
     let t = Instant::now();
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + settings.target_height)?;
     graph.values = c.values;

@@ -21,8 +21,8 @@ use crate::plan::graph::{
     AdScalar, Factor, FactorBase, Graph, GraphError, Inputs, Key, Noise, PoseKey, PoseT, ScalarKey, VectorKey,
 };
 
-/// Check the knot spacing `fraction = 1/n_p`.
-fn check_fraction(factor: &'static str, fraction: f64) -> Result<(), RigidError> {
+/// Check the knot spacing `fraction = 1/n_p` (a step's or an interval's share of its phase).
+pub(super) fn check_fraction(factor: &'static str, fraction: f64) -> Result<(), RigidError> {
     if fraction.is_finite() && fraction > 0.0 {
         Ok(())
     } else {

@@ -19,6 +19,7 @@
 //!   et al., *Lie-group methods*, 2000, §2.4); the series to second order keeps the method's
 //!   fourth order.
 
+use super::collocation::check_fraction;
 use super::knot::KnotKeys;
 use super::spatial::{Six, ad_twist};
 use super::{RigidError, check_noise, key_at};
@@ -26,18 +27,6 @@ use crate::multibody::Model;
 use crate::plan::graph::factor_base;
 use crate::plan::graph::scalar::c;
 use crate::plan::graph::{AdScalar, Factor, Graph, GraphError, Inputs, Key, Noise, PoseKey, ScalarKey, VectorKey};
-
-/// Check the interval's share of the phase, `fraction = 1/n_p`.
-fn check_fraction(factor: &'static str, fraction: f64) -> Result<(), RigidError> {
-    if fraction.is_finite() && fraction > 0.0 {
-        Ok(())
-    } else {
-        Err(RigidError::Graph(GraphError::InvalidParameter {
-            factor,
-            reason: format!("interval fraction {fraction} must be finite and > 0 (it is 1/n_p)"),
-        }))
-    }
-}
 
 /// The two Hermite–Simpson defects of one component: `[midpoint, end]`.
 #[inline]
