@@ -12,6 +12,7 @@
 
 use super::assemble::Collocation;
 use super::initial::KnotInit;
+use crate::plan::factors::rigid::hermite_simpson::defects;
 
 /// The density floor, as a share of the mean density: no interval of a phase of n intervals
 /// is longer than `(1 + f)/(f n)` of it, f = `DENSITY_FLOOR`.
@@ -59,7 +60,7 @@ pub fn interval_errors(knots: &[KnotInit], method: Collocation) -> Vec<f64> {
         let h = b.time - a.time;
         let defect = |x: [f64; 3], d: [f64; 3]| match method {
             Collocation::Trapezoidal => (x[2] - x[0] - 0.5 * h * (d[0] + d[2])).abs(),
-            Collocation::HermiteSimpson => (x[2] - x[0] - h / 6.0 * (d[0] + 4.0 * d[1] + d[2])).abs(),
+            Collocation::HermiteSimpson => defects(x, d, h)[1].abs(),
         };
         let mut e: f64 = 0.0;
         for j in 0..a.rigid.q.len() {

@@ -74,7 +74,7 @@ impl Factor for FrictionCone {
 mod tests {
     use super::*;
     use crate::plan::graph::{Linearize, Values, assert_jacobians_match_fd};
-    use crate::spatial::{Pose, Twist, se3_exp};
+    use crate::spatial::Pose;
 
     fn residual(f: &FrictionCone, v: &Values) -> [f64; 2] {
         let mut r = [0.0; 2];
@@ -107,7 +107,6 @@ mod tests {
         assert!((r[0] - 3.0).abs() < 1e-12 && (r[1] - 2.7).abs() < 1e-5, "{r:?}");
         assert_jacobians_match_fd(&cone(sliding), &v, 1e-6);
         assert_jacobians_match_fd(&cone(pulling), &v, 1e-6);
-        let _ = se3_exp(&Twist::zeros());
         assert!(FrictionCone::new(-0.1, p, inside, Noise::unit(2)).is_err());
         assert!(FrictionCone::new(0.9, p, inside, Noise::unit(1)).is_err());
     }

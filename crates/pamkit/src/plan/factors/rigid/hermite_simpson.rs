@@ -30,7 +30,7 @@ use crate::plan::graph::{AdScalar, Factor, Graph, GraphError, Inputs, Key, Noise
 
 /// The two Hermite–Simpson defects of one component: `[midpoint, end]`.
 #[inline]
-fn defects<T: AdScalar>(x: [T; 3], d: [T; 3], h: T) -> [T; 2] {
+pub fn defects<T: AdScalar>(x: [T; 3], d: [T; 3], h: T) -> [T; 2] {
     let [xa, xm, xb] = x;
     let [da, dm, db] = d;
     [
