@@ -45,6 +45,8 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         actuation: None,
         out: args.out.clone(),
         force: false,
+        end: None,
+        time_limit: None,
     })?;
     println!(
         "pamkit demo — the built-in jumping robot ({} links, {:.3} kg), 60° crouch, tank at {:.0} kPa gauge",

@@ -201,6 +201,8 @@ fn load_jump(a: &IdentifyArgs, dir: &Path) -> Result<(Jump, Vec<String>)> {
         actuation: a.actuation.clone(),
         out: a.out.clone(),
         force: true,
+        end: None,
+        time_limit: None,
     })
     .with_context(|| format!("the model of {}", dir.display()))?;
     let mut measured = Vec::new();

@@ -81,6 +81,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         actuation: a.actuation.clone(),
         out: a.out.clone(),
         force: false,
+        end: None,
+        time_limit: None,
     })?;
     let settings = PlanSettings {
         target_height: height,

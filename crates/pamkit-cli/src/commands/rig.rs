@@ -80,6 +80,8 @@ fn emulate(a: &EmulateArgs) -> Result<()> {
         actuation: a.actuation.clone(),
         out: PathBuf::from("."),
         force: true,
+        end: None,
+        time_limit: None,
     })?;
     let valves = job.robot.actuation.actuators.len();
     let plant = Plant::new(

@@ -87,6 +87,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
         actuation: a.actuation.clone(),
         out: a.out.clone(),
         force: true,
+        end: None,
+        time_limit: None,
     })?;
     let map = ChannelMap::of(&job.robot);
     let events = schedule_events(&job.robot).with_context(|| a.schedule.display().to_string())?;

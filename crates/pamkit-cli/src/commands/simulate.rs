@@ -14,7 +14,7 @@ use pamkit::model::Robot;
 use pamkit::plausibility::{self, Quantity};
 use pamkit::robots::jumping;
 use pamkit::sim::{
-    Friction, JumpResult, LOADED_FRACTION, PreparedJump, SimWorkspace, budget, prepare, simulate_into,
+    EndCondition, Friction, JumpResult, LOADED_FRACTION, PreparedJump, SimWorkspace, budget, prepare, simulate_into,
     simulate_with_progress,
 };
 use pamkit::units::{self, Dimension};
@@ -43,6 +43,13 @@ pub struct SimulateArgs {
     /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.
     #[arg(long)]
     pub robot: Option<PathBuf>,
+    /// When the run stops: apex, landing (first touchdown), rest (at rest on its feet, fallen
+    /// or the time limit) or time; overrides the scenario's `[end] condition`.
+    #[arg(long)]
+    pub end: Option<String>,
+    /// Time limit, e.g. `1.5s` (bare numbers in s); overrides the scenario's.
+    #[arg(long)]
+    pub time_limit: Option<String>,
     /// Output folder.
     #[arg(long, default_value = "pamkit-out/simulate")]
     pub out: PathBuf,
@@ -103,6 +110,17 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
         }
         let p = plausibility::check(Quantity::SourcePressure, p).map_err(|e| anyhow!("--source: {s:?}: {e}"))?;
         scenario.source_pressure = Some(p);
+    }
+    if let Some(e) = &a.end {
+        scenario.end =
+            EndCondition::parse(e).ok_or_else(|| anyhow!("--end: {e:?}: expected apex, landing, rest or time"))?;
+    }
+    if let Some(t) = &a.time_limit {
+        let limit = units::parse(t, Dimension::Time).map_err(|e| anyhow!("--time-limit: {e}"))?;
+        if !(limit > 0.0 && limit.is_finite()) {
+            bail!("--time-limit: {t:?} must be a positive time, e.g. 1.5s");
+        }
+        scenario.time_limit = limit;
     }
     let job = prepare(&robot, &scenario).with_context(|| name.clone())?;
     budget::estimate(&job)
@@ -227,6 +245,7 @@ fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path,
         res.air_mass.0 * 1e3
     );
     friction_text(&mut s, robot, job, res);
+    landing_text(&mut s, robot, res);
     let _ = writeln!(
         s,
         "integrator: {} steps ({} rejected), {} evaluations, {:.2} ms; pinned feet drifted at most {:.1e} m",
@@ -242,6 +261,34 @@ fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path,
         out.display()
     );
     s
+}
+
+/// Landing lines of the text summary: each touchdown's impulse and energy taken, and how the
+/// run ended once down.
+fn landing_text(s: &mut String, robot: &Robot, res: &JumpResult) {
+    for i in &res.impacts {
+        let _ = writeln!(
+            s,
+            "touchdown of {} at {:.1} ms: normal impulse {:.3} N·s, tangential {:.3} N·s{}; the impact took {:.3} J",
+            robot.model.contacts[i.contact].name,
+            i.time * 1e3,
+            i.normal_impulse,
+            i.tangential_impulse,
+            if i.sliding { " (lands sliding)" } else { "" },
+            i.energy_lost
+        );
+    }
+    if let Some(outcome) = res.landing() {
+        let _ = writeln!(
+            s,
+            "landing: {} at {:.3} s (torso {:.3} m high, tilted {:.1}°); peak normal force on a foot after touchdown {:.1} N",
+            outcome.name(),
+            res.end_time,
+            res.end_root_height,
+            res.end_tilt.to_degrees(),
+            res.peak_landing_force
+        );
+    }
 }
 
 /// Friction lines of the text summary: the μ each foot needed while stuck and loaded, and how
@@ -302,6 +349,8 @@ mod tests {
             actuation: None,
             out: dir.clone(),
             force: false,
+            end: None,
+            time_limit: None,
         })
         .unwrap();
         let out = OutDir::create("--out", &dir).unwrap();

@@ -107,6 +107,8 @@ pub fn run(a: &SynthJumpArgs) -> Result<()> {
             actuation: a.actuation.clone(),
             out: a.out.clone(),
             force: true,
+            end: None,
+            time_limit: None,
         })?;
         simulate_job(&job, &layout, a.fps, duration_s).map_err(|e| anyhow!("{e}"))?
     };

@@ -5,7 +5,7 @@ use super::contact_state::FootMode;
 use super::prepare::PreparedJump;
 use super::result::{ContactEvent, EndReason, FootReport, IntegratorStats, JumpResult, MusclePeaks, Sample};
 use super::run::{Run, SimWorkspace};
-use crate::description::scenario::LOADED_FRACTION;
+use crate::description::scenario::{EndCondition, LOADED_FRACTION};
 use crate::model::RobotWorkspace;
 use crate::multibody::{center_of_mass, com_acceleration, com_velocity, forward_acceleration, forward_kinematics};
 use nalgebra::Vector3;
@@ -24,7 +24,25 @@ pub(super) struct Metrics {
     /// Each contact's position and normal force at the end of the previous step.
     last_position: [Vector3<f64>; 32],
     last_normal: [f64; 32],
+    /// Largest normal force on a foot after a landing, N.
+    peak_landing: f64,
+    /// Height of the lowest link frame that is not at one of its own contact points, m.
+    lowest_link: f64,
+    /// The last valve event of any muscle, s (a run that never flies can rest after it).
+    last_valve_event: f64,
+    /// Since when the robot has been still on its feet, s.
+    still_since: Option<f64>,
 }
+
+/// Largest speed (every velocity coordinate: m/s for the root's translation, rad/s otherwise)
+/// of a robot at rest.
+pub const REST_SPEED: f64 = 0.02;
+
+/// How long the robot must stay still to count as at rest, s.
+pub const REST_DWELL: f64 = 0.05;
+
+/// A link frame this close to one of its own contact points is that contact (a foot link), m.
+const FRAME_AT_CONTACT: f64 = 0.01;
 
 impl Metrics {
     /// Metrics at the start state (after the start modes settled).
@@ -58,6 +76,10 @@ impl Metrics {
             feet,
             last_position,
             last_normal,
+            peak_landing: 0.0,
+            lowest_link: f64::INFINITY,
+            last_valve_event: last_valve_event(run),
+            still_since: None,
         }
     }
 
@@ -78,6 +100,7 @@ impl Metrics {
         let model = &run.robot.model;
         let rw = &mut sw.rw;
         forward_kinematics(model, &mut rw.ws, &rw.config);
+        self.lowest_link = lowest_link(model, &rw.ws);
         self.max_com = self.max_com.max(center_of_mass(model, &rw.ws).z);
         // Centre-of-mass power from the last evaluation's accelerations (at this state).
         let qdd = &sw.f0[run.layout.v()..run.layout.v() + run.layout.nv];
@@ -89,9 +112,13 @@ impl Metrics {
     /// Drift of stuck feet, friction demand of loaded stuck feet, slip of sliding feet.
     fn feet_after_step(&mut self, run: &Run, sw: &SimWorkspace, hs: f64, t: f64) {
         let loaded = LOADED_FRACTION * run.weight;
+        let landed = sw.impacts.iter().any(|i| i.after_flight);
         for (c, foot) in self.feet.iter_mut().enumerate() {
             let f = sw.rw.contact_force[c];
             let p = sw.rw.contact_position[c];
+            if landed && sw.modes.on_ground(c) {
+                self.peak_landing = self.peak_landing.max(f.z);
+            }
             match sw.modes.mode(c) {
                 FootMode::Stuck => {
                     self.max_drift = self.max_drift.max((p - sw.anchor[c]).norm());
@@ -121,9 +148,26 @@ impl Metrics {
         }
     }
 
-    /// Whether the root has fallen.
-    pub fn fallen(&self, sw: &SimWorkspace) -> bool {
-        sw.y[2] < self.fall_height
+    /// Whether the robot has fallen: the root is down, or, in a run to rest (which goes on
+    /// through the landing), a link frame (a knee, a hip) has reached the ground.
+    pub fn fallen(&self, run: &Run, sw: &SimWorkspace) -> bool {
+        sw.y[2] < self.fall_height || (run.scenario.end == EndCondition::Rest && self.lowest_link <= 0.0)
+    }
+
+    /// Whether the robot, at time `t`, has been at rest on its feet for [`REST_DWELL`]: every
+    /// foot stuck and every velocity coordinate within [`REST_SPEED`], after a landing (or after
+    /// the last valve event, if it has never flown).
+    pub fn at_rest(&mut self, run: &Run, sw: &SimWorkspace, t: f64, had_flight: bool) -> bool {
+        let landed = sw.impacts.iter().any(|i| i.after_flight);
+        let armed = landed || (!had_flight && t >= self.last_valve_event);
+        let l = run.layout;
+        let still = (0..sw.armed.len()).all(|c| sw.modes.mode(c) == FootMode::Stuck)
+            && sw.y[l.v()..l.v() + l.nv].iter().all(|v| v.abs() <= REST_SPEED);
+        if !(armed && still) {
+            self.still_since = None;
+            return false;
+        }
+        t - *self.still_since.get_or_insert(t) >= REST_DWELL - 1e-12
     }
 
     /// Write the result.
@@ -140,6 +184,9 @@ impl Metrics {
         stats: IntegratorStats,
     ) {
         let tank = run.layout.tank();
+        let mut out_impacts = std::mem::take(&mut out.impacts);
+        out_impacts.clear();
+        out_impacts.extend_from_slice(&sw.impacts);
         *out = JumpResult {
             end,
             end_time,
@@ -155,9 +202,51 @@ impl Metrics {
             feet: self.feet,
             stats,
             max_contact_drift: self.max_drift,
+            impacts: out_impacts,
+            peak_landing_force: self.peak_landing,
+            end_tilt: tilt(&sw.y),
+            end_root_height: sw.y[2],
             samples,
         };
     }
+}
+
+/// Angle of the root's z axis from the vertical in state `y`, rad.
+fn tilt(y: &[f64]) -> f64 {
+    let (w, x, yq, z) = (y[3], y[4], y[5], y[6]);
+    let n2 = w * w + x * x + yq * yq + z * z;
+    // R₃₃ of the unit quaternion (w, x, y, z).
+    let r33 = if n2 > 0.0 {
+        1.0 - 2.0 * (x * x + yq * yq) / n2
+    } else {
+        1.0
+    };
+    r33.clamp(-1.0, 1.0).acos()
+}
+
+/// The lowest link frame origin that is not at one of its own contact points, m.
+fn lowest_link(model: &crate::multibody::Model, ws: &crate::multibody::Workspace) -> f64 {
+    let mut lowest = f64::INFINITY;
+    for (i, pose) in ws.pose.iter().enumerate() {
+        let at_contact = model
+            .contacts
+            .iter()
+            .any(|c| c.link == i && c.point.norm() < FRAME_AT_CONTACT);
+        if !at_contact {
+            lowest = lowest.min(pose.trans.z);
+        }
+    }
+    lowest
+}
+
+/// The latest valve event of any muscle, s (0 with no events).
+fn last_valve_event(run: &Run) -> f64 {
+    run.robot
+        .actuation
+        .actuators
+        .iter()
+        .flat_map(|a| a.valve.events().iter().map(|e| e.time))
+        .fold(0.0, f64::max)
 }
 
 /// Fraction of a step over which a normal force going linearly from `a` to `b` exceeds `level`.
@@ -191,7 +280,6 @@ fn update_peaks(rw: &RobotWorkspace, atmosphere: f64, peaks: &mut [MusclePeaks])
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::description::scenario::EndCondition;
     use crate::sim::run::fixture::job;
     use crate::sim::run::{SimWorkspace, simulate};
 
@@ -294,6 +382,146 @@ mod tests {
             "{} vs {gained}",
             res.air_used
         );
+    }
+
+    #[test]
+    fn a_schedule_that_inflates_seals_vents_and_reinflates_conserves_air() {
+        let schedule = crate::pneumatics::ValveSchedule::new(
+            [
+                (0.0, "inflate"),
+                (0.04, "seal"),
+                (0.1, "vent"),
+                (0.2, "inflate"),
+                (0.26, "seal"),
+            ]
+            .into_iter()
+            .map(|(time, a)| crate::pneumatics::ValveEvent {
+                time,
+                action: crate::pneumatics::ValveAction::parse(a).unwrap(),
+            })
+            .collect(),
+        )
+        .unwrap();
+        let job = job(|s| {
+            s.valves.iter_mut().for_each(|(_, v)| *v = schedule.clone());
+            s.end = EndCondition::TimeLimit;
+            s.time_limit = 0.4;
+        });
+        let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).unwrap();
+        let l = crate::model::StateLayout::new(&job.robot.model, job.robot.actuation.actuators.len());
+        let at = |t: f64| &res.samples.iter().find(|s| (s.time - t).abs() < 1e-9).unwrap().y;
+        let muscles = |y: &[f64]| y[l.muscles()..l.tank()].iter().sum::<f64>();
+        // Each phase does what it says: fills, holds, empties to the vent, fills again.
+        assert!(muscles(at(0.04)) > muscles(at(0.0)));
+        assert!(at(0.1)[l.vented()] == 0.0 && at(0.2)[l.vented()] > 0.0);
+        assert!(muscles(at(0.2)) < muscles(at(0.1)) && muscles(at(0.26)) > muscles(at(0.2)));
+        assert_eq!(at(0.26)[l.tank()], at(0.4)[l.tank()], "sealed: the tank gives nothing");
+        // Tank + muscles + vented air is what it was, at every sample.
+        let total0: f64 = job.y0[l.muscles()..=l.vented()].iter().sum();
+        for s in &res.samples {
+            let total: f64 = s.y[l.muscles()..=l.vented()].iter().sum();
+            assert!(
+                (total - total0).abs() < 1e-12 * total0,
+                "{} kg at {} s of {total0}",
+                total,
+                s.time
+            );
+        }
+        assert!((res.air_mass.1 - res.air_mass.0).abs() < 1e-12 * res.air_mass.0);
+    }
+
+    /// The built-in robot with viscous joint damping `b` (N·m·s/rad) instead of its own.
+    fn damped(b: f64, edit: impl FnOnce(&mut crate::description::scenario::Scenario)) -> PreparedJump {
+        let mut job = job(edit);
+        for a in &mut job.robot.actuation.actuators {
+            a.loads.damping = b;
+        }
+        job
+    }
+
+    #[test]
+    fn the_rest_condition_waits_for_the_robot_to_stand_still_or_says_it_is_still_moving() {
+        let small_push = |s: &mut crate::description::scenario::Scenario| {
+            let window = crate::pneumatics::ValveSchedule::window(0.0, 0.02).unwrap();
+            s.valves.iter_mut().for_each(|(_, v)| *v = window.clone());
+            s.end = EndCondition::Rest;
+            s.time_limit = 3.0;
+        };
+        // A push too small to jump: the robot rises and bobs on its air springs.
+        let damped_job = damped(0.5, small_push);
+        let res = simulate(&damped_job, &mut SimWorkspace::new(&damped_job.robot), true).unwrap();
+        assert_eq!(res.end, EndReason::Rest, "{:?} at {} s", res.end, res.end_time);
+        assert!(res.end_time > 0.02 + REST_DWELL && res.end_time < 3.0);
+        assert!(res.liftoff_time().is_none() && res.landing().is_none());
+        let l = crate::model::StateLayout::new(&damped_job.robot.model, damped_job.robot.actuation.actuators.len());
+        let still = |y: &[f64]| y[l.v()..l.v() + l.nv].iter().all(|v| v.abs() <= REST_SPEED);
+        let last = res.samples.last().unwrap();
+        assert!(still(&last.y), "{:?}", &last.y[l.v()..l.v() + l.nv]);
+        // It was still for the whole dwell, and not for a dwell before that.
+        let tail: Vec<_> = res
+            .samples
+            .iter()
+            .filter(|s| s.time >= res.end_time - REST_DWELL + 1e-3)
+            .collect();
+        assert!(tail.iter().all(|s| still(&s.y)));
+        assert!(res.samples.iter().any(|s| !still(&s.y)));
+        // With its own light damping the bobbing outlasts the time limit: still moving.
+        let light = job(small_push);
+        let res = simulate(&light, &mut SimWorkspace::new(&light.robot), true).unwrap();
+        assert_eq!(res.end, EndReason::TimeLimit);
+        assert!(!still(&res.samples.last().unwrap().y));
+    }
+
+    #[test]
+    fn a_knee_on_the_ground_is_a_fall_even_with_the_torso_up() {
+        // Venting every muscle right after liftoff lets the legs fold in flight: the knees
+        // come down before the feet.
+        let job = job(|s| {
+            let vent = crate::pneumatics::ValveSchedule::new(vec![
+                crate::pneumatics::ValveEvent {
+                    time: 0.0,
+                    action: crate::pneumatics::ValveAction::Inflate,
+                },
+                crate::pneumatics::ValveEvent {
+                    time: 0.067,
+                    action: crate::pneumatics::ValveAction::Seal,
+                },
+                crate::pneumatics::ValveEvent {
+                    time: 0.256,
+                    action: crate::pneumatics::ValveAction::Vent,
+                },
+            ])
+            .unwrap();
+            s.valves.iter_mut().for_each(|(_, v)| *v = vent.clone());
+            s.end = EndCondition::Rest;
+            s.time_limit = 1.5;
+        });
+        let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).unwrap();
+        assert_eq!(res.end, EndReason::Fell);
+        assert!(
+            res.liftoff_time().is_some() && res.impacts.is_empty(),
+            "{:?}",
+            res.impacts
+        );
+        assert!(
+            res.end_root_height > 0.1 * job.robot.standing_height,
+            "{} m",
+            res.end_root_height
+        );
+        // The lowest link frame (a knee: the shank frames sit there) is at the ground at the
+        // end and was well above it at the start.
+        let model = &job.robot.model;
+        let (mut ws, mut config) = (crate::multibody::Workspace::new(model), model.neutral());
+        let l = crate::model::StateLayout::new(model, job.robot.actuation.actuators.len());
+        let mut lowest = |y: &[f64]| {
+            l.configuration(y, &mut config);
+            forward_kinematics(model, &mut ws, &config);
+            lowest_link(model, &ws)
+        };
+        assert!(lowest(&job.y0) > 0.2, "{} m", lowest(&job.y0));
+        let last = res.samples.last().unwrap();
+        assert!(res.end_time - last.time < 1e-3);
+        assert!(lowest(&last.y) < 0.01, "{} m", lowest(&last.y));
     }
 
     #[test]

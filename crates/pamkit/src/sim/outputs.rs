@@ -243,6 +243,7 @@ pub fn summary_json(
                    "slips": f.slips(mu)})
         })
         .collect();
+    let (impacts, landing) = landing_json(robot, res);
     let (contact_model, coefficient) = match job.scenario.friction {
         Friction::Coulomb(mu) => ("coulomb", Some(mu)),
         Friction::Pinned => ("pinned", None),
@@ -261,6 +262,8 @@ pub fn summary_json(
         "touchdown": of_kind(ContactEventKind::Touchdown),
         "slip_start": of_kind(ContactEventKind::SlipStart),
         "stick": of_kind(ContactEventKind::Stick),
+        "impacts": impacts,
+        "landing": landing,
         "apex_time_s": res.apex_time,
         "jump_height_m": res.jump_height,
         "jump_height_definition": "highest torso height minus the standing torso height (thesis ch. 5)",
@@ -280,6 +283,25 @@ pub fn summary_json(
                        "min_step_s": res.stats.min_step, "max_step_s": res.stats.max_step, "wall_time_s": seconds,
                        "max_contact_drift_m": res.max_contact_drift},
     })
+}
+
+/// `summary.json`'s `impacts` (every touchdown) and `landing` (how a run that came down after
+/// a flight ended; null otherwise).
+fn landing_json(robot: &Robot, res: &JumpResult) -> (serde_json::Value, serde_json::Value) {
+    let impacts: Vec<_> = res
+        .impacts
+        .iter()
+        .map(|i| {
+            json!({"contact": robot.model.contacts[i.contact].name, "time_s": i.time, "normal_impulse_N_s": i.normal_impulse,
+                   "tangential_impulse_N_s": i.tangential_impulse, "energy_lost_J": i.energy_lost, "sliding": i.sliding,
+                   "after_flight": i.after_flight})
+        })
+        .collect();
+    let landing = res.landing().map(|o| {
+        json!({"outcome": o.name(), "peak_normal_force_N": res.peak_landing_force,
+               "end_torso_tilt_deg": res.end_tilt.to_degrees(), "end_torso_height_m": res.end_root_height})
+    });
+    (json!(impacts), json!(landing))
 }
 
 #[cfg(test)]

@@ -70,8 +70,11 @@ pub enum EndReason {
     Landing,
     /// The time limit.
     TimeLimit,
-    /// The root fell below 10 % of its standing height (or half its start height).
+    /// The root fell below 10 % of its standing height (or half its start height), or, in a
+    /// run to rest, a link frame (a knee, a hip) reached the ground.
     Fell,
+    /// At rest on its feet after a landing (`[end] condition = "rest"`).
+    Rest,
 }
 
 impl EndReason {
@@ -82,6 +85,7 @@ impl EndReason {
             EndReason::Landing => "landing",
             EndReason::TimeLimit => "time_limit",
             EndReason::Fell => "fell",
+            EndReason::Rest => "rest",
         }
     }
 }
@@ -120,6 +124,47 @@ pub struct ContactEvent {
     pub contact: usize,
     /// What happened.
     pub kind: ContactEventKind,
+}
+
+/// A touchdown's perfectly plastic impact (thesis §5.1.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impact {
+    /// Time, s.
+    pub time: f64,
+    /// The contact that touched down (model order).
+    pub contact: usize,
+    /// Normal impulse of the ground on that foot, N·s.
+    pub normal_impulse: f64,
+    /// Magnitude of its tangential impulse, N·s.
+    pub tangential_impulse: f64,
+    /// Kinetic energy the impact took, J (never negative for a plastic impact).
+    pub energy_lost: f64,
+    /// Whether the foot landed sliding (its sticking impulse left the friction cone).
+    pub sliding: bool,
+    /// Whether the robot had been in flight (every foot off the ground) before it.
+    pub after_flight: bool,
+}
+
+/// How a run that landed ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LandingOutcome {
+    /// At rest on its feet.
+    Landed,
+    /// The torso came down or a link frame reached the ground.
+    Fallen,
+    /// Still moving at the end of the run.
+    Moving,
+}
+
+impl LandingOutcome {
+    /// Name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            LandingOutcome::Landed => "landed",
+            LandingOutcome::Fallen => "fallen",
+            LandingOutcome::Moving => "still moving",
+        }
+    }
 }
 
 /// One foot's friction and slip over the run.
@@ -210,6 +255,14 @@ pub struct JumpResult {
     /// Largest distance a stuck contact drifted from where it was pinned, m (the contact
     /// constraints are imposed on accelerations, so this measures integration drift).
     pub max_contact_drift: f64,
+    /// Every touchdown impact, in time order.
+    pub impacts: Vec<Impact>,
+    /// Largest normal force on any foot after the first touchdown that followed a flight, N.
+    pub peak_landing_force: f64,
+    /// Angle of the root's z axis from the world's vertical at the end, rad.
+    pub end_tilt: f64,
+    /// Root height at the end, m.
+    pub end_root_height: f64,
     /// Recorded samples (empty unless recording).
     pub samples: Vec<Sample>,
 }
@@ -232,8 +285,22 @@ impl JumpResult {
             feet: Vec::new(),
             stats: IntegratorStats::default(),
             max_contact_drift: 0.0,
+            impacts: Vec::new(),
+            peak_landing_force: 0.0,
+            end_tilt: 0.0,
+            end_root_height: 0.0,
             samples: Vec::new(),
         }
+    }
+
+    /// How the run ended after landing: `None` if no foot touched down after a flight.
+    pub fn landing(&self) -> Option<LandingOutcome> {
+        self.impacts.iter().find(|i| i.after_flight)?;
+        Some(match self.end {
+            EndReason::Rest => LandingOutcome::Landed,
+            EndReason::Fell => LandingOutcome::Fallen,
+            _ => LandingOutcome::Moving,
+        })
     }
 
     /// Time of the first liftoff, s.

@@ -9,7 +9,7 @@ use super::health;
 use super::integrator::StepBuffers;
 use super::metrics::Metrics;
 use super::prepare::PreparedJump;
-use super::result::{EndReason, IntegratorStats, JumpResult, MAX_STEPS, Sample, SimError};
+use super::result::{EndReason, Impact, IntegratorStats, JumpResult, MAX_STEPS, Sample, SimError};
 use super::step::{accepted_step, eval_state, interpolate};
 use super::switching::{Switched, on_event, start_modes};
 use crate::actuation::ActuatorOutput;
@@ -39,6 +39,8 @@ pub struct SimWorkspace {
     pub(super) anchor: Vec<Vector3<f64>>,
     pub(super) guards_old: Vec<f64>,
     pub(super) guards_new: Vec<f64>,
+    /// The run's touchdown impacts so far.
+    pub(super) impacts: Vec<Impact>,
 }
 
 impl SimWorkspace {
@@ -62,6 +64,7 @@ impl SimWorkspace {
             anchor: vec![Vector3::zeros(); nc],
             guards_old: vec![0.0; PER_CONTACT * nc + 1],
             guards_new: vec![0.0; PER_CONTACT * nc + 1],
+            impacts: Vec::new(),
         }
     }
 }
@@ -218,8 +221,10 @@ pub fn simulate_with_progress(
             eval_state(&run, sw, t, &mut stats)?;
         }
         guards(&run, sw, true);
-        if metrics.fallen(sw) {
+        if metrics.fallen(&run, sw) {
             (end, stop) = (EndReason::Fell, true);
+        } else if run.scenario.end == EndCondition::Rest && metrics.at_rest(&run, sw, t, had_flight) {
+            (end, stop) = (EndReason::Rest, true);
         }
         if stop {
             break;
@@ -299,6 +304,7 @@ fn reset(run: &Run, job: &PreparedJump, sw: &mut SimWorkspace) {
     }
     sw.modes.reset(job.start_held, run.mu);
     sw.armed.fill(false);
+    sw.impacts.clear();
 }
 
 /// The earliest valve switch after `t`, s (infinite if none).

@@ -14,7 +14,7 @@
 
 use super::contact_state::FootMode;
 use super::events::{CONE_TOLERANCE, GuardKind, PER_CONTACT, guard_kind};
-use super::result::{ContactEvent, ContactEventKind, IntegratorStats, SimError};
+use super::result::{ContactEvent, ContactEventKind, Impact, IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace, stops_at_landing};
 use super::step::eval_state;
 use crate::multibody::frictional_plastic_impact;
@@ -74,7 +74,15 @@ pub(super) fn on_event(
             if stops_at_landing(run, had_flight) {
                 return Ok(Switched::Landed);
             }
-            touchdown(run, sw, c, t)?;
+            touchdown(run, sw, c, t, had_flight)?;
+            // Any other foot at or below the ground here lands in the same instant (a
+            // symmetric jump lands both feet at once): its own guard has no crossing left.
+            for k in 0..nc {
+                if k != c && sw.modes.mode(k) == FootMode::Airborne && sw.armed[k] && sw.rw.contact_height[k] <= 0.0 {
+                    events.push(event(k, ContactEventKind::Touchdown));
+                    touchdown(run, sw, k, t, had_flight)?;
+                }
+            }
         }
         (_, true) => {
             // Release the foot, and any other whose normal force has come down to the same
@@ -182,21 +190,50 @@ fn slip_direction(sw: &SimWorkspace, c: usize) -> Vector3<f64> {
 
 /// Touchdown of contact `c`: a perfectly plastic impact that sticks the foot, or, under
 /// Coulomb friction when that impulse leaves the cone, one whose tangential impulse is μ times
-/// the normal one against the foot's horizontal velocity (the foot then slides).
-fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64) -> Result<(), SimError> {
+/// the normal one against the foot's horizontal velocity (the foot then slides). The impact is
+/// recorded in `sw.impacts` with its impulse and the kinetic energy it took.
+fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64, after_flight: bool) -> Result<(), SimError> {
     let layout = run.layout;
     let v_range = layout.v()..layout.v() + layout.nv;
     let v_before = sw.rw.contact_velocity[c];
+    let energy_before = kinetic_energy(run, sw);
     sw.y_try[v_range.clone()].copy_from_slice(&sw.y[v_range.clone()]);
     sw.armed[c] = false;
     sw.anchor[c] = sw.rw.contact_position[c];
     sw.modes.set(c, FootMode::Stuck);
     impact(run, sw, t)?;
-    if !run.coulomb {
-        return Ok(());
+    let mut p = impulse_on(run, sw, c);
+    let sliding = run.coulomb && p.x.hypot(p.y) > run.mu * p.z;
+    if sliding {
+        let vt = Vector3::new(v_before.x, v_before.y, 0.0);
+        let direction = if vt.norm() > 0.0 {
+            vt.normalize()
+        } else {
+            Vector3::new(-p.x, -p.y, 0.0).normalize()
+        };
+        sw.y[v_range.clone()].copy_from_slice(&sw.y_try[v_range]);
+        sw.modes.set(c, FootMode::Sliding { direction });
+        impact(run, sw, t)?;
+        p = impulse_on(run, sw, c);
     }
+    let energy_lost = energy_before - kinetic_energy(run, sw);
+    sw.impacts.push(Impact {
+        time: t,
+        contact: c,
+        normal_impulse: p.z,
+        tangential_impulse: p.x.hypot(p.y),
+        energy_lost,
+        sliding,
+        after_flight,
+    });
+    Ok(())
+}
+
+/// The ground's impulse on contact `c` in the impact just solved, N·s (a prepared job has at
+/// most 32 contacts).
+fn impulse_on(run: &Run, sw: &SimWorkspace, c: usize) -> Vector3<f64> {
     let mut impulse = [Vector3::zeros(); 32];
-    let n = sw.anchor.len().min(impulse.len());
+    let n = sw.anchor.len();
     crate::multibody::ground_forces(
         &run.robot.model,
         &sw.rw.ws,
@@ -204,19 +241,17 @@ fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64) -> Result<(), S
         sw.modes.sliding(),
         &mut impulse[..n],
     );
-    let p = impulse[c];
-    if p.x.hypot(p.y) <= run.mu * p.z {
-        return Ok(());
-    }
-    let vt = Vector3::new(v_before.x, v_before.y, 0.0);
-    let direction = if vt.norm() > 0.0 {
-        vt.normalize()
-    } else {
-        Vector3::new(-p.x, -p.y, 0.0).normalize()
-    };
-    sw.y[v_range.clone()].copy_from_slice(&sw.y_try[v_range]);
-    sw.modes.set(c, FootMode::Sliding { direction });
-    impact(run, sw, t)
+    impulse[c]
+}
+
+/// Kinetic energy of the robot in the state `sw.y`, J (thesis Eq. 4.21 twists).
+fn kinetic_energy(run: &Run, sw: &mut SimWorkspace) -> f64 {
+    let layout = run.layout;
+    let model = &run.robot.model;
+    let SimWorkspace { rw, y, .. } = sw;
+    layout.configuration(y, &mut rw.config);
+    crate::multibody::forward_velocity(model, &mut rw.ws, &rw.config, &y[layout.v()..layout.v() + layout.nv]);
+    crate::multibody::kinetic_energy(model, &rw.ws)
 }
 
 /// Plastic impact of the feet on the ground in their current modes (velocity jump in `sw.y`).
@@ -337,6 +372,53 @@ mod tests {
         assert_eq!(sw.y[l.muscles()..], y_before[l.muscles()..]);
         let (e0, e1) = (kinetic(&run, &y_before), kinetic(&run, &sw.y));
         assert!(e1 <= e0 + 1e-12 && e1 < e0, "kinetic energy {e0} J → {e1} J");
+    }
+
+    #[test]
+    fn every_touchdown_takes_kinetic_energy_and_a_symmetric_landing_lands_both_feet_at_once() {
+        // The default jump run on past its apex: it comes down on both feet at once.
+        let job = job(|s| {
+            s.end = EndCondition::TimeLimit;
+            s.time_limit = 1.2;
+        });
+        let mut sw = SimWorkspace::new(&job.robot);
+        let (run, mut d) = start(&job, &mut sw);
+        let mut landings = Vec::new();
+        while d.t < run.scenario.time_limit - 1e-9 && !d.metrics.fallen(&run, &sw) {
+            let taken = d.try_step(&run, &mut sw);
+            let Some(c) = crate::sim::events::first_crossing(&run, &sw, d.had_flight) else {
+                d.accept(&run, &mut sw, taken, None);
+                continue;
+            };
+            let hs = locate_event(&run, &mut sw, d.t, taken, c.guard, &mut d.stats).unwrap();
+            let lands = normal_guard(&sw, c.guard, false);
+            let (e0, before) = (kinetic(&run, &sw.y_new), sw.impacts.len());
+            d.accept(&run, &mut sw, hs, Some(c.guard));
+            if !lands {
+                continue;
+            }
+            let e1 = kinetic(&run, &sw.y);
+            let new = &sw.impacts[before..];
+            let lost: f64 = new.iter().map(|i| i.energy_lost).sum();
+            assert!(e1 < e0, "kinetic energy {e0} J → {e1} J at {} s", d.t);
+            assert!((e0 - e1 - lost).abs() <= 1e-9 * e0, "lost {lost} J of {e0} → {e1} J");
+            for i in new {
+                assert!(i.energy_lost >= 0.0 && i.normal_impulse > 0.0, "{i:?}");
+                assert!(
+                    i.tangential_impulse <= run.mu * i.normal_impulse * (1.0 + 1e-9),
+                    "{i:?}"
+                );
+            }
+            landings.push(new.to_vec());
+        }
+        assert!(!landings.is_empty(), "no touchdown in {} s", d.t);
+        let first = &landings[0];
+        assert_eq!(first.len(), 2, "both feet land together: {first:?}");
+        assert!(first.iter().all(|i| i.after_flight && i.time == first[0].time));
+        let pair = (first[0].contact, first[1].contact);
+        assert!(pair == (0, 1) || pair == (1, 0), "{pair:?}");
+        // Mirror symmetry: equal impulses, up to the order the two impacts are applied in.
+        assert!((first[0].normal_impulse - first[1].normal_impulse).abs() < 0.05 * first[0].normal_impulse);
     }
 
     #[test]

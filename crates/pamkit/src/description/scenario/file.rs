@@ -296,17 +296,13 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
     )?;
     let end_t = table("end")?;
     only(end_t, "end", &["condition", "time_limit"])?;
-    let end = match end_t.get("condition").and_then(Value::as_str).unwrap_or("apex") {
-        "apex" => EndCondition::Apex,
-        "landing" => EndCondition::Landing,
-        "time" => EndCondition::TimeLimit,
-        other => {
-            return Err(err(
-                "end.condition",
-                format!("\"{other}\": expected apex, landing or time"),
-            ));
-        }
-    };
+    let condition = end_t.get("condition").and_then(Value::as_str).unwrap_or("apex");
+    let end = EndCondition::parse(condition).ok_or_else(|| {
+        err(
+            "end.condition",
+            format!("\"{condition}\": expected apex, landing, rest or time"),
+        )
+    })?;
     let time_limit = positive(
         get(end_t, "end", "time_limit", Dimension::Time, 1.0)?,
         "end.time_limit",
@@ -667,5 +663,18 @@ mod tests {
         assert_eq!(f(""), Friction::Coulomb(DEFAULT_FRICTION));
         assert_eq!(f("[contact]\nfriction = 0.4"), Friction::Coulomb(0.4));
         assert_eq!(f("[contact]\nfriction = \"pinned\""), Friction::Pinned);
+    }
+
+    #[test]
+    fn every_end_condition_reads_back_by_its_name() {
+        let end = |t: &str| parse_scenario(&format!("[end]\ncondition = \"{t}\""), "s.toml").map(|s| s.scenario.end);
+        for c in EndCondition::ALL {
+            assert_eq!(end(c.name()).unwrap(), c);
+        }
+        let e = end("asleep").unwrap_err().to_string();
+        assert!(
+            e.contains("end.condition") && e.contains("asleep") && e.contains("rest"),
+            "{e}"
+        );
     }
 }

@@ -30,15 +30,32 @@ pub enum EndCondition {
     Landing,
     /// Only at the time limit.
     TimeLimit,
+    /// Once the robot is at rest on its feet after landing (or after its last valve event, if
+    /// it never leaves the ground), has fallen, or reaches the time limit.
+    Rest,
 }
 
 impl EndCondition {
+    /// Every end condition, in the order the docs list them.
+    pub const ALL: [EndCondition; 4] = [
+        EndCondition::Apex,
+        EndCondition::Landing,
+        EndCondition::Rest,
+        EndCondition::TimeLimit,
+    ];
+
+    /// The end condition named `name` (as in scenario files), if any.
+    pub fn parse(name: &str) -> Option<EndCondition> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
     /// Name as written in scenario files.
     pub fn name(self) -> &'static str {
         match self {
             EndCondition::Apex => "apex",
             EndCondition::Landing => "landing",
             EndCondition::TimeLimit => "time",
+            EndCondition::Rest => "rest",
         }
     }
 }
