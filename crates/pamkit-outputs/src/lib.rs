@@ -80,13 +80,15 @@ pub fn jump_files(
     files
 }
 
-/// `p` with a vertical line at each liftoff (once per instant) and at the apex, in ms.
+/// `p` with a vertical line at each liftoff and touchdown (once per instant) and at the apex,
+/// in ms.
 fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
-    let mut seen = Vec::new();
-    for e in res.events.iter().filter(|e| e.kind == ContactEventKind::Liftoff) {
-        if !seen.iter().any(|&t: &f64| (t - e.time).abs() < 1e-6) {
-            seen.push(e.time);
-            p = p.vline(e.time * 1e3, "liftoff");
+    let mut seen: Vec<(f64, ContactEventKind)> = Vec::new();
+    for e in &res.events {
+        let marked = matches!(e.kind, ContactEventKind::Liftoff | ContactEventKind::Touchdown);
+        if marked && !seen.iter().any(|&(t, k)| k == e.kind && (t - e.time).abs() < 1e-6) {
+            seen.push((e.time, e.kind));
+            p = p.vline(e.time * 1e3, e.kind.name());
         }
     }
     if let Some(t) = res.apex_time {
@@ -97,7 +99,7 @@ fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
 
 /// The SVG figures of a jump, named as `pamkit simulate` writes them (thesis Figs. 5.7–5.8 and
 /// 6.8–6.9 in style): pressures, joint angles, torso height, muscle contraction, volume, force
-/// and centre-of-mass power, each with the liftoff and apex marked.
+/// and centre-of-mass power, each with the liftoffs, touchdowns and apex marked.
 pub fn jump_plots(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> Vec<(&'static str, String)> {
     let t: Vec<f64> = obs.iter().map(|o| o.time * 1e3).collect();
     let per_muscle = |title: &str, y: &str, f: &dyn Fn(&pamkit::sim::MuscleObservation) -> f64| {

@@ -25,6 +25,36 @@ pub fn contact_phase(robot: &Robot, held: u32) -> &'static str {
     }
 }
 
+/// The contact phases of a run in time order: name (as [`contact_phase`]), start and end, s.
+/// Feet on the ground change with liftoffs and touchdowns (a sliding foot is still down);
+/// events at one instant make one switch.
+pub fn contact_phases(robot: &Robot, job: &PreparedJump, res: &JumpResult) -> Vec<(&'static str, f64, f64)> {
+    let mut phases = Vec::new();
+    let (mut held, mut since) = (job.start_held, 0.0);
+    let mut k = 0;
+    while k < res.events.len() {
+        let t = res.events[k].time;
+        let mut next = held;
+        while k < res.events.len() && res.events[k].time == t {
+            let bit = 1u32 << res.events[k].contact;
+            match res.events[k].kind {
+                ContactEventKind::Liftoff => next &= !bit,
+                ContactEventKind::Touchdown => next |= bit,
+                ContactEventKind::SlipStart | ContactEventKind::Stick => {}
+            }
+            k += 1;
+        }
+        if next != held {
+            if t > since {
+                phases.push((contact_phase(robot, held), since, t));
+            }
+            (held, since) = (next, t);
+        }
+    }
+    phases.push((contact_phase(robot, held), since, res.end_time));
+    phases
+}
+
 /// The trajectory CSV of `simulate`: one row per observation, SI except where the column
 /// name says (kPa gauge, cm, mm, cm³), then each contact's position, slip velocity and mode.
 pub fn trajectory_csv(robot: &Robot, obs: &[Observation]) -> String {
@@ -232,18 +262,8 @@ pub fn summary_json(
     };
     let liftoff = of_kind(ContactEventKind::Liftoff);
     let mu = job.scenario.friction.check_coefficient();
-    let feet: Vec<_> = robot
-        .model
-        .contacts
-        .iter()
-        .zip(&res.feet)
-        .map(|(c, f)| {
-            json!({"contact": c.name, "friction_demand": f.friction_demand, "friction_demand_time_s": f.friction_demand_time,
-                   "slip_distance_m": f.slip_distance, "slip_time_s": f.slip_time, "loaded_slip_time_s": f.loaded_slip_time,
-                   "slips": f.slips(mu)})
-        })
-        .collect();
-    let (impacts, landing) = landing_json(robot, res);
+    let feet = feet_json(robot, res, mu);
+    let (phases, impacts, landing) = contact_history_json(robot, job, res);
     let (contact_model, coefficient) = match job.scenario.friction {
         Friction::Coulomb(mu) => ("coulomb", Some(mu)),
         Friction::Pinned => ("pinned", None),
@@ -262,6 +282,7 @@ pub fn summary_json(
         "touchdown": of_kind(ContactEventKind::Touchdown),
         "slip_start": of_kind(ContactEventKind::SlipStart),
         "stick": of_kind(ContactEventKind::Stick),
+        "phases": phases,
         "impacts": impacts,
         "landing": landing,
         "apex_time_s": res.apex_time,
@@ -285,9 +306,34 @@ pub fn summary_json(
     })
 }
 
-/// `summary.json`'s `impacts` (every touchdown) and `landing` (how a run that came down after
-/// a flight ended; null otherwise).
-fn landing_json(robot: &Robot, res: &JumpResult) -> (serde_json::Value, serde_json::Value) {
+/// `summary.json`'s `feet`: each foot's friction demand and slip, and whether it slips
+/// against `mu` by [`super::FootReport::slips`].
+fn feet_json(robot: &Robot, res: &JumpResult, mu: f64) -> serde_json::Value {
+    let feet: Vec<_> = robot
+        .model
+        .contacts
+        .iter()
+        .zip(&res.feet)
+        .map(|(c, f)| {
+            json!({"contact": c.name, "friction_demand": f.friction_demand, "friction_demand_time_s": f.friction_demand_time,
+                   "slip_distance_m": f.slip_distance, "slip_time_s": f.slip_time, "loaded_slip_time_s": f.loaded_slip_time,
+                   "slips": f.slips(mu)})
+        })
+        .collect();
+    json!(feet)
+}
+
+/// `summary.json`'s `phases`, `impacts` (every touchdown) and `landing` (how a run that came
+/// down after a flight ended; null otherwise).
+fn contact_history_json(
+    robot: &Robot,
+    job: &PreparedJump,
+    res: &JumpResult,
+) -> (serde_json::Value, serde_json::Value, serde_json::Value) {
+    let phases: Vec<_> = contact_phases(robot, job, res)
+        .into_iter()
+        .map(|(name, start, end)| json!({"phase": name, "start_s": start, "end_s": end}))
+        .collect();
     let impacts: Vec<_> = res
         .impacts
         .iter()
@@ -301,7 +347,7 @@ fn landing_json(robot: &Robot, res: &JumpResult) -> (serde_json::Value, serde_js
         json!({"outcome": o.name(), "peak_normal_force_N": res.peak_landing_force,
                "end_torso_tilt_deg": res.end_tilt.to_degrees(), "end_torso_height_m": res.end_root_height})
     });
-    (json!(impacts), json!(landing))
+    (json!(phases), json!(impacts), json!(landing))
 }
 
 #[cfg(test)]
@@ -309,6 +355,34 @@ mod tests {
     use super::*;
     use crate::model::RobotWorkspace;
     use crate::sim::{Scenario, SimWorkspace, observe, prepare, simulate};
+
+    #[test]
+    fn a_landing_run_has_its_stance_flight_and_landing_phases_back_to_back() {
+        let robot = Robot::jumping_robot().unwrap();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let mut sc = Scenario::default_jump(&joints);
+        let window = crate::pneumatics::ValveSchedule::window(0.0, 0.067).unwrap();
+        sc.valves.iter_mut().for_each(|(_, v)| *v = window.clone());
+        sc.end = crate::sim::EndCondition::Rest;
+        sc.time_limit = 1.5;
+        let job = prepare(&robot, &sc).unwrap();
+        let res = simulate(&job, &mut SimWorkspace::new(&job.robot), false).unwrap();
+        let phases = contact_phases(&robot, &job, &res);
+        let names: Vec<&str> = phases.iter().map(|p| p.0).collect();
+        assert_eq!(names, ["double_support", "flight", "double_support"], "{phases:?}");
+        assert_eq!(phases[0].1, 0.0);
+        assert_eq!(phases[1].1, res.liftoff_time().unwrap());
+        assert_eq!(phases[2].1, res.impacts[0].time);
+        assert_eq!(phases.last().unwrap().2, res.end_time);
+        for w in phases.windows(2) {
+            assert_eq!(w[0].2, w[1].1, "back to back: {phases:?}");
+        }
+        let summary = summary_json(&robot, &job, &res, 0.0, &[]);
+        assert_eq!(summary["phases"].as_array().unwrap().len(), 3);
+        assert_eq!(summary["phases"][1]["phase"], "flight");
+        assert_eq!(summary["landing"]["outcome"], "fallen");
+        assert_eq!(summary["impacts"].as_array().unwrap().len(), 2);
+    }
 
     fn jump() -> (PreparedJump, JumpResult, Vec<Observation>) {
         let robot = Robot::jumping_robot().unwrap();
