@@ -136,6 +136,7 @@ def plan(
     max_iterations: int = 40,
     progress: Optional[Callable[[int, float], Any]] = None,
     strict: bool = True,
+    maneuver: Literal["squat", "countermovement"] = "squat",
 ) -> Plan: ...
 
 Columns = Sequence[tuple[str, Sequence[float]]]

@@ -6,6 +6,7 @@ use crate::robot::Robot;
 use crate::scenario::Scenario;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::explain::miss_message;
+use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::plan_json;
 use pamkit::plan::jump::solve::{plan_jump_with_progress, planner_lm};
 use pamkit::units::{self, Dimension};
@@ -95,12 +96,13 @@ impl Plan {
 /// crouch and tank. Releases the GIL while it runs; `progress(iteration, planned_height_m)` (the graph's own apex) is
 /// called after each outer iteration. With `strict` (default) a plan whose simulated jump misses
 /// the target by more than 1 cm raises `pamkit.SolverError` with the CLI's explanation; otherwise
-/// the plan is returned with `.reached` False and `.miss` set.
+/// the plan is returned with `.reached` False and `.miss` set. `maneuver="countermovement"`
+/// lets the robot sink from its crouch before the valves open (`pamkit plan --maneuver`).
 ///
 /// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
 /// >>> res = pamkit.simulate(pamkit.Robot.builtin(), p.schedule)
 #[pyfunction]
-#[pyo3(signature = (robot=None, height=None, scenario=None, intervals_per_phase=10, symmetric=false, max_iterations=40, progress=None, strict=true))]
+#[pyo3(signature = (robot=None, height=None, scenario=None, intervals_per_phase=10, symmetric=false, max_iterations=40, progress=None, strict=true, maneuver="squat"))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     py: Python<'_>,
@@ -112,7 +114,13 @@ pub fn plan(
     max_iterations: usize,
     progress: Option<Py<PyAny>>,
     strict: bool,
+    maneuver: &str,
 ) -> PyResult<Plan> {
+    let maneuver = Maneuver::parse(maneuver).ok_or_else(|| {
+        errors::input(format!(
+            "maneuver: {maneuver:?}: expected \"squat\" or \"countermovement\""
+        ))
+    })?;
     let Some(height) = height else {
         return Err(errors::input(
             "plan: give height, the target jump height (e.g. 0.15 or \"15 cm\")",
@@ -148,6 +156,8 @@ pub fn plan(
         symmetric,
         ..PlanSettings::default()
     };
+    let (settings, _) =
+        with_maneuver(&job, &settings, maneuver).map_err(|e| errors::solver(format!("planning: {e}")))?;
     let planned = py
         .detach(|| {
             plan_jump_with_progress(&job, &settings, planner_lm(max_iterations), &mut |p| {

@@ -31,6 +31,17 @@ def test_an_unreachable_plan_explains_itself():
     assert p.simulated_height < 0.6
 
 
+def test_a_countermovement_plans_above_the_squat_jumps_reach():
+    robot = pamkit.Robot.builtin()
+    squat = pamkit.plan(robot, height=0.35, strict=False)
+    assert not squat.reached and squat.simulated_height < 0.3
+    p = pamkit.plan(robot, height=0.35, maneuver="countermovement")
+    assert p.reached and p.report["sink_s"] > 0.05
+    assert all(w[0] > 0.05 for w in p.valves.values())
+    with pytest.raises(pamkit.InputError, match="maneuver"):
+        pamkit.plan(robot, height=0.35, maneuver="backflip")
+
+
 def test_a_force_fit_on_a_dataframe_equals_the_cli_fit(bench, cli, tmp_path):
     pd = pytest.importorskip("pandas")
     csv_path = bench / "mesh_blocked_force.csv"

@@ -2,13 +2,15 @@
 //! default settings (Hermite–Simpson, 10 intervals per phase on a refined mesh, eight valve
 //! times): the warm start, the seed simulations, the projections and steps of the
 //! goal-constrained graph and the hard-valve verification — for the thesis' targets and an
-//! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon.
+//! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon —
+//! and the countermovement to 0.35 m, its sink search included.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::solve::{plan_jump, planner_lm, simulate_windows};
-use pamkit::sim::{Scenario, prepare};
+use pamkit::sim::{PreparedJump, Scenario, prepare};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -37,6 +39,20 @@ fn bench(c: &mut Criterion) {
             b.iter(|| plan_jump(black_box(&job), &settings, planner_lm(40)).expect("plan"))
         });
     }
+    let asked = PlanSettings {
+        target_height: 0.35,
+        ..defaults
+    };
+    let countermovement = |job: &PreparedJump| -> f64 {
+        let (settings, _) = with_maneuver(job, &asked, Maneuver::Countermovement).expect("sink");
+        plan_jump(job, &settings, planner_lm(40))
+            .expect("plan")
+            .simulated_height
+    };
+    println!("countermovement 0.35 m: simulated {:.4} m", countermovement(&job));
+    group.bench_function("countermovement_35.00cm", |b| {
+        b.iter(|| countermovement(black_box(&job)))
+    });
     group.finish();
 }
 

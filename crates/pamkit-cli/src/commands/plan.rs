@@ -11,6 +11,7 @@ use pamkit::model::RobotWorkspace;
 use pamkit::plan::graph::LmParams;
 use pamkit::plan::jump::assemble::{Collocation, PlanSettings};
 use pamkit::plan::jump::explain;
+use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json, tie_breaks};
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::ValveSchedule;
@@ -48,6 +49,11 @@ pub struct PlanArgs {
     /// every knot of a held foot.
     #[arg(long)]
     pub friction_cone: bool,
+    /// `squat` (the thesis' jump: the valves open from the crouch) or `countermovement` (the
+    /// robot first sinks with its valves closed, then pushes: the sink time is searched by
+    /// simulation with the scenario's feet).
+    #[arg(long, default_value = "squat", value_parser = ["squat", "countermovement"])]
+    pub maneuver: String,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
@@ -97,6 +103,17 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         friction_cone: a.friction_cone.then(|| job.scenario.friction.check_coefficient()),
         ..PlanSettings::default()
     };
+    let maneuver = Maneuver::parse(&a.maneuver).unwrap_or(Maneuver::Squat);
+    let (settings, sink) = with_maneuver(&job, &settings, maneuver)?;
+    if let Some(s) = sink {
+        println!(
+            "countermovement: the valves open at {:.0} ms, once the robot has sunk from its crouch (every valve open from then to the {:.0} ms horizon jumps {:.3} m with the scenario's feet; opening at once, {:.3} m)",
+            s.time * 1e3,
+            settings.horizon * 1e3,
+            s.height,
+            s.at_once
+        );
+    }
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
     let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
     write_plan(&plan, &joints, &job, out.dir())?;

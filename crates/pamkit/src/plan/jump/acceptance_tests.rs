@@ -199,6 +199,44 @@ fn an_unreachable_target_returns_the_closest_height_and_the_bound_that_limits_it
 }
 
 #[test]
+fn a_countermovement_jumps_higher_than_the_best_squat_jump_the_planner_finds() {
+    use super::maneuver::{FOOT_HOLD, Maneuver, with_maneuver};
+    let job = default_job();
+    let asked = PlanSettings {
+        target_height: 0.35,
+        ..PlanSettings::default()
+    };
+    let squat = plan_jump(&job, &asked, planner_lm(40)).unwrap();
+    let (best_squat, why) = squat.explanation.limiting_bound.clone().expect("beyond a squat jump");
+    assert!(
+        best_squat < 0.3 && why.contains("countermovement"),
+        "{best_squat} m: {why}"
+    );
+    let (settings, sink) = with_maneuver(&job, &asked, Maneuver::Countermovement).unwrap();
+    let sink = sink.unwrap();
+    assert_eq!(settings.sink, sink.time);
+    let plan = plan_jump(&job, &settings, planner_lm(40)).unwrap();
+    assert!(
+        (plan.simulated_height - 0.35).abs() < 0.01 && (plan.planned_height - plan.simulated_height).abs() < 3e-3,
+        "planned {} simulated {}",
+        plan.planned_height,
+        plan.simulated_height
+    );
+    // It sinks first: every valve opens after half the sink, and the robot is lower there.
+    assert!(plan.windows.iter().all(|w| w.0 > 0.5 * sink.time), "{:?}", plan.windows);
+    // With the scenario's Coulomb feet the same schedule jumps as high, its feet holding.
+    let mut coulomb = super::solve::job_with_windows(&job, &plan.windows).unwrap();
+    coulomb.scenario.friction = crate::sim::Friction::Coulomb(0.9);
+    let r = crate::sim::simulate(&coulomb, &mut crate::sim::SimWorkspace::new(&coulomb.robot), false).unwrap();
+    assert!(
+        (r.jump_height - 0.35).abs() < 0.01,
+        "{} m with Coulomb feet",
+        r.jump_height
+    );
+    assert!(r.feet.iter().all(|f| f.slip_distance <= FOOT_HOLD), "{:?}", r.feet);
+}
+
+#[test]
 fn a_robot_with_a_fixed_joint_plans() {
     // The built-in robot with an electronics box welded to the torso by a fixed joint.
     let urdf = include_str!("../../../../../models/jumping_robot.urdf").replace(

@@ -79,9 +79,13 @@ pub struct PlanSettings {
     pub horizon: f64,
     /// σ of the physics constraints (in each factor's own units).
     pub constraint_sigma: f64,
-    /// σ of the weak tie-break priors, s: each valve opening toward 0 s, and the valve groups'
-    /// close times toward each other.
+    /// σ of the weak tie-break priors, s: each valve opening toward [`Self::sink`], and the
+    /// valve groups' close times toward each other.
     pub open_prior_sigma: f64,
+    /// When the valves open in the warm start, and where the tie-break prior pulls each
+    /// opening, s: 0 for the thesis' squat jump; later for a countermovement, in which the
+    /// robot first sinks from its crouch (see [`super::maneuver`]).
+    pub sink: f64,
     /// σ of the height goal, m: 10 µm, so a step of the goal-constrained graph meets the goal
     /// instead of trading a millimetre of it against the dynamics' remaining fractions of
     /// their σ (the planner's apex condition has its own, looser σ).
@@ -117,6 +121,7 @@ impl Default for PlanSettings {
             horizon: 0.4,
             constraint_sigma: 1e-4,
             open_prior_sigma: 0.05,
+            sink: 0.0,
             goal_sigma: 1e-5,
         }
     }
@@ -278,7 +283,8 @@ fn decision_variables(
                 graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
                 graph.add(Ordering::new(k.0, k.1, 2e-3, Noise::constraint(1)).map_err(err)?);
                 graph.add(
-                    PriorScalar::new(k.0, 0.0, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?).map_err(err)?,
+                    PriorScalar::new(k.0, s.sink, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?)
+                        .map_err(err)?,
                 );
                 groups.push((g, k));
                 k

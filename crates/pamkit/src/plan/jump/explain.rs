@@ -71,19 +71,32 @@ pub struct Explanation {
 }
 
 /// The closest reachable height and the valve-time bound that limits it, from the jumps
-/// simulated at the bounds: `upper` with every valve open over the whole planning horizon,
-/// `lower` with the shortest window (2 ms), and `best`, the plan's own. The jump is not
-/// monotone in the close time (closing earlier can jump higher), so the closest height is
-/// the better of the bound's and the plan's. `None`: the target lies between them, so a miss
-/// is the solver's, not the bounds'.
-pub fn limiting_bound(target: f64, (upper, lower, best): (f64, f64, f64), horizon: f64) -> Option<(f64, String)> {
+/// simulated at the bounds: `upper` with every valve open from `open` (0 s, or a
+/// countermovement's sink) to the planning horizon, `lower` with the shortest window (2 ms),
+/// and `best`, the plan's own. The jump is not monotone in the close time (closing earlier
+/// can jump higher), so the closest height is the better of the bound's and the plan's.
+/// `None`: the target lies between them, so a miss is the solver's, not the bounds'.
+pub fn limiting_bound(
+    target: f64,
+    (upper, lower, best): (f64, f64, f64),
+    open: f64,
+    horizon: f64,
+) -> Option<(f64, String)> {
     if target > upper.max(best) {
+        let (from, remedy) = if open > 0.0 {
+            (format!("{:.0} ms", open * 1e3), "")
+        } else {
+            (
+                "0 s".to_string(),
+                ", or a countermovement (the valves opening once the robot has sunk)",
+            )
+        };
         Some((
             upper.max(best),
             format!(
-                "the best plan found jumps {best:.3} m and every valve open from 0 s to the planning horizon ({:.0} ms) \
-                 {upper:.3} m: the close times stop at the horizon, the bound that limits the jump; a higher jump \
-                 needs a later horizon, a higher source pressure or a deeper crouch",
+                "the best plan found jumps {best:.3} m and every valve open from {from} to the planning horizon \
+                 ({:.0} ms) {upper:.3} m: the close times stop at the horizon, the bound that limits the jump; a \
+                 higher jump needs a later horizon, a higher source pressure or a deeper crouch{remedy}",
                 horizon * 1e3
             ),
         ))
@@ -183,17 +196,29 @@ mod tests {
 
     #[test]
     fn the_limiting_bound_is_the_side_the_target_falls_out_of() {
-        let (h, why) = limiting_bound(0.3, (0.244, 0.01, 0.2), 0.4).unwrap();
+        let (h, why) = limiting_bound(0.3, (0.244, 0.01, 0.2), 0.0, 0.4).unwrap();
         assert_eq!(h, 0.244);
         assert!(
             why.starts_with("the best plan found jumps 0.200 m and every valve open from 0 s to the planning horizon (400 ms) 0.244 m"),
             "{why}"
         );
         // A plan that beats the bound's jump is the closest.
-        assert_eq!(limiting_bound(0.3, (0.244, 0.01, 0.246), 0.4).unwrap().0, 0.246);
-        let (h, why) = limiting_bound(0.005, (0.244, 0.01, 0.02), 0.4).unwrap();
+        assert_eq!(limiting_bound(0.3, (0.244, 0.01, 0.246), 0.0, 0.4).unwrap().0, 0.246);
+        let (h, why) = limiting_bound(0.005, (0.244, 0.01, 0.02), 0.0, 0.4).unwrap();
         assert_eq!(h, 0.01);
         assert!(why.contains("shortest valve window"), "{why}");
-        assert!(limiting_bound(0.2, (0.244, 0.01, 0.19), 0.4).is_none());
+        assert!(limiting_bound(0.2, (0.244, 0.01, 0.19), 0.0, 0.4).is_none());
+        // A squat jump's limit suggests the countermovement; a countermovement's names its sink.
+        assert!(
+            limiting_bound(0.3, (0.244, 0.01, 0.2), 0.0, 0.4)
+                .unwrap()
+                .1
+                .contains("countermovement")
+        );
+        let (_, why) = limiting_bound(0.5, (0.38, 0.01, 0.37), 0.124, 0.4).unwrap();
+        assert!(
+            why.contains("open from 124 ms") && !why.contains("countermovement"),
+            "{why}"
+        );
     }
 }

@@ -10,8 +10,9 @@
 //! the start state; the goal (§5.2) puts the last knot's torso at the standing height plus the
 //! target with its whole twist zero — the apex, without spin or drift — and, optionally, the
 //! stance inequalities hold at every held knot. Eight valve times (t_o, t_c per muscle) are
-//! bounded (0 ≤ t_o < t_c ≤ horizon); weak, reported priors pull each opening toward 0 s and
-//! the valve groups' close times together, the tie-breaks for the freedom the goal leaves.
+//! bounded (0 ≤ t_o < t_c ≤ horizon); weak, reported priors pull each opening toward 0 s (or a
+//! countermovement's sink time, [`maneuver`]) and the valve groups' close times together, the
+//! tie-breaks for the freedom the goal leaves.
 //!
 //! [`solve::plan_jump`] solves the goal-constrained graph by a feasible-path SQP: Gauss–Newton
 //! steps of the whole graph move the valve times, projections with the valve times held keep
@@ -21,6 +22,7 @@ pub mod assemble;
 pub mod explain;
 pub mod goal;
 pub mod initial;
+pub mod maneuver;
 pub mod mesh;
 pub mod outputs;
 pub mod solve;

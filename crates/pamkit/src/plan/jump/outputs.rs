@@ -73,12 +73,14 @@ impl PlannedTrajectory {
     }
 }
 
-/// `plan.json`: the target, planned and simulated heights, the verification run's friction,
+/// `plan.json`: the target, the sink time (0 s but for a countermovement), planned and
+/// simulated heights, the verification run's friction,
 /// the valve windows under the `joints`' names, the phases and the solver's report.
 pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serde_json::Value {
     let r = &plan.report;
     json!({
         "target_height_m": plan.target_height,
+        "sink_s": plan.settings.sink,
         "planned_height_m": plan.planned_height,
         "simulated_height_m": plan.simulated_height,
         "friction_demand": plan.verification.friction_demand(),
@@ -112,16 +114,20 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
 
 /// The plan's tie-break priors — the weak priors that choose among the plans the goal allows —
 /// as (what, σ, unit), for its report.
-pub fn tie_breaks(plan: &JumpPlan) -> Vec<(&'static str, f64, &'static str)> {
+pub fn tie_breaks(plan: &JumpPlan) -> Vec<(String, f64, &'static str)> {
     vec![
-        ("each valve opening toward 0 s", plan.settings.open_prior_sigma, "s"),
         (
-            "the valve groups' close times toward each other",
+            format!("each valve opening toward {} s", plan.settings.sink),
             plan.settings.open_prior_sigma,
             "s",
         ),
         (
-            "each muscle's contraction toward its simulated value (only a slack muscle's is free)",
+            "the valve groups' close times toward each other".into(),
+            plan.settings.open_prior_sigma,
+            "s",
+        ),
+        (
+            "each muscle's contraction toward its simulated value (only a slack muscle's is free)".into(),
             SLACK_CONTRACTION_SIGMA,
             "m",
         ),

@@ -476,8 +476,8 @@ impl Best {
 /// Bisection steps of the warm start on the common close time (400 ms / 2¹² ≈ 0.1 ms).
 const WARM_START_STEPS: usize = 12;
 
-/// The warm start: every valve open from 0 s and closing together at the time whose simulated
-/// jump is the target (bisection on hard-valve simulations, about a millisecond each). The
+/// The warm start: every valve open from the sink time (0 s for a squat jump) and closing
+/// together at the time whose simulated jump is the target (bisection on hard-valve simulations, about a millisecond each). The
 /// thesis seeds its graph with a simulated jump; seeding it with one near the goal keeps the
 /// Gauss–Newton steps out of the plateau where closing later adds nothing (the muscles are
 /// already full) and the graph's sensitivity to the valve times vanishes.
@@ -488,9 +488,10 @@ fn warm_start(
 ) -> Result<Vec<(f64, f64)>, PlanError> {
     let t = Instant::now();
     let n = job.robot.actuation.actuators.len();
-    let height = |close: f64| simulate_windows(job, &vec![(0.0, close); n]).map(|r| r.jump_height);
+    let open = settings.sink;
+    let height = |close: f64| simulate_windows(job, &vec![(open, close); n]).map(|r| r.jump_height);
     let target = settings.target_height;
-    let (mut lo, mut hi) = (2e-3, settings.horizon);
+    let (mut lo, mut hi) = (open + 2e-3, settings.horizon);
     let close = if height(hi)? <= target {
         hi
     } else if height(lo)? >= target {
@@ -507,7 +508,7 @@ fn warm_start(
         0.5 * (lo + hi)
     };
     clock.simulate += t.elapsed();
-    Ok(vec![(0.0, close); n])
+    Ok(vec![(open, close); n])
 }
 
 /// [`simulate_windows`], its time added to the clock's simulation share.
@@ -522,18 +523,26 @@ fn timed_simulation(
     run
 }
 
-/// The target height must be positive and finite.
+/// The target height must be positive and finite, the sink time inside the horizon with room
+/// for a window.
 fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
-    if settings.target_height.is_finite() && settings.target_height > 0.0 {
-        Ok(())
-    } else {
-        Err(PlanError::Setting {
+    if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
+        return Err(PlanError::Setting {
             name: "target height",
             value: settings.target_height,
             unit: "m",
             expected: "a positive, finite height",
-        })
+        });
     }
+    if !(settings.sink >= 0.0 && settings.sink + 2e-3 < settings.horizon) {
+        return Err(PlanError::Setting {
+            name: "sink time",
+            value: settings.sink,
+            unit: "s",
+            expected: "a time from 0 s to 2 ms before the valve horizon",
+        });
+    }
+    Ok(())
 }
 
 /// σ of a free valve time in a control step's graph, s: no hold at all.
@@ -680,12 +689,14 @@ fn explain(
         .map_err(PlanError::solving)?
         .by_kind;
     let n = windows.len();
-    let at = |close: f64| simulate_windows(job, &vec![(0.0, close); n]).map_or(0.0, |r| r.jump_height);
+    let open = settings.sink;
+    let at = |close: f64| simulate_windows(job, &vec![(open, close); n]).map_or(0.0, |r| r.jump_height);
     Ok(Explanation {
         shares: error_shares(&by_kind),
         limiting_bound: limiting_bound(
             settings.target_height,
-            (at(settings.horizon), at(2e-3), simulated),
+            (at(settings.horizon), at(open + 2e-3), simulated),
+            open,
             settings.horizon,
         ),
     })
