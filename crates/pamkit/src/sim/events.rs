@@ -268,10 +268,7 @@ fn guard_at(
     interpolate(run, sw, hs, trial / hs, &mut y_try);
     let r = eval(run, &mut sw.rw, &sw.modes, t, &y_try, &mut sw.f_try, stats);
     sw.y_try = y_try;
-    r.map_err(|source| SimError::Dynamics {
-        time: t + trial,
-        source,
-    })?;
+    r.map_err(|cause| SimError::Dynamics { time: t + trial, cause })?;
     guards(run, sw, false);
     Ok(sw.guards_new[g])
 }

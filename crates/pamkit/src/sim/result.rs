@@ -6,13 +6,14 @@ use crate::multibody::DynamicsError;
 /// Why a simulation could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
-    /// The dynamics could not be solved at some instant.
-    #[error("dynamics failed at t = {time:.6} s: {source}")]
+    /// The dynamics could not be solved at some instant. The message carries the cause, so it
+    /// is not also the error's `source` (a front end printing the chain would repeat it).
+    #[error("dynamics failed at t = {time:.6} s: {cause}")]
     Dynamics {
         /// Time of the failure, s.
         time: f64,
         /// What failed.
-        source: DynamicsError,
+        cause: DynamicsError,
     },
     /// The scenario does not fit the robot.
     #[error("{0}")]
@@ -337,5 +338,37 @@ impl Sample {
     /// Bit mask of the contacts on the ground (bit c for contact c).
     pub fn held(&self) -> u32 {
         mask_of(&self.modes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dynamics_failure_names_its_cause_once_whether_or_not_the_chain_is_printed() {
+        let e = SimError::Dynamics {
+            time: 0.4626,
+            cause: DynamicsError::NotFinite("state or torque"),
+        };
+        let text = e.to_string();
+        assert_eq!(
+            text,
+            "dynamics failed at t = 0.462600 s: state or torque contains a non-finite value"
+        );
+        // Not also the source: a front end printing the chain (anyhow's `{:#}`) shows it once.
+        assert!(std::error::Error::source(&e).is_none());
+        assert_eq!(anyhow_like(&e).matches("non-finite").count(), 1);
+    }
+
+    /// The error and its sources joined by ": ", as a chain-printing front end shows them.
+    fn anyhow_like(e: &dyn std::error::Error) -> String {
+        let mut parts = vec![e.to_string()];
+        let mut s = e.source();
+        while let Some(x) = s {
+            parts.push(x.to_string());
+            s = x.source();
+        }
+        parts.join(": ")
     }
 }

@@ -81,7 +81,7 @@ pub(super) fn step_from(
     } else {
         dopri5_step(y, hs, steps, y_new, &mut f)
     };
-    r.map_err(|source| SimError::Dynamics { time: t, source })
+    r.map_err(|cause| SimError::Dynamics { time: t, cause })
 }
 
 /// The state at fraction θ of the step just taken (from `sw.y` to `sw.y_new`, size `hs`) into
@@ -110,7 +110,7 @@ pub(super) fn eval_new(
         modes,
         ..
     } = sw;
-    eval(run, rw, modes, t, y_new, f_new, stats).map_err(|source| SimError::Dynamics { time: t + at, source })
+    eval(run, rw, modes, t, y_new, f_new, stats).map_err(|cause| SimError::Dynamics { time: t + at, cause })
 }
 
 /// Evaluate the dynamics at the current state `sw.y` into `sw.f0` (after a mode or valve switch).
@@ -121,7 +121,7 @@ pub(super) fn eval_state(
     stats: &mut IntegratorStats,
 ) -> Result<(), SimError> {
     let SimWorkspace { rw, y, f0, modes, .. } = sw;
-    eval(run, rw, modes, t, y, f0, stats).map_err(|source| SimError::Dynamics { time: t, source })
+    eval(run, rw, modes, t, y, f0, stats).map_err(|cause| SimError::Dynamics { time: t, cause })
 }
 
 /// One counted evaluation of the robot's dynamics in the current contact modes, with hard

@@ -268,7 +268,7 @@ fn impact(run: &Run, sw: &mut SimWorkspace, t: f64) -> Result<(), SimError> {
         modes.stuck(),
         modes.sliding(),
     )
-    .map_err(|source| SimError::Dynamics { time: t, source })
+    .map_err(|cause| SimError::Dynamics { time: t, cause })
 }
 
 #[cfg(test)]
