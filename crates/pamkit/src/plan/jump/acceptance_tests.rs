@@ -222,8 +222,14 @@ fn a_countermovement_jumps_higher_than_the_best_squat_jump_the_planner_finds() {
         plan.planned_height,
         plan.simulated_height
     );
-    // It sinks first: every valve opens after half the sink, and the robot is lower there.
-    assert!(plan.windows.iter().all(|w| w.0 > 0.5 * sink.time), "{:?}", plan.windows);
+    // It sinks first, and no longer than the sink search allows.
+    assert!(
+        plan.windows
+            .iter()
+            .all(|w| w.0 > 0.5 * sink.time && w.0 <= sink.time + 1e-12),
+        "{:?}",
+        plan.windows
+    );
     // With the scenario's Coulomb feet the same schedule jumps as high, its feet holding.
     let mut coulomb = super::solve::job_with_windows(&job, &plan.windows).unwrap();
     coulomb.scenario.friction = crate::sim::Friction::Coulomb(0.9);
@@ -234,6 +240,15 @@ fn a_countermovement_jumps_higher_than_the_best_squat_jump_the_planner_finds() {
         r.jump_height
     );
     assert!(r.feet.iter().all(|f| f.slip_distance <= FOOT_HOLD), "{:?}", r.feet);
+    // Out of a countermovement's reach: the closest height, limited at the sink.
+    let far = PlanSettings {
+        target_height: 0.5,
+        ..settings
+    };
+    let plan = plan_jump(&job, &far, planner_lm(40)).unwrap();
+    let (closest, why) = plan.explanation.limiting_bound.clone().expect("out of reach");
+    assert!(closest > 0.35 && closest < 0.4, "{closest} m");
+    assert!(why.contains("stop at the sink"), "{why}");
 }
 
 #[test]

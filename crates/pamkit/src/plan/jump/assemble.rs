@@ -86,6 +86,9 @@ pub struct PlanSettings {
     /// opening, s: 0 for the thesis' squat jump; later for a countermovement, in which the
     /// robot first sinks from its crouch (see [`super::maneuver`]).
     pub sink: f64,
+    /// Latest valve opening, s (infinite: only the window's own bounds): a countermovement's
+    /// sink time, past which the feet slide out.
+    pub latest_opening: f64,
     /// σ of the height goal, m: 10 µm, so a step of the goal-constrained graph meets the goal
     /// instead of trading a millimetre of it against the dynamics' remaining fractions of
     /// their σ (the planner's apex condition has its own, looser σ).
@@ -122,6 +125,7 @@ impl Default for PlanSettings {
             constraint_sigma: 1e-4,
             open_prior_sigma: 0.05,
             sink: 0.0,
+            latest_opening: f64::INFINITY,
             goal_sigma: 1e-5,
         }
     }
@@ -279,7 +283,7 @@ fn decision_variables(
             None => {
                 let (o, cl) = windows[i];
                 let k = (values.add_scalar(o), values.add_scalar(cl));
-                graph.add(Bounds::new(k.0, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
+                graph.add(Bounds::new(k.0, 0.0, s.horizon.min(s.latest_opening), Noise::constraint(1)).map_err(err)?);
                 graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
                 graph.add(Ordering::new(k.0, k.1, 2e-3, Noise::constraint(1)).map_err(err)?);
                 graph.add(

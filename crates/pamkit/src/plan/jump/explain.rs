@@ -84,7 +84,10 @@ pub fn limiting_bound(
 ) -> Option<(f64, String)> {
     if target > upper.max(best) {
         let (from, remedy) = if open > 0.0 {
-            (format!("{:.0} ms", open * 1e3), "")
+            (
+                format!("{:.0} ms", open * 1e3),
+                "; the openings stop at the sink, past which the feet slide out",
+            )
         } else {
             (
                 "0 s".to_string(),

@@ -1,6 +1,7 @@
 //! Maneuvers the planner knows beyond the thesis' squat jump (§5.3 names the countermovement
 //! as future work): a maneuver sets where the warm start opens the valves and where the
-//! tie-break prior pulls the openings ([`PlanSettings::sink`]).
+//! tie-break prior pulls the openings ([`PlanSettings::sink`]), and how late they may open
+//! ([`PlanSettings::latest_opening`]).
 //!
 //! In a **countermovement** the valves stay closed while the robot sinks from its crouch under
 //! its weight (the antagonistic springs slow it), then open and push: the sinking muscles are
@@ -112,7 +113,9 @@ pub fn countermovement_sink(job: &PreparedJump, settings: &PlanSettings) -> Resu
     Ok(best)
 }
 
-/// `settings` with the sink of `maneuver` (unchanged for a squat jump), and the sink.
+/// `settings` with the sink of `maneuver` (unchanged for a squat jump) — where the valves open
+/// in the warm start, and the latest they may open: a deeper sink slides the feet out, which
+/// the graph's pinned feet would not see — and the sink.
 pub fn with_maneuver(
     job: &PreparedJump,
     settings: &PlanSettings,
@@ -125,6 +128,7 @@ pub fn with_maneuver(
             Ok((
                 PlanSettings {
                     sink: sink.time,
+                    latest_opening: sink.time,
                     ..settings.clone()
                 },
                 Some(sink),

@@ -81,6 +81,7 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
     json!({
         "target_height_m": plan.target_height,
         "sink_s": plan.settings.sink,
+        "latest_opening_s": plan.settings.latest_opening.min(plan.settings.horizon),
         "planned_height_m": plan.planned_height,
         "simulated_height_m": plan.simulated_height,
         "friction_demand": plan.verification.friction_demand(),

@@ -534,12 +534,12 @@ fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
             expected: "a positive, finite height",
         });
     }
-    if !(settings.sink >= 0.0 && settings.sink + 2e-3 < settings.horizon) {
+    if !(settings.sink >= 0.0 && settings.sink + 2e-3 < settings.horizon && settings.sink <= settings.latest_opening) {
         return Err(PlanError::Setting {
             name: "sink time",
             value: settings.sink,
             unit: "s",
-            expected: "a time from 0 s to 2 ms before the valve horizon",
+            expected: "a time from 0 s to 2 ms before the valve horizon, and not after the latest opening",
         });
     }
     Ok(())
@@ -554,7 +554,8 @@ const ACTIVE_SET_ROUNDS: usize = 4;
 /// scaled so no valve time moves more than [`MAX_VALVE_STEP`], then clamped to valid windows:
 /// the new windows and how far they moved, s. The valve-time bounds are inequalities the
 /// linearization does not see inside them, so the step is taken with an active set: a valve
-/// time the step would push past its bound (0 ≤ t_o ≤ t_c − 2 ms, t_c ≤ horizon) is held by a
+/// time the step would push past its bound (0 ≤ t_o ≤ min(t_c − 2 ms, latest opening),
+/// t_c ≤ horizon) is held by a
 /// tight prior and the step recomputed, so the free times take the whole step.
 #[allow(clippy::too_many_arguments)]
 fn control_step(
@@ -568,7 +569,7 @@ fn control_step(
     solvers: &mut Solvers,
     clock: &mut PlanTiming,
 ) -> Result<(Vec<(f64, f64)>, f64), PlanError> {
-    let horizon = settings.horizon;
+    let (horizon, latest) = (settings.horizon, settings.latest_opening);
     let mut active: Vec<ScalarKey> = Vec::new();
     let mut next = windows.to_vec();
     for round in 0..ACTIVE_SET_ROUNDS {
@@ -599,7 +600,7 @@ fn control_step(
             let out = if close {
                 moved > horizon || moved < o + 2e-3
             } else {
-                moved < 0.0 || moved > c - 2e-3
+                moved < 0.0 || moved > c - 2e-3 || moved > latest
             };
             if out {
                 grew.push(k);
@@ -617,7 +618,7 @@ fn control_step(
         .into_iter()
         .map(|(o, c)| {
             let close = c.clamp(2e-3, horizon);
-            (o.clamp(0.0, close - 2e-3), close)
+            (o.clamp(0.0, (close - 2e-3).min(latest)), close)
         })
         .collect();
     let moved = next
