@@ -62,7 +62,7 @@ class Scenario:
         source: Optional[str] = ...,
         valves: Optional[Mapping[str, ValveWindow]] = ...,
         friction: Optional[Union[float, Literal["pinned"]]] = ...,
-        end: Optional[Literal["apex", "landing", "time"]] = ...,
+        end: Optional[Literal["apex", "landing", "rest", "time"]] = ...,
         time_limit: Optional[Quantity] = ...,
         integrator: Optional[Literal["dopri5", "rk4"]] = ...,
         rtol: Optional[float] = ...,

@@ -93,6 +93,15 @@ def test_a_symmetric_schedule_gives_symmetric_columns(robot):
     assert np.abs(c["torso_x_m"] - c["torso_x_m"][0]).max() < 1e-9
 
 
+def test_a_run_to_rest_reports_its_landing(robot):
+    res = pamkit.simulate(robot, pamkit.Scenario(valves={"all": ("0 ms", "67 ms")}, end="rest", time_limit="1.5 s"))
+    s = res.summary
+    assert s["end"] == "fell" and s["landing"]["outcome"] == "fallen"
+    assert [p["phase"] for p in s["phases"]] == ["double_support", "flight", "double_support"]
+    assert len(s["impacts"]) == 2 and all(i["energy_lost_J"] > 0 for i in s["impacts"])
+    assert s["phases"][2]["start_s"] == s["impacts"][0]["time_s"]
+
+
 def test_an_asymmetric_schedule_breaks_the_symmetry(robot):
     res = pamkit.simulate(robot, pamkit.Scenario(valves={"knee_r": (0.0, 0.15), "knee_l": (0.0, 0.10), "hip": (0.0, 0.15)}))
     c = res.columns
