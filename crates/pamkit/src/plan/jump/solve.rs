@@ -477,10 +477,11 @@ impl Best {
 const WARM_START_STEPS: usize = 12;
 
 /// The warm start: every valve open from the sink time (0 s for a squat jump) and closing
-/// together at the time whose simulated jump is the target (bisection on hard-valve simulations, about a millisecond each). The
-/// thesis seeds its graph with a simulated jump; seeding it with one near the goal keeps the
-/// Gauss–Newton steps out of the plateau where closing later adds nothing (the muscles are
-/// already full) and the graph's sensitivity to the valve times vanishes.
+/// together at the time whose simulated jump is the target (bisection on hard-valve
+/// simulations, about a millisecond each). The thesis seeds its graph with a simulated jump;
+/// seeding it with one near the goal keeps the Gauss–Newton steps out of the plateau where
+/// closing later adds nothing (the muscles are already full) and the graph's sensitivity to the
+/// valve times vanishes.
 fn warm_start(
     job: &PreparedJump,
     settings: &PlanSettings,
