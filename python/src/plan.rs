@@ -171,7 +171,7 @@ pub fn plan(
             })
         })
         .map_err(|e| errors::solver(format!("planning: {e}")))?;
-    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.name.clone()).collect();
     let miss = miss_message(&planned, HEIGHT_TOLERANCE);
     if strict && let Some(m) = &miss {
         return Err(errors::solver(m));

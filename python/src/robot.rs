@@ -47,15 +47,15 @@ impl Robot {
                 .actuation
                 .actuators
                 .iter_mut()
-                .filter(|a| name == "all" || a.joint.starts_with(&name))
+                .filter(|a| name == "all" || a.name.starts_with(&name))
             {
                 set(a, x).map_err(|e| errors::input(format!("{name}: {e}")))?;
                 hit = true;
             }
             if !hit {
-                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
                 return Err(errors::input(format!(
-                    "{name}: no muscle-driven joint matches: expected a joint, a prefix of one or \"all\" ({})",
+                    "{name}: no actuator matches: expected an actuator's name (its joint's, unless it has its own), a prefix of one or \"all\" ({})",
                     joints.join(", ")
                 )));
             }
@@ -141,10 +141,10 @@ impl Robot {
         self.inner.model.q_names().into_iter().map(String::from).collect()
     }
 
-    /// The muscle-driven joints' names, in the order of the actuation file.
+    /// The actuators' names (a muscle's joint, unless the file names it), in file order.
     #[getter]
     fn actuators(&self) -> Vec<String> {
-        self.inner.actuation.actuators.iter().map(|a| a.joint.clone()).collect()
+        self.inner.actuation.actuators.iter().map(|a| a.name.clone()).collect()
     }
 
     /// Total mass, kg.
@@ -190,7 +190,9 @@ impl Robot {
         let acts = PyList::empty(py);
         for a in &r.actuation.actuators {
             let x = PyDict::new(py);
+            x.set_item("name", &a.name)?;
             x.set_item("joint", &a.joint)?;
+            x.set_item("second_joint", a.second.as_ref().map(|s| s.joint.as_str()))?;
             x.set_item("tendon_stiffness_N_m", a.tendon_stiffness)?;
             x.set_item("muscle_length_scale", a.muscle.length_scale)?;
             x.set_item("dead_volume_m3", a.muscle.dead_volume)?;

@@ -200,7 +200,7 @@ impl Scenario {
 
     /// The scenario with its valve groups resolved for `robot`, prepared and size-checked.
     pub fn job(&self, robot: &pamkit::model::Robot) -> PyResult<PreparedJump> {
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.name.as_str()).collect();
         let mut scenario = self.file.scenario.clone();
         scenario.valves = resolve_valves(&self.file.valves, &joints)
             .map_err(|e| errors::input(format!("{}: {e}", self.source_name)))?;

@@ -102,6 +102,22 @@ def test_a_run_to_rest_reports_its_landing(robot):
     assert s["phases"][2]["start_s"] == s["impacts"][0]["time_s"]
 
 
+def test_a_biarticular_robot_loads_names_its_muscles_and_jumps_higher_with_them():
+    from conftest import REPO
+
+    bi = pamkit.Robot.from_files(REPO / "models" / "jumping_robot.sdf", REPO / "models" / "jumping_biarticular.toml")
+    assert bi.actuators == ["knee_r", "hip_r", "hip_l", "knee_l", "bi_r", "bi_l"]
+    window = ("0 ms", "150 ms")
+    mono_only = pamkit.simulate(bi, pamkit.Scenario(valves={"knee": window, "hip": window}, friction="pinned"))
+    both = pamkit.simulate(bi, pamkit.Scenario(valves={"all": window}, friction="pinned"))
+    assert both.summary["jump_height_m"] > mono_only.summary["jump_height_m"] + 0.05
+    muscles = {m["name"]: m for m in both.summary["muscles"]}
+    assert muscles["bi_r"]["joint"] == "hip_r" and muscles["bi_r"]["peak_force_N"] > 100
+    np.testing.assert_allclose(both.columns["bi_r_force_N"], both.columns["bi_l_force_N"], rtol=1e-9, atol=1e-9)
+    with pytest.raises(pamkit.Error, match="spans two joints"):
+        pamkit.plan(bi, height="0.15 m")
+
+
 def test_an_asymmetric_schedule_breaks_the_symmetry(robot):
     res = pamkit.simulate(robot, pamkit.Scenario(valves={"knee_r": (0.0, 0.15), "knee_l": (0.0, 0.10), "hip": (0.0, 0.15)}))
     c = res.columns

@@ -105,13 +105,13 @@ pub fn jump_plots(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> Vec<(
     let per_muscle = |title: &str, y: &str, f: &dyn Fn(&pamkit::sim::MuscleObservation) -> f64| {
         let mut p = LinePlot::new(title, "time (ms)", y);
         for (i, a) in robot.actuation.actuators.iter().enumerate() {
-            let style = if a.joint.ends_with("_l") {
+            let style = if a.name.ends_with("_l") {
                 LineStyle::Dashed
             } else {
                 LineStyle::Solid
             };
             p = p.series(
-                Series::from_xy(&a.joint, &t, &obs.iter().map(|o| f(&o.muscles[i])).collect::<Vec<_>>()).style(style),
+                Series::from_xy(&a.name, &t, &obs.iter().map(|o| f(&o.muscles[i])).collect::<Vec<_>>()).style(style),
             );
         }
         with_events(p, res)

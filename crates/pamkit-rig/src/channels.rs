@@ -17,7 +17,7 @@ impl ChannelMap {
     /// The robot's actuators in order.
     pub fn of(robot: &Robot) -> Self {
         ChannelMap {
-            joints: robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect(),
+            joints: robot.actuation.actuators.iter().map(|a| a.name.clone()).collect(),
         }
     }
 
@@ -66,8 +66,8 @@ pub fn schedule_events(robot: &Robot) -> Result<Vec<Event>, RigError> {
             let us = (e.time * 1e6).round();
             if !(0.0..=f64::from(u32::MAX)).contains(&us) {
                 return Err(RigError::Schedule(format!(
-                    "joint {}: a valve event at {} s; a controller runs events from 0 s to {:.0} s after firing",
-                    a.joint,
+                    "valve {}: an event at {} s; a controller runs events from 0 s to {:.0} s after firing",
+                    a.name,
                     e.time,
                     f64::from(u32::MAX) * 1e-6
                 )));
@@ -104,7 +104,7 @@ mod tests {
         assert!(ev.windows(2).all(|w| w[0].t_us <= w[1].t_us));
         for (i, a) in robot.actuation.actuators.iter().enumerate() {
             let mine: Vec<&Event> = ev.iter().filter(|e| usize::from(e.channel) == i).collect();
-            assert_eq!(mine.len(), 2, "{}", a.joint);
+            assert_eq!(mine.len(), 2, "{}", a.name);
             assert_eq!((mine[0].t_us, mine[0].state), (1000 * i as u32, ValveState::Inflate));
             // 150 ms − 0.4 µs·i, rounded to the microsecond.
             let close = (150_000.0 - 0.4 * i as f64).round() as u32;

@@ -112,7 +112,7 @@ impl Plant {
                     action: valve_action(e.state),
                 })
                 .collect();
-            a.valve = ValveSchedule::new(evs).map_err(|e| format!("joint {}: {e}", a.joint))?;
+            a.valve = ValveSchedule::new(evs).map_err(|e| format!("valve {}: {e}", a.name))?;
         }
         let mut run = simulate_pressures(&job, &self.map)?;
         run.t0_us = t0_us;

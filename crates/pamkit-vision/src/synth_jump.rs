@@ -226,7 +226,7 @@ struct Instant {
 pub fn simulate_jump(layout: &[JumpMarker], fps: f64, duration_s: Option<f64>) -> Result<JumpMotion, SynthJumpError> {
     let sim = |e: String| SynthJumpError::Simulation(e);
     let robot = Robot::jumping_robot().map_err(|e| sim(e.to_string()))?;
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let scenario = Scenario::default_jump(&joints);
     let job = prepare(&robot, &scenario).map_err(|e| sim(e.to_string()))?;
     simulate_job(&job, layout, fps, duration_s)

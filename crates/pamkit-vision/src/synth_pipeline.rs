@@ -98,7 +98,7 @@ pub fn true_robot() -> Result<Robot, String> {
 
 /// The default jump of `robot` at identification's integrator tolerance.
 fn job_of(robot: &Robot) -> Result<PreparedJump, String> {
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let mut job = prepare(robot, &Scenario::default_jump(&joints)).map_err(|e| e.to_string())?;
     if let IntegratorChoice::Dopri5 { max_step, .. } = job.scenario.integrator {
         job.scenario.integrator = IntegratorChoice::Dopri5 { rtol: 1e-8, max_step };

@@ -40,9 +40,21 @@ fn bench(c: &mut Criterion) {
     let qd = [-1.0, 0.5, 0.5, -1.0];
     let mut out = vec![ActuatorOutput::default(); 4];
     let tank = act.initial_tank_mass();
-    actuation_update(&act, 0.05, Switching::Hard, tank, &masses, &q, &qd, &mut out);
+    actuation_update(&act, 0.05, Switching::Hard, tank, &masses, &q, &qd, &q, &mut out);
     c.bench_function("actuation_update_4_muscles_warm", |b| {
-        b.iter(|| actuation_update(&act, black_box(0.05), Switching::Hard, tank, &masses, &q, &qd, &mut out))
+        b.iter(|| {
+            actuation_update(
+                &act,
+                black_box(0.05),
+                Switching::Hard,
+                tank,
+                &masses,
+                &q,
+                &qd,
+                &q,
+                &mut out,
+            )
+        })
     });
 }
 

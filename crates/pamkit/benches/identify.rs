@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let robot = Robot::jumping_robot().expect("the built-in robot");
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let base = prepare(&robot, &Scenario::default_jump(&joints)).expect("the default jump");
     let params = [
         IdParameter::TendonStiffness,

@@ -10,7 +10,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let robot = Robot::jumping_robot().expect("built-in robot");
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let scenario = Scenario::default_jump(&joints);
     let job = prepare(&robot, &scenario).expect("default scenario");
     let mut sw = SimWorkspace::new(&job.robot);

@@ -15,7 +15,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let robot = Robot::jumping_robot().expect("built-in robot");
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints)).expect("default scenario");
     let defaults = PlanSettings::default();
     let open = simulate_windows(&job, &vec![(0.0, defaults.horizon); joints.len()])

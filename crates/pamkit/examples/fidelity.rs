@@ -86,7 +86,7 @@ fn sigmoid_valves(_: &mut Robot, s: &mut Scenario) {
 
 fn hip_springs_at_70_deg(r: &mut Robot, _: &mut Scenario) {
     // The branch's joint_stiff_lims = 70° (thigh below horizontal) is −11.5° in model angles.
-    for a in r.actuation.actuators.iter_mut().filter(|a| a.joint.starts_with("hip")) {
+    for a in r.actuation.actuators.iter_mut().filter(|a| a.name.starts_with("hip")) {
         a.loads.spring_engage_angle = -0.200_824_49;
     }
 }
@@ -353,7 +353,7 @@ fn run(job: &PreparedJump, record: bool) -> Result<JumpResult, Error> {
 
 fn default_jump(robot: &Robot, change: Option<Change>) -> Result<PreparedJump, Error> {
     let mut robot = robot.clone();
-    let names: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+    let names: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut sc = Scenario::default_jump(&names);
     if let Some(c) = change {

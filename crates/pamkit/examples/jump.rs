@@ -7,7 +7,7 @@ use pamkit::units::parse_pressure_abs;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = Robot::jumping_robot()?;
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let mut scenario = Scenario::default_jump(&joints);
     for source in ["45 psi", "55 psi", "65 psi", "550 kPa"] {
         scenario.source_pressure = Some(parse_pressure_abs(source)?);

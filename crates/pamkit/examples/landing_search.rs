@@ -35,7 +35,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed: u64 = std::env::args().nth(2).map_or(Ok(1), |s| s.parse())?;
     let close: f64 = std::env::args().nth(3).map_or(Ok(67.0), |s| s.parse::<f64>())? * 1e-3;
     let robot = Robot::jumping_robot()?;
-    let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+    let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let names: Vec<&str> = joints.iter().map(String::as_str).collect();
     let mut scenario = Scenario::default_jump(&names);
     scenario.end = EndCondition::Rest;
@@ -60,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             |sw, &(knee, hip)| {
                 let mut job = base.clone();
                 for a in &mut job.robot.actuation.actuators {
-                    let c = if a.joint.starts_with("knee") { knee } else { hip };
+                    let c = if a.name.starts_with("knee") { knee } else { hip };
                     a.valve = schedule(close, c).ok()?;
                 }
                 simulate(&job, sw, false).ok().map(|r| (knee, hip, r))

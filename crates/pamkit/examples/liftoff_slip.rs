@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = std::env::args().nth(1).map_or(Ok(1000), |s| s.parse())?;
     let seed: u64 = std::env::args().nth(2).map_or(Ok(1), |s| s.parse())?;
     let robot = Robot::jumping_robot()?;
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints))?;
     let mu = 0.9;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

@@ -19,7 +19,7 @@ use pamkit::transmission::{Pulley, Transmission};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps: usize = std::env::args().nth(1).map_or(Ok(10), |s| s.parse())?;
     let robot = Robot::jumping_robot()?;
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let job = prepare(&robot, &Scenario::default_jump(&joints))?;
     // The highest jump of the default scenario: a pattern search with the simulator over the
     // four symmetric valve times (hip and knee openings and closes), from every valve open
@@ -101,12 +101,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let small = {
         let mut robot = Robot::jumping_robot()?;
-        if let Some(a) = robot.actuation.actuators.iter_mut().find(|a| a.joint == "knee_l")
+        if let Some(a) = robot.actuation.actuators.iter_mut().find(|a| a.name == "knee_l")
             && let Transmission::Pulley(p) = &a.transmission
         {
             a.transmission = Pulley::new(0.9 * p.radius())?.into();
         }
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         prepare(&robot, &Scenario::default_jump(&joints))?
     };
     for (name, job) in [("built-in robot", &job), ("left knee pulley 10 % smaller", &small)] {

@@ -26,7 +26,7 @@ fn air_is_conserved_between_tank_and_muscles_while_inflating() {
     let mut prev_p = vec![0.0; n];
     for k in 0..8000 {
         let t = k as f64 * dt;
-        let rate = actuation_update(&a, t, Switching::Hard, tank, &m, &q, &q, &mut out);
+        let rate = actuation_update(&a, t, Switching::Hard, tank, &m, &q, &q, &q, &mut out);
         let into: f64 = out.iter().map(|o| o.flow_from_tank).sum();
         assert!(
             (rate + into).abs() <= 1e-15,
@@ -49,7 +49,7 @@ fn air_is_conserved_between_tank_and_muscles_while_inflating() {
         );
     }
     // Sealed after 0.15 s: no flow.
-    let _ = actuation_update(&a, 0.2, Switching::Hard, tank, &m, &q, &q, &mut out);
+    let _ = actuation_update(&a, 0.2, Switching::Hard, tank, &m, &q, &q, &q, &mut out);
     assert!(out.iter().all(|o| o.mass_rate == 0.0));
 }
 
@@ -64,6 +64,7 @@ fn muscles_drive_their_joints_toward_extension() {
         Switching::Hard,
         a.initial_tank_mass(),
         &m,
+        &[0.0; 4],
         &[0.0; 4],
         &[0.0; 4],
         &mut out,
@@ -92,6 +93,7 @@ fn sigmoid_switching_agrees_away_from_switches() {
             &m,
             &[0.0; 4],
             &[0.0; 4],
+            &[0.0; 4],
             &mut hard,
         );
         let rs = actuation_update(
@@ -100,6 +102,7 @@ fn sigmoid_switching_agrees_away_from_switches() {
             Switching::Sigmoid,
             a.initial_tank_mass(),
             &m,
+            &[0.0; 4],
             &[0.0; 4],
             &[0.0; 4],
             &mut soft,

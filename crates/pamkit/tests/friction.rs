@@ -13,7 +13,7 @@ fn robot() -> Robot {
 }
 
 fn default_scenario(r: &Robot) -> Scenario {
-    let names: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let names: Vec<&str> = r.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     Scenario::default_jump(&names)
 }
 
@@ -372,7 +372,7 @@ fn springs_are_slack_through_the_push_and_bound_the_flight_swing() {
             "internal energy {e} J above {e0} + {work} J at {} s",
             b.time
         );
-        for (i, a) in acts.iter().enumerate().filter(|(_, a)| a.joint.starts_with("knee")) {
+        for (i, a) in acts.iter().enumerate().filter(|(_, a)| a.name.starts_with("knee")) {
             let q = q_of(&res.samples[w[1]], i);
             let stored = 0.5 * a.loads.spring_stiffness * q.min(0.0).powi(2);
             assert!(
@@ -395,7 +395,7 @@ fn springs_are_slack_through_the_push_and_bound_the_flight_swing() {
         .actuation
         .actuators
         .iter_mut()
-        .filter(|a| a.joint.starts_with("knee"))
+        .filter(|a| a.name.starts_with("knee"))
     {
         a.loads.spring_stiffness = 0.0;
     }

@@ -54,7 +54,7 @@ fn setup() -> &'static StudySetup {
 }
 
 fn joints(r: &Robot) -> Vec<&str> {
-    r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect()
+    r.actuation.actuators.iter().map(|a| a.name.as_str()).collect()
 }
 
 /// Words the scenario loader knows, for structure-aware values.

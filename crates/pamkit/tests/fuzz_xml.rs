@@ -352,7 +352,7 @@ fn check(text: &str, name: &str, result: Result<Model, DescriptionError>) {
                 panic!("the built-in actuation loads")
             };
             if let Ok(r) = Robot::new(m, a) {
-                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+                let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
                 if let Ok(job) = prepare(&r, &Scenario::default_jump(&joints)) {
                     assert_finite("prepared start state", &job.y0);
                 }

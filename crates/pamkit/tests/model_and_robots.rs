@@ -36,7 +36,7 @@ fn the_state_layout_round_trips_a_configuration() {
 #[test]
 fn the_derivative_conserves_air_and_moves_the_configuration_by_its_velocity() {
     let r = robot();
-    let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let job = prepare(&r, &Scenario::default_jump(&joints)).unwrap();
     let mut rw = RobotWorkspace::new(&job.robot);
     let l = rw.layout;

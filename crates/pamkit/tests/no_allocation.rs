@@ -95,7 +95,17 @@ fn dynamics_and_actuation_do_not_allocate() {
         body_jacobian(&model, &ws, 4, &mut jb);
         std::hint::black_box(com_acceleration(&model, &ws));
         for t in [0.01, 0.1, 0.2] {
-            actuation_update(&act, t, Switching::Hard, tank, &masses, &[0.3; 4], &[0.1; 4], &mut out);
+            actuation_update(
+                &act,
+                t,
+                Switching::Hard,
+                tank,
+                &masses,
+                &[0.3; 4],
+                &[0.1; 4],
+                &[0.2; 4],
+                &mut out,
+            );
             actuation_update(
                 &act,
                 t,
@@ -104,6 +114,7 @@ fn dynamics_and_actuation_do_not_allocate() {
                 &masses,
                 &[0.3; 4],
                 &[0.1; 4],
+                &[0.2; 4],
                 &mut out,
             );
         }
@@ -174,7 +185,7 @@ fn a_warm_coulomb_jump_allocates_nothing() {
     let _counting = count_this_thread();
     use pamkit::sim::*;
     let robot = pamkit::model::Robot::jumping_robot().unwrap();
-    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     for friction in [Friction::Coulomb(0.0), Friction::Coulomb(0.9), Friction::Pinned] {
         let mut sc = Scenario::default_jump(&names);
         sc.friction = friction;

@@ -35,7 +35,7 @@ fn robot(with_head: bool) -> Robot {
 }
 
 fn job(r: &Robot) -> pamkit::sim::PreparedJump {
-    let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = r.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     prepare(r, &Scenario::default_jump(&joints)).unwrap()
 }
 

@@ -12,7 +12,7 @@ fn robot() -> Robot {
 }
 
 fn joints(r: &Robot) -> Vec<String> {
-    r.actuation.actuators.iter().map(|a| a.joint.clone()).collect()
+    r.actuation.actuators.iter().map(|a| a.name.clone()).collect()
 }
 
 fn default_scenario(r: &Robot) -> Scenario {

@@ -57,7 +57,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     // The target: the thesis' 0.2 m jump (Figs. 5.6–5.8) if within 90 % of the jump with every
     // valve held open to the planning horizon, else the largest whole centimetre within it.
     let defaults = PlanSettings::default();
-    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let open = simulate_windows(&job, &vec![(0.0, defaults.horizon); joints.len()])
         .context("simulating the valves held open")?
         .jump_height;

@@ -115,7 +115,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         );
     }
     let plan = plan_with_bar(&job, &settings, planner_lm(a.max_iterations))?;
-    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.joint.clone()).collect();
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|x| x.name.clone()).collect();
     write_plan(&plan, &joints, &job, out.dir())?;
     // Committed even if the plan misses its target below: the best attempt is worth a look.
     out.commit()?;

@@ -100,7 +100,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     if let Some(spec) = &a.valves {
         keys.extend(parse_valve_windows(spec).map_err(|e| anyhow!("--valves: {e}"))?);
     }
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|x| x.name.as_str()).collect();
     let mut scenario = file.scenario;
     scenario.valves = resolve_valves(&keys, &joints).map_err(|e| anyhow!("{name}: {e}"))?;
     if let Some(s) = &a.source {
@@ -232,7 +232,7 @@ fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path,
         let _ = writeln!(
             s,
             "{:<8} {:>14.1} {:>12.1} {:>14.2}",
-            a.joint,
+            a.name,
             p.pressure_gauge * 1e-3,
             p.force,
             p.torque

@@ -182,7 +182,7 @@ fn tilted(deg: f64) -> Pose {
 /// and the truth as `simulate`'s columns.
 pub(super) fn simulated_jump(fps: f64) -> (Model, Vec<f64>, Vec<Configuration>, TimeSeries) {
     let robot = Robot::jumping_robot().unwrap();
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let mut scenario = Scenario::default_jump(&joints);
     scenario.output_interval = 1.0 / fps;
     let job = prepare(&robot, &scenario).unwrap();

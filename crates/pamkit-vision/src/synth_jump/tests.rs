@@ -153,7 +153,7 @@ fn the_truth_table_is_the_simulators_own_at_the_frame_times_and_the_robot_jumps(
     );
     // The same jump through the simulator's own trajectory table.
     let robot = Robot::jumping_robot().unwrap();
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let mut sc = Scenario::default_jump(&joints);
     sc.output_interval = 1.0 / FPS;
     let job = prepare(&robot, &sc).unwrap();

@@ -10,9 +10,12 @@ use crate::muscle::Muscle;
 use crate::pneumatics::{Gas, Tank, Tube, ValveSchedule};
 use crate::transmission::{JointLoads, Transmission};
 
-/// One muscle acting on one joint.
+/// One muscle acting on one joint, or on two (bi-articular: [`Actuator::second`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Actuator {
+    /// The actuator's name: its valve key and output columns (the joint's name unless the
+    /// actuation file names it).
+    pub name: String,
     /// Name of the driven joint (as in the robot description).
     pub joint: String,
     /// The muscle.
@@ -32,6 +35,31 @@ pub struct Actuator {
     pub tube: Tube,
     /// When the valve inflates, seals and vents.
     pub valve: ValveSchedule,
+    /// A second joint the muscle spans (a bi-articular muscle), or `None`.
+    pub second: Option<JointSpan>,
+}
+
+/// The second joint a bi-articular muscle crosses: its own transmission and direction. The
+/// muscle's path lengthening is the sum over both joints, and its tension turns both
+/// (virtual work); passive loads stay with the first joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpan {
+    /// Name of the joint (as in the robot description).
+    pub joint: String,
+    /// Pulley, cam or lever at this joint.
+    pub transmission: Transmission,
+    /// As [`Actuator::stretch_sign`], at this joint.
+    pub stretch_sign: f64,
+    /// As [`Actuator::attach_angle`], at this joint, rad.
+    pub attach_angle: f64,
+}
+
+impl JointSpan {
+    /// Transmission angle θ = s·(q − q_attach) at this joint (positive stretches the muscle).
+    #[inline]
+    pub fn transmission_angle(&self, q: f64) -> f64 {
+        self.stretch_sign * (q - self.attach_angle)
+    }
 }
 
 impl Actuator {
@@ -53,11 +81,16 @@ pub struct Actuation {
     pub source_pressure: f64,
     /// Sigmoid time constant of the valve model used for planning, s (thesis Eq. 5.13).
     pub valve_time_constant: f64,
-    /// One actuator per muscle-driven joint.
+    /// The actuators (muscles), each with a unique name.
     pub actuators: Vec<Actuator>,
 }
 
 impl Actuation {
+    /// Whether any muscle spans two joints.
+    pub fn has_biarticular(&self) -> bool {
+        self.actuators.iter().any(|a| a.second.is_some())
+    }
+
     /// Initial tank air mass, kg.
     pub fn initial_tank_mass(&self) -> f64 {
         self.tank.mass_at(&self.gas, self.source_pressure)

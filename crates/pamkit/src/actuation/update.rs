@@ -31,14 +31,19 @@ pub struct ActuatorOutput {
     pub mass_rate: f64,
     /// Torque on the joint, N·m (in the joint's own angle convention).
     pub joint_torque: f64,
+    /// A bi-articular muscle's transmission state at its second joint (zero for one joint).
+    pub second_transmission: TransmissionState,
+    /// Torque on the second joint, N·m (joint convention; zero for one joint): `−s₂·a₂·F`.
+    pub second_joint_torque: f64,
     /// Reynolds numbers of the last fill and vent solves (warm starts).
     pub(crate) warm_fill: f64,
     pub(crate) warm_vent: f64,
 }
 
 /// Evaluate every actuator at time `t` (s): `muscle_mass[i]` (kg), joint angle `q[i]` and rate
-/// `qd[i]` of actuator i's joint; results (and warm starts) in `out[i]`. Returns the tank's
-/// air-mass rate (kg/s, thesis Eq. 5.14). Allocation-free.
+/// `qd[i]` of actuator i's joint, and `q2[i]` the angle of its second joint (read only for a
+/// bi-articular muscle); results (and warm starts) in `out[i]`. Returns the tank's air-mass
+/// rate (kg/s, thesis Eq. 5.14). Allocation-free.
 #[allow(clippy::too_many_arguments)]
 pub fn actuation_update(
     act: &Actuation,
@@ -48,6 +53,7 @@ pub fn actuation_update(
     muscle_mass: &[f64],
     q: &[f64],
     qd: &[f64],
+    q2: &[f64],
     out: &mut [ActuatorOutput],
 ) -> f64 {
     let gas = &act.gas;
@@ -57,12 +63,15 @@ pub fn actuation_update(
         let o = &mut out[i];
         let theta = a.transmission_angle(q[i]);
         let tr = a.transmission.state(theta);
+        let tr2 = a.second.as_ref().map_or(TransmissionState::default(), |s| {
+            s.transmission.state(s.transmission_angle(q2[i]))
+        });
         let bal = tendon_balance(
             &a.muscle,
             gas,
             a.tendon_stiffness,
             muscle_mass[i],
-            tr.displacement,
+            tr.displacement + tr2.displacement,
             o.balance.contraction,
         );
         let opening = match switching {
@@ -88,6 +97,11 @@ pub fn actuation_update(
             flow_to_vent: vent,
             mass_rate: fill - vent,
             joint_torque: a.loads.torque(bal.force, &tr, q[i], qd[i], a.stretch_sign),
+            second_transmission: tr2,
+            second_joint_torque: a
+                .second
+                .as_ref()
+                .map_or(0.0, |s| -s.stretch_sign * tr2.moment_arm * bal.force),
             warm_fill: o.warm_fill,
             warm_vent: o.warm_vent,
         };

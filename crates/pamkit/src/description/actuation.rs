@@ -1,8 +1,8 @@
 //! The actuation file (TOML): source tank, tubes, valves, muscles and one entry per
-//! muscle-driven joint. Quantities are strings with units ("74 in", "65 psi", "8.2 kN/m");
+//! muscle (an actuator drives one joint, or two for a bi-articular muscle). Quantities are strings with units ("74 in", "65 psi", "8.2 kN/m");
 //! a bare number is SI. Errors name the file, the key and the value.
 
-use crate::actuation::{Actuation, Actuator};
+use crate::actuation::{Actuation, Actuator, JointSpan};
 use crate::muscle::{MeshSmooth, Muscle, MuscleForce, MuscleVolume, PolySurface, REFERENCE_STRETCH_STIFFNESS};
 use crate::plausibility::{self, Quantity};
 use crate::pneumatics::{Gas, Tank, Tube, ValveSchedule};
@@ -24,6 +24,9 @@ pub struct ActuationError {
 
 /// The built-in jumping robot's actuation (`models/jumping_robot.toml`).
 pub const JUMPING_ROBOT_ACTUATION: &str = include_str!("../../../../models/jumping_robot.toml");
+
+/// The jumping robot with a bi-articular hip–knee muscle per leg (`models/jumping_biarticular.toml`).
+pub const JUMPING_BIARTICULAR_ACTUATION: &str = include_str!("../../../../models/jumping_biarticular.toml");
 
 /// Read an actuation file from disk (the error names the path).
 pub fn load_actuation_file(path: &std::path::Path) -> Result<Actuation, ActuationError> {
@@ -99,13 +102,10 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
     let valve_time_constant = r.positive(valves, "valves", "sigmoid_time_constant", Dimension::Time, Some(1e-3))?;
     let muscle_t = r.table(&root, "", "muscle")?.unwrap_or(&empty);
     let defaults = r.table(&root, "", "defaults")?.unwrap_or(&empty);
-    r.only(defaults, "defaults", ACTUATOR_KEYS)?;
+    r.only(defaults, "defaults", &ACTUATOR_KEYS[..SHARED_KEYS])?;
     let list = match root.get("actuator") {
         None => {
-            return Err(r.err(
-                "actuator",
-                "missing: expected one [[actuator]] entry per muscle-driven joint",
-            ));
+            return Err(r.err("actuator", "missing: expected one [[actuator]] entry per muscle"));
         }
         Some(Value::Array(a)) => a,
         Some(_) => return Err(r.err("actuator", "must be an array of tables: write [[actuator]]")),
@@ -133,8 +133,26 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
                 ));
             }
         };
-        if actuators.iter().any(|a: &Actuator| a.joint == joint) {
-            return Err(r.err(&format!("{path}.joint"), &format!("\"{joint}\" has a second actuator")));
+        let name = match t.get("name") {
+            None => joint.clone(),
+            Some(Value::String(s)) if !s.trim().is_empty() && !s.contains(['=', ',', ':', ' ']) => s.clone(),
+            Some(v) => {
+                return Err(r.err(
+                    &format!("{path}.name"),
+                    &format!("{v}: expected a name without spaces, '=', ',' or ':', e.g. \"bi_r\""),
+                ));
+            }
+        };
+        if let Some(other) = actuators.iter().find(|a: &&Actuator| a.name == name) {
+            let hint = if other.joint == joint {
+                format!(": a second muscle on joint \"{joint}\" needs its own name = \"...\"")
+            } else {
+                String::new()
+            };
+            return Err(r.err(
+                &format!("{path}.name"),
+                &format!("\"{name}\" is already an actuator's name{hint}"),
+            ));
         }
         let merged = |key: &str| -> Table {
             let mut m = Table::new();
@@ -143,20 +161,18 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             }
             m
         };
-        let stretch_sign = match get("drives").and_then(Value::as_str) {
-            Some("negative") => 1.0,
-            Some("positive") => -1.0,
-            Some(other) => {
-                return Err(r.err(&format!("{}.drives", at("drives")), &format!("\"{other}\": expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)")));
-            }
-            None => {
+        let stretch_sign = r.drives(get("drives"), &format!("{}.drives", at("drives")))?;
+        let transmission = r.transmission(get("transmission"), &format!("{}.transmission", at("transmission")))?;
+        let second = match t.get("second") {
+            None => None,
+            Some(Value::Table(st)) => Some(r.second_joint(st, &format!("{path}.second"), &joint, &transmission)?),
+            Some(_) => {
                 return Err(r.err(
-                    &format!("{}.drives", at("drives")),
-                    "missing: expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)",
+                    &format!("{path}.second"),
+                    "expected a table { joint = \"knee_r\", drives = \"negative\" } (the second joint a bi-articular muscle spans)",
                 ));
             }
         };
-        let transmission = r.transmission(get("transmission"), &format!("{}.transmission", at("transmission")))?;
         let tendon_stiffness = r.plausible(
             &merged("tendon_stiffness"),
             &at("tendon_stiffness"),
@@ -197,6 +213,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
                 r.positive(&m, &at("length_scale"), "length_scale", Dimension::Dimensionless, None)?;
         }
         actuators.push(Actuator {
+            name,
             joint,
             muscle,
             tendon_stiffness,
@@ -206,6 +223,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             attach_angle: 0.0,
             tube,
             valve: ValveSchedule::default(),
+            second,
         });
     }
     Ok(Actuation {
@@ -217,6 +235,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
     })
 }
 
+/// Keys of an `[[actuator]]`; the first [`SHARED_KEYS`] may also stand in `[defaults]`.
 const ACTUATOR_KEYS: &[&str] = &[
     "joint",
     "drives",
@@ -226,7 +245,12 @@ const ACTUATOR_KEYS: &[&str] = &[
     "spring",
     "tube",
     "length_scale",
+    "name",
+    "second",
 ];
+
+/// How many of [`ACTUATOR_KEYS`] `[defaults]` accepts (not `name` or `second`).
+const SHARED_KEYS: usize = 8;
 
 struct Reader<'a> {
     source_name: &'a str,
@@ -318,6 +342,53 @@ impl Reader<'_> {
             ));
         }
         Ok(v)
+    }
+
+    /// The direction a muscle pulls its joint: its stretch sign (+1 toward negative angles).
+    fn drives(&self, v: Option<&Value>, path: &str) -> Result<f64, ActuationError> {
+        const EXPECTED: &str = "expected \"negative\" or \"positive\" (the joint direction the muscle pulls toward)";
+        match v.and_then(Value::as_str) {
+            Some("negative") => Ok(1.0),
+            Some("positive") => Ok(-1.0),
+            Some(other) => Err(self.err(path, &format!("\"{other}\": {EXPECTED}"))),
+            None => Err(self.err(path, &format!("missing: {EXPECTED}"))),
+        }
+    }
+
+    /// The second joint of a bi-articular muscle; its transmission defaults to the first's.
+    fn second_joint(
+        &self,
+        t: &Table,
+        path: &str,
+        first: &str,
+        first_transmission: &Transmission,
+    ) -> Result<JointSpan, ActuationError> {
+        self.only(t, path, &["joint", "drives", "transmission"])?;
+        let joint = match t.get("joint") {
+            Some(Value::String(j)) if j != first => j.clone(),
+            Some(Value::String(j)) => {
+                return Err(self.err(
+                    &Self::join(path, "joint"),
+                    &format!("\"{j}\" is the muscle's first joint: expected another joint it spans"),
+                ));
+            }
+            _ => {
+                return Err(self.err(
+                    &Self::join(path, "joint"),
+                    "missing: expected the name of the second joint the muscle spans, e.g. \"knee_r\"",
+                ));
+            }
+        };
+        let transmission = match t.get("transmission") {
+            None => first_transmission.clone(),
+            v => self.transmission(v, &Self::join(path, "transmission"))?,
+        };
+        Ok(JointSpan {
+            joint,
+            transmission,
+            stretch_sign: self.drives(t.get("drives"), &Self::join(path, "drives"))?,
+            attach_angle: 0.0,
+        })
     }
 
     /// An antagonistic spring: stiffness (N·m/rad) and the absolute joint angle it engages at (rad).
@@ -687,7 +758,7 @@ transmission = { type = "pulley", radius = "4.5 cm" }
             "{e}"
         );
         let twice = format!("{BASE}\n[[actuator]]\njoint = \"knee_r\"\ndrives = \"negative\"\n");
-        assert!(err(&twice).contains("second actuator"));
+        assert!(err(&twice).contains("a second muscle on joint \"knee_r\" needs its own name"));
     }
 
     #[test]

@@ -68,6 +68,9 @@ pub struct Constraints {
     /// Reject designs whose feet slip by [`crate::sim::FootReport::slips`]: they slide while
     /// loaded (Coulomb), or need more friction than μ (pinned: the reference's 0.9).
     pub no_slip: bool,
+    /// Largest allowed slide of any foot over the run ([`crate::sim::FootReport::slip_distance`]), m
+    /// (none when `None`; only Coulomb feet slide).
+    pub max_slide: Option<f64>,
 }
 
 impl Constraints {
@@ -78,6 +81,36 @@ impl Constraints {
         {
             return false;
         }
+        if let Some(d) = self.max_slide
+            && r.feet.iter().any(|f| f.slip_distance > d)
+        {
+            return false;
+        }
         !self.no_slip || !r.slipped(friction.check_coefficient())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::FootReport;
+
+    #[test]
+    fn a_slide_limit_rejects_only_the_feet_that_slide_farther() {
+        let mut r = JumpResult::empty();
+        let foot = |d: f64| FootReport {
+            slip_distance: d,
+            ..FootReport::default()
+        };
+        r.feet = vec![foot(0.001), foot(0.0029)];
+        let limit = Constraints {
+            max_slide: Some(0.003),
+            ..Constraints::default()
+        };
+        let coulomb = Friction::Coulomb(0.9);
+        assert!(limit.satisfied(&r, coulomb));
+        r.feet[0] = foot(0.0031);
+        assert!(!limit.satisfied(&r, coulomb));
+        assert!(Constraints::default().satisfied(&r, coulomb));
     }
 }

@@ -52,7 +52,7 @@ impl StudySetup {
     /// The thesis' §6.3 set-up on `robot`: the crouch with the torso 7 cm up, 550 kPa gauge,
     /// every valve 0–150 ms, 4.5 cm pulleys, pinned feet, jump height = torso apex − standing.
     pub fn thesis(robot: &Robot) -> StudySetup {
-        let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let mut scenario = Scenario::default_jump(&names);
         scenario.start = StartPose::Crouch(crouch_for_torso_height(robot, STUDY_TORSO_HEIGHT));
         scenario.source_pressure = Some(STUDY_SOURCE_GAUGE + ATMOSPHERIC_PRESSURE);

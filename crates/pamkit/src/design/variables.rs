@@ -6,27 +6,30 @@ use crate::model::StateLayout;
 use crate::sim::PreparedJump;
 use crate::transmission::{LinearCam, Pulley, Transmission};
 
-/// Which actuated joints a variable sets.
+/// Which actuators (muscles, by [`crate::actuation::Actuator::name`]) a variable sets.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum JointGroup {
-    /// Every muscle-driven joint.
+    /// Every actuator.
     All,
-    /// Joints whose names start with `hip`.
+    /// Actuators whose names start with `hip`.
     Hips,
-    /// Joints whose names start with `knee`.
+    /// Actuators whose names start with `knee`.
     Knees,
-    /// One joint by name.
+    /// One actuator by name.
     Joint(String),
+    /// Actuators whose names start with this prefix (e.g. `bi` for `bi_r` and `bi_l`).
+    Prefix(String),
 }
 
 impl JointGroup {
-    /// Whether the group contains the joint called `name`.
+    /// Whether the group contains the actuator called `name`.
     pub fn contains(&self, name: &str) -> bool {
         match self {
             JointGroup::All => true,
             JointGroup::Hips => name.starts_with("hip"),
             JointGroup::Knees => name.starts_with("knee"),
             JointGroup::Joint(j) => j == name,
+            JointGroup::Prefix(p) => name.starts_with(p.as_str()),
         }
     }
 
@@ -36,7 +39,7 @@ impl JointGroup {
             JointGroup::All => "all".into(),
             JointGroup::Hips => "hip".into(),
             JointGroup::Knees => "knee".into(),
-            JointGroup::Joint(j) => j.clone(),
+            JointGroup::Joint(j) | JointGroup::Prefix(j) => j.clone(),
         }
     }
 }
@@ -145,7 +148,7 @@ pub fn apply_design(
         a.transmission = b.transmission.clone();
         a.valve.assign_from(&b.valve);
         a.muscle.length_scale = b.muscle.length_scale;
-        let joint = a.joint.as_str();
+        let joint = a.name.as_str();
         let (mut r0, mut slope, mut cam) = match &b.transmission {
             Transmission::Pulley(p) => (p.radius(), 0.0, false),
             Transmission::Cam(c) => (c.initial_radius(), c.slope(), true),

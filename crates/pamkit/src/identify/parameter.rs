@@ -154,7 +154,7 @@ mod tests {
 
     fn job() -> PreparedJump {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         prepare(&robot, &Scenario::default_jump(&joints)).unwrap()
     }
 

@@ -19,7 +19,7 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
 
 fn nominal() -> PreparedJump {
     let robot = Robot::jumping_robot().unwrap();
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     prepare(&robot, &Scenario::default_jump(&joints)).unwrap()
 }
 
@@ -162,7 +162,7 @@ fn a_parameter_the_jump_never_feels_is_named_unidentifiable() {
     let params = [IdParameter::TendonStiffness, IdParameter::SpringScale];
     let mut base = nominal();
     for a in &mut base.robot.actuation.actuators {
-        let sign = if a.joint.starts_with("knee") { -1.0 } else { 1.0 };
+        let sign = if a.name.starts_with("knee") { -1.0 } else { 1.0 };
         a.loads.spring_engage_angle = sign * 170f64.to_radians();
     }
     let truth = [params[0].get(&base) * 1.1, 1.0];

@@ -26,6 +26,8 @@ pub struct RobotWorkspace {
     /// Actuated joint angles and rates.
     q_act: Vec<f64>,
     qd_act: Vec<f64>,
+    /// Bi-articular muscles' second joint angles (0 for the others).
+    q2_act: Vec<f64>,
     /// Muscle air masses unpacked from the state.
     muscle_mass: Vec<f64>,
     /// Per-actuator results of the last evaluation.
@@ -58,6 +60,7 @@ impl RobotWorkspace {
             tau: vec![0.0; model.nv],
             q_act: vec![0.0; na],
             qd_act: vec![0.0; na],
+            q2_act: vec![0.0; na],
             muscle_mass: vec![0.0; na],
             actuators: vec![ActuatorOutput::default(); na],
             contact_force: vec![Vector3::zeros(); nc],
@@ -93,6 +96,7 @@ pub fn robot_derivative(
         rw.q_act[i] = rw.config.q[qi];
         rw.qd_act[i] = rw.v[vi];
         rw.muscle_mass[i] = y[l.muscles() + i];
+        rw.q2_act[i] = robot.actuator_second[i].map_or(0.0, |(_, q2)| rw.config.q[q2]);
     }
     let tank_rate = actuation_update(
         &robot.actuation,
@@ -102,11 +106,15 @@ pub fn robot_derivative(
         &rw.muscle_mass,
         &rw.q_act,
         &rw.qd_act,
+        &rw.q2_act,
         &mut rw.actuators,
     );
     rw.tau.fill(0.0);
     for (i, &vi) in robot.actuator_v.iter().enumerate() {
         rw.tau[vi] += rw.actuators[i].joint_torque;
+        if let Some((v2, _)) = robot.actuator_second[i] {
+            rw.tau[v2] += rw.actuators[i].second_joint_torque;
+        }
     }
     frictional_forward_dynamics(model, &mut rw.ws, &rw.config, &rw.v, &rw.tau, stuck, sliding)?;
     // Kinematics: ṗ = R v_lin, q̇uat = ½ q ⊗ (0, ω), joint positions by their rates.

@@ -2,7 +2,9 @@
 
 use crate::actuation::Actuation;
 use crate::description::DescriptionError;
-use crate::description::actuation::{ActuationError, JUMPING_ROBOT_ACTUATION, parse_actuation};
+use crate::description::actuation::{
+    ActuationError, JUMPING_BIARTICULAR_ACTUATION, JUMPING_ROBOT_ACTUATION, parse_actuation,
+};
 use crate::multibody::{Configuration, Model, Workspace, forward_kinematics};
 use crate::robots::jumping;
 
@@ -43,6 +45,8 @@ pub struct Robot {
     pub actuator_v: Vec<usize>,
     /// Index in `Configuration::q` of each actuator's joint.
     pub actuator_q: Vec<usize>,
+    /// Indices in `v` and `Configuration::q` of each bi-articular actuator's second joint.
+    pub actuator_second: Vec<Option<(usize, usize)>>,
     /// Height of the root link above the lowest contact in the home pose, m (1.1 m for the
     /// jumping robot: the reference for jump height, thesis ch. 5).
     pub standing_height: f64,
@@ -56,17 +60,29 @@ impl Robot {
         }
         let mut actuator_v = Vec::new();
         let mut actuator_q = Vec::new();
+        let mut actuator_second = Vec::new();
         for (i, a) in actuation.actuators.iter().enumerate() {
-            let q = model
-                .joint_index(&a.joint)
-                .and_then(|j| model.q_index[j])
-                .ok_or_else(|| RobotError::UnknownJoint {
-                    index: i,
-                    joint: a.joint.clone(),
-                    known: model.q_names().join(", "),
-                })?;
+            let q_of = |joint: &str| {
+                model
+                    .joint_index(joint)
+                    .and_then(|j| model.q_index[j])
+                    .ok_or_else(|| RobotError::UnknownJoint {
+                        index: i,
+                        joint: joint.to_string(),
+                        known: model.q_names().join(", "),
+                    })
+            };
+            let q = q_of(&a.joint)?;
             actuator_q.push(q);
             actuator_v.push(model.v_of_q(q));
+            let second = match &a.second {
+                Some(s) => {
+                    let q2 = q_of(&s.joint)?;
+                    Some((model.v_of_q(q2), q2))
+                }
+                None => None,
+            };
+            actuator_second.push(second);
         }
         let mut ws = Workspace::new(&model);
         forward_kinematics(&model, &mut ws, &model.neutral());
@@ -85,6 +101,7 @@ impl Robot {
             actuation,
             actuator_v,
             actuator_q,
+            actuator_second,
             standing_height,
         })
     }
@@ -96,10 +113,23 @@ impl Robot {
         Robot::new(model, actuation)
     }
 
+    /// The built-in jumping robot with one bi-articular hip–knee muscle per leg added.
+    pub fn jumping_biarticular() -> Result<Robot, RobotError> {
+        let model = jumping::model()?;
+        let actuation = parse_actuation(
+            JUMPING_BIARTICULAR_ACTUATION,
+            "models/jumping_biarticular.toml (built in)",
+        )?;
+        Robot::new(model, actuation)
+    }
+
     /// Attach every muscle taut at `config`: zero contraction and tendon stretch there.
     pub fn attach_at(&mut self, config: &Configuration) {
         for (i, a) in self.actuation.actuators.iter_mut().enumerate() {
             a.attach_angle = config.q[self.actuator_q[i]];
+            if let (Some(s), Some((_, q2))) = (a.second.as_mut(), self.actuator_second[i]) {
+                s.attach_angle = config.q[q2];
+            }
         }
     }
 }

@@ -97,7 +97,7 @@ mod tests {
 
     fn job(f: impl FnOnce(&mut Scenario)) -> PreparedJump {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let mut s = Scenario::default_jump(&joints);
         f(&mut s);
         prepare(&robot, &s).unwrap()

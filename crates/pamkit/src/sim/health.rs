@@ -18,7 +18,7 @@ pub fn state_name(robot: &Robot, i: usize) -> String {
     let layout = StateLayout::new(&robot.model, robot.actuation.actuators.len());
     let q_names = robot.model.q_names();
     let joint = |k: usize| q_names.get(k).map_or("?".to_string(), |s| s.to_string());
-    let muscle = |k: usize| robot.actuation.actuators.get(k).map_or("?", |a| a.joint.as_str());
+    let muscle = |k: usize| robot.actuation.actuators.get(k).map_or("?", |a| a.name.as_str());
     match i {
         0..=2 => format!("torso position {}", ["x", "y", "z"][i]),
         3..=6 => "torso orientation".to_string(),

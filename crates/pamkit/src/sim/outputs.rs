@@ -147,7 +147,7 @@ pub fn trajectory_columns(robot: &Robot) -> Vec<String> {
             "tendon_stretch_mm",
             "moment_arm_cm",
         ] {
-            h.push(format!("{}_{s}", a.joint));
+            h.push(format!("{}_{s}", a.name));
         }
     }
     let root = &m.links[0].name;
@@ -248,7 +248,7 @@ pub fn summary_json(
         .iter()
         .zip(&res.peaks)
         .map(|(a, p)| {
-            json!({"joint": a.joint, "peak_pressure_kPa": p.pressure_gauge * 1e-3, "peak_force_N": p.force,
+            json!({"name": a.name, "joint": a.joint, "peak_pressure_kPa": p.pressure_gauge * 1e-3, "peak_force_N": p.force,
                    "peak_torque_N_m": p.torque, "peak_contraction_cm": p.contraction * 1e2,
                    "valve_events": a.valve.events().iter().map(|e| json!({"time_s": e.time, "action": e.action.name()})).collect::<Vec<_>>()})
         })
@@ -359,7 +359,7 @@ mod tests {
     #[test]
     fn a_landing_run_has_its_stance_flight_and_landing_phases_back_to_back() {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let mut sc = Scenario::default_jump(&joints);
         let window = crate::pneumatics::ValveSchedule::window(0.0, 0.067).unwrap();
         sc.valves.iter_mut().for_each(|(_, v)| *v = window.clone());
@@ -386,7 +386,7 @@ mod tests {
 
     fn jump() -> (PreparedJump, JumpResult, Vec<Observation>) {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let job = prepare(&robot, &Scenario::default_jump(&joints)).unwrap();
         let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).unwrap();
         let mut rw = RobotWorkspace::new(&job.robot);
@@ -417,7 +417,7 @@ mod tests {
                 .actuation
                 .actuators
                 .iter()
-                .position(|a| a.joint == "knee_r")
+                .position(|a| a.name == "knee_r")
                 .unwrap();
             assert_eq!(r[p].parse::<f64>().unwrap(), o.muscles[knee].pressure_gauge * 1e-3);
         }

@@ -42,7 +42,7 @@ impl PreparedJump {
             if let Some(e) = a.valve.events().iter().find(|e| e.time >= self.scenario.time_limit) {
                 out.push(format!(
                     "valves.{}: the {} at {} ms is at or after end.time_limit = {} ms and never happens",
-                    a.joint,
+                    a.name,
                     e.action.name(),
                     e.time * 1e3,
                     self.scenario.time_limit * 1e3
@@ -146,15 +146,15 @@ fn start_from_joints(model: &Model, ws: &mut Workspace, list: &[(String, f64)]) 
     Ok(c)
 }
 
-/// The scenario's valve schedules (by joint) and source pressure, written into the robot.
+/// The scenario's valve schedules (by actuator name) and source pressure, written into the robot.
 fn apply_scenario_actuation(robot: &mut Robot, scenario: &Scenario) -> Result<(), SimError> {
     for (joint, schedule) in &scenario.valves {
         let a = robot
             .actuation
             .actuators
             .iter_mut()
-            .find(|a| &a.joint == joint)
-            .ok_or_else(|| SimError::Scenario(format!("valves.{joint}: no muscle drives a joint of that name")))?;
+            .find(|a| &a.name == joint)
+            .ok_or_else(|| SimError::Scenario(format!("valves.{joint}: no actuator (muscle) has that name")))?;
         a.valve = schedule.clone();
     }
     if let Some(p) = scenario.source_pressure {
@@ -171,7 +171,7 @@ mod tests {
     fn a_start_state_that_overflows_is_an_error() {
         // Found by the fuzz tests: `[source] volume = 1e308` read fine but held infinite air.
         let mut robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
         let names: Vec<&str> = joints.iter().map(String::as_str).collect();
         let scenario = Scenario::default_jump(&names);
         assert!(prepare(&robot, &scenario).is_ok());

@@ -382,7 +382,7 @@ pub(super) mod fixture {
     /// The default jump of the built-in robot, with `edit` applied to its scenario.
     pub(in crate::sim) fn job(edit: impl FnOnce(&mut Scenario)) -> PreparedJump {
         let robot = Robot::jumping_robot().expect("built-in robot");
-        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
         let names: Vec<&str> = joints.iter().map(String::as_str).collect();
         let mut sc = Scenario::default_jump(&names);
         edit(&mut sc);

@@ -112,7 +112,7 @@ pub fn resolve_valves(
             let m: Vec<&str> = joints.iter().copied().filter(|j| j.starts_with(key.as_str())).collect();
             if m.is_empty() {
                 return Err(format!(
-                    "valves.{key}: no muscle-driven joint is called \"{key}\" or starts with it (joints: {}; or \"all\")",
+                    "valves.{key}: no actuator is called \"{key}\" or starts with it (actuators: {}; or \"all\")",
                     joints.join(", ")
                 ));
             }

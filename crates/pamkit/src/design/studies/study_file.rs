@@ -129,9 +129,12 @@ fn constraints(v: Option<&Value>, err: &dyn Fn(&str, String) -> FormatError) -> 
     let Some(v) = v else {
         return Ok(c);
     };
-    let t = v
-        .as_table()
-        .ok_or_else(|| err("constraints", "expected a table with max_pressure, no_slip".into()))?;
+    let t = v.as_table().ok_or_else(|| {
+        err(
+            "constraints",
+            "expected a table with max_pressure, no_slip, max_slide".into(),
+        )
+    })?;
     for (key, v) in t {
         match key.as_str() {
             "max_pressure" => {
@@ -145,10 +148,22 @@ fn constraints(v: Option<&Value>, err: &dyn Fn(&str, String) -> FormatError) -> 
                     .as_bool()
                     .ok_or_else(|| err("constraints.no_slip", format!("{}: expected true or false", shown(v))))?;
             }
+            "max_slide" => {
+                let d = units::toml_quantity(v, Dimension::Length)
+                    .ok()
+                    .filter(|d| *d >= 0.0 && d.is_finite())
+                    .ok_or_else(|| {
+                        err(
+                            "constraints.max_slide",
+                            format!("{}: expected a length ≥ 0 such as \"3 mm\"", shown(v)),
+                        )
+                    })?;
+                c.max_slide = Some(d);
+            }
             other => {
                 return Err(err(
                     &format!("constraints.{other}"),
-                    unknown_key(other, &["max_pressure", "no_slip"]),
+                    unknown_key(other, &["max_pressure", "no_slip", "max_slide"]),
                 ));
             }
         }
@@ -252,11 +267,14 @@ fn variable(
         "all" => JointGroup::All,
         "hips" => JointGroup::Hips,
         "knees" => JointGroup::Knees,
-        j if setup.robot.actuation.actuators.iter().any(|x| x.joint == j) => JointGroup::Joint(j.to_string()),
+        j if setup.robot.actuation.actuators.iter().any(|x| x.name == j) => JointGroup::Joint(j.to_string()),
+        p if !p.is_empty() && setup.robot.actuation.actuators.iter().any(|x| x.name.starts_with(p)) => {
+            JointGroup::Prefix(p.to_string())
+        }
         other => {
             return Err(err(
                 &at("joints"),
-                format!("{other:?}: expected all, hips, knees or a muscle-driven joint"),
+                format!("{other:?}: expected all, hips, knees, an actuator's name or the start of one"),
             ));
         }
     };
@@ -321,11 +339,12 @@ mod tests {
     #[test]
     fn limits_are_gauge_and_stiffness_converts() {
         let text = "tendon_stiffness = \"82 N/cm\"\n[constraints]\nmax_pressure = \"450 kPa\"\nno_slip = true\n\
-                    [[variable]]\nparameter = \"hip_offset\"\nmin = \"-50 ms\"\nmax = \"50 ms\"\n";
+                    max_slide = \"3 mm\"\n[[variable]]\nparameter = \"hip_offset\"\nmin = \"-50 ms\"\nmax = \"50 ms\"\n";
         let f = StudyFile::parse(text, "t.toml", &setup()).unwrap();
         assert!((f.tendon_stiffness - 8200.0).abs() < 1e-9);
         assert_eq!(f.constraints.max_pressure_gauge, Some(450e3));
         assert!(f.constraints.no_slip);
+        assert_eq!(f.constraints.max_slide, Some(0.003));
         assert_eq!((f.variables[0].bound.lo, f.variables[0].bound.hi), (-0.05, 0.05));
     }
 

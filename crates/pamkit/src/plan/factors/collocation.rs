@@ -174,21 +174,21 @@ mod tests {
         let mut tank = act.initial_tank_mass();
         let mut m: Vec<f64> = (0..n).map(|i| act.initial_muscle_mass(i)).collect();
         let mut t = 0.0;
-        actuation_update(&act, t, Switching::Sigmoid, tank, &m, &q, &q, &mut out);
+        actuation_update(&act, t, Switching::Sigmoid, tank, &m, &q, &q, &q, &mut out);
         let mut prev: Vec<ActuatorOutput> = out.clone();
         let mut max_r: f64 = 0.0;
         for _ in 0..steps {
             // Heun's predictor, then a fixed-point corrector to make the trapezoid rule exact.
             let (t1, mut tank1, mut m1) = (t + h, tank, m.clone());
             for _ in 0..60 {
-                actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &mut out);
+                actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &q, &mut out);
                 let into: Vec<f64> = (0..n).map(|i| prev[i].flow_from_tank + out[i].flow_from_tank).collect();
                 tank1 = tank - 0.5 * h * into.iter().sum::<f64>();
                 for i in 0..n {
                     m1[i] = m[i] + 0.5 * h * (prev[i].mass_rate + out[i].mass_rate);
                 }
             }
-            actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &mut out);
+            actuation_update(&act, t1, Switching::Sigmoid, tank1, &m1, &q, &q, &q, &mut out);
             let mut v = Values::new();
             let dur = v.add_scalar(duration);
             let tk = [v.add_scalar(t), v.add_scalar(t1)];

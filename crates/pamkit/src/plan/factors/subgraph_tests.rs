@@ -60,7 +60,7 @@ fn simulated_trajectory_satisfies_the_whole_sub_graph() {
         (0..n).map(|i| act.initial_muscle_mass(i)).collect::<Vec<_>>(),
     );
     let (q, qd) = motion(0.0);
-    actuation_update(&act, 0.0, Switching::Hard, tank, &m, &q, &qd, &mut out);
+    actuation_update(&act, 0.0, Switching::Hard, tank, &m, &q, &qd, &q, &mut out);
     let open = open_flows(tank, &out);
     knots.push((0.0, tank, m.clone(), q, qd, out.clone(), open));
     for k in 1..=steps {
@@ -75,7 +75,7 @@ fn simulated_trajectory_satisfies_the_whole_sub_graph() {
                 m[i] = m0[i] + w * 0.5 * (open0[i] + open[i]);
             }
             tank = tank0 - (0..n).map(|i| m[i] - m0[i]).sum::<f64>();
-            actuation_update(&act, t, Switching::Hard, tank, &m, &q, &qd, &mut out);
+            actuation_update(&act, t, Switching::Hard, tank, &m, &q, &qd, &q, &mut out);
             open = open_flows(tank, &out);
         }
         knots.push((t, tank, m.clone(), q, qd, out.clone(), open));
@@ -192,7 +192,7 @@ fn solving_one_knot_recovers_the_simulator_state() {
         .unzip();
     let mut out = vec![ActuatorOutput::default(); 4];
     let t = 0.05;
-    actuation_update(&act, t, Switching::Sigmoid, tank_mass, &m, &q, &qd, &mut out);
+    actuation_update(&act, t, Switching::Sigmoid, tank_mass, &m, &q, &qd, &q, &mut out);
     let p_tank = act.tank.pressure(&gas, tank_mass);
     for (i, (a, o)) in act.actuators.iter().zip(&out).enumerate() {
         let b = &o.balance;

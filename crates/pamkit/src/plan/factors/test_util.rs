@@ -69,7 +69,17 @@ pub(crate) fn sim_point(act: &Actuation, rng: &mut Lcg) -> SimPoint {
         qd.push(rng.range(-12.0, 12.0));
     }
     let mut out = vec![ActuatorOutput::default(); n];
-    actuation_update(&act, t, Switching::Sigmoid, tank_mass, &muscle_mass, &q, &qd, &mut out);
+    actuation_update(
+        &act,
+        t,
+        Switching::Sigmoid,
+        tank_mass,
+        &muscle_mass,
+        &q,
+        &qd,
+        &q,
+        &mut out,
+    );
     SimPoint {
         tank_mass,
         tank_pressure: act.tank.pressure(&act.gas, tank_mass),

@@ -16,7 +16,7 @@ use crate::sim::{PreparedJump, Scenario, prepare};
 use crate::transmission::{Pulley, Transmission};
 
 fn job_of(robot: &Robot) -> PreparedJump {
-    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     prepare(robot, &Scenario::default_jump(&joints)).unwrap()
 }
 
@@ -41,7 +41,7 @@ fn small_left_knee() -> Robot {
         .actuation
         .actuators
         .iter_mut()
-        .find(|a| a.joint == "knee_l")
+        .find(|a| a.name == "knee_l")
         .unwrap();
     let Transmission::Pulley(p) = &a.transmission else {
         panic!("the built-in knee has a pulley")
@@ -150,7 +150,7 @@ fn a_smaller_left_knee_pulley_gets_its_own_valve_times_and_a_still_torso() {
         plan.planned_height
     );
     assert!((plan.simulated_height - 0.15).abs() < 0.01);
-    let joints: Vec<&str> = job.robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = job.robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let at = |name: &str| plan.windows[joints.iter().position(|j| *j == name).unwrap()];
     let (kr, kl) = (at("knee_r"), at("knee_l"));
     assert!(

@@ -277,7 +277,7 @@ fn decision_variables(
     let mut groups: Vec<(String, (ScalarKey, ScalarKey))> = Vec::new();
     let mut valves = Vec::with_capacity(na);
     for (i, a) in act.actuators.iter().enumerate() {
-        let g = valve_group(&a.joint, s.symmetric);
+        let g = valve_group(&a.name, s.symmetric);
         let keys = match groups.iter().find(|(n, _)| *n == g) {
             Some((_, k)) => *k,
             None => {

@@ -75,7 +75,7 @@ pub fn countermovement_sink(job: &PreparedJump, settings: &PlanSettings) -> Resu
         for a in &mut j.robot.actuation.actuators {
             a.valve =
                 crate::pneumatics::ValveSchedule::window(open, horizon).map_err(|source| PlanError::ValveWindow {
-                    joint: a.joint.clone(),
+                    joint: a.name.clone(),
                     source,
                 })?;
         }
@@ -154,7 +154,7 @@ mod tests {
     #[test]
     fn the_countermovement_sink_beats_opening_at_once_and_later_sinks_slide_out() {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let job = prepare(&robot, &Scenario::default_jump(&joints)).unwrap();
         assert!(matches!(job.scenario.friction, crate::sim::Friction::Coulomb(_)));
         let settings = PlanSettings::default();

@@ -85,6 +85,9 @@ pub enum PlanError {
         #[source]
         source: GraphError,
     },
+    /// The robot's actuation has what the trajectory graph does not model yet.
+    #[error("the planner cannot plan this robot: {0}")]
+    Unsupported(String),
     /// The graph has no knots (no phases to plan over).
     #[error("the trajectory graph has no knots")]
     NoKnots,
@@ -135,7 +138,7 @@ mod tests {
     #[test]
     fn a_bad_target_is_a_setting_error_and_wrapped_errors_keep_their_source() {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.joint.as_str()).collect();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let job = prepare(&robot, &Scenario::default_jump(&joints)).unwrap();
         for bad in [-0.1, 0.0, f64::NAN] {
             let settings = PlanSettings {

@@ -146,7 +146,7 @@ mod tests {
     #[test]
     fn the_outputs_hold_the_plan() {
         let robot = Robot::jumping_robot().unwrap();
-        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.joint.clone()).collect();
+        let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
         let names: Vec<&str> = joints.iter().map(String::as_str).collect();
         let job = prepare(&robot, &Scenario::default_jump(&names)).unwrap();
         let settings = PlanSettings {
