@@ -108,7 +108,8 @@ def test_a_biarticular_robot_loads_names_its_muscles_and_jumps_higher_with_them(
     bi = pamkit.Robot.from_files(REPO / "models" / "jumping_robot.sdf", REPO / "models" / "jumping_biarticular.toml")
     assert bi.actuators == ["knee_r", "hip_r", "hip_l", "knee_l", "bi_r", "bi_l"]
     window = ("0 ms", "150 ms")
-    mono_only = pamkit.simulate(bi, pamkit.Scenario(valves={"knee": window, "hip": window}, friction="pinned"))
+    shut = ("0 ms", "0 ms")
+    mono_only = pamkit.simulate(bi, pamkit.Scenario(valves={"all": shut, "knee": window, "hip": window}, friction="pinned"))
     both = pamkit.simulate(bi, pamkit.Scenario(valves={"all": window}, friction="pinned"))
     assert both.summary["jump_height_m"] > mono_only.summary["jump_height_m"] + 0.05
     muscles = {m["name"]: m for m in both.summary["muscles"]}
