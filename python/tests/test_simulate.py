@@ -102,7 +102,7 @@ def test_a_run_to_rest_reports_its_landing(robot):
     assert s["phases"][2]["start_s"] == s["impacts"][0]["time_s"]
 
 
-def test_a_biarticular_robot_loads_names_its_muscles_and_jumps_higher_with_them():
+def test_a_biarticular_robot_loads_names_its_muscles_jumps_higher_with_them_and_plans():
     from conftest import REPO
 
     bi = pamkit.Robot.from_files(REPO / "models" / "jumping_robot.sdf", REPO / "models" / "jumping_biarticular.toml")
@@ -115,8 +115,8 @@ def test_a_biarticular_robot_loads_names_its_muscles_and_jumps_higher_with_them(
     muscles = {m["name"]: m for m in both.summary["muscles"]}
     assert muscles["bi_r"]["joint"] == "hip_r" and muscles["bi_r"]["peak_force_N"] > 100
     np.testing.assert_allclose(both.columns["bi_r_force_N"], both.columns["bi_l_force_N"], rtol=1e-9, atol=1e-9)
-    with pytest.raises(pamkit.Error, match="spans two joints"):
-        pamkit.plan(bi, height="0.15 m")
+    planned = pamkit.plan(bi, height="0.3 m")
+    assert planned.reached and abs(planned.simulated_height - 0.3) < 0.01
 
 
 def test_an_asymmetric_schedule_breaks_the_symmetry(robot):

@@ -3,7 +3,8 @@
 //! times): the warm start, the seed simulations, the projections and steps of the
 //! goal-constrained graph and the hard-valve verification — for the thesis' targets and an
 //! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon —
-//! and the countermovement to 0.35 m, its sink search included.
+//! the countermovement to 0.35 m, its sink search included, and a 0.30 m jump of the robot
+//! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
@@ -52,6 +53,21 @@ fn bench(c: &mut Criterion) {
     println!("countermovement 0.35 m: simulated {:.4} m", countermovement(&job));
     group.bench_function("countermovement_35.00cm", |b| {
         b.iter(|| countermovement(black_box(&job)))
+    });
+    let bi = Robot::jumping_biarticular().expect("bi-articular robot");
+    let names: Vec<&str> = bi.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+    let bi_job = prepare(&bi, &Scenario::default_jump(&names)).expect("default scenario");
+    let bi_settings = PlanSettings {
+        target_height: 0.30,
+        ..asked.clone()
+    };
+    let plan = plan_jump(&bi_job, &bi_settings, planner_lm(40)).expect("plan");
+    println!(
+        "bi-articular 0.30 m: graph {:.4} m, simulated {:.4} m, {} variables",
+        plan.planned_height, plan.simulated_height, plan.size.0
+    );
+    group.bench_function("biarticular_30.00cm", |b| {
+        b.iter(|| plan_jump(black_box(&bi_job), &bi_settings, planner_lm(40)).expect("plan"))
     });
     group.finish();
 }

@@ -1,11 +1,11 @@
 //! Bi-articular muscles (issue 19): a muscle spanning two joints shortens by the sum of its
 //! joint paths and turns both joints, so its power is the sum of its joint torques times the
-//! joint rates (virtual work); the actuation file names and checks it; the simulator runs it.
+//! joint rates (virtual work); the actuation file names and checks it; the simulator runs it
+//! and the planner plans with it.
 use approx::assert_relative_eq;
 use pamkit::actuation::{ActuatorOutput, JointSpan, Switching, actuation_update};
 use pamkit::description::actuation::{JUMPING_BIARTICULAR_ACTUATION, JUMPING_ROBOT_ACTUATION, parse_actuation};
 use pamkit::model::Robot;
-use pamkit::plan::jump::PlanError;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::solve::{plan_jump, planner_lm};
 use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
@@ -285,16 +285,31 @@ fn an_inflate_seal_vent_schedule_on_a_biarticular_muscle_conserves_air() {
 }
 
 #[test]
-fn the_planner_refuses_a_biarticular_robot_by_name() {
+fn the_planner_plans_a_biarticular_jump_that_the_simulator_reproduces() {
     let bi = Robot::jumping_biarticular().unwrap();
     let names: Vec<&str> = bi.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
     let job = prepare(&bi, &Scenario::default_jump(&names)).unwrap();
-    let Err(e) = plan_jump(&job, &PlanSettings::default(), planner_lm(40)) else {
-        panic!("the planner accepted a bi-articular robot");
+    let target = 0.30;
+    let settings = PlanSettings {
+        target_height: target,
+        ..PlanSettings::default()
     };
-    assert!(matches!(e, PlanError::Unsupported(_)), "{e}");
+    let Ok(plan) = plan_jump(&job, &settings, planner_lm(40)) else {
+        panic!("the planner failed on the bi-articular robot");
+    };
+    assert!(plan.dynamics_satisfied);
+    assert_eq!(plan.windows.len(), 6);
+    // The graph's own apex and the pinned-feet simulation of its valve times both hit the target.
     assert!(
-        e.to_string().contains("bi_r") && e.to_string().contains("knee_r"),
-        "{e}"
+        (plan.planned_height - target).abs() < 0.002,
+        "planned {} m",
+        plan.planned_height
     );
+    assert!(
+        (plan.simulated_height - target).abs() < 0.005,
+        "simulated {} m",
+        plan.simulated_height
+    );
+    // The bi-articular muscles pull in the planned jump.
+    assert!(plan.verification.peaks[4].force > 100.0 && plan.verification.peaks[5].force > 100.0);
 }

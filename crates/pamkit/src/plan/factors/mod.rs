@@ -14,6 +14,8 @@
 //! | [`MuscleForceFactor`] | Eq. 4.17 / mesh model | F, p, c | N |
 //! | [`TendonFactor`] | Eq. 5.17 + Hooke | F, c, q | N |
 //! | [`JointTorque`] | Eq. 5.18 | τ, F, q, q̇ | N·m |
+//! | [`BiarticularTendon`] | Eq. 5.17 at two joints + Hooke | F, c, q₁, q₂ | N |
+//! | [`JointTorqueSum`] | Eq. 5.18 per muscle span | τ, q, q̇, F₁…Fₙ | N·m |
 //! | [`ValveStepMass`] | Eqs. 5.13 + 5.16, window integrated over the step | m, ṁ_open, t, t_o, t_c | mg (scale) |
 //! | [`AirConservation`] | Eq. 5.14, flows integrated as the muscles' gain | m_s, m | mg (scale) |
 //! | [`KnotTime`] | §5.1.2 | t, Δt_p | s (scale) |
@@ -29,6 +31,7 @@
 //!
 //! [`Noise::constraint`]: crate::plan::graph::Noise::constraint
 
+pub mod biarticular;
 pub mod collocation;
 pub mod ideal_gas;
 pub mod joint_torque;
@@ -45,6 +48,7 @@ mod subgraph_tests;
 #[cfg(test)]
 pub(crate) mod test_util;
 
+pub use biarticular::{BiarticularTendon, JointTorqueSum, TorqueTerm};
 pub use collocation::{AirConservation, KnotTime};
 pub use ideal_gas::{IdealGas, TankGas};
 pub use joint_torque::JointTorque;

@@ -8,6 +8,7 @@ use super::initial::{KnotInit, MeshPlan, Phase};
 use crate::actuation::Actuation;
 use crate::model::Robot;
 use crate::multibody::Model;
+use crate::plan::factors::biarticular::{BiarticularTendon, JointTorqueSum, TorqueTerm};
 use crate::plan::factors::collocation::{AirConservation, KnotTime};
 use crate::plan::factors::ideal_gas::{IdealGas, TankGas};
 use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
@@ -405,8 +406,8 @@ fn rigid_knot_factors(
 /// 10⁹ times more stiffly, so there the prior moves nothing.
 pub const SLACK_CONTRACTION_SIGMA: f64 = 1e-3;
 
-/// One knot's tank and per-muscle joint-torque sub-graph (Fig. 5.4); undriven joints get zero
-/// torque.
+/// One knot's tank and per-muscle joint-torque sub-graph (Fig. 5.4); a joint driven by several
+/// muscle spans (a bi-articular muscle's included) gets their sum, an undriven one zero torque.
 fn actuator_knot_factors(
     robot: &Robot,
     k: &KnotVars,
@@ -417,11 +418,17 @@ fn actuator_knot_factors(
     let (model, act) = (&robot.model, &robot.actuation);
     let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
     graph.add(TankGas::new(k.tank_pressure, k.tank_mass, &act.tank, &act.gas, noise(1)?).map_err(err)?);
-    let mut driven = vec![false; model.nq];
+    // Per joint, the muscles acting on it: (actuator, on its second joint).
+    let mut acting: Vec<Vec<(usize, bool)>> = vec![Vec::new(); model.nq];
+    for i in 0..act.actuators.len() {
+        acting[robot.actuator_q[i]].push((i, false));
+        if let Some((_, q2)) = robot.actuator_second[i] {
+            acting[q2].push((i, true));
+        }
+    }
     for (i, a) in act.actuators.iter().enumerate() {
         let m = &k.muscles[i];
         let j = robot.actuator_q[i];
-        driven[j] = true;
         graph.add(
             IdealGas::new(
                 m.pressure,
@@ -438,7 +445,13 @@ fn actuator_knot_factors(
         graph.add(
             MuscleForceFactor::new(m.force, m.pressure, m.contraction, &a.muscle, &act.gas, noise(1)?).map_err(err)?,
         );
-        graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?);
+        match robot.actuator_second[i] {
+            Some((_, q2)) => graph.add(
+                BiarticularTendon::new(m.force, m.contraction, [k.rigid.q[j], k.rigid.q[q2]], a, noise(1)?)
+                    .map_err(err)?,
+            ),
+            None => graph.add(TendonFactor::new(m.force, m.contraction, k.rigid.q[j], a, noise(1)?).map_err(err)?),
+        };
         graph.add(
             PriorScalar::new(
                 m.contraction,
@@ -447,13 +460,30 @@ fn actuator_knot_factors(
             )
             .map_err(err)?,
         );
-        graph
-            .add(ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?);
-    }
-    for (j, d) in driven.iter().enumerate() {
-        if !d {
-            graph.add(PriorScalar::new(k.rigid.tau[j], 0.0, Noise::constraint(1)).map_err(err)?);
+        if acting[j][..] == [(i, false)] {
+            graph.add(
+                ActuatorTorque::new(k.rigid.tau[j], m.force, k.rigid.q[j], k.rigid.qd[j], a, noise(1)?).map_err(err)?,
+            );
         }
+    }
+    for (j, on) in acting.iter().enumerate() {
+        let (tau, q, qd) = (k.rigid.tau[j], k.rigid.q[j], k.rigid.qd[j]);
+        match on[..] {
+            [] => graph.add(PriorScalar::new(tau, 0.0, Noise::constraint(1)).map_err(err)?),
+            [(_, false)] => continue,
+            _ => {
+                let mut terms = Vec::with_capacity(on.len());
+                for &(i, second) in on {
+                    let a = &act.actuators[i];
+                    let term = match (&a.second, second) {
+                        (Some(s), true) => TorqueTerm::second(s),
+                        _ => TorqueTerm::first(a),
+                    };
+                    terms.push((k.muscles[i].force, term.map_err(err)?));
+                }
+                graph.add(JointTorqueSum::new(tau, q, qd, terms, noise(1)?).map_err(err)?)
+            }
+        };
     }
     Ok(())
 }

@@ -85,9 +85,6 @@ pub enum PlanError {
         #[source]
         source: GraphError,
     },
-    /// The robot's actuation has what the trajectory graph does not model yet.
-    #[error("the planner cannot plan this robot: {0}")]
-    Unsupported(String),
     /// The graph has no knots (no phases to plan over).
     #[error("the trajectory graph has no knots")]
     NoKnots,

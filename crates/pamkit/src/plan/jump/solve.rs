@@ -261,28 +261,6 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
     plan_jump_with_progress(job, settings, lm, &mut |_| {})
 }
 
-/// The graph's muscle factors drive one joint each: refuse bi-articular muscles and joints
-/// with two muscles (the simulator runs both).
-fn check_actuation(job: &PreparedJump) -> Result<(), PlanError> {
-    let acts = &job.robot.actuation.actuators;
-    for (i, a) in acts.iter().enumerate() {
-        if let Some(s) = &a.second {
-            return Err(PlanError::Unsupported(format!(
-                "actuator \"{}\" spans two joints ({} and {}); the trajectory graph models one-joint muscles only \
-                 (simulate and design run bi-articular muscles)",
-                a.name, a.joint, s.joint
-            )));
-        }
-        if let Some(b) = acts[..i].iter().find(|b| b.joint == a.joint) {
-            return Err(PlanError::Unsupported(format!(
-                "actuators \"{}\" and \"{}\" both drive joint {}; the trajectory graph models one muscle per joint",
-                b.name, a.name, a.joint
-            )));
-        }
-    }
-    Ok(())
-}
-
 /// One outer iteration of the planner, for progress reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanProgress {
@@ -300,7 +278,6 @@ pub fn plan_jump_with_progress(
     progress: &mut dyn FnMut(PlanProgress),
 ) -> Result<JumpPlan, PlanError> {
     check_target(settings)?;
-    check_actuation(job)?;
     let started = Instant::now();
     let mut clock = PlanTiming::default();
     let mut solvers = Solvers::default();
