@@ -128,10 +128,14 @@ fn design_pso<'py>(
                 ),
                 _ => {
                     let path = std::path::Path::new(&s);
-                    let file = if path.exists() {
-                        StudyFile::read(path, &setup).map_err(errors::file)?
+                    let (file, setup) = if path.exists() {
+                        StudyFile::read_with_setup(path, &setup).map_err(errors::file)?
                     } else if s.contains('[') || s.contains('=') {
-                        StudyFile::parse(&s, "study", &setup).map_err(errors::input)?
+                        let t: toml::Table = s.parse().map_err(|e: toml::de::Error| {
+                            errors::input(format!("study: toml: {}", e.to_string().trim().replace('\n', " ")))
+                        })?;
+                        StudyFile::from_table_with_setup(&t, "study", std::path::Path::new("."), &setup)
+                            .map_err(errors::input)?
                     } else {
                         return Err(errors::file(format!(
                             "study: {s:?}: no such file, and not \"cam\", \"combined\" or study TOML text"
@@ -145,7 +149,8 @@ fn design_pso<'py>(
             let toml::Value::Table(t) = toml_value("study", d.as_any())? else {
                 return Err(errors::input("study: expected a dict"));
             };
-            let file = StudyFile::from_table(&t, "study", &setup).map_err(errors::input)?;
+            let (file, setup) = StudyFile::from_table_with_setup(&t, "study", std::path::Path::new("."), &setup)
+                .map_err(errors::input)?;
             let p = file.problem(&setup).map_err(errors::input)?;
             (file.name.clone(), file.settings, p, file.objective.name().to_string())
         } else {

@@ -692,10 +692,10 @@ fn combined(setup: &StudySetup, a: &PsoArgs) -> Result<()> {
 
 /// The general swarm: a study file names the variables, bounds, objective and constraints.
 fn pso_file(setup: &StudySetup, a: &PsoFileArgs) -> Result<()> {
-    let file = StudyFile::read(&a.study, setup)?;
+    let (file, setup) = StudyFile::read_with_setup(&a.study, setup)?;
     let (study, settings, objective) = (&file.name, &file.settings, file.objective);
     let dir = out_dir(&a.out, study)?;
-    let p = file.problem(setup)?;
+    let p = file.problem(&setup)?;
     let SwarmOutcome {
         best,
         eval,

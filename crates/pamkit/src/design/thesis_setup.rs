@@ -75,13 +75,16 @@ impl StudySetup {
             .map_or(f64::NAN, |a| a.tendon_stiffness)
     }
 
-    /// The study jump with `tendon_stiffness` (N/m) and the set-up's pulley at every joint.
+    /// The study jump with `tendon_stiffness` (N/m) and the set-up's pulley at every joint (both
+    /// joints of a bi-articular muscle).
     pub fn jump(&self, tendon_stiffness: f64) -> Result<PreparedJump, SimError> {
         let mut robot = self.robot.clone();
+        let pulley = Pulley::new(self.pulley_radius).map_err(|e| SimError::Scenario(e.to_string()))?;
         for a in &mut robot.actuation.actuators {
-            a.transmission = Pulley::new(self.pulley_radius)
-                .map_err(|e| SimError::Scenario(e.to_string()))?
-                .into();
+            a.transmission = pulley.clone().into();
+            if let Some(s) = a.second.as_mut() {
+                s.transmission = pulley.clone().into();
+            }
             a.tendon_stiffness = tendon_stiffness;
         }
         prepare(&robot, &self.scenario)

@@ -16,8 +16,9 @@ use crate::units::{self, Dimension};
 use toml::{Table, Value};
 
 /// The top-level keys of a study file.
-const KEYS: [&str; 6] = [
+const KEYS: [&str; 7] = [
     "name",
+    "actuation",
     "tendon_stiffness",
     "objective",
     "constraints",
@@ -46,6 +47,50 @@ impl StudyFile {
     /// Read and parse a study file (errors name the path).
     pub fn read(path: &std::path::Path, setup: &StudySetup) -> Result<Self, FormatError> {
         Self::parse(&read_text(path)?, &path.display().to_string(), setup)
+    }
+
+    /// Read a study file with the set-up it asks for: `default` on the robot of its
+    /// `actuation` file (a path relative to the study file, e.g. the bi-articular robot's),
+    /// or `default` itself without one.
+    pub fn read_with_setup(path: &std::path::Path, default: &StudySetup) -> Result<(Self, StudySetup), FormatError> {
+        let name = path.display().to_string();
+        let root: Table = read_text(path)?
+            .parse()
+            .map_err(|e: toml::de::Error| FormatError::new(&name, "toml", e.to_string().trim().replace('\n', " ")))?;
+        let dir = path.parent().unwrap_or(std::path::Path::new("."));
+        Self::from_table_with_setup(&root, &name, dir, default)
+    }
+
+    /// [`StudyFile::from_table`] with the set-up of its `actuation` key (a path relative to
+    /// `dir`), as [`StudyFile::read_with_setup`].
+    pub fn from_table_with_setup(
+        root: &Table,
+        source_name: &str,
+        dir: &std::path::Path,
+        default: &StudySetup,
+    ) -> Result<(Self, StudySetup), FormatError> {
+        let setup = match root.get("actuation") {
+            None => default.clone(),
+            Some(Value::String(f)) => {
+                let err = |m: String| FormatError::new(source_name, "actuation", m);
+                let path = dir.join(f);
+                let act = crate::description::actuation::load_actuation_file(&path).map_err(|e| err(e.to_string()))?;
+                let model = default.robot.model.clone();
+                let robot = crate::model::Robot::new(model, act).map_err(|e| err(e.to_string()))?;
+                StudySetup {
+                    robot,
+                    ..default.clone()
+                }
+            }
+            Some(v) => {
+                return Err(FormatError::new(
+                    source_name,
+                    "actuation",
+                    format!("{}: expected the path of an actuation file", shown(v)),
+                ));
+            }
+        };
+        Ok((Self::from_table(root, source_name, &setup)?, setup))
     }
 
     /// Parse a study file's text; `setup` supplies the robot (its joints and tendon stiffness).
@@ -308,6 +353,37 @@ mod tests {
 
     fn setup() -> StudySetup {
         StudySetup::thesis(&Robot::jumping_robot().unwrap())
+    }
+
+    #[test]
+    fn a_study_on_the_biarticular_robot_reads_its_actuation_and_groups_by_prefix() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/biarticular_study.toml");
+        let (f, bi) = StudyFile::read_with_setup(&path, &setup()).unwrap();
+        assert_eq!(bi.robot.actuation.actuators.len(), 6);
+        assert_eq!(f.variables[2].group, JointGroup::Prefix("bi".into()));
+        // The study jump puts the set-up's pulley at both joints of a bi-articular muscle.
+        let job = f.problem(&bi).unwrap().base;
+        let a = &job.robot.actuation.actuators[4];
+        let radius = |t: &crate::transmission::Transmission| t.state(-0.1).moment_arm;
+        assert_eq!(radius(&a.transmission), crate::design::STUDY_PULLEY_RADIUS);
+        assert_eq!(
+            radius(&a.second.as_ref().unwrap().transmission),
+            crate::design::STUDY_PULLEY_RADIUS
+        );
+        // The robot as built has no "bi" actuators, and a missing actuation file is named.
+        let text = std::fs::read_to_string(&path).unwrap();
+        let plain = text.replace("actuation = \"jumping_biarticular.toml\"", "");
+        let e = StudyFile::parse(&plain, "s.toml", &setup()).unwrap_err().to_string();
+        assert!(e.contains("variable[2].joints") && e.contains("\"bi\""), "{e}");
+        let root: Table = text
+            .replace("jumping_biarticular.toml", "nothing.toml")
+            .parse()
+            .unwrap();
+        let dir = path.parent().unwrap();
+        let e = StudyFile::from_table_with_setup(&root, "s.toml", dir, &setup())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.toml: actuation") && e.contains("nothing.toml"), "{e}");
     }
 
     #[test]
