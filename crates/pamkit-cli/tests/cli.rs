@@ -750,6 +750,36 @@ fn a_planned_schedule_simulates_to_its_target() {
 }
 
 #[test]
+fn a_scenario_plan_table_gives_the_target_and_the_command_line_overrides_it() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-plan-table-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("jump.toml");
+    let valves = "[valves]\nall = { open = \"0 s\", close = \"150 ms\" }\n";
+    std::fs::write(
+        &scenario,
+        format!("{valves}[plan]\nheight = \"12 cm\"\nmaneuver = \"squat\"\n"),
+    )
+    .unwrap();
+    let (s, out) = (scenario.to_str().unwrap(), dir.join("plan"));
+    let run = pamkit(&["plan", s, "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let target = |d: &std::path::Path| -> f64 {
+        let plan: Value = serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap();
+        plan["target_height_m"].as_f64().unwrap()
+    };
+    assert!((target(&out) - 0.12).abs() < 1e-12);
+    let over = dir.join("over");
+    let run = pamkit(&["plan", s, "--height", "0.11", "--out", over.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!((target(&over) - 0.11).abs() < 1e-12);
+    std::fs::write(&scenario, valves).unwrap();
+    fails(&["plan", s, "--out", over.to_str().unwrap()], &["--height", "[plan]"]);
+    std::fs::write(&scenario, "[plan]\nmaneuver = \"double-jump\"\n").unwrap();
+    fails(&["plan", s, "--height", "0.1"], &["plan.maneuver", "countermovement"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn an_output_path_that_is_a_file_fails_before_any_planning() {
     let file = std::env::temp_dir().join(format!("pamkit-cli-out-file-{}", std::process::id()));
     std::fs::write(&file, "not a folder").unwrap();

@@ -1,7 +1,7 @@
 //! `pamkit plan`: a target jump height in, valve open/close times out (thesis §5.1–5.2), by
 //! factor-graph trajectory optimization, verified by simulation.
 
-use crate::commands::simulate::{SimulateArgs, build_job};
+use crate::commands::simulate::{SimulateArgs, build_job_and_request};
 use crate::output::{OutDir, write_atomic, write_csv_text, write_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -27,9 +27,10 @@ pub const HEIGHT_TOLERANCE: f64 = 0.01;
 /// `pamkit plan`.
 #[derive(Args)]
 pub struct PlanArgs {
-    /// Jump height: apex torso height above the standing height (bare number: m).
+    /// Jump height: apex torso height above the standing height (bare number: m); default: the
+    /// scenario's `[plan] height`.
     #[arg(long, allow_hyphen_values = true)]
-    pub height: String,
+    pub height: Option<String>,
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
     pub scenario: Option<PathBuf>,
     /// Collocation intervals per contact phase (Hermite–Simpson adds a midpoint knot to each).
@@ -52,8 +53,9 @@ pub struct PlanArgs {
     /// `squat` (the thesis' jump: the valves open from the crouch) or `countermovement` (the
     /// robot first sinks with its valves closed, then pushes: the sink time is searched by
     /// simulation with the scenario's feet).
-    #[arg(long, default_value = "squat", value_parser = ["squat", "countermovement"])]
-    pub maneuver: String,
+    /// Default: the scenario's `[plan] maneuver`, else `squat`.
+    #[arg(long, value_parser = ["squat", "countermovement"])]
+    pub maneuver: Option<String>,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
@@ -67,10 +69,6 @@ pub struct PlanArgs {
 
 /// Run `pamkit plan`.
 pub fn run(a: &PlanArgs) -> Result<()> {
-    let height = units::parse(&a.height, Dimension::Length).map_err(|e| anyhow::anyhow!("--height: {e}"))?;
-    if height <= 0.0 {
-        bail!("--height: {:?} must be positive", a.height);
-    }
     if a.intervals_per_phase < 2 {
         bail!(
             "--intervals-per-phase: {} is too few: expected at least 2",
@@ -78,7 +76,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         );
     }
     let out = OutDir::create("--out", &a.out)?;
-    let job = build_job(&SimulateArgs {
+    let (job, request) = build_job_and_request(&SimulateArgs {
         robot: None,
         scenario: a.scenario.clone(),
         valves: None,
@@ -90,6 +88,19 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         end: None,
         time_limit: None,
     })?;
+    let height = match (&a.height, request.height) {
+        (Some(h), _) => {
+            let height = units::parse(h, Dimension::Length).map_err(|e| anyhow::anyhow!("--height: {e}"))?;
+            if !(height > 0.0 && height.is_finite()) {
+                bail!("--height: {h:?} must be a positive length");
+            }
+            height
+        }
+        (None, Some(h)) => h,
+        (None, None) => bail!(
+            "no target height: give --height (e.g. --height 0.2) or a [plan] table with height = \"0.2 m\" in the scenario"
+        ),
+    };
     let settings = PlanSettings {
         target_height: height,
         steps_per_phase: a.intervals_per_phase,
@@ -103,7 +114,8 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         friction_cone: a.friction_cone.then(|| job.scenario.friction.check_coefficient()),
         ..PlanSettings::default()
     };
-    let maneuver = Maneuver::parse(&a.maneuver).unwrap_or(Maneuver::Squat);
+    let named = a.maneuver.as_deref().or(request.maneuver.as_deref()).unwrap_or("squat");
+    let maneuver = Maneuver::parse(named).unwrap_or(Maneuver::Squat);
     let (settings, sink) = with_maneuver(&job, &settings, maneuver)?;
     if let Some(s) = sink {
         println!(

@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
 use pamkit::description::scenario::{
-    DEFAULT_SCENARIO, FileRef, parse_scenario, parse_schedule_file, parse_valve_windows, resolve_valves,
+    DEFAULT_SCENARIO, FileRef, PlanRequest, parse_scenario, parse_schedule_file, parse_valve_windows, resolve_valves,
 };
 use pamkit::description::{load_robot_file, parse_sdf};
 use pamkit::model::Robot;
@@ -78,6 +78,11 @@ fn scenario_label(a: &SimulateArgs) -> String {
 /// Read the scenario, robot and actuation, apply the command-line overrides, prepare, and
 /// check the run's size (refused past the guard's limits unless `--force`).
 pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
+    Ok(build_job_and_request(a)?.0)
+}
+
+/// [`build_job`], with the scenario's `[plan]` request (for `pamkit plan`).
+pub fn build_job_and_request(a: &SimulateArgs) -> Result<(PreparedJump, PlanRequest)> {
     let (text, name, dir) = scenario_source(a.scenario.as_deref())?;
     let file = parse_scenario(&text, &name)?;
     let resolve = |p: &Path| if p.is_relative() { dir.join(p) } else { p.to_path_buf() };
@@ -126,7 +131,7 @@ pub fn build_job(a: &SimulateArgs) -> Result<PreparedJump> {
     budget::estimate(&job)
         .check(a.force)
         .with_context(|| scenario_label(a))?;
-    Ok(job)
+    Ok((job, file.plan))
 }
 
 /// The scenario file's text, its name for messages and the folder its relative paths start

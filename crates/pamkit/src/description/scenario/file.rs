@@ -47,6 +47,58 @@ pub struct ScenarioFile {
     pub valves: Vec<(String, ValveSchedule)>,
     /// Everything else; its `valves` are filled by [`resolve_valves`].
     pub scenario: Scenario,
+    /// What `pamkit plan` plans from this scenario when its options do not say (`[plan]`).
+    pub plan: PlanRequest,
+}
+
+/// A scenario's `[plan]` table: the target and maneuver `pamkit plan` uses when its command
+/// line gives none.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlanRequest {
+    /// Target jump height (apex torso height above standing), m.
+    pub height: Option<f64>,
+    /// Maneuver name, one of [`MANEUVERS`].
+    pub maneuver: Option<String>,
+}
+
+/// The maneuvers a `[plan]` table may name (those of `pamkit plan --maneuver`).
+pub const MANEUVERS: [&str; 2] = ["squat", "countermovement"];
+
+/// The `[plan]` table (absent: nothing requested).
+fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, ScenarioError> {
+    let err = |key: &str, message: String| error_at(source_name, key, message);
+    let Some(v) = v else {
+        return Ok(PlanRequest::default());
+    };
+    let t = v.as_table().ok_or_else(|| err("plan", "must be a table".into()))?;
+    let keys = ["height", "maneuver"];
+    if let Some(k) = t.keys().find(|k| !keys.contains(&k.as_str())) {
+        return Err(err(&format!("plan.{k}"), crate::keys::unknown_key(k, &keys)));
+    }
+    let height = match t.get("height") {
+        None => None,
+        Some(v) => {
+            let h = units::toml_quantity(v, Dimension::Length).map_err(|m| err("plan.height", m))?;
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(err(
+                    "plan.height",
+                    format!("{h} m: expected a positive jump height such as \"0.2 m\""),
+                ));
+            }
+            Some(h)
+        }
+    };
+    let maneuver = match t.get("maneuver") {
+        None => None,
+        Some(Value::String(m)) if MANEUVERS.contains(&m.as_str()) => Some(m.clone()),
+        Some(v) => {
+            return Err(err(
+                "plan.maneuver",
+                format!("{v}: expected \"squat\" or \"countermovement\""),
+            ));
+        }
+    };
+    Ok(PlanRequest { height, maneuver })
 }
 
 /// A command-line valve spec, `knee=0:0.15,hip=20ms:150ms`: one inflate-then-seal window per
@@ -166,6 +218,7 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
         "output",
         "end",
         "contact",
+        "plan",
     ];
     for k in root.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -363,6 +416,7 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
             valve_switching: crate::actuation::Switching::Hard,
             output_interval,
         },
+        plan: plan_request(root.get("plan"), source_name)?,
     })
 }
 
@@ -541,6 +595,22 @@ mod tests {
                 .unwrap_err()
                 .contains("empty group")
         );
+    }
+
+    #[test]
+    fn a_plan_table_states_the_target_and_maneuver() {
+        let f = parse_scenario("[plan]\nheight = \"35 cm\"\nmaneuver = \"countermovement\"\n", "s.toml").unwrap();
+        assert_eq!(f.plan.height, Some(0.35));
+        assert_eq!(f.plan.maneuver.as_deref(), Some("countermovement"));
+        assert_eq!(parse_scenario("", "s.toml").unwrap().plan, PlanRequest::default());
+        let e = |text: &str| parse_scenario(text, "s.toml").unwrap_err();
+        let bad = e("[plan]\nmaneuver = \"double\"\n");
+        assert_eq!(bad.key, "plan.maneuver", "{bad}");
+        assert!(bad.message.contains("countermovement"), "{bad}");
+        assert_eq!(e("[plan]\nheight = \"-2 cm\"\n").key, "plan.height");
+        assert_eq!(e("[plan]\nheight = \"2 kg\"\n").key, "plan.height");
+        assert_eq!(e("[plan]\nheigth = 0.2\n").key, "plan.heigth");
+        assert_eq!(e("plan = 3\n").key, "plan");
     }
 
     #[test]

@@ -8,8 +8,8 @@ use crate::pneumatics::ValveSchedule;
 pub mod file;
 
 pub use file::{
-    DEFAULT_SCENARIO, FileRef, ScenarioError, ScenarioFile, parse_scenario, parse_schedule_file, parse_valve_windows,
-    resolve_valves, scenario_from_table, schedule_toml,
+    DEFAULT_SCENARIO, FileRef, MANEUVERS, PlanRequest, ScenarioError, ScenarioFile, parse_scenario,
+    parse_schedule_file, parse_valve_windows, resolve_valves, scenario_from_table, schedule_toml,
 };
 
 /// The start pose.

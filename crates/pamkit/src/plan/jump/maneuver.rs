@@ -149,6 +149,9 @@ mod tests {
             assert_eq!(Maneuver::parse(m.name()), Some(m));
         }
         assert_eq!(Maneuver::parse("backflip"), None);
+        // A scenario's [plan] table accepts exactly these names.
+        let names: Vec<&str> = [Maneuver::Squat, Maneuver::Countermovement].map(Maneuver::name).into();
+        assert_eq!(names, crate::description::scenario::MANEUVERS);
     }
 
     #[test]
