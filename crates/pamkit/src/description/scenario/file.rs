@@ -600,7 +600,7 @@ mod tests {
     #[test]
     fn a_plan_table_states_the_target_and_maneuver() {
         let f = parse_scenario("[plan]\nheight = \"35 cm\"\nmaneuver = \"countermovement\"\n", "s.toml").unwrap();
-        assert_eq!(f.plan.height, Some(0.35));
+        assert!((f.plan.height.unwrap() - 0.35).abs() < 1e-15);
         assert_eq!(f.plan.maneuver.as_deref(), Some("countermovement"));
         assert_eq!(parse_scenario("", "s.toml").unwrap().plan, PlanRequest::default());
         let e = |text: &str| parse_scenario(text, "s.toml").unwrap_err();
