@@ -74,15 +74,20 @@ pub(super) fn on_event(
             if stops_at_landing(run, had_flight) {
                 return Ok(Switched::Landed);
             }
-            touchdown(run, sw, c, t, had_flight)?;
-            // Any other foot at or below the ground here lands in the same instant (a
-            // symmetric jump lands both feet at once): its own guard has no crossing left.
+            // Any other foot at or below the ground here lands in the same instant and the
+            // same impact (a symmetric jump lands both feet at once): its own guard has no
+            // crossing left.
+            let mut landing = [0usize; 32];
+            landing[0] = c;
+            let mut n = 1;
             for k in 0..nc {
                 if k != c && sw.modes.mode(k) == FootMode::Airborne && sw.armed[k] && sw.rw.contact_height[k] <= 0.0 {
                     events.push(event(k, ContactEventKind::Touchdown));
-                    touchdown(run, sw, k, t, had_flight)?;
+                    landing[n] = k;
+                    n += 1;
                 }
             }
+            touchdown(run, sw, &landing[..n], t, had_flight)?;
         }
         (_, true) => {
             // Release the foot, and any other whose normal force has come down to the same
@@ -188,44 +193,67 @@ fn slip_direction(sw: &SimWorkspace, c: usize) -> Vector3<f64> {
     }
 }
 
-/// Touchdown of contact `c`: a perfectly plastic impact that sticks the foot, or, under
-/// Coulomb friction when that impulse leaves the cone, one whose tangential impulse is μ times
-/// the normal one against the foot's horizontal velocity (the foot then slides). The impact is
-/// recorded in `sw.impacts` with its impulse and the kinetic energy it took.
-fn touchdown(run: &Run, sw: &mut SimWorkspace, c: usize, t: f64, after_flight: bool) -> Result<(), SimError> {
+/// Touchdown of the feet `landing` (a prepared job has at most 32 contacts) in one perfectly
+/// plastic impact that sticks them; under Coulomb friction every foot whose impulse leaves the
+/// cone is switched to sliding against its own horizontal velocity before the impact, and the
+/// impact is solved again with its tangential impulse μ times the normal one. Each foot's impact
+/// is recorded in `sw.impacts`; the kinetic energy the impact took is shared among the feet in
+/// proportion to their normal impulses.
+fn touchdown(run: &Run, sw: &mut SimWorkspace, landing: &[usize], t: f64, after_flight: bool) -> Result<(), SimError> {
     let layout = run.layout;
     let v_range = layout.v()..layout.v() + layout.nv;
-    let v_before = sw.rw.contact_velocity[c];
+    let mut v_before = [Vector3::zeros(); 32];
+    for &c in landing {
+        v_before[c] = sw.rw.contact_velocity[c];
+    }
     let energy_before = kinetic_energy(run, sw);
     sw.y_try[v_range.clone()].copy_from_slice(&sw.y[v_range.clone()]);
-    sw.armed[c] = false;
-    sw.anchor[c] = sw.rw.contact_position[c];
-    sw.modes.set(c, FootMode::Stuck);
+    for &c in landing {
+        sw.armed[c] = false;
+        sw.anchor[c] = sw.rw.contact_position[c];
+        sw.modes.set(c, FootMode::Stuck);
+    }
     impact(run, sw, t)?;
-    let mut p = impulse_on(run, sw, c);
-    let sliding = run.coulomb && p.x.hypot(p.y) > run.mu * p.z;
-    if sliding {
-        let vt = Vector3::new(v_before.x, v_before.y, 0.0);
-        let direction = if vt.norm() > 0.0 {
-            vt.normalize()
-        } else {
-            Vector3::new(-p.x, -p.y, 0.0).normalize()
-        };
-        sw.y[v_range.clone()].copy_from_slice(&sw.y_try[v_range]);
-        sw.modes.set(c, FootMode::Sliding { direction });
+    // Each round slides the landing feet left outside the cone, until none is.
+    for _ in 0..landing.len() {
+        let mut switched = false;
+        for &c in landing {
+            let p = impulse_on(run, sw, c);
+            if run.coulomb && sw.modes.mode(c) == FootMode::Stuck && p.x.hypot(p.y) > run.mu * p.z {
+                let vt = Vector3::new(v_before[c].x, v_before[c].y, 0.0);
+                let direction = if vt.norm() > 0.0 {
+                    vt.normalize()
+                } else {
+                    Vector3::new(-p.x, -p.y, 0.0).normalize()
+                };
+                sw.modes.set(c, FootMode::Sliding { direction });
+                switched = true;
+            }
+        }
+        if !switched {
+            break;
+        }
+        sw.y[v_range.clone()].copy_from_slice(&sw.y_try[v_range.clone()]);
         impact(run, sw, t)?;
-        p = impulse_on(run, sw, c);
     }
     let energy_lost = energy_before - kinetic_energy(run, sw);
-    sw.impacts.push(Impact {
-        time: t,
-        contact: c,
-        normal_impulse: p.z,
-        tangential_impulse: p.x.hypot(p.y),
-        energy_lost,
-        sliding,
-        after_flight,
-    });
+    let normal: f64 = landing.iter().map(|&c| impulse_on(run, sw, c).z).sum();
+    for &c in landing {
+        let p = impulse_on(run, sw, c);
+        sw.impacts.push(Impact {
+            time: t,
+            contact: c,
+            normal_impulse: p.z,
+            tangential_impulse: p.x.hypot(p.y),
+            energy_lost: if normal > 0.0 {
+                energy_lost * p.z / normal
+            } else {
+                energy_lost / landing.len() as f64
+            },
+            sliding: matches!(sw.modes.mode(c), FootMode::Sliding { .. }),
+            after_flight,
+        });
+    }
     Ok(())
 }
 
@@ -417,8 +445,14 @@ mod tests {
         assert!(first.iter().all(|i| i.after_flight && i.time == first[0].time));
         let pair = (first[0].contact, first[1].contact);
         assert!(pair == (0, 1) || pair == (1, 0), "{pair:?}");
-        // Mirror symmetry: equal impulses, up to the order the two impacts are applied in.
-        assert!((first[0].normal_impulse - first[1].normal_impulse).abs() < 0.05 * first[0].normal_impulse);
+        // Mirror symmetry: both feet in one impact take equal impulses and energy shares.
+        let (a, b) = (&first[0], &first[1]);
+        assert!(
+            (a.normal_impulse - b.normal_impulse).abs() <= 1e-9 * a.normal_impulse,
+            "{a:?} {b:?}"
+        );
+        assert!((a.tangential_impulse - b.tangential_impulse).abs() <= 1e-9 * a.normal_impulse);
+        assert!((a.energy_lost - b.energy_lost).abs() <= 1e-9 * a.energy_lost);
     }
 
     #[test]
