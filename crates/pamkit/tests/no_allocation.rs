@@ -95,28 +95,11 @@ fn dynamics_and_actuation_do_not_allocate() {
         body_jacobian(&model, &ws, 4, &mut jb);
         std::hint::black_box(com_acceleration(&model, &ws));
         for t in [0.01, 0.1, 0.2] {
-            actuation_update(
-                &act,
-                t,
-                Switching::Hard,
-                tank,
-                &masses,
-                &[0.3; 4],
-                &[0.1; 4],
-                &[0.2; 4],
-                &mut out,
-            );
-            actuation_update(
-                &act,
-                t,
-                Switching::Sigmoid,
-                tank,
-                &masses,
-                &[0.3; 4],
-                &[0.1; 4],
-                &[0.2; 4],
-                &mut out,
-            );
+            for switching in [Switching::Hard, Switching::Sigmoid] {
+                actuation_update(
+                    &act, t, switching, tank, &masses, &[0.3; 4], &[0.1; 4], &[0.2; 4], &mut out,
+                );
+            }
         }
         std::hint::black_box(cam.state(-0.7));
     }
@@ -184,12 +167,19 @@ fn a_warm_coulomb_jump_allocates_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let _counting = count_this_thread();
     use pamkit::sim::*;
-    let robot = pamkit::model::Robot::jumping_robot().unwrap();
-    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
-    for friction in [Friction::Coulomb(0.0), Friction::Coulomb(0.9), Friction::Pinned] {
+    let mono = pamkit::model::Robot::jumping_robot().unwrap();
+    let bi = pamkit::model::Robot::jumping_biarticular().unwrap();
+    let runs = [
+        (&mono, Friction::Coulomb(0.0)),
+        (&mono, Friction::Coulomb(0.9)),
+        (&mono, Friction::Pinned),
+        (&bi, Friction::Coulomb(0.9)),
+    ];
+    for (robot, friction) in runs {
+        let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
         let mut sc = Scenario::default_jump(&names);
         sc.friction = friction;
-        let job = prepare(&robot, &sc).unwrap();
+        let job = prepare(robot, &sc).unwrap();
         let mut sw = SimWorkspace::new(&job.robot);
         let mut out = JumpResult::empty();
         simulate_into(&job, &mut sw, false, &mut out).unwrap();
@@ -200,7 +190,8 @@ fn a_warm_coulomb_jump_allocates_nothing() {
         assert_eq!(
             after - before,
             0,
-            "{friction:?}: a warm jump allocated {} times",
+            "{friction:?}, {} muscles: a warm jump allocated {} times",
+            names.len(),
             after - before
         );
     }

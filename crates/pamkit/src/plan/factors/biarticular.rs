@@ -99,12 +99,7 @@ impl Factor for BiarticularTendon {
         for (span, &key) in self.spans.iter().zip(&self.angles) {
             stretch += kinematics(&span.transmission, span.theta(x.scalar(key)?)).displacement;
         }
-        let pull = if stretch.re() > 0.0 {
-            stretch * self.stiffness
-        } else {
-            lift(0.0)
-        };
-        r[0] = x.scalar(self.force)? - pull;
+        r[0] = x.scalar(self.force)? - super::tendon::tendon_pull(stretch, self.stiffness);
         Ok(())
     }
 }

@@ -86,14 +86,17 @@ impl Factor for TendonFactor {
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let theta = (x.scalar(self.angle)? - self.attach_angle) * self.stretch_sign;
         let u = kinematics(&self.transmission, theta).displacement;
-        let stretch = u + x.scalar(self.contraction)?;
-        let pull = if stretch.re() > 0.0 {
-            stretch * self.stiffness
-        } else {
-            lift(0.0)
-        };
-        r[0] = x.scalar(self.force)? - pull;
+        r[0] = x.scalar(self.force)? - tendon_pull(u + x.scalar(self.contraction)?, self.stiffness);
         Ok(())
+    }
+}
+
+/// Hooke's law for a tendon that only pulls: `k·Δs` when taut (Δs > 0), else 0, N.
+pub(super) fn tendon_pull<T: AdScalar>(stretch: T, stiffness: f64) -> T {
+    if stretch.re() > 0.0 {
+        stretch * stiffness
+    } else {
+        lift(0.0)
     }
 }
 
