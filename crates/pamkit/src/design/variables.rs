@@ -65,7 +65,7 @@ pub enum Parameter {
     SourcePressure,
     /// Hip activation offset, s: hip valve opening minus knee valve opening; whichever
     /// group is first opens at 0 and each keeps its inflation duration (thesis Fig. 6.10;
-    /// group ignored).
+    /// group ignored; actuators not named `hip…`, a bi-articular one included, open with the knees).
     HipOffset,
 }
 

@@ -22,7 +22,20 @@ pub fn fitted_actuation_toml(
     for (&p, &x) in params.iter().zip(values) {
         match p {
             IdParameter::TendonStiffness => set_default(&mut root, "tendon_stiffness", format!("{x:.6e} N/m")),
-            IdParameter::Damping => set_default(&mut root, "damping", format!("{x:.6e} N·m·s/rad")),
+            IdParameter::Damping => {
+                // As `apply`: a second muscle on a joint keeps its own damping, written out.
+                let mut seen: Vec<String> = Vec::new();
+                for (a, fit) in actuators(&mut root).zip(&fitted.robot.actuation.actuators) {
+                    let joint = a.get("joint").and_then(Value::as_str).unwrap_or("").to_string();
+                    if seen.contains(&joint) {
+                        let own = format!("{:.6e} N·m·s/rad", fit.loads.damping);
+                        a.insert("damping".into(), Value::String(own));
+                    } else {
+                        seen.push(joint);
+                    }
+                }
+                set_default_for_first(&mut root, "damping", format!("{x:.6e} N·m·s/rad"));
+            }
             IdParameter::TubeDiameter => {
                 if let Some(t) = table(&mut root, "tube") {
                     t.insert("inner_diameter".into(), Value::String(format!("{x:.6e} m")));
@@ -37,7 +50,8 @@ pub fn fitted_actuation_toml(
                 for act in &fitted.robot.actuation.actuators {
                     let k = act.loads.spring_stiffness;
                     for a in actuators(&mut root) {
-                        if a.get("joint").and_then(Value::as_str) == Some(act.joint.as_str())
+                        let name = a.get("name").or_else(|| a.get("joint")).and_then(Value::as_str);
+                        if name == Some(act.name.as_str())
                             && let Some(Value::Table(s)) = a.get_mut("spring")
                         {
                             s.insert("stiffness".into(), Value::String(format!("{k:.6e} N·m/rad")));
@@ -64,6 +78,21 @@ pub fn fitted_actuation_toml(
     out.push('\n');
     out.push_str(&body);
     Ok(out)
+}
+
+/// `[defaults] key = value`, and no actuator overriding it but a joint's second and later ones.
+fn set_default_for_first(root: &mut Table, key: &str, value: String) {
+    if let Some(t) = table(root, "defaults") {
+        t.insert(key.into(), Value::String(value));
+    }
+    let mut seen: Vec<String> = Vec::new();
+    for a in actuators(root) {
+        let joint = a.get("joint").and_then(Value::as_str).unwrap_or("").to_string();
+        if !seen.contains(&joint) {
+            a.remove(key);
+            seen.push(joint);
+        }
+    }
 }
 
 /// `[defaults] key = value`, and no actuator overriding it.

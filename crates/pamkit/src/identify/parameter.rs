@@ -124,7 +124,12 @@ pub fn apply(
             }
             continue;
         }
-        for a in &mut robot.actuation.actuators {
+        let acts = &mut robot.actuation.actuators;
+        for i in 0..acts.len() {
+            // A joint's damping is its first muscle's; another muscle on the same joint (a
+            // bi-articular one) keeps its own, so the fit does not count the joint twice.
+            let first_on_joint = !acts[..i].iter().any(|b| b.joint == acts[i].joint);
+            let a = &mut acts[i];
             match p {
                 IdParameter::TendonStiffness => a.tendon_stiffness = x,
                 IdParameter::TubeDiameter => {
@@ -136,7 +141,8 @@ pub fn apply(
                         a.muscle.dead_volume = a.tube.volume();
                     }
                 }
-                IdParameter::Damping => a.loads.damping = x,
+                IdParameter::Damping if first_on_joint => a.loads.damping = x,
+                IdParameter::Damping => {}
                 IdParameter::SpringScale => a.loads.spring_stiffness *= x,
                 IdParameter::ValveDelay => {}
             }

@@ -244,6 +244,46 @@ fn the_fitted_actuation_file_loads_with_the_fitted_values() {
 }
 
 #[test]
+fn a_fitted_biarticular_file_keeps_each_joints_damping_and_springs_once() {
+    use crate::description::actuation::JUMPING_BIARTICULAR_ACTUATION;
+    let robot = Robot::jumping_biarticular().unwrap();
+    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+    let base = prepare(&robot, &Scenario::default_jump(&names)).unwrap();
+    let params = [IdParameter::Damping, IdParameter::SpringScale];
+    let values = [0.05, 1.5];
+    let mut fitted = base.clone();
+    apply(&base, &mut fitted, &params, &values).unwrap();
+    let acts = &fitted.robot.actuation.actuators;
+    // The fitted damping sits once per joint: on the mono-articular muscles, not on bi_r/bi_l.
+    assert!(acts[..4].iter().all(|a| a.loads.damping == 0.05));
+    assert!(
+        acts[4..]
+            .iter()
+            .all(|a| a.loads.damping == 0.0 && a.loads.spring_stiffness == 0.0)
+    );
+    let text = fitted_actuation_toml(JUMPING_BIARTICULAR_ACTUATION, "bi", &params, &values, &fitted, "test").unwrap();
+    let back = parse_actuation(&text, "fitted.toml").unwrap();
+    for (a, f) in back.actuators.iter().zip(acts) {
+        assert_eq!(a.name, f.name);
+        assert!(
+            (a.loads.damping - f.loads.damping).abs() < 1e-9,
+            "{}: {}",
+            a.name,
+            a.loads.damping
+        );
+        assert!(
+            (a.loads.spring_stiffness - f.loads.spring_stiffness).abs() < 1e-9,
+            "{}",
+            a.name
+        );
+    }
+    assert!(
+        back.actuators[1].loads.spring_stiffness > 3.0,
+        "the hip spring, scaled 1.5×"
+    );
+}
+
+#[test]
 fn two_jumps_with_different_schedules_are_fitted_together() {
     let params = [
         IdParameter::TendonStiffness,
