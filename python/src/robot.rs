@@ -102,13 +102,24 @@ pub fn quantity(key: &str, value: &Bound<'_, PyAny>, dim: Dimension, range: Opti
 
 #[pymethods]
 impl Robot {
-    /// The built-in planar two-legged jumping robot of thesis ch. 5 (65 psi tank).
+    /// The built-in planar two-legged jumping robot of thesis ch. 5 (65 psi tank), with the
+    /// built-in actuation `actuation`: `"jumping_robot"` (as built) or `"jumping_biarticular"`
+    /// (one bi-articular hip–knee muscle per leg added).
     ///
     /// >>> pamkit.Robot.builtin().joints
     /// ['hip_r', 'knee_r', 'hip_l', 'knee_l']
     #[staticmethod]
-    fn builtin() -> PyResult<Self> {
-        Ok(Self::wrap(builtin_robot()?))
+    #[pyo3(signature = (actuation = "jumping_robot"))]
+    fn builtin(actuation: &str) -> PyResult<Self> {
+        if actuation == "jumping_robot" {
+            return Ok(Self::wrap(builtin_robot()?));
+        }
+        let model = parse_sdf(jumping::SDF, jumping::SDF_NAME).map_err(errors::file)?;
+        let act = pamkit::description::actuation::builtin_actuation(actuation)
+            .map_err(|e| errors::input(format!("actuation: {e}")))?;
+        Ok(Self::wrap(
+            pamkit::model::Robot::new(model, act).map_err(errors::input)?,
+        ))
     }
 
     /// A robot from a description file (`.sdf` or `.urdf` with pamkit's contact extension) and

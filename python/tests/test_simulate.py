@@ -107,6 +107,9 @@ def test_a_biarticular_robot_loads_names_its_muscles_jumps_higher_with_them_and_
 
     bi = pamkit.Robot.from_files(REPO / "models" / "jumping_robot.sdf", REPO / "models" / "jumping_biarticular.toml")
     assert bi.actuators == ["knee_r", "hip_r", "hip_l", "knee_l", "bi_r", "bi_l"]
+    assert pamkit.Robot.builtin("jumping_biarticular").to_dict() == bi.to_dict()
+    with pytest.raises(pamkit.Error, match="builtin:jumping_biarticular"):
+        pamkit.Robot.builtin("jumping_triarticular")
     window = ("0 ms", "150 ms")
     shut = ("0 ms", "0 ms")
     mono_only = pamkit.simulate(bi, pamkit.Scenario(valves={"all": shut, "knee": window, "hip": window}, friction="pinned"))

@@ -780,6 +780,32 @@ fn a_scenario_plan_table_gives_the_target_and_the_command_line_overrides_it() {
 }
 
 #[test]
+fn a_builtin_actuation_by_name_is_the_models_file() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-builtin-act-{}", std::process::id()));
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/jumping_biarticular.toml");
+    let height = |act: &str, out: &str| -> f64 {
+        let out = dir.join(out);
+        let run = pamkit(&["simulate", "--actuation", act, "--out", out.to_str().unwrap()]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["muscles"].as_array().unwrap().len(), 6);
+        s["jump_height_m"].as_f64().unwrap()
+    };
+    assert_eq!(height("builtin:jumping_biarticular", "a"), height(models, "b"));
+    fails(
+        &[
+            "simulate",
+            "--actuation",
+            "builtin:tripod",
+            "--out",
+            dir.join("c").to_str().unwrap(),
+        ],
+        &["builtin:tripod", "builtin:jumping_biarticular"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn an_output_path_that_is_a_file_fails_before_any_planning() {
     let file = std::env::temp_dir().join(format!("pamkit-cli-out-file-{}", std::process::id()));
     std::fs::write(&file, "not a folder").unwrap();

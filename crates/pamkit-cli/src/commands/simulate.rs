@@ -5,7 +5,9 @@ use crate::output::{OutDir, write_atomic, write_csv_text};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
+use pamkit::description::actuation::{
+    JUMPING_ROBOT_ACTUATION, builtin_actuation, load_actuation_file, parse_actuation,
+};
 use pamkit::description::scenario::{
     DEFAULT_SCENARIO, FileRef, PlanRequest, parse_scenario, parse_schedule_file, parse_valve_windows, resolve_valves,
 };
@@ -37,7 +39,8 @@ pub struct SimulateArgs {
     /// Source tank pressure (plain kPa/psi are gauge), overriding the scenario.
     #[arg(long, allow_hyphen_values = true)]
     pub source: Option<String>,
-    /// Actuation file (TOML), overriding the scenario's, e.g. one written by `pamkit calib fit-force`.
+    /// Actuation file (TOML), overriding the scenario's, e.g. one written by `pamkit calib fit-force`;
+    /// or a built-in one: `builtin:jumping_robot`, `builtin:jumping_biarticular`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
     /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.
@@ -92,7 +95,10 @@ pub fn build_job_and_request(a: &SimulateArgs) -> Result<(PreparedJump, PlanRequ
         (None, FileRef::Path(p)) => load_robot_file(&resolve(p))?,
     };
     let actuation = match (&a.actuation, &file.actuation) {
-        (Some(p), _) => load_actuation_file(p)?,
+        (Some(p), _) => match p.to_str().and_then(|s| s.strip_prefix("builtin:")) {
+            Some(name) => builtin_actuation(name)?,
+            None => load_actuation_file(p)?,
+        },
         (None, FileRef::Builtin) => parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?,
         (None, FileRef::Path(p)) => load_actuation_file(&resolve(p))?,
     };

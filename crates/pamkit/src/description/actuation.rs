@@ -28,6 +28,36 @@ pub const JUMPING_ROBOT_ACTUATION: &str = include_str!("../../../../models/jumpi
 /// The jumping robot with a bi-articular hip–knee muscle per leg (`models/jumping_biarticular.toml`).
 pub const JUMPING_BIARTICULAR_ACTUATION: &str = include_str!("../../../../models/jumping_biarticular.toml");
 
+/// The built-in actuation files by name (`builtin:NAME` on the command line): their text and
+/// the label errors use.
+pub const BUILTIN_ACTUATIONS: [(&str, &str, &str); 2] = [
+    (
+        "jumping_robot",
+        JUMPING_ROBOT_ACTUATION,
+        "models/jumping_robot.toml (built in)",
+    ),
+    (
+        "jumping_biarticular",
+        JUMPING_BIARTICULAR_ACTUATION,
+        "models/jumping_biarticular.toml (built in)",
+    ),
+];
+
+/// The built-in actuation called `name`, parsed; the error lists the names.
+pub fn builtin_actuation(name: &str) -> Result<Actuation, ActuationError> {
+    match BUILTIN_ACTUATIONS.iter().find(|(n, _, _)| *n == name) {
+        Some((_, text, label)) => parse_actuation(text, label),
+        None => Err(ActuationError {
+            source_name: format!("builtin:{name}"),
+            key: "file".into(),
+            message: format!(
+                "no built-in actuation of that name: expected {}",
+                BUILTIN_ACTUATIONS.map(|(n, _, _)| format!("builtin:{n}")).join(" or ")
+            ),
+        }),
+    }
+}
+
 /// Read an actuation file from disk (the error names the path).
 pub fn load_actuation_file(path: &std::path::Path) -> Result<Actuation, ActuationError> {
     let name = path.display().to_string();
