@@ -102,7 +102,6 @@ fn the_biarticular_file_reads_names_and_second_joints() {
     let act = parse_actuation(JUMPING_BIARTICULAR_ACTUATION, "bi").unwrap();
     let names: Vec<&str> = act.actuators.iter().map(|a| a.name.as_str()).collect();
     assert_eq!(names, ["knee_r", "hip_r", "hip_l", "knee_l", "bi_r", "bi_l"]);
-    assert!(act.has_biarticular());
     let bi = &act.actuators[4];
     assert_eq!((bi.joint.as_str(), bi.stretch_sign), ("hip_r", -1.0));
     let JointSpan {

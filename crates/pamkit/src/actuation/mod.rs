@@ -86,11 +86,6 @@ pub struct Actuation {
 }
 
 impl Actuation {
-    /// Whether any muscle spans two joints.
-    pub fn has_biarticular(&self) -> bool {
-        self.actuators.iter().any(|a| a.second.is_some())
-    }
-
     /// Initial tank air mass, kg.
     pub fn initial_tank_mass(&self) -> f64 {
         self.tank.mass_at(&self.gas, self.source_pressure)

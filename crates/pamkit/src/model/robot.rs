@@ -2,9 +2,7 @@
 
 use crate::actuation::Actuation;
 use crate::description::DescriptionError;
-use crate::description::actuation::{
-    ActuationError, JUMPING_BIARTICULAR_ACTUATION, JUMPING_ROBOT_ACTUATION, parse_actuation,
-};
+use crate::description::actuation::{ActuationError, builtin_actuation};
 use crate::multibody::{Configuration, Model, Workspace, forward_kinematics};
 use crate::robots::jumping;
 
@@ -108,19 +106,12 @@ impl Robot {
 
     /// The built-in jumping robot with its built-in actuation.
     pub fn jumping_robot() -> Result<Robot, RobotError> {
-        let model = jumping::model()?;
-        let actuation = parse_actuation(JUMPING_ROBOT_ACTUATION, "models/jumping_robot.toml (built in)")?;
-        Robot::new(model, actuation)
+        Robot::new(jumping::model()?, builtin_actuation("jumping_robot")?)
     }
 
     /// The built-in jumping robot with one bi-articular hip–knee muscle per leg added.
     pub fn jumping_biarticular() -> Result<Robot, RobotError> {
-        let model = jumping::model()?;
-        let actuation = parse_actuation(
-            JUMPING_BIARTICULAR_ACTUATION,
-            "models/jumping_biarticular.toml (built in)",
-        )?;
-        Robot::new(model, actuation)
+        Robot::new(jumping::model()?, builtin_actuation("jumping_biarticular")?)
     }
 
     /// Attach every muscle taut at `config`: zero contraction and tendon stretch there.
