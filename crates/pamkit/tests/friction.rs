@@ -486,3 +486,56 @@ fn pinned_feet_report_the_friction_they_need_while_loaded() {
     );
     assert!((f.x.hypot(f.y) / f.z - foot.friction_demand).abs() < 1e-3 * foot.friction_demand);
 }
+
+/// Short pushes that end with the legs near full extension and the feet almost unloaded: the
+/// slide that starts there cannot go either way under Coulomb's law (friction would push the
+/// foot along its motion and the normal force would run away), so the foot lifts off. Every
+/// run ends, friction never does positive work, the ground forces stay bounded, and a foot
+/// that lifts off without clearing the ground lands again instead of sinking through it.
+#[test]
+fn short_pushes_near_full_extension_neither_run_away_nor_sink_through_the_ground() {
+    let r = robot();
+    for close in [0.030, 0.031, 0.032, 0.033] {
+        let mut sc = default_scenario(&r);
+        for (_, v) in &mut sc.valves {
+            *v = ValveSchedule::window(0.0, close).unwrap();
+        }
+        sc.end = EndCondition::TimeLimit;
+        sc.time_limit = 1.0;
+        let job = prepare(&r, &sc).unwrap();
+        let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true)
+            .unwrap_or_else(|e| panic!("valves 0–{close} s: {e}"));
+        let weight = r.model.total_mass() * r.model.gravity.norm();
+        let obs = observations(&job, &res);
+        for o in &obs {
+            let feet = o.contact_force.iter().zip(&o.contact_velocity).zip(&o.contact_position);
+            for (((f, v), p), m) in feet.zip(&o.modes) {
+                let power = f.x * v.x + f.y * v.y;
+                assert!(
+                    power <= 1e-12 || *m == FootMode::Stuck,
+                    "0–{close} s, t {}: friction does {power} W on a {m:?} foot moving at {v} m/s",
+                    o.time
+                );
+                assert!(f.z <= 5.0 * weight, "0–{close} s, t {}: normal force {} N", o.time, f.z);
+                assert!(
+                    p.z > -1e-5,
+                    "0–{close} s, t {}: a foot {} m below the ground",
+                    o.time,
+                    p.z
+                );
+            }
+        }
+        let lifted = res
+            .events
+            .iter()
+            .filter(|e| e.kind == ContactEventKind::Liftoff)
+            .count();
+        let landed = res
+            .events
+            .iter()
+            .filter(|e| e.kind == ContactEventKind::Touchdown)
+            .count();
+        assert!(lifted > 0 && landed == lifted, "0–{close} s: {:?}", res.events);
+        assert_eq!(res.end, EndReason::TimeLimit, "0–{close} s");
+    }
+}

@@ -236,6 +236,9 @@ fn illinois(
     Ok((hi, (true_hi - true_lo) / (hi - lo).max(1e-300)))
 }
 
+/// How close to the ground a located touchdown leaves the foot, m.
+pub(super) const HEIGHT_TOLERANCE: f64 = 1e-9;
+
 /// How close to zero a located guard must come: 5e-5 of the weight for forces (1.1 mN for the
 /// built-in robot, about 1e-6 s at the default jump's force rates; the dense output is good to
 /// about 3e-4 N on 10 ms steps, so one real step usually suffices), 1e-9 m or m/s for heights,
@@ -243,7 +246,7 @@ fn illinois(
 fn guard_tolerance(run: &Run, sw: &SimWorkspace, g: usize) -> f64 {
     match guard_kind(g, sw.armed.len()) {
         GuardKind::Apex => 1e-4,
-        GuardKind::Normal(c) if sw.modes.mode(c) == FootMode::Airborne => 1e-9,
+        GuardKind::Normal(c) if sw.modes.mode(c) == FootMode::Airborne => HEIGHT_TOLERANCE,
         GuardKind::Friction(c) if sw.modes.mode(c) != FootMode::Stuck => 1e-9,
         _ => force_tolerance(run),
     }

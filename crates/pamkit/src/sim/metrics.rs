@@ -90,7 +90,9 @@ impl Metrics {
         stats.min_step = stats.min_step.min(hs);
         stats.max_step = stats.max_step.max(hs);
         for c in 0..sw.armed.len() {
-            if !sw.modes.on_ground(c) && sw.rw.contact_height[c] > TOUCHDOWN_CLEARANCE {
+            let h = sw.rw.contact_height[c];
+            let coming_back = h > RISEN && sw.rw.contact_vz[c] < 0.0;
+            if !sw.modes.on_ground(c) && (h > TOUCHDOWN_CLEARANCE || coming_back) {
                 sw.armed[c] = true;
             }
         }
@@ -260,8 +262,16 @@ fn loaded_fraction(a: f64, b: f64, level: f64) -> f64 {
 }
 
 /// Height a lifted foot must clear before a touchdown can be detected, m (stops a foot that
-/// leaves the ground with zero speed from "touching down" again on round-off).
+/// leaves the ground with zero speed from "touching down" again on round-off), unless it
+/// comes back down from above [`RISEN`] first.
 const TOUCHDOWN_CLEARANCE: f64 = 1e-3;
+
+/// A lifted foot that has risen above this height (m, far above round-off and the pinned
+/// feet's drift) and is coming down again can touch down: a hop lower than
+/// [`TOUCHDOWN_CLEARANCE`] lands instead of sinking through the ground. A foot that dips
+/// below the ground as it leaves (released from a pin with a tangential load) is not armed
+/// by this and lands only once it has cleared [`TOUCHDOWN_CLEARANCE`].
+const RISEN: f64 = 1e-9;
 
 /// Air mass of the muscles, the tank and the vented air, kg (conserved).
 fn air(run: &Run, y: &[f64]) -> f64 {

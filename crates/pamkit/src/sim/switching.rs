@@ -13,7 +13,7 @@
 //! mode is inconsistent (pulling on the ground, or stuck outside the cone) is switched again.
 
 use super::contact_state::FootMode;
-use super::events::{CONE_TOLERANCE, GuardKind, PER_CONTACT, guard_kind};
+use super::events::{CONE_TOLERANCE, GuardKind, HEIGHT_TOLERANCE, PER_CONTACT, guard_kind};
 use super::result::{ContactEvent, ContactEventKind, Impact, IntegratorStats, SimError};
 use super::run::{Run, SimWorkspace, stops_at_landing};
 use super::step::eval_state;
@@ -74,19 +74,8 @@ pub(super) fn on_event(
             if stops_at_landing(run, had_flight) {
                 return Ok(Switched::Landed);
             }
-            // Any other foot at or below the ground here lands in the same instant and the
-            // same impact (a symmetric jump lands both feet at once): its own guard has no
-            // crossing left.
             let mut landing = [0usize; 32];
-            landing[0] = c;
-            let mut n = 1;
-            for k in 0..nc {
-                if k != c && sw.modes.mode(k) == FootMode::Airborne && sw.armed[k] && sw.rw.contact_height[k] <= 0.0 {
-                    events.push(event(k, ContactEventKind::Touchdown));
-                    landing[n] = k;
-                    n += 1;
-                }
-            }
+            let n = landing_with(sw, c, t, &mut landing, events);
             touchdown(run, sw, &landing[..n], t, had_flight)?;
         }
         (_, true) => {
@@ -128,6 +117,34 @@ pub(super) fn on_event(
     Ok(Switched::Modes)
 }
 
+/// The feet that land with foot `c` at `t`, `c` first, into `landing` (how many): any other
+/// armed foot at the ground here, to the tolerance the event was located to, lands in the same
+/// instant and the same impact (a symmetric jump lands both feet at once): its own guard has
+/// no crossing left. Their touchdown events are pushed.
+fn landing_with(
+    sw: &SimWorkspace,
+    c: usize,
+    t: f64,
+    landing: &mut [usize; 32],
+    events: &mut Vec<ContactEvent>,
+) -> usize {
+    landing[0] = c;
+    let mut n = 1;
+    for k in 0..sw.armed.len() {
+        let down = sw.armed[k] && sw.rw.contact_height[k] <= HEIGHT_TOLERANCE;
+        if k != c && sw.modes.mode(k) == FootMode::Airborne && down {
+            events.push(ContactEvent {
+                time: t,
+                contact: k,
+                kind: ContactEventKind::Touchdown,
+            });
+            landing[n] = k;
+            n += 1;
+        }
+    }
+    n
+}
+
 /// Re-evaluate and switch every foot whose mode is inconsistent until none is: a foot on the
 /// ground with a normal force ≤ 0 lifts off; under Coulomb friction a stuck foot outside the
 /// cone (always, when μ = 0) slides.
@@ -139,7 +156,8 @@ fn settle(
     stats: &mut IntegratorStats,
 ) -> Result<(), SimError> {
     let nc = sw.armed.len();
-    for _ in 0..=2 * nc {
+    let mut tried = 0u32;
+    for _ in 0..=3 * nc {
         eval_state(run, sw, t, stats)?;
         let mut changed = false;
         for c in 0..nc {
@@ -167,7 +185,7 @@ fn settle(
                 changed = true;
             }
         }
-        if !changed {
+        if !changed && !resolve_starting_slides(run, sw, t, &mut tried, events, stats)? {
             return Ok(());
         }
     }
@@ -175,6 +193,74 @@ fn settle(
         "contact modes did not settle at t = {t:.6} s (friction μ = {})",
         run.mu
     )))
+}
+
+/// Coulomb's law for a foot that starts to slide along `d` (friction along −d): its slip
+/// acceleration along `d` must not be negative, or friction would push the foot the way it
+/// moves and feed energy in (the normal force then grows without bound, a Painlevé-type
+/// runaway). A foot not yet moving along `d` (slip speed ≤ 0; one that slides on is met by the
+/// stick guard when its speed comes down to 0) for which `d` fails is turned to −d; if that
+/// fails too — it can neither stick (the settling found it outside the cone) nor slide — it
+/// lifts off when its normal acceleration without a ground force is not negative (the
+/// Painlevé indeterminacy's separating solution), else it keeps `d`. Each foot is tried once
+/// per settling (`tried`, a bit mask). Needs the state evaluated; whether any foot changed
+/// (then the state must be evaluated again).
+fn resolve_starting_slides(
+    run: &Run,
+    sw: &mut SimWorkspace,
+    t: f64,
+    tried: &mut u32,
+    events: &mut Vec<ContactEvent>,
+    stats: &mut IntegratorStats,
+) -> Result<bool, SimError> {
+    for c in 0..sw.armed.len() {
+        let FootMode::Sliding { direction } = sw.modes.mode(c) else {
+            continue;
+        };
+        if *tried & (1 << c) != 0 || sw.rw.contact_velocity[c].dot(&direction) > 0.0 {
+            continue;
+        }
+        *tried |= 1 << c;
+        if foot_acceleration(run, sw, c).dot(&direction) >= 0.0 {
+            continue;
+        }
+        sw.modes.set(c, FootMode::Sliding { direction: -direction });
+        eval_state(run, sw, t, stats)?;
+        if foot_acceleration(run, sw, c).dot(&direction) <= 0.0 {
+            return Ok(true);
+        }
+        sw.modes.set(c, FootMode::Airborne);
+        eval_state(run, sw, t, stats)?;
+        if foot_acceleration(run, sw, c).z >= 0.0 {
+            events.push(ContactEvent {
+                time: t,
+                contact: c,
+                kind: ContactEventKind::Liftoff,
+            });
+        } else {
+            sw.modes.set(c, FootMode::Sliding { direction });
+        }
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+/// World acceleration of contact `c` in the last evaluation (its state and accelerations),
+/// m/s² (overwrites the workspace's link accelerations, which no other by-product uses).
+fn foot_acceleration(run: &Run, sw: &mut SimWorkspace, c: usize) -> Vector3<f64> {
+    let model = &run.robot.model;
+    let l = run.layout;
+    let qdd = &sw.f0[l.v()..l.v() + l.nv];
+    let rw = &mut sw.rw;
+    crate::multibody::forward_acceleration(model, &mut rw.ws, &rw.config, &rw.v, qdd);
+    let contact = &model.contacts[c];
+    let link = contact.link;
+    crate::multibody::point_acceleration(
+        &rw.ws.pose[link],
+        &rw.ws.twist[link],
+        &rw.ws.accel[link],
+        &contact.point,
+    )
 }
 
 /// Direction a foot starts to slide in: against the tangential force that held it stuck
