@@ -311,4 +311,14 @@ fn the_planner_plans_a_biarticular_jump_that_the_simulator_reproduces() {
     );
     // The bi-articular muscles pull in the planned jump.
     assert!(plan.verification.peaks[4].force > 100.0 && plan.verification.peaks[5].force > 100.0);
+    // The planned trajectory has each joint's angle once (the bi-articular muscles' joints are
+    // the hips and knees) and each of the six muscles' pressure.
+    let t = pamkit::plan::jump::outputs::PlannedTrajectory::of(&plan, &job).unwrap();
+    let joints: Vec<&str> = t.joint_angle.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(joints, ["knee_r", "hip_r", "hip_l", "knee_l"]);
+    let muscles: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let csv = t.csv(&muscles);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 2 + 4 + 6 + 1, "{header:?}");
+    assert!(header.contains(&"bi_r_pressure_kPa") && !header.contains(&"bi_r_angle_deg"));
 }

@@ -243,8 +243,9 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
     let planned_q: Vec<Vec<(f64, f64)>> = planned
         .joint_angle
         .iter()
-        .map(|q| knots.clone().map(|k| (ms(k), q[k].to_degrees())).collect())
+        .map(|j| knots.clone().map(|k| (ms(k), j.angle[k].to_degrees())).collect())
         .collect();
+    let angle_names: Vec<String> = planned.joint_angle.iter().map(|j| j.name.clone()).collect();
     let planned_p: Vec<Vec<(f64, f64)>> = planned
         .muscle_pressure_gauge
         .iter()
@@ -252,19 +253,21 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
         .collect();
     let mut rw = RobotWorkspace::new(&job.robot);
     let mut sim_p = vec![Vec::new(); joints.len()];
-    let mut sim_q = vec![Vec::new(); joints.len()];
+    let mut sim_q = vec![Vec::new(); planned.joint_angle.len()];
     let mut sim_torso = Vec::new();
     for s in &plan.verification.samples {
         let o = observe(&job.robot, &mut rw, s, &job.scenario)?;
-        for i in 0..joints.len() {
-            sim_p[i].push((o.time * 1e3, o.muscles[i].pressure_gauge * 1e-3));
-            sim_q[i].push((o.time * 1e3, o.joints[job.robot.actuator_q[i]][0].to_degrees()));
+        for (series, m) in sim_p.iter_mut().zip(&o.muscles) {
+            series.push((o.time * 1e3, m.pressure_gauge * 1e-3));
+        }
+        for (series, j) in sim_q.iter_mut().zip(&planned.joint_angle) {
+            series.push((o.time * 1e3, o.joints[j.q][0].to_degrees()));
         }
         sim_torso.push((o.time * 1e3, (o.root_position.z - standing) * 100.0));
     }
-    let plot = |title: &str, y: &str, planned: &[Vec<(f64, f64)>], sim: &[Vec<(f64, f64)>]| {
+    let plot = |title: &str, y: &str, names: &[String], planned: &[Vec<(f64, f64)>], sim: &[Vec<(f64, f64)>]| {
         let mut p = LinePlot::new(title, "time (ms)", y).legend(LegendPos::OutsideRight);
-        for (i, j) in joints.iter().enumerate() {
+        for (i, j) in names.iter().enumerate() {
             p = p
                 .series(Series::new(&format!("{j} planned"), planned[i].clone()).style(LineStyle::LineAndMarkers))
                 .series(Series::new(&format!("{j} simulated"), sim[i].clone()).style(LineStyle::Dashed));
@@ -276,6 +279,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
         plot(
             "Muscle pressure: plan vs simulation",
             "pressure (kPa gauge)",
+            joints,
             &planned_p,
             &sim_p,
         )
@@ -283,7 +287,14 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
     )?;
     write_atomic(
         &out.join("joint_angles.svg"),
-        plot("Joint angles: plan vs simulation", "angle (deg)", &planned_q, &sim_q).as_bytes(),
+        plot(
+            "Joint angles: plan vs simulation",
+            "angle (deg)",
+            &angle_names,
+            &planned_q,
+            &sim_q,
+        )
+        .as_bytes(),
     )?;
     let torso = LinePlot::new("Torso height above standing", "time (ms)", "height (cm)")
         .series(Series::new("planned", planned_torso).style(LineStyle::LineAndMarkers))

@@ -16,22 +16,48 @@ pub struct PlannedTrajectory {
     pub time: Vec<f64>,
     /// Torso (root) height, m.
     pub torso_height: Vec<f64>,
-    /// Per actuator (in actuator order), its joint angle at each knot, rad.
-    pub joint_angle: Vec<Vec<f64>>,
+    /// The actuated joints, each once, in the order their first muscle comes (a bi-articular
+    /// muscle's joints are those of other muscles too).
+    pub joint_angle: Vec<PlannedJoint>,
     /// Per actuator, its muscle pressure at each knot, Pa gauge.
     pub muscle_pressure_gauge: Vec<Vec<f64>>,
     /// Source-tank pressure at each knot, Pa gauge.
     pub tank_pressure_gauge: Vec<f64>,
 }
 
+/// One joint's planned angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedJoint {
+    /// Joint name.
+    pub name: String,
+    /// Its index among the model's joint positions.
+    pub q: usize,
+    /// Its angle at each knot, rad.
+    pub angle: Vec<f64>,
+}
+
 impl PlannedTrajectory {
     /// Read the solved graph's knots of `plan` for the robot of `job`.
     pub fn of(plan: &JumpPlan, job: &PreparedJump) -> Result<Self, GraphError> {
         let n = job.robot.actuator_q.len();
+        let names = job.robot.model.q_names();
+        let mut joints: Vec<usize> = Vec::with_capacity(n);
+        for &q in &job.robot.actuator_q {
+            if !joints.contains(&q) {
+                joints.push(q);
+            }
+        }
         let mut t = Self {
             time: Vec::new(),
             torso_height: Vec::new(),
-            joint_angle: vec![Vec::new(); n],
+            joint_angle: joints
+                .iter()
+                .map(|&q| PlannedJoint {
+                    name: names[q].to_string(),
+                    q,
+                    angle: Vec::new(),
+                })
+                .collect(),
             muscle_pressure_gauge: vec![Vec::new(); n],
             tank_pressure_gauge: Vec::new(),
         };
@@ -39,8 +65,8 @@ impl PlannedTrajectory {
         for k in &plan.graph.knots {
             t.time.push(v.scalar(k.time)?);
             t.torso_height.push(v.pose(k.rigid.pose[0])?.trans.z);
-            for (i, &q) in job.robot.actuator_q.iter().enumerate() {
-                t.joint_angle[i].push(v.scalar(k.rigid.q[q])?);
+            for j in &mut t.joint_angle {
+                j.angle.push(v.scalar(k.rigid.q[j.q])?);
             }
             for (i, m) in k.muscles.iter().enumerate() {
                 t.muscle_pressure_gauge[i].push(abs_to_gauge(v.scalar(m.pressure)?));
@@ -50,19 +76,19 @@ impl PlannedTrajectory {
         Ok(t)
     }
 
-    /// `planned_trajectory.csv`: time, torso height, then each joint's angle (deg) and each
-    /// muscle's pressure (kPa gauge) under the `joints`' names, then the tank's pressure.
-    pub fn csv(&self, joints: &[String]) -> String {
+    /// `planned_trajectory.csv`: time, torso height, then each actuated joint's angle (deg)
+    /// and each muscle's pressure (kPa gauge, under the `muscles`' names), then the tank's.
+    pub fn csv(&self, muscles: &[String]) -> String {
         let mut header = vec!["time_s".to_string(), "torso_height_m".to_string()];
-        header.extend(joints.iter().map(|j| format!("{j}_angle_deg")));
-        header.extend(joints.iter().map(|j| format!("{j}_pressure_kPa")));
+        header.extend(self.joint_angle.iter().map(|j| format!("{}_angle_deg", j.name)));
+        header.extend(muscles.iter().map(|m| format!("{m}_pressure_kPa")));
         header.push("tank_pressure_kPa".into());
         let mut s = header.join(",");
         s.push('\n');
         for k in 0..self.time.len() {
             let _ = write!(s, "{},{}", self.time[k], self.torso_height[k]);
-            for q in &self.joint_angle {
-                let _ = write!(s, ",{}", q[k].to_degrees());
+            for j in &self.joint_angle {
+                let _ = write!(s, ",{}", j.angle[k].to_degrees());
             }
             for p in &self.muscle_pressure_gauge {
                 let _ = write!(s, ",{}", p[k] * 1e-3);
