@@ -307,3 +307,78 @@ fn a_reused_workspace_gives_bit_identical_results() {
     let again = simulate(&a, &mut sw, false).unwrap();
     assert_eq!(first, again);
 }
+
+/// Two hops with Coulomb feet — a short push, a landing, a vent that lets the robot sink and a
+/// second inflation — give two flights, each from the last foot's liftoff to the next
+/// touchdown, with its highest root height between them; the second flight's top is that of
+/// the recorded root height to the interpolation's accuracy, and a run stopped at the apex has
+/// the first flight's height as its jump height.
+#[test]
+fn a_double_hop_reports_both_flights_with_their_tops() {
+    let r = robot();
+    let ev = |time, action| ValveEvent { time, action };
+    let mut sc = default_scenario(&r);
+    let schedule = ValveSchedule::new(vec![
+        ev(0.0, ValveAction::Inflate),
+        ev(0.033, ValveAction::Seal),
+        ev(0.55, ValveAction::Vent),
+        ev(1.05, ValveAction::Inflate),
+        ev(1.4, ValveAction::Seal),
+    ])
+    .unwrap();
+    for (_, v) in &mut sc.valves {
+        *v = schedule.clone();
+    }
+    sc.end = EndCondition::TimeLimit;
+    sc.time_limit = 2.5;
+    sc.output_interval = 1e-4;
+    let job = prepare(&r, &sc).unwrap();
+    let res = run(&job, true);
+    assert_eq!(res.flights.len(), 2, "{:?}", res.flights);
+    let times = |kind| -> Vec<f64> { res.events.iter().filter(|e| e.kind == kind).map(|e| e.time).collect() };
+    let (liftoffs, touchdowns) = (times(ContactEventKind::Liftoff), times(ContactEventKind::Touchdown));
+    let mut previous_touchdown = 0.0;
+    for f in &res.flights {
+        let down = f.touchdown.expect("each flight lands");
+        // The last liftoff before the flight, the first touchdown after it.
+        assert!(liftoffs.contains(&f.liftoff) && touchdowns.contains(&down), "{f:?}");
+        assert!(
+            !liftoffs.iter().any(|&t| t > f.liftoff && t < down),
+            "{f:?} {liftoffs:?}"
+        );
+        assert!(
+            f.liftoff > previous_touchdown && f.liftoff < f.apex_time && f.apex_time < down,
+            "{f:?}"
+        );
+        previous_touchdown = down;
+        // The top against the recorded root heights of the flight (every 0.1 ms).
+        let sampled = res
+            .samples
+            .iter()
+            .filter(|s| s.time >= f.liftoff && s.time <= down)
+            .map(|s| s.y[2])
+            .fold(f64::NEG_INFINITY, f64::max)
+            - r.standing_height;
+        assert!(
+            f.apex_height >= sampled - 1e-12 && f.apex_height - sampled < 1e-7,
+            "{f:?}: recorded top {sampled} m"
+        );
+        let [x, y] = f.travel.unwrap();
+        assert!(
+            x.abs() < 1e-9 && y.abs() < 1e-9,
+            "a symmetric hop stays in place: {x} {y}"
+        );
+    }
+    let first = res.flights[0].apex_height;
+    assert!(res.jump_height >= first && res.jump_height >= res.flights[1].apex_height);
+    let mut at_apex = sc.clone();
+    at_apex.end = EndCondition::Apex;
+    let apex = run(&prepare(&r, &at_apex).unwrap(), false);
+    assert_eq!(apex.flights.len(), 1);
+    assert!(
+        (apex.jump_height - first).abs() < 1e-6,
+        "{} vs {first}",
+        apex.jump_height
+    );
+    assert!((apex.flights[0].apex_height - first).abs() < 1e-6);
+}

@@ -274,9 +274,36 @@ fn summary_text(robot: &Robot, job: &PreparedJump, res: &JumpResult, out: &Path,
     s
 }
 
-/// Landing lines of the text summary: each touchdown's impulse and energy taken, and how the
-/// run ended once down.
+/// `x` (m) as printed to the millimetre, without a sign on a zero ("+0.000", not "-0.000").
+fn shown_mm(x: f64) -> f64 {
+    if x.abs() < 5e-4 { 0.0 } else { x }
+}
+
+/// Landing lines of the text summary: each flight (when one landed), each touchdown's impulse
+/// and energy taken, and how the run ended once down.
 fn landing_text(s: &mut String, robot: &Robot, res: &JumpResult) {
+    if res.flights.iter().any(|f| f.touchdown.is_some()) {
+        for (k, f) in res.flights.iter().enumerate() {
+            let _ = write!(
+                s,
+                "flight {}: lifted off at {:.1} ms, highest at {:.1} ms (jump height {:.3} m)",
+                k + 1,
+                f.liftoff * 1e3,
+                f.apex_time * 1e3,
+                f.apex_height
+            );
+            let _ = match (f.touchdown, f.travel) {
+                (Some(t), Some([x, y])) => writeln!(
+                    s,
+                    ", touched down at {:.1} ms with the torso {:+.3} m along x and {:+.3} m along y from its start",
+                    t * 1e3,
+                    shown_mm(x),
+                    shown_mm(y)
+                ),
+                _ => writeln!(s, ", still in the air at the end"),
+            };
+        }
+    }
     for i in &res.impacts {
         let _ = writeln!(
             s,

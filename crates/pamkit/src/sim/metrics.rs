@@ -3,8 +3,9 @@
 
 use super::contact_state::FootMode;
 use super::prepare::PreparedJump;
-use super::result::{ContactEvent, EndReason, FootReport, IntegratorStats, JumpResult, MusclePeaks, Sample};
+use super::result::{ContactEvent, EndReason, Flight, FootReport, IntegratorStats, JumpResult, MusclePeaks, Sample};
 use super::run::{Run, SimWorkspace};
+use super::step::interpolate;
 use crate::description::scenario::{EndCondition, LOADED_FRACTION};
 use crate::model::RobotWorkspace;
 use crate::multibody::{center_of_mass, com_acceleration, com_velocity, forward_acceleration, forward_kinematics};
@@ -32,6 +33,10 @@ pub(super) struct Metrics {
     last_valve_event: f64,
     /// Since when the robot has been still on its feet, s.
     still_since: Option<f64>,
+    /// The flights so far (the last one open while no foot is on the ground).
+    flights: Vec<Flight>,
+    /// The root's start position in the ground plane, m.
+    start_xy: [f64; 2],
 }
 
 /// Largest speed (every velocity coordinate: m/s for the root's translation, rad/s otherwise)
@@ -56,6 +61,17 @@ impl Metrics {
         feet.resize(model.contacts.len(), FootReport::default());
         forward_kinematics(model, &mut sw.rw.ws, &sw.rw.config);
         let com0 = center_of_mass(model, &sw.rw.ws).z;
+        let mut flights = std::mem::take(&mut out.flights);
+        flights.clear();
+        if sw.modes.in_flight() {
+            flights.push(Flight {
+                liftoff: 0.0,
+                apex_time: 0.0,
+                apex_height: sw.y[2] - run.robot.standing_height,
+                touchdown: None,
+                travel: None,
+            });
+        }
         let mut last_position = [Vector3::zeros(); 32];
         let mut last_normal = [0.0; 32];
         for c in 0..model.contacts.len().min(32) {
@@ -80,6 +96,8 @@ impl Metrics {
             lowest_link: f64::INFINITY,
             last_valve_event: last_valve_event(run),
             still_since: None,
+            flights,
+            start_xy: [job.y0[0], job.y0[1]],
         }
     }
 
@@ -97,6 +115,7 @@ impl Metrics {
             }
         }
         self.feet_after_step(run, sw, hs, t);
+        self.flight_after_step(run, sw, t);
         update_peaks(&sw.rw, run.robot.actuation.gas.atmosphere, &mut self.peaks);
         self.max_root = self.max_root.max(sw.y[2]);
         let model = &run.robot.model;
@@ -143,10 +162,78 @@ impl Metrics {
         }
     }
 
-    /// After a mode switch at the current state: the forces the next step starts from.
-    pub fn after_switch(&mut self, sw: &SimWorkspace) {
+    /// The open flight's highest root point so far, with the state at the step's end `t`.
+    fn flight_after_step(&mut self, run: &Run, sw: &SimWorkspace, t: f64) {
+        if let Some(f) = self.flights.last_mut().filter(|f| f.touchdown.is_none()) {
+            let height = sw.y[2] - run.robot.standing_height;
+            if height > f.apex_height {
+                (f.apex_time, f.apex_height) = (t, height);
+            }
+        }
+    }
+
+    /// The open flight's highest root point inside the step of `step` s from `t` that the run
+    /// keeps up to `until` s, while the root rises at its start: a golden-section search of
+    /// the root height on the step's dense output (the recorded samples' interpolant).
+    pub fn flight_top_in_step(&mut self, run: &Run, sw: &mut SimWorkspace, t: f64, step: f64, until: f64) {
+        let Some(f) = self.flights.last_mut().filter(|f| f.touchdown.is_none()) else {
+            return;
+        };
+        if !sw.modes.in_flight() || sw.f0[2] <= 0.0 || step <= 0.0 {
+            return;
+        }
+        let mut y = std::mem::take(&mut sw.y_try);
+        let mut height = |theta: f64| {
+            interpolate(run, sw, step, theta, &mut y);
+            y[2]
+        };
+        let (mut lo, mut hi) = (0.0, (until / step).clamp(0.0, 1.0));
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
+        let (mut ha, mut hb) = (height(a), height(b));
+        for _ in 0..60 {
+            if ha >= hb {
+                hi = b;
+                (b, hb) = (a, ha);
+                a = hi - r * (hi - lo);
+                ha = height(a);
+            } else {
+                lo = a;
+                (a, ha) = (b, hb);
+                b = lo + r * (hi - lo);
+                hb = height(b);
+            }
+        }
+        let (theta, top) = if ha >= hb { (a, ha) } else { (b, hb) };
+        sw.y_try = y;
+        let top = top - run.robot.standing_height;
+        if top > f.apex_height {
+            (f.apex_time, f.apex_height) = (t + theta * step, top);
+        }
+    }
+
+    /// After a mode switch at time `t` and the current state: the forces the next step starts
+    /// from; a flight opens when the last foot has left the ground and closes
+    /// at the next touchdown.
+    pub fn after_switch(&mut self, run: &Run, sw: &SimWorkspace, t: f64) {
         for (c, f) in sw.rw.contact_force.iter().enumerate().take(32) {
             self.last_normal[c] = f.z;
+        }
+        let open = self.flights.last().is_some_and(|f| f.touchdown.is_none());
+        if !open && sw.modes.in_flight() {
+            self.flights.push(Flight {
+                liftoff: t,
+                apex_time: t,
+                apex_height: sw.y[2] - run.robot.standing_height,
+                touchdown: None,
+                travel: None,
+            });
+        } else if open
+            && !sw.modes.in_flight()
+            && let Some(f) = self.flights.last_mut()
+        {
+            f.touchdown = Some(t);
+            f.travel = Some([sw.y[0] - self.start_xy[0], sw.y[1] - self.start_xy[1]]);
         }
     }
 
@@ -186,6 +273,20 @@ impl Metrics {
         stats: IntegratorStats,
     ) {
         let tank = run.layout.tank();
+        let mut flights = self.flights;
+        if let Some(f) = flights
+            .last_mut()
+            .filter(|f| end == EndReason::Landing && f.touchdown.is_none())
+        {
+            // The run stopped at the touchdown, before the modes switched.
+            f.touchdown = Some(end_time);
+            f.travel = Some([sw.y[0] - self.start_xy[0], sw.y[1] - self.start_xy[1]]);
+        }
+        // The flights' tops lie between steps; the stance's highest root is a step's end.
+        let top = flights
+            .iter()
+            .map(|f| f.apex_height + run.robot.standing_height)
+            .fold(self.max_root, f64::max);
         let mut out_impacts = std::mem::take(&mut out.impacts);
         out_impacts.clear();
         out_impacts.extend_from_slice(&sw.impacts);
@@ -194,8 +295,8 @@ impl Metrics {
             end_time,
             events,
             apex_time,
-            max_root_height: self.max_root,
-            jump_height: self.max_root - run.robot.standing_height,
+            max_root_height: top,
+            jump_height: top - run.robot.standing_height,
             com_rise: self.max_com - self.com0,
             peak_com_power: self.peak_power,
             peaks: self.peaks,
@@ -205,6 +306,7 @@ impl Metrics {
             stats,
             max_contact_drift: self.max_drift,
             impacts: out_impacts,
+            flights,
             peak_landing_force: self.peak_landing,
             end_tilt: tilt(&sw.y),
             end_root_height: sw.y[2],

@@ -285,6 +285,8 @@ pub fn summary_json(
         "phases": phases,
         "impacts": impacts,
         "landing": landing,
+        "flights": res.flights.iter().map(|f| json!({"liftoff_s": f.liftoff, "apex_s": f.apex_time, "jump_height_m": f.apex_height,
+            "touchdown_s": f.touchdown, "torso_travel_at_touchdown_m": f.travel})).collect::<Vec<_>>(),
         "apex_time_s": res.apex_time,
         "jump_height_m": res.jump_height,
         "jump_height_definition": "highest torso height minus the standing torso height (thesis ch. 5)",

@@ -211,6 +211,17 @@ pub struct IntegratorStats {
     pub event_iterations: usize,
 }
 
+impl IntegratorStats {
+    /// The counts of a run about to start: nothing done, no step taken yet (the smallest step
+    /// so far infinite).
+    pub fn starting() -> Self {
+        Self {
+            min_step: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+}
+
 /// Per-muscle extremes over the run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MusclePeaks {
@@ -222,6 +233,22 @@ pub struct MusclePeaks {
     pub torque: f64,
     /// Peak contraction, m.
     pub contraction: f64,
+}
+
+/// One flight of a run: from the instant no foot is on the ground to the next touchdown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flight {
+    /// When the last foot left the ground, s.
+    pub liftoff: f64,
+    /// When the root was highest in the flight, s.
+    pub apex_time: f64,
+    /// The root's highest point in the flight minus the standing height, m (the flight's jump
+    /// height, thesis ch. 5).
+    pub apex_height: f64,
+    /// When a foot touched down again, s (`None` if the run ended in the air).
+    pub touchdown: Option<f64>,
+    /// The root's horizontal travel from its start to the touchdown, m (world x, y).
+    pub travel: Option<[f64; 2]>,
 }
 
 /// Everything a jump produced.
@@ -258,6 +285,8 @@ pub struct JumpResult {
     pub max_contact_drift: f64,
     /// Every touchdown impact, in time order.
     pub impacts: Vec<Impact>,
+    /// Every flight, in time order (a double jump has two).
+    pub flights: Vec<Flight>,
     /// Largest normal force on any foot after the first touchdown that followed a flight, N.
     pub peak_landing_force: f64,
     /// Angle of the root's z axis from the world's vertical at the end, rad.
@@ -287,6 +316,7 @@ impl JumpResult {
             stats: IntegratorStats::default(),
             max_contact_drift: 0.0,
             impacts: Vec::new(),
+            flights: Vec::new(),
             peak_landing_force: 0.0,
             end_tilt: 0.0,
             end_root_height: 0.0,

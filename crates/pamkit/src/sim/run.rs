@@ -162,10 +162,7 @@ pub fn simulate_with_progress(
     progress: &mut dyn FnMut(f64),
 ) -> Result<(), SimError> {
     let run = Run::new(job, sw.rw.layout);
-    let mut stats = IntegratorStats {
-        min_step: f64::INFINITY,
-        ..Default::default()
-    };
+    let mut stats = IntegratorStats::starting();
     reset(&run, job, sw);
     let mut events = std::mem::take(&mut out.events);
     events.clear();
@@ -198,6 +195,7 @@ pub fn simulate_with_progress(
         if record {
             next_out = record_step(&run, sw, &mut samples, t, cut.step, cut.until, next_out);
         }
+        metrics.flight_top_in_step(&run, sw, t, cut.step, cut.until);
         if cut.apex {
             stop_inside_step(&run, sw, t, cut.step, cut.until, &mut stats)?;
         }
@@ -214,7 +212,7 @@ pub fn simulate_with_progress(
                 Switched::Landed => (end, stop) = (EndReason::Landing, true),
                 Switched::Modes => had_flight |= sw.modes.in_flight(),
             }
-            metrics.after_switch(sw);
+            metrics.after_switch(&run, sw, t);
         }
         if !stop && t_switch <= t + 1e-15 {
             // A valve switched at the end of this step: re-evaluate with the new valve state.
@@ -402,10 +400,7 @@ pub(super) mod fixture {
     /// Set a run up as [`simulate_into`] does (reset, start modes, metrics, old guards).
     pub(in crate::sim) fn start<'a>(job: &'a PreparedJump, sw: &mut SimWorkspace) -> (Run<'a>, Driver) {
         let run = Run::new(job, sw.rw.layout);
-        let mut stats = IntegratorStats {
-            min_step: f64::INFINITY,
-            ..Default::default()
-        };
+        let mut stats = IntegratorStats::starting();
         reset(&run, job, sw);
         let mut events = Vec::new();
         start_modes(&run, sw, &mut events, &mut stats).expect("start modes settle");
@@ -452,7 +447,7 @@ pub(super) mod fixture {
                 let s = on_event(run, sw, g, self.t, self.had_flight, &mut self.events, &mut self.stats);
                 let s = s.expect("mode switch");
                 self.had_flight |= s == Switched::Modes && sw.modes.in_flight();
-                self.metrics.after_switch(sw);
+                self.metrics.after_switch(run, sw, self.t);
                 s
             });
             if t_switch <= self.t + 1e-15 {
