@@ -43,6 +43,9 @@ pub(super) struct Metrics {
 /// of a robot at rest.
 pub const REST_SPEED: f64 = 0.02;
 
+/// Golden-section iterations of a flight's top inside a step: 0.618⁴⁰ ≈ 4e-9 of the step.
+const GOLDEN_ITERATIONS: usize = 40;
+
 /// How long the robot must stay still to count as at rest, s.
 pub const REST_DWELL: f64 = 0.05;
 
@@ -173,13 +176,16 @@ impl Metrics {
     }
 
     /// The open flight's highest root point inside the step of `step` s from `t` that the run
-    /// keeps up to `until` s, while the root rises at its start: a golden-section search of
-    /// the root height on the step's dense output (the recorded samples' interpolant).
+    /// keeps up to `until` s, where the root stops rising: a golden-section search of the root
+    /// height on the step's dense output (the recorded samples' interpolant).
     pub fn flight_top_in_step(&mut self, run: &Run, sw: &mut SimWorkspace, t: f64, step: f64, until: f64) {
         let Some(f) = self.flights.last_mut().filter(|f| f.touchdown.is_none()) else {
             return;
         };
-        if !sw.modes.in_flight() || sw.f0[2] <= 0.0 || step <= 0.0 {
+        // Only a step whose root rate turns from rising to falling holds a top (a step cut
+        // short at an event is searched whatever its end rate).
+        let kept_whole = until >= step;
+        if !sw.modes.in_flight() || sw.f0[2] <= 0.0 || step <= 0.0 || (kept_whole && sw.f_new[2] > 0.0) {
             return;
         }
         let mut y = std::mem::take(&mut sw.y_try);
@@ -191,7 +197,7 @@ impl Metrics {
         let r = 0.5 * (5f64.sqrt() - 1.0);
         let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
         let (mut ha, mut hb) = (height(a), height(b));
-        for _ in 0..60 {
+        for _ in 0..GOLDEN_ITERATIONS {
             if ha >= hb {
                 hi = b;
                 (b, hb) = (a, ha);
