@@ -80,8 +80,8 @@ pub fn jump_files(
     files
 }
 
-/// `p` with a vertical line at each liftoff and touchdown (once per instant) and at the apex,
-/// in ms.
+/// `p` with a vertical line at each liftoff and touchdown (once per instant) and at the top of
+/// each flight, in ms.
 fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
     let mut seen: Vec<(f64, ContactEventKind)> = Vec::new();
     for e in &res.events {
@@ -91,10 +91,21 @@ fn with_events(mut p: LinePlot, res: &JumpResult) -> LinePlot {
             p = p.vline(e.time * 1e3, e.kind.name());
         }
     }
-    if let Some(t) = res.apex_time {
+    for t in apex_times(res) {
         p = p.vline(t * 1e3, "apex");
     }
     p
+}
+
+/// The top of every flight (s), with the located apex of a run that stopped there.
+fn apex_times(res: &JumpResult) -> Vec<f64> {
+    let mut times: Vec<f64> = res.flights.iter().map(|f| f.apex_time).collect();
+    if let Some(t) = res.apex_time
+        && !times.iter().any(|&x| (x - t).abs() < 1e-6)
+    {
+        times.push(t);
+    }
+    times
 }
 
 /// The SVG figures of a jump, named as `pamkit simulate` writes them (thesis Figs. 5.7–5.8 and
@@ -201,9 +212,10 @@ pub fn jump_animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> A
             events.push((e.time, label.to_string()));
         }
     }
-    if let Some(t) = res.apex_time {
+    for t in apex_times(res) {
         events.push((t, "apex".into()));
     }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
     Animation {
         title: format!("{} — jump height {:.3} m", robot.model.name, res.jump_height),
         link_names: robot.model.links.iter().map(|l| l.name.clone()).collect(),
@@ -218,5 +230,56 @@ pub fn jump_animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> A
             .collect(),
         events,
         standing_height: robot.standing_height,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
+    use pamkit::sim::{EndCondition, Scenario, SimWorkspace, prepare, simulate};
+
+    /// A double hop (short push, vent, second inflation) with Coulomb feet, run to 2.5 s.
+    fn double_hop() -> (PreparedJump, JumpResult) {
+        let robot = Robot::jumping_robot().unwrap();
+        let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+        let mut sc = Scenario::default_jump(&names);
+        let ev = |time, action| ValveEvent { time, action };
+        let schedule = ValveSchedule::new(vec![
+            ev(0.0, ValveAction::Inflate),
+            ev(0.033, ValveAction::Seal),
+            ev(0.55, ValveAction::Vent),
+            ev(1.05, ValveAction::Inflate),
+            ev(1.4, ValveAction::Seal),
+        ])
+        .unwrap();
+        for (_, v) in &mut sc.valves {
+            *v = schedule.clone();
+        }
+        sc.end = EndCondition::TimeLimit;
+        sc.time_limit = 2.5;
+        let job = prepare(&robot, &sc).unwrap();
+        let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).unwrap();
+        (job, res)
+    }
+
+    #[test]
+    fn every_flight_has_its_apex_marked_in_the_figures_and_the_animation_in_time_order() {
+        let (job, res) = double_hop();
+        assert_eq!(res.flights.len(), 2);
+        assert_eq!(res.apex_time, None, "a run to the time limit has no located apex");
+        let obs = observations(&job, &res).unwrap();
+        let plots = jump_plots(&job.robot, &res, &obs);
+        let (_, torso) = plots.iter().find(|(n, _)| *n == "torso_height.svg").unwrap();
+        assert_eq!(torso.matches(">apex<").count(), 2, "one apex line per flight");
+        let anim = jump_animation(&job.robot, &res, &obs);
+        let apexes: Vec<f64> = anim
+            .events
+            .iter()
+            .filter(|(_, l)| l == "apex")
+            .map(|(t, _)| *t)
+            .collect();
+        assert_eq!(apexes, [res.flights[0].apex_time, res.flights[1].apex_time]);
+        assert!(anim.events.windows(2).all(|w| w[0].0 <= w[1].0), "{:?}", anim.events);
     }
 }
