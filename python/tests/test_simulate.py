@@ -100,6 +100,11 @@ def test_a_run_to_rest_reports_its_landing(robot):
     assert [p["phase"] for p in s["phases"]] == ["double_support", "flight", "double_support"]
     assert len(s["impacts"]) == 2 and all(i["energy_lost_J"] > 0 for i in s["impacts"])
     assert s["phases"][2]["start_s"] == s["impacts"][0]["time_s"]
+    # One flight, from the liftoff to the touchdown, its top the run's jump height.
+    [f] = s["flights"]
+    assert f["liftoff_s"] == s["phases"][1]["start_s"] and f["touchdown_s"] == s["impacts"][0]["time_s"]
+    assert f["liftoff_s"] < f["apex_s"] < f["touchdown_s"] and f["jump_height_m"] == s["jump_height_m"]
+    assert abs(f["torso_travel_at_touchdown_m"][0]) < 1e-9
 
 
 def test_a_biarticular_robot_loads_names_its_muscles_jumps_higher_with_them_and_plans():

@@ -43,11 +43,11 @@ pub(super) struct Metrics {
 /// of a robot at rest.
 pub const REST_SPEED: f64 = 0.02;
 
-/// Golden-section iterations of a flight's top inside a step: 0.618⁴⁰ ≈ 4e-9 of the step.
-const GOLDEN_ITERATIONS: usize = 40;
-
 /// How long the robot must stay still to count as at rest, s.
 pub const REST_DWELL: f64 = 0.05;
+
+/// Golden-section iterations of a flight's top inside a step: 0.618⁴⁰ ≈ 4e-9 of the step.
+const GOLDEN_ITERATIONS: usize = 40;
 
 /// A link frame this close to one of its own contact points is that contact (a foot link), m.
 const FRAME_AT_CONTACT: f64 = 0.01;
