@@ -236,28 +236,16 @@ pub fn jump_animation(robot: &Robot, res: &JumpResult, obs: &[Observation]) -> A
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
-    use pamkit::sim::{EndCondition, Scenario, SimWorkspace, prepare, simulate};
+    use pamkit::description::scenario::{parse_scenario, resolve_valves};
+    use pamkit::sim::{SimWorkspace, prepare, simulate};
 
-    /// A double hop (short push, vent, second inflation) with Coulomb feet, run to 2.5 s.
+    /// `models/double_hop.toml`: a short push, a vent and a second inflation, Coulomb feet.
     fn double_hop() -> (PreparedJump, JumpResult) {
         let robot = Robot::jumping_robot().unwrap();
         let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
-        let mut sc = Scenario::default_jump(&names);
-        let ev = |time, action| ValveEvent { time, action };
-        let schedule = ValveSchedule::new(vec![
-            ev(0.0, ValveAction::Inflate),
-            ev(0.033, ValveAction::Seal),
-            ev(0.55, ValveAction::Vent),
-            ev(1.05, ValveAction::Inflate),
-            ev(1.4, ValveAction::Seal),
-        ])
-        .unwrap();
-        for (_, v) in &mut sc.valves {
-            *v = schedule.clone();
-        }
-        sc.end = EndCondition::TimeLimit;
-        sc.time_limit = 2.5;
+        let file = parse_scenario(include_str!("../../../models/double_hop.toml"), "double_hop.toml").unwrap();
+        let mut sc = file.scenario;
+        sc.valves = resolve_valves(&file.valves, &names).unwrap();
         let job = prepare(&robot, &sc).unwrap();
         let res = simulate(&job, &mut SimWorkspace::new(&job.robot), true).unwrap();
         (job, res)

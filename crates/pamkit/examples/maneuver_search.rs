@@ -11,21 +11,10 @@
 //! `cargo run --release --example maneuver_search [schedules] [seed]`.
 
 use pamkit::model::Robot;
-use pamkit::pneumatics::{ValveAction, ValveEvent, ValveSchedule};
+use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{EndCondition, JumpResult, LandingOutcome, PreparedJump, Scenario, SimWorkspace, prepare, simulate};
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
-
-/// A valve schedule from (time s, action) pairs.
-fn schedule(events: &[(f64, ValveAction)]) -> Option<ValveSchedule> {
-    ValveSchedule::new(
-        events
-            .iter()
-            .map(|&(time, action)| ValveEvent { time, action })
-            .collect(),
-    )
-    .ok()
-}
 
 /// `base` with each muscle's schedule from `pick(muscle name)`, simulated (None if it fails).
 fn run(base: &PreparedJump, sw: &mut SimWorkspace, pick: &dyn Fn(&str) -> Option<ValveSchedule>) -> Option<JumpResult> {
@@ -61,7 +50,7 @@ fn forward(base: &PreparedJump, n: usize, rng: &mut rand_chacha::ChaCha8Rng) {
             |sw, &(r, l)| {
                 let pick = |name: &str| {
                     let (o, c) = if name.ends_with("_l") { l } else { r };
-                    schedule(&[(o, ValveAction::Inflate), (c, ValveAction::Seal)])
+                    ValveSchedule::from_pairs(&[(o, ValveAction::Inflate), (c, ValveAction::Seal)]).ok()
                 };
                 run(base, sw, &pick).map(|res| (r, l, res))
             },
@@ -144,13 +133,14 @@ fn double(base: &PreparedJump, n: usize, rng: &mut rand_chacha::ChaCha8Rng) {
             || SimWorkspace::new(&base.robot),
             |sw, &[c, v, i, s]| {
                 let pick = |_: &str| {
-                    schedule(&[
+                    ValveSchedule::from_pairs(&[
                         (0.0, ValveAction::Inflate),
                         (c, ValveAction::Seal),
                         (v, ValveAction::Vent),
                         (i, ValveAction::Inflate),
                         (s, ValveAction::Seal),
                     ])
+                    .ok()
                 };
                 run(base, sw, &pick).map(|res| ([c, v, i, s], res))
             },

@@ -308,29 +308,23 @@ fn a_reused_workspace_gives_bit_identical_results() {
     assert_eq!(first, again);
 }
 
-/// Two hops with Coulomb feet — a short push, a landing, a vent that lets the robot sink and a
-/// second inflation — give two flights, each from the last foot's liftoff to the next
+/// Two hops with Coulomb feet (`models/double_hop.toml`: a short push, a landing, a vent that
+/// lets the robot sink and a second inflation) give two flights, each from the last foot's liftoff to the next
 /// touchdown, with its highest root height between them; the second flight's top is that of
 /// the recorded root height to the interpolation's accuracy, and a run stopped at the apex has
 /// the first flight's height as its jump height.
 #[test]
 fn a_double_hop_reports_both_flights_with_their_tops() {
     let r = robot();
-    let ev = |time, action| ValveEvent { time, action };
-    let mut sc = default_scenario(&r);
-    let schedule = ValveSchedule::new(vec![
-        ev(0.0, ValveAction::Inflate),
-        ev(0.033, ValveAction::Seal),
-        ev(0.55, ValveAction::Vent),
-        ev(1.05, ValveAction::Inflate),
-        ev(1.4, ValveAction::Seal),
-    ])
+    let file = pamkit::description::scenario::parse_scenario(
+        include_str!("../../../models/double_hop.toml"),
+        "double_hop.toml",
+    )
     .unwrap();
-    for (_, v) in &mut sc.valves {
-        *v = schedule.clone();
-    }
-    sc.end = EndCondition::TimeLimit;
-    sc.time_limit = 2.5;
+    let mut sc = file.scenario;
+    let names = joints(&r);
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    sc.valves = pamkit::description::scenario::resolve_valves(&file.valves, &names).unwrap();
     sc.output_interval = 1e-4;
     let job = prepare(&r, &sc).unwrap();
     let res = run(&job, true);

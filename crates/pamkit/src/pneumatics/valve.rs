@@ -123,6 +123,16 @@ impl ValveSchedule {
         Ok(Self { events })
     }
 
+    /// A schedule from `(time s, action)` pairs, checked as [`Self::new`] checks events.
+    pub fn from_pairs(pairs: &[(f64, ValveAction)]) -> Result<Self, ValveError> {
+        Self::new(
+            pairs
+                .iter()
+                .map(|&(time, action)| ValveEvent { time, action })
+                .collect(),
+        )
+    }
+
     /// The thesis' single window: inflate at `open`, seal at `close` (both s).
     pub fn window(open: f64, close: f64) -> Result<Self, ValveError> {
         if close < open {
