@@ -10,7 +10,10 @@
 //!   lies inside the cone; otherwise the foot slides on, along the new `−F_t/|F_t|`.
 //!
 //! After each switch the modes are settled: the dynamics are re-evaluated and any foot whose
-//! mode is inconsistent (pulling on the ground, or stuck outside the cone) is switched again.
+//! mode is inconsistent (pulling on the ground, or stuck outside the cone) is switched again;
+//! a foot starting to slide the way Coulomb's law forbids (friction pushing it along its own
+//! motion, a Painlevé-type runaway of the normal force) is turned, or lifted off if it can
+//! neither stick nor slide and separating is consistent.
 
 use super::contact_state::FootMode;
 use super::events::{CONE_TOLERANCE, GuardKind, HEIGHT_TOLERANCE, PER_CONTACT, guard_kind};
