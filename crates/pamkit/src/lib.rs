@@ -22,6 +22,7 @@ pub mod calib;
 pub mod compare;
 pub mod description;
 pub mod design;
+pub mod golden;
 pub mod identify;
 pub mod keys;
 pub mod linalg;

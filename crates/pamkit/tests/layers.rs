@@ -12,6 +12,7 @@ const LAYERS: &[&str] = &[
     "units",
     "spatial",
     "linalg",
+    "golden",
     "multibody",
     "pneumatics",
     "muscle",

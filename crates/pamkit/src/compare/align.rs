@@ -232,7 +232,7 @@ impl Alignment<'_> {
                 self.feasible_cost(t, search.min_overlap, &mut buf)
                     .map_or(f64::INFINITY, |(c, _)| c)
             };
-            let (t, c) = golden(&mut f, lo, hi, step * 1e-6);
+            let (t, c) = crate::golden::golden_min(&mut f, lo, hi, step * 1e-6);
             if c < cost
                 && let Some((c, n)) = self.feasible_cost(t, search.min_overlap, &mut buf)
             {
@@ -249,30 +249,6 @@ impl Alignment<'_> {
             at_edge: half > 0 && (g == 0 || g == 2 * half),
         })
     }
-}
-
-/// Golden-section search for the least `f` on `[a, b]`, to an interval shorter than `tol`
-/// (at most 200 halvings): the point and its value.
-fn golden(f: &mut impl FnMut(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (f64, f64) {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..200 {
-        if b - a <= tol {
-            break;
-        }
-        if fc <= fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - r * (b - a);
-            fc = f(c);
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + r * (b - a);
-            fd = f(d);
-        }
-    }
-    if fc <= fd { (c, fc) } else { (d, fd) }
 }
 
 #[cfg(test)]

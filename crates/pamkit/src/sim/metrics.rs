@@ -7,6 +7,7 @@ use super::result::{ContactEvent, EndReason, Flight, FootReport, IntegratorStats
 use super::run::{Run, SimWorkspace};
 use super::step::interpolate;
 use crate::description::scenario::{EndCondition, LOADED_FRACTION};
+use crate::golden::golden_min;
 use crate::model::RobotWorkspace;
 use crate::multibody::{center_of_mass, com_acceleration, com_velocity, forward_acceleration, forward_kinematics};
 use nalgebra::Vector3;
@@ -46,8 +47,8 @@ pub const REST_SPEED: f64 = 0.02;
 /// How long the robot must stay still to count as at rest, s.
 pub const REST_DWELL: f64 = 0.05;
 
-/// Golden-section iterations of a flight's top inside a step: 0.618⁴⁰ ≈ 4e-9 of the step.
-const GOLDEN_ITERATIONS: usize = 40;
+/// How closely a flight's top is located inside a step, as a fraction of the step.
+const THETA_TOLERANCE: f64 = 1e-9;
 
 /// A link frame this close to one of its own contact points is that contact (a foot link), m.
 const FRAME_AT_CONTACT: f64 = 0.01;
@@ -167,7 +168,7 @@ impl Metrics {
 
     /// The open flight's highest root point so far, with the state at the step's end `t`.
     fn flight_after_step(&mut self, run: &Run, sw: &SimWorkspace, t: f64) {
-        if let Some(f) = self.flights.last_mut().filter(|f| f.touchdown.is_none()) {
+        if let Some(f) = self.open_flight() {
             let height = sw.y[2] - run.robot.standing_height;
             if height > f.apex_height {
                 (f.apex_time, f.apex_height) = (t, height);
@@ -179,7 +180,7 @@ impl Metrics {
     /// keeps up to `until` s, where the root stops rising: a golden-section search of the root
     /// height on the step's dense output (the recorded samples' interpolant).
     pub fn flight_top_in_step(&mut self, run: &Run, sw: &mut SimWorkspace, t: f64, step: f64, until: f64) {
-        let Some(f) = self.flights.last_mut().filter(|f| f.touchdown.is_none()) else {
+        let Some(f) = self.open_flight() else {
             return;
         };
         // Only a step whose root rate turns from rising to falling holds a top (a step cut
@@ -189,33 +190,21 @@ impl Metrics {
             return;
         }
         let mut y = std::mem::take(&mut sw.y_try);
-        let mut height = |theta: f64| {
+        let mut depth = |theta: f64| {
             interpolate(run, sw, step, theta, &mut y);
-            y[2]
+            -y[2]
         };
-        let (mut lo, mut hi) = (0.0, (until / step).clamp(0.0, 1.0));
-        let r = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
-        let (mut ha, mut hb) = (height(a), height(b));
-        for _ in 0..GOLDEN_ITERATIONS {
-            if ha >= hb {
-                hi = b;
-                (b, hb) = (a, ha);
-                a = hi - r * (hi - lo);
-                ha = height(a);
-            } else {
-                lo = a;
-                (a, ha) = (b, hb);
-                b = lo + r * (hi - lo);
-                hb = height(b);
-            }
-        }
-        let (theta, top) = if ha >= hb { (a, ha) } else { (b, hb) };
+        let (theta, depth) = golden_min(&mut depth, 0.0, (until / step).clamp(0.0, 1.0), THETA_TOLERANCE);
         sw.y_try = y;
-        let top = top - run.robot.standing_height;
+        let top = -depth - run.robot.standing_height;
         if top > f.apex_height {
             (f.apex_time, f.apex_height) = (t + theta * step, top);
         }
+    }
+
+    /// The flight under way (no touchdown yet), if any.
+    fn open_flight(&mut self) -> Option<&mut Flight> {
+        self.flights.last_mut().filter(|f| f.touchdown.is_none())
     }
 
     /// After a mode switch at time `t` and the current state: the forces the next step starts
@@ -225,7 +214,8 @@ impl Metrics {
         for (c, f) in sw.rw.contact_force.iter().enumerate().take(32) {
             self.last_normal[c] = f.z;
         }
-        let open = self.flights.last().is_some_and(|f| f.touchdown.is_none());
+        let start = self.start_xy;
+        let open = self.open_flight().is_some();
         if !open && sw.modes.in_flight() {
             self.flights.push(Flight {
                 liftoff: t,
@@ -234,12 +224,10 @@ impl Metrics {
                 touchdown: None,
                 travel: None,
             });
-        } else if open
-            && !sw.modes.in_flight()
-            && let Some(f) = self.flights.last_mut()
+        } else if !sw.modes.in_flight()
+            && let Some(f) = self.open_flight()
         {
-            f.touchdown = Some(t);
-            f.travel = Some([sw.y[0] - self.start_xy[0], sw.y[1] - self.start_xy[1]]);
+            land(f, t, &sw.y, start);
         }
     }
 
@@ -268,7 +256,7 @@ impl Metrics {
     /// Write the result.
     #[allow(clippy::too_many_arguments)]
     pub fn finish(
-        self,
+        mut self,
         run: &Run,
         job: &PreparedJump,
         sw: &SimWorkspace,
@@ -279,15 +267,12 @@ impl Metrics {
         stats: IntegratorStats,
     ) {
         let tank = run.layout.tank();
-        let mut flights = self.flights;
-        if let Some(f) = flights
-            .last_mut()
-            .filter(|f| end == EndReason::Landing && f.touchdown.is_none())
-        {
+        let start = self.start_xy;
+        if let Some(f) = self.open_flight().filter(|_| end == EndReason::Landing) {
             // The run stopped at the touchdown, before the modes switched.
-            f.touchdown = Some(end_time);
-            f.travel = Some([sw.y[0] - self.start_xy[0], sw.y[1] - self.start_xy[1]]);
+            land(f, end_time, &sw.y, start);
         }
+        let flights = self.flights;
         // The flights' tops lie between steps; the stance's highest root is a step's end.
         let top = flights
             .iter()
@@ -319,6 +304,12 @@ impl Metrics {
             samples,
         };
     }
+}
+
+/// Close flight `f` at a touchdown at `t` in state `y`: the root's travel from `start` (x, y m).
+fn land(f: &mut Flight, t: f64, y: &[f64], start: [f64; 2]) {
+    f.touchdown = Some(t);
+    f.travel = Some([y[0] - start[0], y[1] - start[1]]);
 }
 
 /// Angle of the root's z axis from the vertical in state `y`, rad.
