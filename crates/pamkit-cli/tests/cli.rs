@@ -772,10 +772,90 @@ fn a_scenario_plan_table_gives_the_target_and_the_command_line_overrides_it() {
     let run = pamkit(&["plan", s, "--height", "0.11", "--out", over.to_str().unwrap()]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert!((target(&over) - 0.11).abs() < 1e-12);
+    // A distance in the table makes it a forward jump.
+    std::fs::write(&scenario, format!("{valves}[plan]\ndistance = \"10 cm\"\n")).unwrap();
+    let ahead = dir.join("ahead");
+    let run = pamkit(&["plan", s, "--out", ahead.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(ahead.join("plan.json")).unwrap()).unwrap();
+    assert!((plan["travel"]["target_m"].as_f64().unwrap() - 0.1).abs() < 1e-12);
     std::fs::write(&scenario, valves).unwrap();
     fails(&["plan", s, "--out", over.to_str().unwrap()], &["--height", "[plan]"]);
     std::fs::write(&scenario, "[plan]\nmaneuver = \"double-jump\"\n").unwrap();
     fails(&["plan", s, "--height", "0.1"], &["plan.maneuver", "countermovement"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-plan-forward-{}", std::process::id()));
+    let out = dir.join("plan");
+    let run = pamkit(&["plan", "--goal", "distance=15 cm", "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(text.starts_with("plan for a 0.150 m forward jump"), "{text}");
+    assert!(text.contains("20 Hermite–Simpson intervals per phase"), "{text}");
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert!((plan["travel"]["target_m"].as_f64().unwrap() - 0.15).abs() < 1e-12);
+    assert!((plan["travel"]["simulated_m"].as_f64().unwrap() - 0.15).abs() < 0.005);
+    assert!(out.join("torso_travel.svg").exists());
+    let csv = std::fs::read_to_string(out.join("planned_trajectory.csv")).unwrap();
+    assert!(csv.starts_with("time_s,torso_height_m,torso_x_m,"), "{csv}");
+    // Its schedule, simulated with the scenario's Coulomb feet to the landing.
+    let sim = dir.join("sim");
+    let run = pamkit(&[
+        "simulate",
+        "--schedule",
+        out.join("schedule.toml").to_str().unwrap(),
+        "--end",
+        "landing",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
+    let travel = summary["flights"][0]["torso_travel_at_touchdown_m"][0]
+        .as_f64()
+        .unwrap();
+    assert!((travel - 0.15).abs() < 0.02, "simulate --schedule travels {travel} m");
+    let o = dir.join("bad");
+    let o = o.to_str().unwrap();
+    fails(
+        &["plan", "--maneuver", "forward", "--out", o],
+        &["distance", "--goal distance=0.2"],
+    );
+    fails(
+        &["plan", "--maneuver", "squat", "--goal", "distance=0.2", "--out", o],
+        &["--goal distance=0.2", "--maneuver forward"],
+    );
+    fails(
+        &[
+            "plan",
+            "--maneuver",
+            "forward",
+            "--goal",
+            "distance=0.2",
+            "--height",
+            "0.2",
+            "--out",
+            o,
+        ],
+        &["not a height"],
+    );
+    fails(
+        &["plan", "--goal", "height=0.2", "--height", "0.2", "--out", o],
+        &["given twice"],
+    );
+    fails(
+        &["plan", "--goal", "clearance=0.1", "--out", o],
+        &["unknown goal", "height or distance"],
+    );
+    fails(&["plan", "--goal", "distance", "--out", o], &["KEY=VALUE"]);
+    fails(&["plan", "--goal", "distance=0", "--out", o], &["non-zero"]);
+    fails(
+        &["plan", "--goal", "distance=2 kg", "--out", o],
+        &["--goal distance=2 kg"],
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -21,21 +21,36 @@ use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Tolerance on the simulated height for a plan to count as reaching its target, m.
+/// Tolerance on the simulated height (or a forward jump's travel) for a plan to count as
+/// reaching its target, m.
 pub const HEIGHT_TOLERANCE: f64 = 0.01;
+
+/// Collocation intervals per phase when `--intervals-per-phase` is not given: 10 for a plan to
+/// the apex; 20 for a forward jump, whose flight runs on to the touchdown (about 0.7 s, three
+/// times the stance) and swings the legs on the sealed muscles' springs.
+fn default_intervals(forward: bool) -> usize {
+    if forward { 20 } else { 10 }
+}
 
 /// `pamkit plan`.
 #[derive(Args)]
 pub struct PlanArgs {
     /// Jump height: apex torso height above the standing height (bare number: m); default: the
-    /// scenario's `[plan] height`.
+    /// scenario's `[plan] height`. The same as `--goal height=…`.
     #[arg(long, allow_hyphen_values = true)]
     pub height: Option<String>,
+    /// A goal, `KEY=VALUE` (bare numbers: m): `height=0.2` (apex torso height above standing;
+    /// squat and countermovement) or `distance=0.2` (a forward jump's horizontal torso travel
+    /// from its start to the first touchdown, world +x; negative toward −x). Default: the
+    /// scenario's `[plan]` table.
+    #[arg(long, allow_hyphen_values = true)]
+    pub goal: Vec<String>,
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
     pub scenario: Option<PathBuf>,
-    /// Collocation intervals per contact phase (Hermite–Simpson adds a midpoint knot to each).
-    #[arg(long, default_value_t = 10)]
-    pub intervals_per_phase: usize,
+    /// Collocation intervals per contact phase (Hermite–Simpson adds a midpoint knot to each);
+    /// default 10, or 20 for a forward jump (its flight runs on to the touchdown).
+    #[arg(long)]
+    pub intervals_per_phase: Option<usize>,
     /// Collocation method: `hermite-simpson` (fourth order) or `trapezoidal` (thesis Eq. 5.5).
     #[arg(long, default_value = "hermite-simpson", value_parser = ["hermite-simpson", "trapezoidal"])]
     pub collocation: String,
@@ -50,11 +65,12 @@ pub struct PlanArgs {
     /// every knot of a held foot.
     #[arg(long)]
     pub friction_cone: bool,
-    /// `squat` (the thesis' jump: the valves open from the crouch) or `countermovement` (the
+    /// `squat` (the thesis' jump: the valves open from the crouch), `countermovement` (the
     /// robot first sinks with its valves closed, then pushes: the sink time is searched by
-    /// simulation with the scenario's feet).
-    /// Default: the scenario's `[plan] maneuver`, else `squat`.
-    #[arg(long, value_parser = ["squat", "countermovement"])]
+    /// simulation with the scenario's feet) or `forward` (one side's valves open later, so the
+    /// robot travels; planned to the first touchdown, with a distance goal).
+    /// Default: the scenario's `[plan] maneuver`, else `forward` with a distance goal, else `squat`.
+    #[arg(long, value_parser = ["squat", "countermovement", "forward"])]
     pub maneuver: Option<String>,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
@@ -69,12 +85,6 @@ pub struct PlanArgs {
 
 /// Run `pamkit plan`.
 pub fn run(a: &PlanArgs) -> Result<()> {
-    if a.intervals_per_phase < 2 {
-        bail!(
-            "--intervals-per-phase: {} is too few: expected at least 2",
-            a.intervals_per_phase
-        );
-    }
     let out = OutDir::create("--out", &a.out)?;
     let (job, request) = build_job_and_request(&SimulateArgs {
         robot: None,
@@ -88,22 +98,38 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         end: None,
         time_limit: None,
     })?;
-    let height = match (&a.height, request.height) {
-        (Some(h), _) => {
-            let height = units::parse(h, Dimension::Length).map_err(|e| anyhow::anyhow!("--height: {e}"))?;
-            if !(height > 0.0 && height.is_finite()) {
-                bail!("--height: {h:?} must be a positive length");
-            }
-            height
-        }
-        (None, Some(h)) => h,
-        (None, None) => bail!(
+    let goals = Goals::of(a, &request)?;
+    let maneuver = match a.maneuver.as_deref().or(request.maneuver.as_deref()) {
+        Some(named) => Maneuver::parse(named).unwrap_or(Maneuver::Squat),
+        None if goals.distance.is_some() => Maneuver::Forward,
+        None => Maneuver::Squat,
+    };
+    let forward = maneuver == Maneuver::Forward;
+    let height = match (forward, goals.height, goals.distance) {
+        (true, Some(h), _) => bail!(
+            "--maneuver forward: a forward jump's goal is its distance, not a height ({h} m given); drop the height goal"
+        ),
+        (true, None, None) => bail!(
+            "no distance for the forward jump: give --goal distance=0.2 or a [plan] table with distance = \"0.2 m\" in the scenario"
+        ),
+        (false, _, Some(d)) => bail!(
+            "--goal distance={d}: a distance is a forward jump's goal; add --maneuver forward (the {} jump's goal is a height)",
+            maneuver.name()
+        ),
+        (true, None, Some(_)) => PlanSettings::default().target_height,
+        (false, Some(h), None) => h,
+        (false, None, None) => bail!(
             "no target height: give --height (e.g. --height 0.2) or a [plan] table with height = \"0.2 m\" in the scenario"
         ),
     };
+    let intervals = a.intervals_per_phase.unwrap_or(default_intervals(forward));
+    if intervals < 2 {
+        bail!("--intervals-per-phase: {intervals} is too few: expected at least 2");
+    }
     let settings = PlanSettings {
         target_height: height,
-        steps_per_phase: a.intervals_per_phase,
+        travel: goals.distance,
+        steps_per_phase: intervals,
         collocation: if a.collocation == "trapezoidal" {
             Collocation::Trapezoidal
         } else {
@@ -114,8 +140,6 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         friction_cone: a.friction_cone.then(|| job.scenario.friction.check_coefficient()),
         ..PlanSettings::default()
     };
-    let named = a.maneuver.as_deref().or(request.maneuver.as_deref()).unwrap_or("squat");
-    let maneuver = Maneuver::parse(named).unwrap_or(Maneuver::Squat);
     let (settings, sink) = with_maneuver(&job, &settings, maneuver)?;
     if let Some(s) = sink {
         println!(
@@ -139,6 +163,45 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
+/// The goals of a plan from `--height`, `--goal` and the scenario's `[plan]` table (the
+/// command line first), m.
+struct Goals {
+    height: Option<f64>,
+    distance: Option<f64>,
+}
+
+impl Goals {
+    fn of(a: &PlanArgs, request: &pamkit::description::scenario::PlanRequest) -> Result<Goals> {
+        let mut g = Goals {
+            height: None,
+            distance: None,
+        };
+        let given = a.height.iter().map(|h| ("--height".to_string(), "height", h.as_str()));
+        let goals = a.goal.iter().map(|spec| match spec.split_once('=') {
+            Some((k, v)) => Ok((format!("--goal {spec}"), k.trim(), v.trim())),
+            None => bail!("--goal {spec:?}: expected KEY=VALUE, e.g. height=0.2 or distance=0.2 (m)"),
+        });
+        for item in given.map(Ok).chain(goals) {
+            let (option, key, value) = item?;
+            let x = units::parse(value, Dimension::Length).map_err(|e| anyhow::anyhow!("{option}: {e}"))?;
+            let slot = match key {
+                "height" if x > 0.0 && x.is_finite() => &mut g.height,
+                "height" => bail!("{option}: {value:?} must be a positive length (the jump height above standing)"),
+                "distance" if x != 0.0 && x.is_finite() => &mut g.distance,
+                "distance" => bail!("{option}: {value:?} must be a non-zero length (negative: toward −x)"),
+                other => bail!("{option}: unknown goal {other:?}: expected height or distance"),
+            };
+            if slot.replace(x).is_some() {
+                bail!("{option}: the {key} goal is given twice");
+            }
+        }
+        if g.height.is_none() && g.distance.is_none() {
+            (g.height, g.distance) = (request.height, request.distance);
+        }
+        Ok(g)
+    }
+}
+
 /// Plan with a progress bar on stderr (hidden when stderr is not a terminal).
 pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, lm: LmParams) -> Result<JumpPlan> {
     let pb = ProgressBar::new(MAX_OUTER as u64);
@@ -147,10 +210,13 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let target = settings.target_height;
+    let (what, target) = match settings.travel {
+        Some(d) => ("travel", d),
+        None => ("apex", settings.target_height),
+    };
     let plan = plan_jump_with_progress(job, settings, lm, &mut |p| {
         pb.set_position(p.iteration as u64);
-        pb.set_message(format!("the graph's apex {:.3} m for {target:.3} m", p.planned_height));
+        pb.set_message(format!("the graph's {what} {:.3} m for {target:.3} m", p.planned));
     });
     pb.finish_and_clear();
     plan.context("planning")
@@ -160,13 +226,20 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
 /// The plan's text summary; `mu` is the scenario's friction coefficient (the pinned feet's
 /// friction demand is compared with it).
 pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
-    let mut s = format!(
-        "plan for a {:.3} m jump: planned {:.4} m (the graph's own apex), simulated {:.4} m (hard valves), in {:.0} ms\n",
-        plan.target_height,
-        plan.planned_height,
-        plan.simulated_height,
-        plan.timing.total.as_secs_f64() * 1e3
-    );
+    let ms = plan.timing.total.as_secs_f64() * 1e3;
+    let mut s = match plan.travel {
+        Some(t) => format!(
+            "plan for a {:.3} m forward jump (torso travel at the first touchdown): planned {:.4} m (the graph's own touchdown), simulated {} (hard valves); jump height {:.4} m simulated, in {ms:.0} ms\n",
+            t.target,
+            t.planned,
+            t.simulated.map_or("no touchdown".to_string(), |x| format!("{x:.4} m")),
+            plan.simulated_height,
+        ),
+        None => format!(
+            "plan for a {:.3} m jump: planned {:.4} m (the graph's own apex), simulated {:.4} m (hard valves), in {ms:.0} ms\n",
+            plan.target_height, plan.planned_height, plan.simulated_height,
+        ),
+    };
     for (j, (o, c)) in joints.iter().zip(&plan.windows) {
         let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
     }
@@ -216,7 +289,8 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     s
 }
 
-/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots into
+/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots (a
+/// forward jump's travel too) into
 /// the folder `out` (an [`OutDir`]'s staging folder or a subfolder of it).
 pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
     write_json(&out.join("plan.json"), &plan_json(plan, joints, job))?;
@@ -255,6 +329,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
     let mut sim_p = vec![Vec::new(); joints.len()];
     let mut sim_q = vec![Vec::new(); planned.joint_angle.len()];
     let mut sim_torso = Vec::new();
+    let mut sim_x = Vec::new();
     for s in &plan.verification.samples {
         let o = observe(&job.robot, &mut rw, s, &job.scenario)?;
         for (series, m) in sim_p.iter_mut().zip(&o.muscles) {
@@ -264,6 +339,7 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
             series.push((o.time * 1e3, o.joints[j.q][0].to_degrees()));
         }
         sim_torso.push((o.time * 1e3, (o.root_position.z - standing) * 100.0));
+        sim_x.push((o.time * 1e3, (o.root_position.x - job.y0[0]) * 100.0));
     }
     let plot = |title: &str, y: &str, names: &[String], planned: &[Vec<(f64, f64)>], sim: &[Vec<(f64, f64)>]| {
         let mut p = LinePlot::new(title, "time (ms)", y).legend(LegendPos::OutsideRight);
@@ -301,5 +377,15 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
         .series(Series::new("simulated", sim_torso).style(LineStyle::Dashed))
         .legend(LegendPos::Best);
     write_atomic(&out.join("torso_height.svg"), torso.to_svg().as_bytes())?;
+    if plan.travel.is_some() {
+        let planned_x = knots
+            .map(|k| (ms(k), (planned.torso_x[k] - job.y0[0]) * 100.0))
+            .collect();
+        let travel = LinePlot::new("Torso travel along x from its start", "time (ms)", "travel (cm)")
+            .series(Series::new("planned", planned_x).style(LineStyle::LineAndMarkers))
+            .series(Series::new("simulated", sim_x).style(LineStyle::Dashed))
+            .legend(LegendPos::Best);
+        write_atomic(&out.join("torso_travel.svg"), travel.to_svg().as_bytes())?;
+    }
     Ok(())
 }

@@ -59,10 +59,13 @@ pub struct PlanRequest {
     pub height: Option<f64>,
     /// Maneuver name, one of [`MANEUVERS`].
     pub maneuver: Option<String>,
+    /// A forward jump's horizontal torso travel from its start to the first touchdown, m
+    /// (world +x; negative toward −x).
+    pub distance: Option<f64>,
 }
 
 /// The maneuvers a `[plan]` table may name (those of `pamkit plan --maneuver`).
-pub const MANEUVERS: [&str; 2] = ["squat", "countermovement"];
+pub const MANEUVERS: [&str; 3] = ["squat", "countermovement", "forward"];
 
 /// The `[plan]` table (absent: nothing requested).
 fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, ScenarioError> {
@@ -71,7 +74,7 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
         return Ok(PlanRequest::default());
     };
     let t = v.as_table().ok_or_else(|| err("plan", "must be a table".into()))?;
-    let keys = ["height", "maneuver"];
+    let keys = ["height", "maneuver", "distance"];
     if let Some(k) = t.keys().find(|k| !keys.contains(&k.as_str())) {
         return Err(err(&format!("plan.{k}"), crate::keys::unknown_key(k, &keys)));
     }
@@ -88,17 +91,37 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
             Some(h)
         }
     };
+    let distance = match t.get("distance") {
+        None => None,
+        Some(v) => {
+            let d = units::toml_quantity(v, Dimension::Length).map_err(|m| err("plan.distance", m))?;
+            if !(d != 0.0 && d.is_finite()) {
+                return Err(err(
+                    "plan.distance",
+                    format!("{d} m: expected a non-zero travel such as \"0.2 m\" (negative: toward −x)"),
+                ));
+            }
+            Some(d)
+        }
+    };
     let maneuver = match t.get("maneuver") {
         None => None,
         Some(Value::String(m)) if MANEUVERS.contains(&m.as_str()) => Some(m.clone()),
         Some(v) => {
             return Err(err(
                 "plan.maneuver",
-                format!("{v}: expected \"squat\" or \"countermovement\""),
+                format!(
+                    "{v}: expected one of {}",
+                    MANEUVERS.map(|m| format!("\"{m}\"")).join(", ")
+                ),
             ));
         }
     };
-    Ok(PlanRequest { height, maneuver })
+    Ok(PlanRequest {
+        height,
+        maneuver,
+        distance,
+    })
 }
 
 /// A command-line valve spec, `knee=0:0.15,hip=20ms:150ms`: one inflate-then-seal window per
@@ -610,6 +633,10 @@ mod tests {
         assert_eq!(e("[plan]\nheight = \"-2 cm\"\n").key, "plan.height");
         assert_eq!(e("[plan]\nheight = \"2 kg\"\n").key, "plan.height");
         assert_eq!(e("[plan]\nheigth = 0.2\n").key, "plan.heigth");
+        let f = parse_scenario("[plan]\nmaneuver = \"forward\"\ndistance = \"-15 cm\"\n", "s.toml").unwrap();
+        assert!((f.plan.distance.unwrap() + 0.15).abs() < 1e-15);
+        assert_eq!(e("[plan]\ndistance = 0\n").key, "plan.distance");
+        assert_eq!(e("[plan]\ndistance = \"3 s\"\n").key, "plan.distance");
         assert_eq!(e("plan = 3\n").key, "plan");
     }
 

@@ -3,7 +3,7 @@
 //! durations, valve times, start priors and apex goals.
 
 use super::PlanError;
-use super::goal::{TorsoHeight, TorsoTwist, VerticalVelocity};
+use super::goal::{TorsoPosition, TorsoTwist, VerticalVelocity};
 use super::initial::{KnotInit, MeshPlan, Phase};
 use crate::actuation::Actuation;
 use crate::model::Robot;
@@ -15,7 +15,7 @@ use crate::plan::factors::joint_torque::JointTorque as ActuatorTorque;
 use crate::plan::factors::muscle_force::MuscleForceFactor;
 use crate::plan::factors::muscle_volume::MuscleVolumeFactor;
 use crate::plan::factors::rigid::collocation::add_knot_collocation;
-use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot};
+use crate::plan::factors::rigid::contact::{LiftoffGuard, PinnedFoot, TouchdownGuard};
 use crate::plan::factors::rigid::friction_cone::FrictionCone;
 use crate::plan::factors::rigid::hermite_simpson::add_interval_collocation;
 use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, PinLevels, add_knot_factors_with};
@@ -94,6 +94,10 @@ pub struct PlanSettings {
     /// instead of trading a millimetre of it against the dynamics' remaining fractions of
     /// their σ (the planner's apex condition has its own, looser σ).
     pub goal_sigma: f64,
+    /// A forward jump's goal: the torso's horizontal travel (world +x, negative for −x) from its
+    /// start to the first touchdown, m. When set, the plan's last knot is that touchdown
+    /// instead of the apex, and [`Self::target_height`] is no goal ([`super::maneuver`]).
+    pub travel: Option<f64>,
 }
 
 impl PlanSettings {
@@ -128,6 +132,7 @@ impl Default for PlanSettings {
             sink: 0.0,
             latest_opening: f64::INFINITY,
             goal_sigma: 1e-5,
+            travel: None,
         }
     }
 }
@@ -180,6 +185,18 @@ pub struct TrajectoryGraph {
     pub valves: Vec<(ScalarKey, ScalarKey)>,
     /// The phases.
     pub phases: Vec<Phase>,
+}
+
+/// The side of a muscle by its name's suffix (`_l`/`_left` or `_r`/`_right`): `Some(true)` for
+/// the left, `Some(false)` for the right, `None` for neither.
+pub fn is_left(name: &str) -> Option<bool> {
+    if name.ends_with("_l") || name.ends_with("_left") {
+        Some(true)
+    } else if name.ends_with("_r") || name.ends_with("_right") {
+        Some(false)
+    } else {
+        None
+    }
 }
 
 /// The valve group of an actuator: its joint name without a `_l`/`_r` side suffix when
@@ -689,8 +706,35 @@ impl TrajectoryGraph {
     /// frame's origin, i.e. standing height + jump height), σ in m.
     pub fn add_height_goal(&mut self, height: f64, sigma: f64) -> Result<(), PlanError> {
         let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        self.graph.add(
+            TorsoPosition::height(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?,
+        );
+        Ok(())
+    }
+
+    /// The touchdown condition on the last knot (§5.1.2's guard): contact `contact`'s point on
+    /// the ground, σ in m. This ends the flight phase of a plan that runs to its landing.
+    pub fn add_touchdown(&mut self, model: &Model, contact: usize, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        let link = model
+            .contacts
+            .get(contact)
+            .ok_or(PlanError::Initialization(format!(
+                "touchdown of contact {contact}: the model has {}",
+                model.contacts.len()
+            )))?
+            .link;
+        let noise = Noise::isotropic(1, sigma).map_err(err)?;
         self.graph
-            .add(TorsoHeight::new(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
+            .add(TouchdownGuard::new(model, contact, last.rigid.pose[link], 0.0, noise).map_err(err)?);
+        Ok(())
+    }
+
+    /// A forward jump's goal: the last knot's torso origin at world x = `x` m, σ in m.
+    pub fn add_forward_goal(&mut self, x: f64, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        self.graph
+            .add(TorsoPosition::forward(last.rigid.pose[0], x, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?);
         Ok(())
     }
 

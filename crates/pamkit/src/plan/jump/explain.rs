@@ -116,12 +116,32 @@ pub fn limiting_bound(
     }
 }
 
-/// Why a plan counts as missing its target (its simulated jump more than `tolerance` m off),
-/// in the words `pamkit plan` prints: the closest reachable height and its limiting bound, or
-/// the remaining error by factor family, or the solver's termination; `None` on a hit.
+/// The closest reachable travel (m, toward the target's side) when a forward jump's `target`
+/// (m, positive) lies beyond both the warm-start family's `farthest` and the plan's own `best`,
+/// with why; `None` otherwise (a miss is then the solver's).
+pub fn limiting_travel(target: f64, farthest: f64, best: f64) -> Option<(f64, String)> {
+    (target > farthest.max(best)).then(|| {
+        (
+            farthest.max(best),
+            format!(
+                "the best plan found travels {best:.3} m and the warm start's farthest (one side's valves opening up to \
+                 half the horizon after the other's) {farthest:.3} m; a longer jump needs a later horizon, a higher \
+                 source pressure or a deeper crouch"
+            ),
+        )
+    })
+}
+
+/// Why a plan counts as missing its target (its simulated jump height, or a forward jump's
+/// travel, more than `tolerance` m off), in the words `pamkit plan` prints: the closest
+/// reachable value and its limiting bound, or the remaining error by factor family, or the
+/// solver's termination; `None` on a hit.
 pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
-    let height = plan.target_height;
-    if (plan.simulated_height - height).abs() <= tolerance {
+    let (target, simulated, what, option) = match plan.travel {
+        Some(t) => (t.target, t.simulated.unwrap_or(f64::NAN), "travel", "--goal distance"),
+        None => (plan.target_height, plan.simulated_height, "height", "--height"),
+    };
+    if (simulated - target).abs() <= tolerance {
         return None;
     }
     let windows = plan
@@ -133,22 +153,19 @@ pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
     let shares = shares_text(&plan.explanation.shares);
     if let Some((closest, why)) = &plan.explanation.limiting_bound {
         return Some(format!(
-            "no plan reaches {height:.3} m: the closest reachable height is {closest:.3} m ({why}); the best plan found \
-                 simulates to {:.3} m (valves open {windows}); remaining error by factor family: {shares}",
-            plan.simulated_height
+            "no plan reaches {target:.3} m: the closest reachable {what} is {closest:.3} m ({why}); the best plan \
+                 found simulates to {simulated:.3} m (valves open {windows}); remaining error by factor family: {shares}"
         ));
     }
     if plan.dynamics_satisfied {
         return Some(format!(
-            "no plan reaches {height:.3} m: the closest the planner found simulates to {:.3} m (valves open {windows}); \
-                 remaining error by factor family: {shares}; try a lower --height",
-            plan.simulated_height
+            "no plan reaches {target:.3} m: the closest the planner found simulates to {simulated:.3} m (valves open \
+                 {windows}); remaining error by factor family: {shares}; try a smaller {option}"
         ));
     }
     Some(format!(
-        "no plan reaches {height:.3} m: the solver did not converge ({}); the best found simulates to {:.3} m. {}",
+        "no plan reaches {target:.3} m: the solver did not converge ({}); the best found simulates to {simulated:.3} m. {}",
         plan.report.termination,
-        plan.simulated_height,
         plan.report.worst_kind().map_or(String::new(), |k| format!(
             "Largest remaining violation: {} (|r/σ| = {:.3e}).",
             k.kind, k.max_abs_whitened
@@ -174,7 +191,7 @@ mod tests {
     #[test]
     fn shares_add_up_by_family_and_read_as_the_issue_asks() {
         let by_kind = vec![
-            kind("goal_torso_height", 61.0),
+            kind("goal_torso_position", 61.0),
             kind("bounds", 20.0),
             kind("ordering", 10.0),
             kind("scalar_trapezoid", 5.0),

@@ -1,32 +1,45 @@
 //! Goal factors of a jump plan (thesis §5.2): the torso at a height, with no vertical velocity
-//! (the apex) and, for the whole goal, no twist at all.
+//! (the apex) and, for the whole goal, no twist at all; or, for a forward jump, the torso's
+//! horizontal position at touchdown.
 
 use crate::plan::graph::lie::mat_vec;
 use crate::plan::graph::{AdScalar, Factor, GraphError, Inputs, Key, Noise, PoseKey, VectorKey, factor_base};
 
-/// Torso height: `r = z − target`, z the world height of the link frame's origin (m).
+/// A coordinate of the torso origin in the world: `r = p_axis − target` (m), the height for an
+/// apex goal, x for a forward jump's travel.
 #[derive(Debug, Clone)]
-pub struct TorsoHeight {
+pub struct TorsoPosition {
     pose: PoseKey,
+    axis: usize,
     target: f64,
     keys: [Key; 1],
     noise: Noise,
 }
 
-impl TorsoHeight {
-    /// The torso (pose `pose`) at `target` m above the ground.
-    pub fn new(pose: PoseKey, target: f64, noise: Noise) -> Result<Self, GraphError> {
+impl TorsoPosition {
+    /// The torso (pose `pose`) at `target` m above the ground (thesis §5.2's height goal).
+    pub fn height(pose: PoseKey, target: f64, noise: Noise) -> Result<Self, GraphError> {
+        Self::along(pose, 2, target, noise)
+    }
+
+    /// The torso (pose `pose`) at world x = `target` m (a forward jump's travel at touchdown).
+    pub fn forward(pose: PoseKey, target: f64, noise: Noise) -> Result<Self, GraphError> {
+        Self::along(pose, 0, target, noise)
+    }
+
+    fn along(pose: PoseKey, axis: usize, target: f64, noise: Noise) -> Result<Self, GraphError> {
         if noise.dim() != 1 || !target.is_finite() {
             return Err(GraphError::InvalidParameter {
-                factor: "torso_height",
+                factor: "goal_torso_position",
                 reason: format!(
-                    "target {target} m with a {}-D noise: expected a finite height and 1-D noise",
+                    "target {target} m with a {}-D noise: expected a finite coordinate and 1-D noise",
                     noise.dim()
                 ),
             });
         }
         Ok(Self {
             pose,
+            axis,
             target,
             keys: [pose.into()],
             noise,
@@ -34,13 +47,13 @@ impl TorsoHeight {
     }
 }
 
-factor_base!(TorsoHeight, "goal_torso_height", 1, "The torso pose.");
+factor_base!(TorsoPosition, "goal_torso_position", 1, "The torso pose.");
 
-impl Factor for TorsoHeight {
+impl Factor for TorsoPosition {
     const TANGENT_DIM: usize = 6;
-    /// Thesis §5.2 goal: `r = z − target`.
+    /// Thesis §5.2 goal: `r = p_axis − target`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
-        r[0] = x.pose(self.pose)?.trans[2] - self.target;
+        r[0] = x.pose(self.pose)?.trans[self.axis] - self.target;
         Ok(())
     }
 }
@@ -134,18 +147,23 @@ mod tests {
         let pose = se3_exp(&Twist::new(0.2, -0.3, 0.1, 0.05, 0.4, 1.1));
         let p = v.add_pose(pose);
         let tw = v.add_vector([0.3, -0.2, 0.5, 0.7, -0.4, 1.3]);
-        let h = TorsoHeight::new(p, 1.2, Noise::unit(1)).unwrap();
+        let h = TorsoPosition::height(p, 1.2, Noise::unit(1)).unwrap();
+        let ahead = TorsoPosition::forward(p, 0.3, Noise::unit(1)).unwrap();
         let z = VerticalVelocity::new(p, tw, Noise::unit(1)).unwrap();
         assert_jacobians_match_fd(&h, &v, 1e-6);
         assert_jacobians_match_fd(&z, &v, 1e-6);
+        assert_jacobians_match_fd(&ahead, &v, 1e-6);
         let mut r = [0.0];
         crate::plan::graph::Linearize::evaluate(&h, &v, &mut r).unwrap();
         assert!((r[0] - (pose.trans.z - 1.2)).abs() < 1e-12);
+        crate::plan::graph::Linearize::evaluate(&ahead, &v, &mut r).unwrap();
+        assert!((r[0] - (pose.trans.x - 0.3)).abs() < 1e-12);
         crate::plan::graph::Linearize::evaluate(&z, &v, &mut r).unwrap();
         let world = pose.rot * nalgebra::Vector3::new(0.7, -0.4, 1.3);
         assert!((r[0] - world.z).abs() < 1e-12);
         let _ = Pose::identity();
-        assert!(TorsoHeight::new(p, f64::NAN, Noise::unit(1)).is_err());
+        assert!(TorsoPosition::height(p, f64::NAN, Noise::unit(1)).is_err());
+        assert!(TorsoPosition::forward(p, 0.1, Noise::unit(2)).is_err());
         assert!(VerticalVelocity::new(p, tw, Noise::unit(2)).is_err());
         let still = TorsoTwist::new(tw, Noise::unit(6)).unwrap();
         assert_jacobians_match_fd(&still, &v, 1e-6);

@@ -9,7 +9,9 @@ use crate::actuation::{ActuatorOutput, Switching};
 use crate::model::{RobotWorkspace, robot_derivative};
 use crate::multibody::Workspace;
 use crate::plan::factors::rigid::knot::{KnotState, fill_knot};
-use crate::sim::{ContactEventKind, EndReason, Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
+use crate::sim::{
+    ContactEventKind, EndCondition, EndReason, Friction, JumpResult, PreparedJump, SimWorkspace, simulate,
+};
 
 /// One contact phase of the plan: which contacts are held, and its knots.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,15 +68,16 @@ pub struct KnotInit {
     pub tank_pressure: f64,
 }
 
-/// The phases of a simulated jump up to its apex: all contacts held, then each liftoff ends a
-/// phase (simultaneous liftoffs within `merge` seconds count as one); `steps` equal steps each.
-pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f64) -> Result<Vec<Phase>, PlanError> {
-    let apex = result.apex_time.ok_or_else(|| {
-        PlanError::Initialization(format!(
-            "the initial simulation did not reach an apex (ended: {:?}); the default valve times must produce a jump",
-            result.end
-        ))
-    })?;
+/// The phases of a simulated jump up to `end` (its apex, or its first touchdown for a plan
+/// that runs to the landing, [`plan_end`]): all contacts held, then each liftoff ends a phase
+/// (simultaneous liftoffs within `merge` seconds count as one); `steps` equal steps each.
+pub fn phases_of(
+    result: &JumpResult,
+    n_contacts: usize,
+    steps: usize,
+    merge: f64,
+    end: f64,
+) -> Result<Vec<Phase>, PlanError> {
     let mut held: Vec<usize> = (0..n_contacts).collect();
     let mut phases = Vec::new();
     let mut start = 0.0;
@@ -82,13 +85,13 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
     let events: Vec<_> = result
         .events
         .iter()
-        .filter(|e| e.time < apex && matches!(e.kind, ContactEventKind::Liftoff | ContactEventKind::Touchdown))
+        .filter(|e| e.time < end && matches!(e.kind, ContactEventKind::Liftoff | ContactEventKind::Touchdown))
         .collect();
     while i < events.len() {
         let e = events[i];
         if e.kind == ContactEventKind::Touchdown {
             return Err(PlanError::Initialization(format!(
-                "the initial jump touches down again at {:.1} ms before its apex: only liftoff sequences are planned",
+                "the initial jump touches down again at {:.1} ms before its flight: only liftoff sequences are planned",
                 e.time * 1e3
             )));
         }
@@ -115,10 +118,31 @@ pub fn phases_of(result: &JumpResult, n_contacts: usize, steps: usize, merge: f6
     }
     phases.push(Phase {
         held,
-        span: (start, apex),
+        span: (start, end),
         shares: uniform(steps),
     });
     Ok(phases)
+}
+
+/// When a plan of the simulated `result` ends, s: at its first flight's touchdown when
+/// `to_touchdown` (a forward jump's plan), else at its apex.
+pub fn plan_end(result: &JumpResult, to_touchdown: bool) -> Result<f64, PlanError> {
+    let end = if to_touchdown {
+        result.flights.first().and_then(|f| f.touchdown)
+    } else {
+        result.apex_time
+    };
+    end.ok_or_else(|| {
+        PlanError::Initialization(format!(
+            "the initial simulation did not reach {} (ended: {:?}); the default valve times must produce a jump",
+            if to_touchdown {
+                "a touchdown after its flight"
+            } else {
+                "an apex"
+            },
+            result.end
+        ))
+    })
 }
 
 /// Liftoffs closer than this count as one (s): a phase of a fraction of a millisecond (one foot
@@ -138,7 +162,8 @@ pub struct MeshPlan {
     pub passes: usize,
 }
 
-/// Simulate `job` with its feet pinned (as the graph pins them), cut it into phases of
+/// Simulate `job` with its feet pinned (as the graph pins them) — to its apex, or to its first
+/// touchdown when the scenario ends at the landing — cut it into phases of
 /// `mesh.intervals` intervals each, place the intervals by [`super::mesh`] refinement on the
 /// simulated trajectory, and fill every knot.
 pub fn initial_knots(job: &PreparedJump, mesh: MeshPlan) -> Result<(Vec<Phase>, Vec<KnotInit>, JumpResult), PlanError> {
@@ -155,7 +180,8 @@ pub fn initial_knots(job: &PreparedJump, mesh: MeshPlan) -> Result<(Vec<Phase>, 
         return Err(PlanError::Initialization("the initial simulation falls over".into()));
     }
     let steps = mesh.method.knot_steps(mesh.intervals);
-    let mut phases = phases_of(&result, robot.model.contacts.len(), steps, LIFTOFF_MERGE)?;
+    let end = plan_end(&result, job.scenario.end == EndCondition::Landing)?;
+    let mut phases = phases_of(&result, robot.model.contacts.len(), steps, LIFTOFF_MERGE, end)?;
     let mut knots = sample_knots(job, &result, &phases)?;
     let mut intervals: Vec<Vec<f64>> = phases.iter().map(|_| uniform(mesh.intervals)).collect();
     for _ in 0..mesh.passes {

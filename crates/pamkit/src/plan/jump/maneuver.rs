@@ -22,22 +22,27 @@ pub enum Maneuver {
     Squat,
     /// Sink from the crouch with the valves closed, then push.
     Countermovement,
+    /// One side's valves open later, so the robot travels; planned to the first touchdown
+    /// ([`super::forward`]).
+    Forward,
 }
 
 impl Maneuver {
+    /// Every maneuver, in the order the docs list them.
+    pub const ALL: [Maneuver; 3] = [Maneuver::Squat, Maneuver::Countermovement, Maneuver::Forward];
+
     /// Name as on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Maneuver::Squat => "squat",
             Maneuver::Countermovement => "countermovement",
+            Maneuver::Forward => "forward",
         }
     }
 
     /// The maneuver named `name`, if any.
     pub fn parse(name: &str) -> Option<Maneuver> {
-        [Maneuver::Squat, Maneuver::Countermovement]
-            .into_iter()
-            .find(|m| m.name() == name)
+        Maneuver::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
@@ -113,7 +118,8 @@ pub fn countermovement_sink(job: &PreparedJump, settings: &PlanSettings) -> Resu
     Ok(best)
 }
 
-/// `settings` with the sink of `maneuver` (unchanged for a squat jump) — where the valves open
+/// `settings` with the sink of `maneuver` (unchanged for a squat or forward jump; a forward
+/// jump's settings must carry its travel, the others' must not) — where the valves open
 /// in the warm start, and the latest they may open: a deeper sink slides the feet out, which
 /// the graph's pinned feet would not see — and the sink.
 pub fn with_maneuver(
@@ -121,8 +127,27 @@ pub fn with_maneuver(
     settings: &PlanSettings,
     maneuver: Maneuver,
 ) -> Result<(PlanSettings, Option<Sink>), PlanError> {
+    match (maneuver, settings.travel) {
+        (Maneuver::Forward, None) => {
+            return Err(PlanError::Maneuver {
+                maneuver: maneuver.name(),
+                reason:
+                    "a forward jump's goal is a distance (the torso's travel at touchdown, e.g. 0.2 m); none was given"
+                        .into(),
+            });
+        }
+        (Maneuver::Squat | Maneuver::Countermovement, Some(d)) => {
+            return Err(PlanError::Maneuver {
+                maneuver: maneuver.name(),
+                reason: format!(
+                    "a distance goal ({d} m of travel) is a forward jump's; this maneuver's goal is a height"
+                ),
+            });
+        }
+        _ => {}
+    }
     match maneuver {
-        Maneuver::Squat => Ok((settings.clone(), None)),
+        Maneuver::Squat | Maneuver::Forward => Ok((settings.clone(), None)),
         Maneuver::Countermovement => {
             let sink = countermovement_sink(job, settings)?;
             Ok((
@@ -145,12 +170,12 @@ mod tests {
 
     #[test]
     fn names_read_back() {
-        for m in [Maneuver::Squat, Maneuver::Countermovement] {
+        for m in Maneuver::ALL {
             assert_eq!(Maneuver::parse(m.name()), Some(m));
         }
         assert_eq!(Maneuver::parse("backflip"), None);
         // A scenario's [plan] table accepts exactly these names.
-        let names: Vec<&str> = [Maneuver::Squat, Maneuver::Countermovement].map(Maneuver::name).into();
+        let names: Vec<&str> = Maneuver::ALL.map(Maneuver::name).into();
         assert_eq!(names, crate::description::scenario::MANEUVERS);
     }
 

@@ -20,6 +20,7 @@
 
 pub mod assemble;
 pub mod explain;
+pub mod forward;
 pub mod goal;
 pub mod initial;
 pub mod maneuver;
@@ -84,6 +85,15 @@ pub enum PlanError {
         /// What failed.
         #[source]
         source: GraphError,
+    },
+    /// The goal does not fit the maneuver (a forward jump without a distance, a squat jump
+    /// with one).
+    #[error("maneuver {maneuver}: {reason}")]
+    Maneuver {
+        /// The maneuver's name.
+        maneuver: &'static str,
+        /// What is wrong.
+        reason: String,
     },
     /// The graph has no knots (no phases to plan over).
     #[error("the trajectory graph has no knots")]

@@ -16,6 +16,8 @@ pub struct PlannedTrajectory {
     pub time: Vec<f64>,
     /// Torso (root) height, m.
     pub torso_height: Vec<f64>,
+    /// Torso (root) world x, m (a forward jump's travel is its change).
+    pub torso_x: Vec<f64>,
     /// The actuated joints, each once, in the order their first muscle comes (a bi-articular
     /// muscle's joints are those of other muscles too).
     pub joint_angle: Vec<PlannedJoint>,
@@ -50,6 +52,7 @@ impl PlannedTrajectory {
         let mut t = Self {
             time: Vec::new(),
             torso_height: Vec::new(),
+            torso_x: Vec::new(),
             joint_angle: joints
                 .iter()
                 .map(|&q| PlannedJoint {
@@ -64,7 +67,9 @@ impl PlannedTrajectory {
         let v = &plan.graph.values;
         for k in &plan.graph.knots {
             t.time.push(v.scalar(k.time)?);
-            t.torso_height.push(v.pose(k.rigid.pose[0])?.trans.z);
+            let torso = v.pose(k.rigid.pose[0])?.trans;
+            t.torso_height.push(torso.z);
+            t.torso_x.push(torso.x);
             for j in &mut t.joint_angle {
                 j.angle.push(v.scalar(k.rigid.q[j.q])?);
             }
@@ -76,17 +81,21 @@ impl PlannedTrajectory {
         Ok(t)
     }
 
-    /// `planned_trajectory.csv`: time, torso height, then each actuated joint's angle (deg)
+    /// `planned_trajectory.csv`: time, torso height and x, then each actuated joint's angle (deg)
     /// and each muscle's pressure (kPa gauge, under the `muscles`' names), then the tank's.
     pub fn csv(&self, muscles: &[String]) -> String {
-        let mut header = vec!["time_s".to_string(), "torso_height_m".to_string()];
+        let mut header = vec![
+            "time_s".to_string(),
+            "torso_height_m".to_string(),
+            "torso_x_m".to_string(),
+        ];
         header.extend(self.joint_angle.iter().map(|j| format!("{}_angle_deg", j.name)));
         header.extend(muscles.iter().map(|m| format!("{m}_pressure_kPa")));
         header.push("tank_pressure_kPa".into());
         let mut s = header.join(",");
         s.push('\n');
         for k in 0..self.time.len() {
-            let _ = write!(s, "{},{}", self.time[k], self.torso_height[k]);
+            let _ = write!(s, "{},{},{}", self.time[k], self.torso_height[k], self.torso_x[k]);
             for j in &self.joint_angle {
                 let _ = write!(s, ",{}", j.angle[k].to_degrees());
             }
@@ -100,7 +109,8 @@ impl PlannedTrajectory {
 }
 
 /// `plan.json`: the target, the sink time (0 s but for a countermovement), planned and
-/// simulated heights, the verification run's friction,
+/// simulated heights, a forward jump's travel (target, planned, simulated; null for the
+/// others), the verification run's friction,
 /// the valve windows under the `joints`' names, the phases and the solver's report.
 pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serde_json::Value {
     let r = &plan.report;
@@ -110,6 +120,7 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
         "latest_opening_s": plan.settings.latest_opening.min(plan.settings.horizon),
         "planned_height_m": plan.planned_height,
         "simulated_height_m": plan.simulated_height,
+        "travel": plan.travel.map(|t| json!({"target_m": t.target, "planned_m": t.planned, "simulated_m": t.simulated})),
         "friction_demand": plan.verification.friction_demand(),
         "friction_demand_rule": format!("largest |tangential|/normal force of the pinned feet while the normal force exceeds {} % of the robot's weight", LOADED_FRACTION * 100.0),
         "feet_slip_at_scenario_friction": plan.verification.slipped(job.scenario.friction.check_coefficient()),
@@ -197,7 +208,8 @@ mod tests {
         let csv = t.csv(&joints);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), t.time.len() + 1);
-        assert!(lines.iter().all(|l| l.split(',').count() == 3 + 2 * joints.len()));
-        assert!(lines[0].starts_with("time_s,torso_height_m,knee_r_angle_deg"));
+        assert!(lines.iter().all(|l| l.split(',').count() == 4 + 2 * joints.len()));
+        assert!(lines[0].starts_with("time_s,torso_height_m,torso_x_m,knee_r_angle_deg"));
+        assert!(j["travel"].is_null(), "a jump to the apex has no travel goal");
     }
 }

@@ -7,11 +7,11 @@ use std::time::{Duration, Instant};
 
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
-use super::explain::{Explanation, error_shares, limiting_bound};
+use super::explain::{Explanation, error_shares, limiting_bound, limiting_travel};
 use super::initial::{KnotInit, MeshPlan, Phase, initial_knots};
 use crate::plan::graph::{Damping, Graph, LmParams, LmSolver, ScalarKey, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
-use crate::sim::{Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
+use crate::sim::{ContactEventKind, EndCondition, Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
 
 /// The first inflate window of a valve schedule: (open, close) s.
 pub fn inflate_window(v: &ValveSchedule) -> Option<(f64, f64)> {
@@ -62,10 +62,13 @@ pub struct JumpPlan {
     pub phases: Vec<(Vec<usize>, f64)>,
     /// Target jump height, m.
     pub target_height: f64,
-    /// Jump height of the planned trajectory (the graph's own apex), m.
+    /// Jump height of the planned trajectory (the graph's own apex; for a forward jump, which
+    /// ends at touchdown, its highest knot), m.
     pub planned_height: f64,
     /// Jump height when the plan's valve times are simulated with hard valves, m.
     pub simulated_height: f64,
+    /// A forward jump's travel: target, planned and simulated (`None` for an apex plan).
+    pub travel: Option<Travel>,
     /// The last projection's report (remaining error by factor kind); its iteration count and
     /// time are the totals over all solves.
     pub report: SolveReport,
@@ -91,6 +94,17 @@ pub struct JumpPlan {
     pub symbolic_analyses: usize,
     /// The settings it was planned with.
     pub settings: PlanSettings,
+}
+
+/// A forward jump's horizontal torso travel from its start to its first touchdown, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Travel {
+    /// Asked for.
+    pub target: f64,
+    /// The graph's own (its last knot, on the touchdown guard).
+    pub planned: f64,
+    /// The verification run's (`None` if it never touched down).
+    pub simulated: Option<f64>,
 }
 
 /// The solver settings the planner uses: Levenberg's damping λI in whitened units, started
@@ -148,28 +162,118 @@ struct Seed {
     phases: Vec<Phase>,
     knots: Vec<KnotInit>,
     sim: JumpResult,
+    /// The contact that touches down first after the flight, if the simulation ran that far.
+    touchdown: Option<usize>,
 }
 
 fn seed(job: &PreparedJump, windows: &[(f64, f64)], mesh: MeshPlan, clock: &mut PlanTiming) -> Result<Seed, PlanError> {
     let t = Instant::now();
     let (phases, knots, sim) = initial_knots(&job_with_windows(job, windows)?, mesh)?;
     clock.simulate += t.elapsed();
-    Ok(Seed { phases, knots, sim })
+    let touchdown = sim.flights.first().and_then(|f| {
+        sim.events
+            .iter()
+            .find(|e| e.kind == ContactEventKind::Touchdown && e.time >= f.liftoff)
+            .map(|e| e.contact)
+    });
+    Ok(Seed {
+        phases,
+        knots,
+        sim,
+        touchdown,
+    })
 }
 
-/// The planning graph: the trajectory graph with the apex condition and the whole goal — the
-/// torso at `apex_z` with no twist.
+/// Where a plan's last knot lies and what its goal asks there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Aim {
+    /// The apex (zero vertical torso velocity) with the torso at `standing + height` m and no
+    /// twist (thesis §5.2).
+    Apex {
+        /// Standing torso height, m.
+        standing: f64,
+        /// Target jump height above standing, m.
+        height: f64,
+    },
+    /// The first touchdown (a foot's point on the ground) with the torso origin `travel` m
+    /// along world x from where it started (a forward jump, [`super::forward`]).
+    Touchdown {
+        /// The torso's start, world x, m.
+        start: f64,
+        /// Target travel, m.
+        travel: f64,
+    },
+}
+
+impl Aim {
+    /// The aim of `settings` for a robot standing `standing` m high at world x `start` m.
+    pub fn of(settings: &PlanSettings, standing: f64, start: f64) -> Aim {
+        match settings.travel {
+            Some(travel) => Aim::Touchdown { start, travel },
+            None => Aim::Apex {
+                standing,
+                height: settings.target_height,
+            },
+        }
+    }
+
+    /// The target: jump height or travel, m.
+    pub fn target(self) -> f64 {
+        match self {
+            Aim::Apex { height, .. } => height,
+            Aim::Touchdown { travel, .. } => travel,
+        }
+    }
+
+    /// The goal's quantity at the last knot of `values`: the jump height above standing or
+    /// the torso's travel, m.
+    fn reached(self, tg: &TrajectoryGraph, values: &Values) -> Result<f64, PlanError> {
+        let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
+        let torso = values.pose(last.rigid.pose[0]).map_err(PlanError::solving)?;
+        Ok(match self {
+            Aim::Apex { standing, .. } => torso.trans.z - standing,
+            Aim::Touchdown { start, .. } => torso.trans.x - start,
+        })
+    }
+
+    /// The condition that ends the last phase: the apex, or the seed's first touchdown.
+    fn add_end(self, tg: &mut TrajectoryGraph, job: &PreparedJump, sd: &Seed, sigma: f64) -> Result<(), PlanError> {
+        match self {
+            Aim::Apex { .. } => tg.add_apex(APEX_SIGMA),
+            Aim::Touchdown { .. } => {
+                let c = sd
+                    .touchdown
+                    .ok_or_else(|| PlanError::Initialization("the simulated jump never touches down again".into()))?;
+                tg.add_touchdown(&job.robot.model, c, sigma)
+            }
+        }
+    }
+
+    /// The goal at the last knot, σ in m: the torso at the height with no twist, or at the
+    /// travel.
+    fn add_goal(self, tg: &mut TrajectoryGraph, sigma: f64) -> Result<(), PlanError> {
+        match self {
+            Aim::Apex { standing, height } => {
+                tg.add_height_goal(standing + height, sigma)?;
+                tg.add_still_torso(TWIST_SIGMA)
+            }
+            Aim::Touchdown { start, travel } => tg.add_forward_goal(start + travel, sigma),
+        }
+    }
+}
+
+/// The planning graph: the trajectory graph with the condition that ends it (apex or
+/// touchdown) and the whole goal ([`Aim`]).
 fn planning_graph(
     job: &PreparedJump,
     sd: &Seed,
     windows: &[(f64, f64)],
     settings: &PlanSettings,
-    apex_z: f64,
+    aim: Aim,
 ) -> Result<TrajectoryGraph, PlanError> {
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
-    tg.add_apex(APEX_SIGMA)?;
-    tg.add_height_goal(apex_z, settings.goal_sigma)?;
-    tg.add_still_torso(TWIST_SIGMA)?;
+    aim.add_end(&mut tg, job, sd, settings.constraint_sigma)?;
+    aim.add_goal(&mut tg, settings.goal_sigma)?;
     if let Some(mu) = settings.friction_cone {
         tg.add_friction_cone(&job.robot.model, mu, settings.constraint_sigma)?;
     }
@@ -213,14 +317,15 @@ struct Solvers {
     step: Reused,
 }
 
-/// Restore the discretized dynamics at `values` with the valve times held at `windows`.
+/// Restore the discretized dynamics at `values` with the valve times held at `windows`, the
+/// last knot at `aim`'s apex or touchdown.
 #[allow(clippy::too_many_arguments)]
 fn project(
     job: &PreparedJump,
     sd: &Seed,
     windows: &[(f64, f64)],
     values: &mut Values,
-    settings: &PlanSettings,
+    (settings, aim): (&PlanSettings, Aim),
     lm: &LmParams,
     solvers: &mut Solvers,
     clock: &mut PlanTiming,
@@ -228,7 +333,7 @@ fn project(
     let t = Instant::now();
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, windows, settings)?;
     tg.hold_valves(windows, HOLD_SIGMA)?;
-    tg.add_apex(APEX_SIGMA)?;
+    aim.add_end(&mut tg, job, sd, settings.constraint_sigma)?;
     clock.build += t.elapsed();
     let solver = solvers.project.for_graph(&tg.graph, values, lm, clock)?;
     let report = solver.solve(&tg.graph, values).map_err(PlanError::solving)?;
@@ -266,8 +371,9 @@ pub fn plan_jump(job: &PreparedJump, settings: &PlanSettings, lm: LmParams) -> R
 pub struct PlanProgress {
     /// Outer iteration (1-based; at most [`MAX_OUTER`]).
     pub iteration: usize,
-    /// The graph's own apex above standing at this iterate, m.
-    pub planned_height: f64,
+    /// The goal's quantity in the graph at this iterate, m: its own apex above standing, or a
+    /// forward jump's travel at touchdown.
+    pub planned: f64,
 }
 
 /// [`plan_jump`], calling `progress` after every outer iteration.
@@ -279,24 +385,39 @@ pub fn plan_jump_with_progress(
 ) -> Result<JumpPlan, PlanError> {
     check_target(settings)?;
     let started = Instant::now();
+    let landing;
+    let job = match settings.travel {
+        Some(_) => {
+            landing = to_landing(job);
+            &landing
+        }
+        None => job,
+    };
     let mut clock = PlanTiming::default();
     let mut solvers = Solvers::default();
     let initial = timed_simulation(job, &scenario_windows(job, settings)?, &mut clock)?;
     let standing = initial.max_root_height - initial.jump_height;
-    let goal_z = standing + settings.target_height;
-    let windows = warm_start(job, settings, &mut clock)?;
-    let mut it = feasible(job, windows, settings, goal_z, &lm, &mut solvers, &mut clock)?;
+    let aim = Aim::of(settings, standing, job.y0[0]);
+    let windows = match settings.travel {
+        Some(travel) => super::forward::warm_start(job, settings, travel, &mut clock)?,
+        None => warm_start(job, settings, &mut clock)?,
+    };
+    let mut it = feasible(job, windows, settings, aim, &lm, &mut solvers, &mut clock)?;
     let (mut iterations, mut solves) = (it.proj.iterations, 1);
     let mut best = Best::default();
     for outer in 0..MAX_OUTER {
         let converged = it.proj.final_error <= CONVERGED_ERROR;
         if converged {
-            let planned = apex_of(&it.tg, &it.values, standing)?;
+            let planned = aim.reached(&it.tg, &it.values)?;
             progress(PlanProgress {
                 iteration: outer + 1,
-                planned_height: planned,
+                planned,
             });
-            let (miss, twist) = ((planned - settings.target_height).abs(), twist_of(&it.tg, &it.values)?);
+            let twist = match aim {
+                Aim::Apex { .. } => twist_of(&it.tg, &it.values)?,
+                Aim::Touchdown { .. } => 0.0,
+            };
+            let miss = (planned - aim.target()).abs();
             let slip = match settings.friction_cone {
                 Some(mu) => cone_violation(&job.robot.model, &it.tg, &it.values, mu)?,
                 None => 0.0,
@@ -312,8 +433,7 @@ pub fn plan_jump_with_progress(
         let (next, moved) = control_step(
             job,
             &it.seed,
-            settings,
-            goal_z,
+            (settings, aim),
             &it.values,
             &lm,
             &it.windows,
@@ -325,8 +445,7 @@ pub fn plan_jump_with_progress(
             // The bounds stop the controls (the target is out of reach): keep what we have.
             break;
         }
-        let Some(next_it) =
-            feasible_or_halved(job, next, &it.windows, settings, goal_z, &lm, &mut solvers, &mut clock)?
+        let Some(next_it) = feasible_or_halved(job, next, &it.windows, (settings, aim), &lm, &mut solvers, &mut clock)?
         else {
             break;
         };
@@ -339,7 +458,7 @@ pub fn plan_jump_with_progress(
     let analyses = solvers.project.analyses + solvers.step.analyses;
     finish_plan(
         job,
-        settings,
+        (settings, aim),
         c,
         (standing, initial),
         (iterations, solves, analyses),
@@ -376,17 +495,17 @@ fn feasible(
     job: &PreparedJump,
     windows: Vec<(f64, f64)>,
     settings: &PlanSettings,
-    goal_z: f64,
+    aim: Aim,
     lm: &LmParams,
     solvers: &mut Solvers,
     clock: &mut PlanTiming,
 ) -> Result<Iterate, PlanError> {
     let seed = Rc::new(self::seed(job, &windows, settings.mesh(), clock)?);
     let t = Instant::now();
-    let tg = planning_graph(job, &seed, &windows, settings, goal_z)?;
+    let tg = planning_graph(job, &seed, &windows, settings, aim)?;
     clock.build += t.elapsed();
     let mut values = tg.values.clone();
-    let proj = project(job, &seed, &windows, &mut values, settings, lm, solvers, clock)?;
+    let proj = project(job, &seed, &windows, &mut values, (settings, aim), lm, solvers, clock)?;
     Ok(Iterate {
         windows,
         seed,
@@ -423,20 +542,18 @@ fn take_step(
 
 /// [`feasible`] at `next`, or, if its seed simulation is no jump (no liftoff or no apex), at the
 /// valve times halfway back toward `current`, up to three times; `None` if none is a jump.
-#[allow(clippy::too_many_arguments)]
 fn feasible_or_halved(
     job: &PreparedJump,
     next: Vec<(f64, f64)>,
     current: &[(f64, f64)],
-    settings: &PlanSettings,
-    goal_z: f64,
+    (settings, aim): (&PlanSettings, Aim),
     lm: &LmParams,
     solvers: &mut Solvers,
     clock: &mut PlanTiming,
 ) -> Result<Option<Iterate>, PlanError> {
     let mut trial = next;
     for _ in 0..4 {
-        match feasible(job, trial.clone(), settings, goal_z, lm, solvers, clock) {
+        match feasible(job, trial.clone(), settings, aim, lm, solvers, clock) {
             Ok(it) => return Ok(Some(it)),
             Err(PlanError::Initialization(_)) => {
                 trial = trial
@@ -562,8 +679,7 @@ const ACTIVE_SET_ROUNDS: usize = 4;
 fn control_step(
     job: &PreparedJump,
     sd: &Seed,
-    settings: &PlanSettings,
-    goal_z: f64,
+    (settings, aim): (&PlanSettings, Aim),
     values: &Values,
     lm: &LmParams,
     windows: &[(f64, f64)],
@@ -575,7 +691,7 @@ fn control_step(
     let mut next = windows.to_vec();
     for round in 0..ACTIVE_SET_ROUNDS {
         let t = Instant::now();
-        let mut tg = planning_graph(job, sd, windows, settings, goal_z)?;
+        let mut tg = planning_graph(job, sd, windows, settings, aim)?;
         tg.hold_valves_each(windows, &mut |k| {
             if active.contains(&k) { HOLD_SIGMA } else { FREE_SIGMA }
         })?;
@@ -633,7 +749,7 @@ fn control_step(
 /// simulated heights, and the totals `(LM iterations, solves, symbolic analyses)`.
 fn finish_plan(
     job: &PreparedJump,
-    settings: &PlanSettings,
+    (settings, aim): (&PlanSettings, Aim),
     c: Candidate,
     (standing, initial): (f64, JumpResult),
     (iterations, solves, analyses): (usize, usize, usize),
@@ -641,9 +757,17 @@ fn finish_plan(
 ) -> Result<JumpPlan, PlanError> {
     let verification = timed_simulation(job, &c.windows, &mut clock)?;
     let t = Instant::now();
-    let mut graph = planning_graph(job, &c.seed, &c.windows, settings, standing + settings.target_height)?;
+    let mut graph = planning_graph(job, &c.seed, &c.windows, settings, aim)?;
     graph.values = c.values;
-    let explanation = explain(job, settings, &graph, &c.windows, verification.jump_height)?;
+    let travel = match aim {
+        Aim::Apex { .. } => None,
+        Aim::Touchdown { travel, .. } => Some(Travel {
+            target: travel,
+            planned: aim.reached(&graph, &graph.values)?,
+            simulated: super::forward::travel_of(&verification),
+        }),
+    };
+    let explanation = explain(job, settings, &graph, &c.windows, (verification.jump_height, travel))?;
     clock.simulate += t.elapsed();
     let mut report = c.report;
     let dynamics_satisfied = report.final_error <= CONVERGED_ERROR;
@@ -655,8 +779,12 @@ fn finish_plan(
     }
     clock.total = started.elapsed();
     Ok(JumpPlan {
-        planned_height: apex_height(&graph, standing)?,
+        planned_height: match aim {
+            Aim::Apex { .. } => aim.reached(&graph, &graph.values)?,
+            Aim::Touchdown { .. } => highest_knot(&graph, standing)?,
+        },
         simulated_height: verification.jump_height,
+        travel,
         windows: c.windows,
         phases,
         target_height: settings.target_height,
@@ -675,13 +803,13 @@ fn finish_plan(
 }
 
 /// The error shares of the goal-constrained graph at the plan, and the limiting valve bound
-/// (from hard-valve simulations at the bounds).
+/// (from hard-valve simulations at the bounds, or a forward jump's warm-start family).
 fn explain(
     job: &PreparedJump,
     settings: &PlanSettings,
     tg: &TrajectoryGraph,
     windows: &[(f64, f64)],
-    simulated: f64,
+    (simulated, travel): (f64, Option<Travel>),
 ) -> Result<Explanation, PlanError> {
     let evaluation = LmParams {
         max_iterations: 0,
@@ -690,17 +818,28 @@ fn explain(
     let by_kind = optimize(&tg.graph, &mut tg.values.clone(), evaluation)
         .map_err(PlanError::solving)?
         .by_kind;
-    let n = windows.len();
-    let open = settings.sink;
-    let at = |close: f64| simulate_windows(job, &vec![(open, close); n]).map_or(0.0, |r| r.jump_height);
+    let limiting_bound = match travel {
+        Some(t) => {
+            let sign = t.target.signum();
+            let best = t.simulated.map_or(0.0, |x| sign * x);
+            let farthest = super::forward::farthest(job, settings, t.target)?;
+            limiting_travel(t.target.abs(), farthest, best).map(|(x, why)| (sign * x, why))
+        }
+        None => {
+            let n = windows.len();
+            let open = settings.sink;
+            let at = |close: f64| simulate_windows(job, &vec![(open, close); n]).map_or(0.0, |r| r.jump_height);
+            limiting_bound(
+                settings.target_height,
+                (at(settings.horizon), at(open + 2e-3), simulated),
+                open,
+                settings.horizon,
+            )
+        }
+    };
     Ok(Explanation {
         shares: error_shares(&by_kind),
-        limiting_bound: limiting_bound(
-            settings.target_height,
-            (at(settings.horizon), at(open + 2e-3), simulated),
-            open,
-            settings.horizon,
-        ),
+        limiting_bound,
     })
 }
 
@@ -712,11 +851,14 @@ struct Candidate {
     report: SolveReport,
 }
 
-/// The apex height of `values` in `tg`'s layout, m above standing.
-fn apex_of(tg: &TrajectoryGraph, values: &Values, standing: f64) -> Result<f64, PlanError> {
-    let last = tg.knots.last().ok_or(PlanError::NoKnots)?;
-    let torso = values.pose(last.rigid.pose[0]).map_err(PlanError::solving)?;
-    Ok(torso.trans.z - standing)
+/// The highest knot of `tg`'s torso, m above standing (a forward jump's planned height: its
+/// last knot is the touchdown, not the apex).
+fn highest_knot(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
+    let mut top = f64::NEG_INFINITY;
+    for k in &tg.knots {
+        top = top.max(tg.values.pose(k.rigid.pose[0]).map_err(PlanError::solving)?.trans.z);
+    }
+    Ok(top - standing)
 }
 
 /// The largest excess of a held foot's ground force over the friction cone at any knot, N:
@@ -789,7 +931,7 @@ pub fn solve_consistent(
         &sd,
         &windows,
         &mut tg.values,
-        settings,
+        (settings, Aim::Apex { standing, height: 0.0 }),
         &lm,
         &mut solvers,
         &mut clock,
@@ -822,7 +964,14 @@ pub struct Consistent {
 
 /// The planned apex: the last knot's torso height above standing, m.
 pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError> {
-    apex_of(tg, &tg.values, standing)
+    Aim::Apex { standing, height: 0.0 }.reached(tg, &tg.values)
+}
+
+/// `job` simulated to its first touchdown after the flight (a forward jump's plan ends there).
+fn to_landing(job: &PreparedJump) -> PreparedJump {
+    let mut j = job.clone();
+    j.scenario.end = EndCondition::Landing;
+    j
 }
 
 /// `job` with each actuator's valve open over `windows[i]` (hard valves).

@@ -1,0 +1,177 @@
+//! The forward jump (beyond the thesis, which plans straight-up jumps; its §5.3 names other
+//! objectives as future work): one side's valves open later than the other's, so the legs push
+//! unevenly, the robot leans and travels. The plan runs through the flight to the first
+//! touchdown ([`super::solve::Aim::Touchdown`]), where the torso must have travelled the target
+//! distance along world x.
+//!
+//! The warm start is a one-parameter family: the leading side's valves open at the sink time
+//! (0 s for a jump from the crouch), the trailing side's a delay later, all open to the
+//! horizon. Delaying the left side sends the robot toward +x, the right side toward −x; the
+//! delay whose simulated travel is the target is found by a scan and a bisection.
+
+use super::PlanError;
+use super::assemble::{PlanSettings, is_left};
+use super::solve::{PlanTiming, simulate_windows};
+use crate::sim::{JumpResult, PreparedJump};
+use std::time::Instant;
+
+/// Step of the warm start's delay scan, s.
+const SCAN_STEP: f64 = 0.01;
+/// Bisection steps of the warm start on the delay (10 ms / 2¹⁰ ≈ 0.01 ms).
+const BISECTION_STEPS: usize = 10;
+
+/// The torso's travel along world x from its start to the first touchdown after a flight, m
+/// (`None` if the run never touched down).
+pub fn travel_of(r: &JumpResult) -> Option<f64> {
+    r.flights.first().and_then(|f| f.travel).map(|t| t[0])
+}
+
+/// The warm-start family at `delay` s: per actuator (open, close), the side that trails the
+/// target's direction (`toward_plus_x`: the left) opening `delay` later.
+fn family(job: &PreparedJump, settings: &PlanSettings, toward_plus_x: bool, delay: f64) -> Vec<(f64, f64)> {
+    let open = settings.sink;
+    job.robot
+        .actuation
+        .actuators
+        .iter()
+        .map(|a| {
+            let trails = is_left(&a.name) == Some(toward_plus_x);
+            (if trails { open + delay } else { open }, settings.horizon)
+        })
+        .collect()
+}
+
+/// The delays of the warm start's scan, s: 0 to half the horizon (and 2 ms short of it) in
+/// [`SCAN_STEP`]s.
+fn delays(settings: &PlanSettings) -> Vec<f64> {
+    let last = (0.5 * settings.horizon).min(settings.horizon - settings.sink - 2e-3);
+    let n = (last / SCAN_STEP).floor().max(0.0) as usize;
+    (0..=n).map(|k| k as f64 * SCAN_STEP).collect()
+}
+
+/// A forward jump needs muscles on both sides (names ending in `_l` and `_r`) with their own
+/// valve times.
+fn check_sides(job: &PreparedJump, settings: &PlanSettings) -> Result<(), PlanError> {
+    let sides: Vec<Option<bool>> = job.robot.actuation.actuators.iter().map(|a| is_left(&a.name)).collect();
+    if !(sides.contains(&Some(true)) && sides.contains(&Some(false))) {
+        return Err(PlanError::Initialization(
+            "a forward jump delays one side's valves: it needs muscles whose names end in _l and _r".into(),
+        ));
+    }
+    if settings.symmetric {
+        return Err(PlanError::Initialization(
+            "a forward jump needs each side's valves on their own: drop the symmetric valve windows".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The travel toward the target's side (m; −∞ for a run that never lands) at `delay`.
+fn travel_at(job: &PreparedJump, settings: &PlanSettings, toward_plus_x: bool, delay: f64) -> Result<f64, PlanError> {
+    let run = simulate_windows(job, &family(job, settings, toward_plus_x, delay))?;
+    let sign = if toward_plus_x { 1.0 } else { -1.0 };
+    Ok(travel_of(&run).map_or(f64::NEG_INFINITY, |x| sign * x))
+}
+
+/// The warm start for a forward jump of `travel` m (`job` simulated to its touchdown): the
+/// family's windows at the first delay whose simulated travel reaches the target (bisected to
+/// 0.01 ms), or at the farthest-travelling delay if none does.
+pub fn warm_start(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    travel: f64,
+    clock: &mut PlanTiming,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    check_sides(job, settings)?;
+    let t = Instant::now();
+    let (plus, target) = (travel >= 0.0, travel.abs());
+    let grid = delays(settings);
+    let mut best = (0.0, f64::NEG_INFINITY);
+    let mut delay = None;
+    for (k, &d) in grid.iter().enumerate() {
+        let x = travel_at(job, settings, plus, d)?;
+        if x > best.1 {
+            best = (d, x);
+        }
+        if x >= target {
+            let (mut lo, mut hi) = (if k == 0 { d } else { grid[k - 1] }, d);
+            for _ in 0..BISECTION_STEPS {
+                let mid = 0.5 * (lo + hi);
+                if travel_at(job, settings, plus, mid)? < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            delay = Some(0.5 * (lo + hi));
+            break;
+        }
+    }
+    clock.simulate += t.elapsed();
+    Ok(family(job, settings, plus, delay.unwrap_or(best.0)))
+}
+
+/// The farthest travel of the warm start's family toward the target's side, m (the scan's
+/// best; for the explanation of a forward jump out of reach).
+pub fn farthest(job: &PreparedJump, settings: &PlanSettings, travel: f64) -> Result<f64, PlanError> {
+    let mut far = f64::NEG_INFINITY;
+    for d in delays(settings) {
+        far = far.max(travel_at(job, settings, travel >= 0.0, d)?);
+    }
+    Ok(far)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Robot;
+    use crate::sim::{EndCondition, Scenario, prepare};
+
+    fn landing_job() -> PreparedJump {
+        let robot = Robot::jumping_robot().unwrap();
+        let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+        let mut sc = Scenario::default_jump(&joints);
+        sc.end = EndCondition::Landing;
+        prepare(&robot, &sc).unwrap()
+    }
+
+    #[test]
+    fn delaying_the_left_side_travels_toward_plus_x_and_the_right_side_mirrors_it() {
+        let job = landing_job();
+        let s = PlanSettings::default();
+        // The symmetric robot's family is mirror-symmetric: the same delay on the other side
+        // travels the same distance the other way.
+        let plus = travel_of(&simulate_windows(&job, &family(&job, &s, true, 0.03)).unwrap()).unwrap();
+        let minus = travel_of(&simulate_windows(&job, &family(&job, &s, false, 0.03)).unwrap()).unwrap();
+        assert!(plus > 0.05, "{plus} m");
+        assert!((plus + minus).abs() < 1e-6 * plus, "{plus} vs {minus} m");
+        let straight = travel_of(&simulate_windows(&job, &family(&job, &s, true, 0.0)).unwrap()).unwrap();
+        assert!(straight.abs() < 1e-9, "{straight} m");
+        // The warm start brackets the target: its delay's run travels it.
+        let w = warm_start(&job, &s, 0.1, &mut PlanTiming::default()).unwrap();
+        let x = travel_of(&simulate_windows(&job, &w).unwrap()).unwrap();
+        assert!((x - 0.1).abs() < 1e-3, "{x} m");
+        assert!(
+            w.iter()
+                .zip(&job.robot.actuation.actuators)
+                .all(|(&(o, _), a)| { (is_left(&a.name) == Some(true)) == (o > 0.0) })
+        );
+    }
+
+    #[test]
+    fn a_forward_jump_needs_two_sides_with_their_own_valves() {
+        let job = landing_job();
+        let s = PlanSettings {
+            symmetric: true,
+            ..PlanSettings::default()
+        };
+        let e = warm_start(&job, &s, 0.1, &mut PlanTiming::default()).unwrap_err();
+        assert!(e.to_string().contains("symmetric"), "{e}");
+        let mut one_sided = job.clone();
+        for a in &mut one_sided.robot.actuation.actuators {
+            a.name = a.name.replace("_l", "_x");
+        }
+        let e = warm_start(&one_sided, &PlanSettings::default(), 0.1, &mut PlanTiming::default()).unwrap_err();
+        assert!(e.to_string().contains("_l and _r"), "{e}");
+    }
+}
