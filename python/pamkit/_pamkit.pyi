@@ -103,6 +103,12 @@ class Plan:
     @property
     def simulated_height(self) -> float: ...
     @property
+    def target_distance(self) -> Optional[float]: ...
+    @property
+    def planned_distance(self) -> Optional[float]: ...
+    @property
+    def simulated_distance(self) -> Optional[float]: ...
+    @property
     def reached(self) -> bool: ...
     @property
     def miss(self) -> Optional[str]: ...
@@ -131,12 +137,13 @@ def plan(
     robot: Optional[Robot] = None,
     height: Optional[Quantity] = None,
     scenario: Optional[Scenario] = None,
-    intervals_per_phase: int = 10,
+    intervals_per_phase: Optional[int] = None,
     symmetric: bool = False,
     max_iterations: int = 40,
     progress: Optional[Callable[[int, float], Any]] = None,
     strict: bool = True,
-    maneuver: Literal["squat", "countermovement"] = "squat",
+    maneuver: Optional[Literal["squat", "countermovement", "forward"]] = None,
+    distance: Optional[Quantity] = None,
 ) -> Plan: ...
 
 Columns = Sequence[tuple[str, Sequence[float]]]

@@ -25,6 +25,7 @@ pub struct Plan {
     target: f64,
     planned: f64,
     simulated: f64,
+    travel: Option<pamkit::plan::jump::solve::Travel>,
     report: serde_json::Value,
     miss: Option<String>,
     schedule: Py<Scenario>,
@@ -60,7 +61,25 @@ impl Plan {
         self.simulated
     }
 
-    /// Whether the simulated jump is within 1 cm of the target.
+    /// A forward jump's target travel (torso along x at the first touchdown), m; None otherwise.
+    #[getter]
+    fn target_distance(&self) -> Option<f64> {
+        self.travel.map(|t| t.target)
+    }
+
+    /// A forward jump's travel in the factor graph (its last knot, the touchdown), m.
+    #[getter]
+    fn planned_distance(&self) -> Option<f64> {
+        self.travel.map(|t| t.planned)
+    }
+
+    /// A forward jump's travel in the verifying simulation, m.
+    #[getter]
+    fn simulated_distance(&self) -> Option<f64> {
+        self.travel.and_then(|t| t.simulated)
+    }
+
+    /// Whether the simulated jump (or a forward jump's travel) is within 1 cm of the target.
     #[getter]
     fn reached(&self) -> bool {
         self.miss.is_none()
@@ -85,57 +104,86 @@ impl Plan {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Plan(target {:.3} m, planned {:.3} m, simulated {:.3} m)",
-            self.target, self.planned, self.simulated
-        )
+        match self.travel {
+            Some(t) => format!(
+                "Plan(forward {:.3} m, planned {:.3} m, simulated {})",
+                t.target,
+                t.planned,
+                t.simulated.map_or("no touchdown".into(), |x| format!("{x:.3} m"))
+            ),
+            None => format!(
+                "Plan(target {:.3} m, planned {:.3} m, simulated {:.3} m)",
+                self.target, self.planned, self.simulated
+            ),
+        }
     }
 }
 
 /// Plan the valve times for a jump of `height` (m, or a string with a unit) from `scenario`'s
-/// crouch and tank. Releases the GIL while it runs; `progress(iteration, planned_height_m)` (the graph's own apex) is
-/// called after each outer iteration. With `strict` (default) a plan whose simulated jump misses
+/// crouch and tank. Releases the GIL while it runs; `progress(iteration, planned_m)` (the graph's own apex, or a
+/// forward jump's travel) is called after each outer iteration. With `strict` (default) a plan whose simulated jump misses
 /// the target by more than 1 cm raises `pamkit.SolverError` with the CLI's explanation; otherwise
 /// the plan is returned with `.reached` False and `.miss` set. `maneuver="countermovement"`
-/// lets the robot sink from its crouch before the valves open (`pamkit plan --maneuver`).
+/// lets the robot sink from its crouch before the valves open (`pamkit plan --maneuver`);
+/// `maneuver="forward"` (the default when `distance` is given) plans a jump whose torso travels
+/// `distance` m along x by its first touchdown (negative: toward −x), with 20 intervals per
+/// phase unless `intervals_per_phase` says otherwise.
 ///
 /// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
 /// >>> res = pamkit.simulate(pamkit.Robot.builtin(), p.schedule)
 #[pyfunction]
-#[pyo3(signature = (robot=None, height=None, scenario=None, intervals_per_phase=10, symmetric=false, max_iterations=40, progress=None, strict=true, maneuver="squat"))]
+#[pyo3(signature = (robot=None, height=None, scenario=None, intervals_per_phase=None, symmetric=false, max_iterations=40, progress=None, strict=true, maneuver=None, distance=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
     py: Python<'_>,
     robot: Option<&Bound<'_, Robot>>,
     height: Option<&Bound<'_, PyAny>>,
     scenario: Option<&Bound<'_, Scenario>>,
-    intervals_per_phase: usize,
+    intervals_per_phase: Option<usize>,
     symmetric: bool,
     max_iterations: usize,
     progress: Option<Py<PyAny>>,
     strict: bool,
-    maneuver: &str,
+    maneuver: Option<&str>,
+    distance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Plan> {
-    let maneuver = Maneuver::parse(maneuver).ok_or_else(|| {
+    let travel = distance.map(|d| length("distance", d)).transpose()?;
+    let named = maneuver.unwrap_or(if travel.is_some() { "forward" } else { "squat" });
+    let maneuver = Maneuver::parse(named).ok_or_else(|| {
         errors::input(format!(
-            "maneuver: {maneuver:?}: expected \"squat\" or \"countermovement\""
+            "maneuver: {named:?}: expected one of {}",
+            Maneuver::ALL.map(|m| format!("{:?}", m.name())).join(", ")
         ))
     })?;
-    let Some(height) = height else {
-        return Err(errors::input(
-            "plan: give height, the target jump height (e.g. 0.15 or \"15 cm\")",
-        ));
-    };
-    let target = if let Ok(s) = height.extract::<String>() {
-        units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("height: {s:?}: {e}")))?
-    } else {
-        height
-            .extract::<f64>()
-            .map_err(|_| errors::input("height: expected metres or a string with a unit"))?
+    let forward = maneuver == Maneuver::Forward;
+    let target = match (forward, height) {
+        (true, Some(_)) => {
+            return Err(errors::input(
+                "plan: a forward jump's goal is its distance, not a height: drop height",
+            ));
+        }
+        (true, None) => PlanSettings::default().target_height,
+        (false, _) if travel.is_some() => {
+            return Err(errors::input(format!(
+                "plan: a distance is a forward jump's goal: use maneuver=\"forward\" (the {named} jump's goal is a height)"
+            )));
+        }
+        (false, None) => {
+            return Err(errors::input(
+                "plan: give height, the target jump height (e.g. 0.15 or \"15 cm\"), or distance for a forward jump",
+            ));
+        }
+        (false, Some(h)) => length("height", h)?,
     };
     if !(target > 0.0 && target.is_finite()) {
         return Err(errors::input(format!("height: {target} m must be positive")));
     }
+    if travel.is_some_and(|d| !(d != 0.0 && d.is_finite())) {
+        return Err(errors::input(
+            "distance: must be a non-zero length (negative: toward −x)",
+        ));
+    }
+    let intervals_per_phase = intervals_per_phase.unwrap_or(if forward { 20 } else { 10 });
     if intervals_per_phase < 2 {
         return Err(errors::input(format!(
             "intervals_per_phase: {intervals_per_phase} is too few: expected at least 2"
@@ -152,6 +200,7 @@ pub fn plan(
     let job = scenario.get().job(&robot)?;
     let settings = PlanSettings {
         target_height: target,
+        travel,
         steps_per_phase: intervals_per_phase,
         symmetric,
         ..PlanSettings::default()
@@ -163,7 +212,7 @@ pub fn plan(
             plan_jump_with_progress(&job, &settings, planner_lm(max_iterations), &mut |p| {
                 if let Some(cb) = &progress {
                     Python::attach(|py| {
-                        if let Err(e) = cb.call1(py, (p.iteration, p.planned_height)) {
+                        if let Err(e) = cb.call1(py, (p.iteration, p.planned)) {
                             e.print(py);
                         }
                     });
@@ -184,7 +233,18 @@ pub fn plan(
         target,
         planned: planned.planned_height,
         simulated: planned.simulated_height,
+        travel: planned.travel,
         miss,
         schedule,
     })
+}
+
+/// A length argument `name`: metres, or a string with a unit.
+fn length(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if let Ok(s) = v.extract::<String>() {
+        units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("{name}: {s:?}: {e}")))
+    } else {
+        v.extract::<f64>()
+            .map_err(|_| errors::input(format!("{name}: expected metres or a string with a unit")))
+    }
 }

@@ -42,6 +42,24 @@ def test_a_countermovement_plans_above_the_squat_jumps_reach():
         pamkit.plan(robot, height=0.35, maneuver="backflip")
 
 
+def test_a_forward_plan_travels_its_distance_with_coulomb_feet():
+    robot = pamkit.Robot.builtin()
+    p = pamkit.plan(robot, distance="15 cm")
+    assert p.reached and p.target_distance == pytest.approx(0.15)
+    assert p.planned_distance == pytest.approx(0.15, abs=1e-3)
+    assert p.simulated_distance == pytest.approx(0.15, abs=5e-3)
+    assert p.report["travel"]["target_m"] == pytest.approx(0.15)
+    # The left side (trailing toward +x) opens later.
+    assert p.valves["knee_l"][0] > p.valves["knee_r"][0]
+    res = pamkit.simulate(robot, p.schedule.replace(end="landing"))
+    travel = res.summary["flights"][0]["torso_travel_at_touchdown_m"][0]
+    assert travel == pytest.approx(0.15, abs=0.02)
+    with pytest.raises(pamkit.InputError, match="not a height"):
+        pamkit.plan(robot, height=0.2, distance=0.2)
+    with pytest.raises(pamkit.InputError, match="forward jump's goal"):
+        pamkit.plan(robot, distance=0.2, maneuver="squat")
+
+
 def test_a_force_fit_on_a_dataframe_equals_the_cli_fit(bench, cli, tmp_path):
     pd = pytest.importorskip("pandas")
     csv_path = bench / "mesh_blocked_force.csv"

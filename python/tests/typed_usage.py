@@ -1,5 +1,7 @@
 """Not a test: code a user would write, checked by `mypy --strict` in CI against the stubs."""
 
+from typing import Optional
+
 import numpy as np
 
 import pamkit
@@ -14,6 +16,8 @@ first: float = float(batch["jump_height_m"][0])
 summaries = pamkit.simulate_batch(robot, scenario, nthread=1)
 plan: pamkit.Plan = pamkit.plan(robot, height="15 cm")
 valves: dict[str, tuple[float, float]] = plan.valves
+ahead: pamkit.Plan = pamkit.plan(robot, distance=0.15, maneuver="forward")
+travelled: Optional[float] = ahead.simulated_distance
 fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})
 r2: float = fit.metrics["r_squared"]
 sweep = pamkit.design.sweep("pulley", points=3, progress=lambda done, total: None)
