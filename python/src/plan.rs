@@ -126,7 +126,7 @@ impl Plan {
 /// the plan is returned with `.reached` False and `.miss` set. `maneuver="countermovement"`
 /// lets the robot sink from its crouch before the valves open (`pamkit plan --maneuver`);
 /// `maneuver="forward"` (the default when `distance` is given) plans a jump whose torso travels
-/// `distance` m along x by its first touchdown (negative: toward −x), with 20 intervals per
+/// `distance` m along x by its first touchdown (negative: toward −x), with 30 intervals per
 /// phase unless `intervals_per_phase` says otherwise.
 ///
 /// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
@@ -183,7 +183,7 @@ pub fn plan(
             "distance: must be a non-zero length (negative: toward −x)",
         ));
     }
-    let intervals_per_phase = intervals_per_phase.unwrap_or(if forward { 20 } else { 10 });
+    let intervals_per_phase = intervals_per_phase.unwrap_or(if forward { pamkit::plan::jump::forward::INTERVALS } else { 10 });
     if intervals_per_phase < 2 {
         return Err(errors::input(format!(
             "intervals_per_phase: {intervals_per_phase} is too few: expected at least 2"

@@ -794,7 +794,7 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let text = String::from_utf8_lossy(&run.stdout);
     assert!(text.starts_with("plan for a 0.150 m forward jump"), "{text}");
-    assert!(text.contains("20 Hermite–Simpson intervals per phase"), "{text}");
+    assert!(text.contains("30 Hermite–Simpson intervals per phase"), "{text}");
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert!((plan["travel"]["target_m"].as_f64().unwrap() - 0.15).abs() < 1e-12);
     assert!((plan["travel"]["simulated_m"].as_f64().unwrap() - 0.15).abs() < 0.005);

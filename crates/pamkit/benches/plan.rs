@@ -4,7 +4,9 @@
 //! goal-constrained graph and the hard-valve verification — for the thesis' targets and an
 //! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon —
 //! the countermovement to 0.35 m, its sink search included, and a 0.30 m jump of the robot
-//! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times).
+//! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times), and
+//! forward jumps of 0.10, 0.20 and 0.30 m of torso travel (30 intervals per phase, planned to
+//! the first touchdown).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
@@ -69,6 +71,25 @@ fn bench(c: &mut Criterion) {
     group.bench_function("biarticular_30.00cm", |b| {
         b.iter(|| plan_jump(black_box(&bi_job), &bi_settings, planner_lm(40)).expect("plan"))
     });
+    for travel in [0.1, 0.2, 0.3] {
+        let settings = PlanSettings {
+            travel: Some(travel),
+            steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+            ..PlanSettings::default()
+        };
+        let plan = plan_jump(&job, &settings, planner_lm(40)).expect("plan");
+        let t = plan.travel.expect("a forward plan's travel");
+        println!(
+            "forward {travel:.2} m: graph {:.4} m, simulated {:.4} m, {} variables, {} solves",
+            t.planned,
+            t.simulated.unwrap_or(f64::NAN),
+            plan.size.0,
+            plan.solves
+        );
+        group.bench_function(format!("forward_{:.2}cm", travel * 100.0), |b| {
+            b.iter(|| plan_jump(black_box(&job), &settings, planner_lm(40)).expect("plan"))
+        });
+    }
     group.finish();
 }
 

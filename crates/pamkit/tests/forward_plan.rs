@@ -19,7 +19,7 @@ fn job() -> PreparedJump {
 fn forward(travel: f64) -> PlanSettings {
     PlanSettings {
         travel: Some(travel),
-        steps_per_phase: 20,
+        steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
         ..PlanSettings::default()
     }
 }
@@ -40,7 +40,7 @@ fn a_forward_plan_travels_its_distance_in_the_graph_and_in_both_simulations() {
         );
         // The hard-valve run with the graph's pinned feet, to its touchdown.
         let pinned = t.simulated.expect("the verification touches down");
-        assert!((pinned - target).abs() < 5e-3, "{target}: simulated {pinned}");
+        assert!((pinned - target).abs() < 2e-3, "{target}: simulated {pinned}");
         assert!(plan.phases.last().unwrap().0.is_empty(), "the last phase is the flight");
         // The side that trails the direction of travel opens later: the left for +x.
         for (a, &(open, _)) in job.robot.actuation.actuators.iter().zip(&plan.windows) {

@@ -26,10 +26,13 @@ use std::path::{Path, PathBuf};
 pub const HEIGHT_TOLERANCE: f64 = 0.01;
 
 /// Collocation intervals per phase when `--intervals-per-phase` is not given: 10 for a plan to
-/// the apex; 20 for a forward jump, whose flight runs on to the touchdown (about 0.7 s, three
-/// times the stance) and swings the legs on the sealed muscles' springs.
+/// the apex, [`pamkit::plan::jump::forward::INTERVALS`] for a forward jump.
 fn default_intervals(forward: bool) -> usize {
-    if forward { 20 } else { 10 }
+    if forward {
+        pamkit::plan::jump::forward::INTERVALS
+    } else {
+        10
+    }
 }
 
 /// `pamkit plan`.
@@ -48,7 +51,7 @@ pub struct PlanArgs {
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
     pub scenario: Option<PathBuf>,
     /// Collocation intervals per contact phase (Hermite–Simpson adds a midpoint knot to each);
-    /// default 10, or 20 for a forward jump (its flight runs on to the touchdown).
+    /// default 10, or 30 for a forward jump (its flight runs on to the touchdown).
     #[arg(long)]
     pub intervals_per_phase: Option<usize>,
     /// Collocation method: `hermite-simpson` (fourth order) or `trapezoidal` (thesis Eq. 5.5).

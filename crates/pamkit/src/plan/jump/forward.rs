@@ -15,6 +15,12 @@ use super::solve::{PlanTiming, simulate_windows};
 use crate::sim::{JumpResult, PreparedJump};
 use std::time::Instant;
 
+/// Collocation intervals per phase for a forward jump (the front ends' default): its flight
+/// runs on to the touchdown (about 0.68 s, 2.7 times the stance) and swings the legs on the
+/// sealed muscles' springs. At 20 the graph's travel is 1–2.4 mm off the simulation's and a
+/// 0.30 m plan stalls there (15 solves); at 30 it is within 0.5 mm and plans in one or two.
+pub const INTERVALS: usize = 30;
+
 /// Step of the warm start's delay scan, s.
 const SCAN_STEP: f64 = 0.01;
 /// Bisection steps of the warm start on the delay (10 ms / 2¹⁰ ≈ 0.01 ms).
