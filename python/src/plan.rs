@@ -183,7 +183,11 @@ pub fn plan(
             "distance: must be a non-zero length (negative: toward −x)",
         ));
     }
-    let intervals_per_phase = intervals_per_phase.unwrap_or(if forward { pamkit::plan::jump::forward::INTERVALS } else { 10 });
+    let intervals_per_phase = intervals_per_phase.unwrap_or(if forward {
+        pamkit::plan::jump::forward::INTERVALS
+    } else {
+        10
+    });
     if intervals_per_phase < 2 {
         return Err(errors::input(format!(
             "intervals_per_phase: {intervals_per_phase} is too few: expected at least 2"
