@@ -187,23 +187,20 @@ pub struct TrajectoryGraph {
     pub phases: Vec<Phase>,
 }
 
+/// Side suffixes of muscle names, with whether each is the left.
+const SIDES: [(&str, bool); 4] = [("_l", true), ("_r", false), ("_left", true), ("_right", false)];
+
 /// The side of a muscle by its name's suffix (`_l`/`_left` or `_r`/`_right`): `Some(true)` for
 /// the left, `Some(false)` for the right, `None` for neither.
 pub fn is_left(name: &str) -> Option<bool> {
-    if name.ends_with("_l") || name.ends_with("_left") {
-        Some(true)
-    } else if name.ends_with("_r") || name.ends_with("_right") {
-        Some(false)
-    } else {
-        None
-    }
+    SIDES.iter().find(|(s, _)| name.ends_with(s)).map(|&(_, left)| left)
 }
 
 /// The valve group of an actuator: its joint name without a `_l`/`_r` side suffix when
 /// symmetric, else the joint name.
 pub fn valve_group(joint: &str, symmetric: bool) -> String {
     if symmetric {
-        for s in ["_l", "_r", "_left", "_right"] {
+        for (s, _) in SIDES {
             if let Some(stem) = joint.strip_suffix(s) {
                 return stem.to_string();
             }

@@ -822,7 +822,12 @@ fn explain(
         Some(t) => {
             let sign = t.target.signum();
             let best = t.simulated.map_or(0.0, |x| sign * x);
-            let farthest = super::forward::farthest(job, settings, t.target)?;
+            // The family's scan only when the plan itself falls short.
+            let farthest = if t.target.abs() > best {
+                super::forward::farthest(job, settings, t.target)?
+            } else {
+                best
+            };
             limiting_travel(t.target.abs(), farthest, best).map(|(x, why)| (sign * x, why))
         }
         None => {
