@@ -59,15 +59,17 @@ fn delays(settings: &PlanSettings) -> Vec<f64> {
 /// valve times.
 fn check_sides(job: &PreparedJump, settings: &PlanSettings) -> Result<(), PlanError> {
     let sides: Vec<Option<bool>> = job.robot.actuation.actuators.iter().map(|a| is_left(&a.name)).collect();
+    let refuse = |reason: &str| {
+        Err(PlanError::Maneuver {
+            maneuver: "forward",
+            reason: reason.into(),
+        })
+    };
     if !(sides.contains(&Some(true)) && sides.contains(&Some(false))) {
-        return Err(PlanError::Initialization(
-            "a forward jump delays one side's valves: it needs muscles whose names end in _l and _r".into(),
-        ));
+        return refuse("a forward jump delays one side's valves: it needs muscles whose names end in _l and _r");
     }
     if settings.symmetric {
-        return Err(PlanError::Initialization(
-            "a forward jump needs each side's valves on their own: drop the symmetric valve windows".into(),
-        ));
+        return refuse("a forward jump needs each side's valves on their own: drop the symmetric valve windows");
     }
     Ok(())
 }

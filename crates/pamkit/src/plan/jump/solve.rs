@@ -972,10 +972,15 @@ pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError
     Aim::Apex { standing, height: 0.0 }.reached(tg, &tg.values)
 }
 
+/// The least time limit of a forward jump's simulations, s: a high jump (the bi-articular
+/// robot's 0.5 m) touches down after more than the default scenario's 1 s.
+const LANDING_TIME_LIMIT: f64 = 5.0;
+
 /// `job` simulated to its first touchdown after the flight (a forward jump's plan ends there).
 fn to_landing(job: &PreparedJump) -> PreparedJump {
     let mut j = job.clone();
     j.scenario.end = EndCondition::Landing;
+    j.scenario.time_limit = j.scenario.time_limit.max(LANDING_TIME_LIMIT);
     j
 }
 
