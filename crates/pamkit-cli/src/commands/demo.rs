@@ -84,7 +84,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let plan_dir = args.out.join("plan");
     write_plan(&plan, &joints, &job, &out.path("plan"))?;
     println!();
-    print!("{}", summary(&plan, &joints, job.scenario.friction.check_coefficient()));
+    print!("{}", summary(&plan, &joints, &job));
     if (plan.simulated_height - target).abs() > HEIGHT_TOLERANCE {
         bail!(
             "the plan for {target:.3} m simulates to {:.3} m: the planner did not converge",

@@ -13,7 +13,7 @@ use pamkit::plan::jump::assemble::{Collocation, PlanSettings};
 use pamkit::plan::jump::explain;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json, tie_breaks};
-use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, plan_jump_with_progress, planner_lm};
+use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, phase_names, plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::ValveSchedule;
 use pamkit::sim::{LOADED_FRACTION, observe};
 use pamkit::units::{self, Dimension};
@@ -158,7 +158,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     write_plan(&plan, &joints, &job, out.dir())?;
     // Committed even if the plan misses its target below: the best attempt is worth a look.
     out.commit()?;
-    let text = summary(&plan, &joints, job.scenario.friction.check_coefficient());
+    let text = summary(&plan, &joints, &job);
     print!("{text}");
     if let Some(message) = explain::miss_message(&plan, HEIGHT_TOLERANCE) {
         bail!("{message}");
@@ -225,10 +225,12 @@ pub fn plan_with_bar(job: &pamkit::sim::PreparedJump, settings: &PlanSettings, l
     plan.context("planning")
 }
 
-/// The plan's summary text (valve times, phases, solver statistics).
-/// The plan's text summary; `mu` is the scenario's friction coefficient (the pinned feet's
-/// friction demand is compared with it).
-pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
+/// The plan's text summary: valve times, phases (named by the contacts `job`'s model holds),
+/// the pinned feet's friction demand against the scenario's μ, solver statistics.
+pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump) -> String {
+    let mu = job.scenario.friction.check_coefficient();
+    let contacts: Vec<&str> = job.robot.model.contacts.iter().map(|c| c.name.as_str()).collect();
+    let names = phase_names(&plan.graph.phases, &contacts);
     let ms = plan.timing.total.as_secs_f64() * 1e3;
     let mut s = match plan.travel {
         Some(t) => format!(
@@ -246,8 +248,8 @@ pub fn summary(plan: &JumpPlan, joints: &[String], mu: f64) -> String {
     for (j, (o, c)) in joints.iter().zip(&plan.windows) {
         let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
     }
-    for (p, (held, d)) in plan.phases.iter().enumerate() {
-        let _ = writeln!(s, "  phase {p}: {} contacts held, {:.1} ms", held.len(), d * 1e3);
+    for (p, ((_, d), name)) in plan.phases.iter().zip(&names).enumerate() {
+        let _ = writeln!(s, "  phase {p}: {name}, {:.1} ms", d * 1e3);
     }
     let demand = plan.verification.friction_demand();
     let _ = writeln!(
