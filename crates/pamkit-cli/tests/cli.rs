@@ -795,6 +795,10 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
     let text = String::from_utf8_lossy(&run.stdout);
     assert!(text.starts_with("plan for a 0.150 m forward jump"), "{text}");
     assert!(text.contains("30 Hermite–Simpson intervals per phase"), "{text}");
+    assert!(
+        text.contains("with the scenario's feet (Coulomb μ = 0.9): jumps ") && text.contains("m by its touchdown"),
+        "{text}"
+    );
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert!((plan["travel"]["target_m"].as_f64().unwrap() - 0.15).abs() < 1e-12);
     assert!((plan["travel"]["simulated_m"].as_f64().unwrap() - 0.15).abs() < 0.005);

@@ -262,6 +262,27 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
             String::new()
         }
     );
+    if let pamkit::sim::Friction::Coulomb(_) = job.scenario.friction {
+        let r = &plan.on_scenario_feet;
+        let travel = match (plan.travel, pamkit::plan::jump::forward::travel_of(r)) {
+            (Some(_), Some(x)) => format!(", travels {x:.3} m by its touchdown"),
+            (Some(_), None) => ", never touches down".to_string(),
+            (None, _) => String::new(),
+        };
+        let fell = if r.end == pamkit::sim::EndReason::Fell {
+            format!(", falls at {:.0} ms", r.end_time * 1e3)
+        } else {
+            String::new()
+        };
+        let slid = r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "  with the scenario's feet ({}): jumps {:.3} m{travel}{fell}; the feet slide up to {:.2} mm",
+            job.scenario.friction.describe(),
+            r.jump_height,
+            slid * 1e3
+        );
+    }
     let _ = writeln!(
         s,
         "  friction cone in the graph: {}",

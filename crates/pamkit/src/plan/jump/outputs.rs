@@ -110,7 +110,7 @@ impl PlannedTrajectory {
 
 /// `plan.json`: the target, the sink time (0 s but for a countermovement), planned and
 /// simulated heights, a forward jump's travel (target, planned, simulated; null for the
-/// others), the verification run's friction,
+/// others), the verification run's friction, the same valve times on the scenario's own feet,
 /// the valve windows under the `joints`' names, the phases and the solver's report.
 pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serde_json::Value {
     let r = &plan.report;
@@ -124,6 +124,13 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
         "friction_demand": plan.verification.friction_demand(),
         "friction_demand_rule": format!("largest |tangential|/normal force of the pinned feet while the normal force exceeds {} % of the robot's weight", LOADED_FRACTION * 100.0),
         "feet_slip_at_scenario_friction": plan.verification.slipped(job.scenario.friction.check_coefficient()),
+        "on_scenario_feet": {
+            "friction": job.scenario.friction.describe(),
+            "jump_height_m": plan.on_scenario_feet.jump_height,
+            "travel_m": super::forward::travel_of(&plan.on_scenario_feet),
+            "largest_slide_m": plan.on_scenario_feet.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max),
+            "end": plan.on_scenario_feet.end.name(),
+        },
         "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
         "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
         "graph_vs_simulation_m": plan.planned_height - plan.simulated_height,
@@ -211,5 +218,10 @@ mod tests {
         assert!(lines.iter().all(|l| l.split(',').count() == 4 + 2 * joints.len()));
         assert!(lines[0].starts_with("time_s,torso_height_m,torso_x_m,knee_r_angle_deg"));
         assert!(j["travel"].is_null(), "a jump to the apex has no travel goal");
+        // The same valve times on the default scenario's Coulomb feet jump within millimetres.
+        assert_eq!(j["on_scenario_feet"]["friction"], "Coulomb μ = 0.9");
+        let coulomb = j["on_scenario_feet"]["jump_height_m"].as_f64().unwrap();
+        assert!((coulomb - plan.simulated_height).abs() < 5e-3, "{coulomb}");
+        assert!(j["on_scenario_feet"]["travel_m"].is_null(), "stopped at the apex");
     }
 }

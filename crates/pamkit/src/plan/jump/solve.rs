@@ -81,6 +81,10 @@ pub struct JumpPlan {
     pub dynamics_satisfied: bool,
     /// The verification run.
     pub verification: JumpResult,
+    /// The planned valve times simulated with the scenario's own feet (Coulomb friction unless
+    /// it pins them; to the apex, or to the touchdown for a forward jump): whether the plan
+    /// survives real friction.
+    pub on_scenario_feet: JumpResult,
     /// The initial (default-valve) run.
     pub initial: JumpResult,
     /// The solved graph (for trajectories and plots).
@@ -757,6 +761,15 @@ fn finish_plan(
 ) -> Result<JumpPlan, PlanError> {
     let verification = timed_simulation(job, &c.windows, &mut clock)?;
     let t = Instant::now();
+    let on_scenario_feet = simulate(
+        &job_with_windows(job, &c.windows)?,
+        &mut SimWorkspace::new(&job.robot),
+        false,
+    )
+    .map_err(|source| PlanError::Simulation {
+        stage: "scenario-feet check",
+        source,
+    })?;
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, aim)?;
     graph.values = c.values;
     let travel = match aim {
@@ -793,6 +806,7 @@ fn finish_plan(
         solves,
         dynamics_satisfied,
         verification,
+        on_scenario_feet,
         initial,
         graph,
         explanation,
