@@ -9,7 +9,9 @@
 //! nodes; the valve window of Eq. 5.13 is integrated over each step or interval. Priors fix
 //! the start state; the goal (§5.2) puts the last knot's torso at the standing height plus the
 //! target with its whole twist zero — the apex, without spin or drift — and, optionally, the
-//! stance inequalities hold at every held knot. Eight valve times (t_o, t_c per muscle) are
+//! stance inequalities hold at every held knot. A forward jump ([`forward`]) runs on through
+//! the flight instead: its last knot is the first touchdown (a foot on the ground, §5.1.2's
+//! guard) with the torso the target distance along x from its start. Eight valve times (t_o, t_c per muscle) are
 //! bounded (0 ≤ t_o < t_c ≤ horizon); weak, reported priors pull each opening toward 0 s (or a
 //! countermovement's sink time, [`maneuver`]) and the valve groups' close times together, the
 //! tie-breaks for the freedom the goal leaves.
@@ -59,7 +61,7 @@ pub enum PlanError {
     /// A simulation the planner runs (the initial guess or a verification) failed.
     #[error("the {stage} simulation failed")]
     Simulation {
-        /// "initial" or "verification".
+        /// "initial", "verification", "countermovement sink" or "scenario-feet check".
         stage: &'static str,
         /// What failed.
         #[source]
@@ -167,6 +169,16 @@ mod tests {
                 "{e:?}"
             );
             assert!(e.to_string().contains("target height"), "{e}");
+        }
+        for bad in [0.0, f64::NAN, f64::INFINITY] {
+            let settings = PlanSettings {
+                travel: Some(bad),
+                ..PlanSettings::default()
+            };
+            let Err(e) = plan_jump(&job, &settings, planner_lm(1)) else {
+                panic!("travel {bad} m was accepted");
+            };
+            assert!(matches!(e, PlanError::Setting { name: "travel", .. }), "{e:?}");
         }
         let inner = GraphError::DimensionMismatch {
             what: "noise model".into(),

@@ -646,7 +646,7 @@ fn timed_simulation(
 }
 
 /// The target height must be positive and finite, the sink time inside the horizon with room
-/// for a window.
+/// for a window, a forward jump's travel finite and not zero.
 fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
     if !(settings.target_height.is_finite() && settings.target_height > 0.0) {
         return Err(PlanError::Setting {
@@ -662,6 +662,14 @@ fn check_target(settings: &PlanSettings) -> Result<(), PlanError> {
             value: settings.sink,
             unit: "s",
             expected: "a time from 0 s to 2 ms before the valve horizon, and not after the latest opening",
+        });
+    }
+    if let Some(travel) = settings.travel.filter(|d| !(d.is_finite() && *d != 0.0)) {
+        return Err(PlanError::Setting {
+            name: "travel",
+            value: travel,
+            unit: "m",
+            expected: "a non-zero, finite distance along x (negative: toward −x)",
         });
     }
     Ok(())
@@ -750,7 +758,8 @@ fn control_step(
 }
 
 /// The plan of the chosen candidate: its planning graph, the phase durations, the planned and
-/// simulated heights, and the totals `(LM iterations, solves, symbolic analyses)`.
+/// simulated heights (and a forward jump's travel), the check on the scenario's own feet, and
+/// the totals `(LM iterations, solves, symbolic analyses)`.
 fn finish_plan(
     job: &PreparedJump,
     (settings, aim): (&PlanSettings, Aim),
