@@ -10,7 +10,12 @@
 //! - at rest with the torso under 0.7 m (collapsed): 5 + 10 × (0.7 m − torso height);
 //! - at rest and up: 0.01 × torso tilt (degrees) — below 1, a landing.
 //!
-//! `cargo run --release --example landing_swarm [particles] [iterations] [seed]`.
+//! The same schedules make a double jump (issue 19: two flights of 0.15 m then 0.10 m, each
+//! within 2 cm): with `double` the swarm minimizes the larger miss of the two flights' jump
+//! heights, m (10 and more for a run with fewer than two flights), and reports how the run
+//! ends after the second.
+//!
+//! `cargo run --release --example landing_swarm [landing|double] [particles] [iterations] [seed]`.
 
 use pamkit::design::pso::{Bound, PsoSettings, pso_run};
 use pamkit::model::Robot;
@@ -71,14 +76,34 @@ fn score(r: &JumpResult) -> f64 {
     }
 }
 
+/// The double jump's targets: the two flights' jump heights, m.
+const DOUBLE: [f64; 2] = [0.15, 0.10];
+
+/// The double jump's score: the larger miss of the two flights' heights, m; 10 + the first's
+/// miss with one flight, 20 with none.
+fn double_score(r: &JumpResult) -> f64 {
+    let miss = |k: usize| (r.flights[k].apex_height - DOUBLE[k]).abs();
+    match r.flights.len() {
+        0 => 20.0,
+        1 => 10.0 + miss(0),
+        _ => miss(0).max(miss(1)),
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let double = match std::env::args().nth(1).as_deref() {
+        None | Some("landing") => false,
+        Some("double") => true,
+        Some(other) => return Err(format!("{other:?}: expected landing or double").into()),
+    };
     let arg = |i: usize, default: u64| std::env::args().nth(i).map_or(Ok(default), |s| s.parse::<u64>());
     let settings = PsoSettings {
-        particles: usize::try_from(arg(1, 128)?)?,
-        iterations: usize::try_from(arg(2, 80)?)?,
-        seed: arg(3, 3)?,
+        particles: usize::try_from(arg(2, 128)?)?,
+        iterations: usize::try_from(arg(3, 80)?)?,
+        seed: arg(4, 3)?,
         ..PsoSettings::default()
     };
+    let objective = if double { double_score } else { score };
     let robot = Robot::jumping_robot()?;
     let names: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -98,7 +123,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &b,
             None,
             &|| SimWorkspace::new(&base.robot),
-            &|sw: &mut SimWorkspace, x: &[f64]| run(&base, sw, x).map_or(f64::INFINITY, |r| score(&r)),
+            &|sw: &mut SimWorkspace, x: &[f64]| run(&base, sw, x).map_or(f64::INFINITY, |r| objective(&r)),
             |_| true,
         )?;
         let x = state.best_design(&b);
@@ -112,11 +137,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (vent + x[k + 1] + x[k + 2]) * 1e3
             )
         };
+        let flights: Vec<String> = r.flights.iter().map(|f| format!("{:.3} m", f.apex_height)).collect();
         println!(
-            "{feet}: {} runs, {:.1} s; best score {:.3}: {} at {:.3} s, jump {:.3} m, torso {:.3} m tilted {:.1}°; jump window 0–{:.0} ms, knees {}; hips {}",
+            "{feet}: {} runs, {:.1} s; best score {:.3}: flights {}; {} at {:.3} s, jump {:.3} m, torso {:.3} m tilted {:.1}°; jump window 0–{:.0} ms, knees {}; hips {}",
             state.evaluations,
             started.elapsed().as_secs_f64(),
             state.global_best_value,
+            flights.join(", "),
             match (r.landing(), r.end_root_height < UP) {
                 (None, _) => "never landed",
                 (Some(LandingOutcome::Landed), true) => "at rest, collapsed",

@@ -319,6 +319,6 @@ fn the_planner_plans_a_biarticular_jump_that_the_simulator_reproduces() {
     let muscles: Vec<String> = names.iter().map(|n| n.to_string()).collect();
     let csv = t.csv(&muscles);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 2 + 4 + 6 + 1, "{header:?}");
+    assert_eq!(header.len(), 3 + 4 + 6 + 1, "{header:?}");
     assert!(header.contains(&"bi_r_pressure_kPa") && !header.contains(&"bi_r_angle_deg"));
 }
