@@ -854,6 +854,7 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
         &["plan", "--goal", "clearance=0.1", "--out", o],
         &["unknown goal", "height or distance"],
     );
+    fails(&["plan", "--goal", "land=yes", "--out", o], &["unknown goal \"land\""]);
     fails(&["plan", "--goal", "distance", "--out", o], &["KEY=VALUE"]);
     fails(&["plan", "--goal", "distance=0", "--out", o], &["non-zero"]);
     fails(

@@ -186,13 +186,15 @@ impl Goals {
         });
         for item in given.map(Ok).chain(goals) {
             let (option, key, value) = item?;
+            if !["height", "distance"].contains(&key) {
+                bail!("{option}: unknown goal {key:?}: expected height or distance");
+            }
             let x = units::parse(value, Dimension::Length).map_err(|e| anyhow::anyhow!("{option}: {e}"))?;
             let slot = match key {
                 "height" if x > 0.0 && x.is_finite() => &mut g.height,
                 "height" => bail!("{option}: {value:?} must be a positive length (the jump height above standing)"),
                 "distance" if x != 0.0 && x.is_finite() => &mut g.distance,
-                "distance" => bail!("{option}: {value:?} must be a non-zero length (negative: toward −x)"),
-                other => bail!("{option}: unknown goal {other:?}: expected height or distance"),
+                _ => bail!("{option}: {value:?} must be a non-zero length (negative: toward −x)"),
             };
             if slot.replace(x).is_some() {
                 bail!("{option}: the {key} goal is given twice");
