@@ -126,8 +126,8 @@ impl Plan {
 /// the plan is returned with `.reached` False and `.miss` set. `maneuver="countermovement"`
 /// lets the robot sink from its crouch before the valves open (`pamkit plan --maneuver`);
 /// `maneuver="forward"` (the default when `distance` is given) plans a jump whose torso travels
-/// `distance` m along x by its first touchdown (negative: toward −x), with 30 intervals per
-/// phase unless `intervals_per_phase` says otherwise.
+/// `distance` m along x by its first touchdown (negative: toward −x), and a `height` too if
+/// given, with 30 intervals per phase unless `intervals_per_phase` says otherwise.
 ///
 /// >>> p = pamkit.plan(pamkit.Robot.builtin(), height=0.15)
 /// >>> res = pamkit.simulate(pamkit.Robot.builtin(), p.schedule)
@@ -157,11 +157,7 @@ pub fn plan(
     })?;
     let forward = maneuver == Maneuver::Forward;
     let target = match (forward, height) {
-        (true, Some(_)) => {
-            return Err(errors::input(
-                "plan: a forward jump's goal is its distance, not a height: drop height",
-            ));
-        }
+        (true, Some(h)) => length("height", h)?,
         (true, None) => PlanSettings::default().target_height,
         (false, _) if travel.is_some() => {
             return Err(errors::input(format!(
@@ -205,6 +201,7 @@ pub fn plan(
     let settings = PlanSettings {
         target_height: target,
         travel,
+        travel_height: (forward && height.is_some()).then_some(target),
         steps_per_phase: intervals_per_phase,
         symmetric,
         ..PlanSettings::default()

@@ -54,8 +54,10 @@ def test_a_forward_plan_travels_its_distance_with_coulomb_feet():
     res = pamkit.simulate(robot, p.schedule.replace(end="landing"))
     travel = res.summary["flights"][0]["torso_travel_at_touchdown_m"][0]
     assert travel == pytest.approx(0.15, abs=0.02)
-    with pytest.raises(pamkit.InputError, match="not a height"):
-        pamkit.plan(robot, height=0.2, distance=0.2)
+    # A height goal too: the flight's apex is planned as well.
+    both = pamkit.plan(robot, distance=0.2, height="15 cm")
+    assert both.reached and both.simulated_height == pytest.approx(0.15, abs=5e-3)
+    assert both.simulated_distance == pytest.approx(0.2, abs=5e-3)
     with pytest.raises(pamkit.InputError, match="forward jump's goal"):
         pamkit.plan(robot, distance=0.2, maneuver="squat")
 

@@ -833,18 +833,8 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
         &["--goal distance=0.2", "--maneuver forward"],
     );
     fails(
-        &[
-            "plan",
-            "--maneuver",
-            "forward",
-            "--goal",
-            "distance=0.2",
-            "--height",
-            "0.2",
-            "--out",
-            o,
-        ],
-        &["not a height"],
+        &["plan", "--maneuver", "forward", "--height", "0.2", "--out", o],
+        &["no distance"],
     );
     fails(
         &["plan", "--goal", "height=0.2", "--height", "0.2", "--out", o],

@@ -92,6 +92,34 @@ fn a_forward_jump_out_of_reach_fails_with_the_closest_travel() {
 }
 
 #[test]
+fn a_forward_plan_with_a_height_goal_plans_the_flights_apex_too() {
+    let job = job();
+    let both = |travel: f64, height: f64| PlanSettings {
+        travel_height: Some(height),
+        ..forward(travel)
+    };
+    let plan = plan_jump(&job, &both(0.2, 0.15), planner_lm(40)).unwrap();
+    let t = plan.travel.unwrap();
+    assert!((t.planned - 0.2).abs() <= GOAL_TOLERANCE, "{}", t.planned);
+    assert!(
+        (plan.planned_height - 0.15).abs() <= GOAL_TOLERANCE,
+        "{}",
+        plan.planned_height
+    );
+    assert!((t.simulated.unwrap() - 0.2).abs() < 2e-3, "{:?}", t.simulated);
+    assert!((plan.simulated_height - 0.15).abs() < 2e-3, "{}", plan.simulated_height);
+    assert_eq!(plan.target_height, 0.15);
+    assert_eq!(miss_message(&plan, 0.01), None);
+    // The flight is split at its apex: two flight phases.
+    let flights = plan.phases.iter().filter(|(held, _)| held.is_empty()).count();
+    assert_eq!(flights, 2, "{:?}", plan.phases);
+    // 0.5 m high is out of reach with the travel: the message names the height.
+    let plan = plan_jump(&job, &both(0.2, 0.5), planner_lm(40)).unwrap();
+    let message = miss_message(&plan, 0.01).expect("a miss");
+    assert!(message.contains("0.500 m jump"), "{message}");
+}
+
+#[test]
 fn a_goal_must_fit_its_maneuver() {
     let job = job();
     let e = with_maneuver(&job, &PlanSettings::default(), Maneuver::Forward).unwrap_err();

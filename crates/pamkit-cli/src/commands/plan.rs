@@ -42,10 +42,10 @@ pub struct PlanArgs {
     /// scenario's `[plan] height`. The same as `--goal height=…`.
     #[arg(long, allow_hyphen_values = true)]
     pub height: Option<String>,
-    /// A goal, `KEY=VALUE` (bare numbers: m): `height=0.2` (apex torso height above standing;
-    /// squat and countermovement) or `distance=0.2` (a forward jump's horizontal torso travel
-    /// from its start to the first touchdown, world +x; negative toward −x). Default: the
-    /// scenario's `[plan]` table.
+    /// A goal, `KEY=VALUE` (bare numbers: m): `height=0.2` (apex torso height above standing)
+    /// or `distance=0.2` (a forward jump's horizontal torso travel from its start to the first
+    /// touchdown, world +x; negative toward −x; a forward jump may have a height goal too).
+    /// Default: the scenario's `[plan]` table.
     #[arg(long, allow_hyphen_values = true)]
     pub goal: Vec<String>,
     /// Scenario file (robot, start pose, tank, initial valve times); the built-in default when omitted.
@@ -109,17 +109,14 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     };
     let forward = maneuver == Maneuver::Forward;
     let height = match (forward, goals.height, goals.distance) {
-        (true, Some(h), _) => bail!(
-            "--maneuver forward: a forward jump's goal is its distance, not a height ({h} m given); drop the height goal"
-        ),
-        (true, None, None) => bail!(
+        (true, _, None) => bail!(
             "no distance for the forward jump: give --goal distance=0.2 or a [plan] table with distance = \"0.2 m\" in the scenario"
         ),
         (false, _, Some(d)) => bail!(
             "--goal distance={d}: a distance is a forward jump's goal; add --maneuver forward (the {} jump's goal is a height)",
             maneuver.name()
         ),
-        (true, None, Some(_)) => PlanSettings::default().target_height,
+        (true, h, Some(_)) => h.unwrap_or(PlanSettings::default().target_height),
         (false, Some(h), None) => h,
         (false, None, None) => bail!(
             "no target height: give --height (e.g. --height 0.2) or a [plan] table with height = \"0.2 m\" in the scenario"
@@ -132,6 +129,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     let settings = PlanSettings {
         target_height: height,
         travel: goals.distance,
+        travel_height: goals.height.filter(|_| forward),
         steps_per_phase: intervals,
         collocation: if a.collocation == "trapezoidal" {
             Collocation::Trapezoidal

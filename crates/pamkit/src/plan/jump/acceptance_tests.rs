@@ -55,6 +55,7 @@ fn small_left_knee() -> Robot {
 /// and the approach to liftoff.
 fn stance_defect(job: &PreparedJump, n: usize, method: Collocation) -> f64 {
     let mesh = MeshPlan {
+        split_at_apex: false,
         intervals: n,
         method,
         passes: 0,

@@ -98,6 +98,9 @@ pub struct PlanSettings {
     /// start to the first touchdown, m. When set, the plan's last knot is that touchdown
     /// instead of the apex, and [`Self::target_height`] is no goal ([`super::maneuver`]).
     pub travel: Option<f64>,
+    /// A forward jump's apex height goal, m above standing (thesis §5.2's height, reached in
+    /// the flight to the touchdown, whose apex is then a knot), or none.
+    pub travel_height: Option<f64>,
 }
 
 impl PlanSettings {
@@ -112,6 +115,7 @@ impl PlanSettings {
             intervals: self.steps_per_phase,
             method: self.collocation,
             passes: self.mesh_passes,
+            split_at_apex: self.travel.is_some() && self.travel_height.is_some(),
         }
     }
 }
@@ -133,6 +137,7 @@ impl Default for PlanSettings {
             latest_opening: f64::INFINITY,
             goal_sigma: 1e-5,
             travel: None,
+            travel_height: None,
         }
     }
 }
@@ -687,7 +692,12 @@ impl TrajectoryGraph {
     /// The apex condition on the last knot: zero vertical torso velocity (σ in m/s). This ends
     /// the flight phase, so it fixes the flight duration.
     pub fn add_apex(&mut self, sigma: f64) -> Result<(), PlanError> {
-        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        self.add_apex_at(self.knots.len().checked_sub(1).ok_or(PlanError::NoKnots)?, sigma)
+    }
+
+    /// The apex condition on knot `n` (zero vertical torso velocity, σ in m/s).
+    pub fn add_apex_at(&mut self, n: usize, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.get(n).ok_or(PlanError::NoKnots)?;
         self.graph.add(
             VerticalVelocity::new(
                 last.rigid.pose[0],
@@ -702,7 +712,16 @@ impl TrajectoryGraph {
     /// The height goal (thesis §5.2): the last knot's torso at `height` (m above the ground
     /// frame's origin, i.e. standing height + jump height), σ in m.
     pub fn add_height_goal(&mut self, height: f64, sigma: f64) -> Result<(), PlanError> {
-        let last = self.knots.last().ok_or(PlanError::NoKnots)?;
+        self.add_height_goal_at(
+            self.knots.len().checked_sub(1).ok_or(PlanError::NoKnots)?,
+            height,
+            sigma,
+        )
+    }
+
+    /// The height goal on knot `n` (the torso at `height` m above the ground, σ in m).
+    pub fn add_height_goal_at(&mut self, n: usize, height: f64, sigma: f64) -> Result<(), PlanError> {
+        let last = self.knots.get(n).ok_or(PlanError::NoKnots)?;
         self.graph.add(
             TorsoPosition::height(last.rigid.pose[0], height, Noise::isotropic(1, sigma).map_err(err)?).map_err(err)?,
         );
@@ -797,6 +816,14 @@ impl TrajectoryGraph {
             }
         }
         out
+    }
+}
+
+impl TrajectoryGraph {
+    /// The knot between the last two phases (a split flight's apex), if there are two.
+    pub fn last_boundary(&self) -> Option<usize> {
+        let p = self.phases.len().checked_sub(2)?;
+        self.knots.iter().rposition(|k| k.phase == p)
     }
 }
 

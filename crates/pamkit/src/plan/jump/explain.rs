@@ -141,15 +141,31 @@ pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
         Some(t) => (t.target, t.simulated.unwrap_or(f64::NAN), "travel", "--goal distance"),
         None => (plan.target_height, plan.simulated_height, "height", "--height"),
     };
+    let windows_text = || {
+        plan.windows
+            .iter()
+            .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if (simulated - target).abs() <= tolerance {
-        return None;
+        // A forward jump that travels its distance may still miss its height goal.
+        return plan
+            .settings
+            .travel_height
+            .filter(|h| plan.travel.is_some() && (plan.simulated_height - h).abs() > tolerance)
+            .map(|h| {
+                format!(
+                    "no plan reaches a {h:.3} m jump with {target:.3} m of travel: the best plan found simulates to \
+                     {:.3} m high and {simulated:.3} m of travel (valves open {}); remaining error by factor family: \
+                     {}; try a lower height or a shorter distance",
+                    plan.simulated_height,
+                    windows_text(),
+                    shares_text(&plan.explanation.shares)
+                )
+            });
     }
-    let windows = plan
-        .windows
-        .iter()
-        .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let windows = windows_text();
     let shares = shares_text(&plan.explanation.shares);
     if let Some((closest, why)) = &plan.explanation.limiting_bound {
         return Some(format!(

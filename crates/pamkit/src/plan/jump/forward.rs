@@ -33,8 +33,14 @@ pub fn travel_of(r: &JumpResult) -> Option<f64> {
 }
 
 /// The warm-start family at `delay` s: per actuator (open, close), the side that trails the
-/// target's direction (`toward_plus_x`: the left) opening `delay` later.
-fn family(job: &PreparedJump, settings: &PlanSettings, toward_plus_x: bool, delay: f64) -> Vec<(f64, f64)> {
+/// target's direction (`toward_plus_x`: the left) opening `delay` later, every valve closing at
+/// `close` s.
+fn family(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    toward_plus_x: bool,
+    (delay, close): (f64, f64),
+) -> Vec<(f64, f64)> {
     let open = settings.sink;
     job.robot
         .actuation
@@ -42,7 +48,7 @@ fn family(job: &PreparedJump, settings: &PlanSettings, toward_plus_x: bool, dela
         .iter()
         .map(|a| {
             let trails = is_left(&a.name) == Some(toward_plus_x);
-            (if trails { open + delay } else { open }, settings.horizon)
+            (if trails { open + delay } else { open }, close)
         })
         .collect()
 }
@@ -74,16 +80,27 @@ fn check_sides(job: &PreparedJump, settings: &PlanSettings) -> Result<(), PlanEr
     Ok(())
 }
 
-/// The travel toward the target's side (m; −∞ for a run that never lands) at `delay`.
-fn travel_at(job: &PreparedJump, settings: &PlanSettings, toward_plus_x: bool, delay: f64) -> Result<f64, PlanError> {
-    let run = simulate_windows(job, &family(job, settings, toward_plus_x, delay))?;
+/// The travel toward the target's side (m; −∞ for a run that never lands) at `delay`, the
+/// valves closing at `close`.
+fn travel_at(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    toward_plus_x: bool,
+    (delay, close): (f64, f64),
+) -> Result<f64, PlanError> {
+    let run = simulate_windows(job, &family(job, settings, toward_plus_x, (delay, close)))?;
     let sign = if toward_plus_x { 1.0 } else { -1.0 };
     Ok(travel_of(&run).map_or(f64::NEG_INFINITY, |x| sign * x))
 }
 
+/// Rounds of the warm start's alternation between the delay (for the travel) and the common
+/// close time (for a height goal).
+const HEIGHT_ROUNDS: usize = 3;
+
 /// The warm start for a forward jump of `travel` m (`job` simulated to its touchdown): the
 /// family's windows at the first delay whose simulated travel reaches the target (bisected to
-/// 0.01 ms), or at the farthest-travelling delay if none does.
+/// 0.01 ms), or at the farthest-travelling delay if none does. With a height goal the common
+/// close time is bisected for the first flight's height too, alternating with the delay.
 pub fn warm_start(
     job: &PreparedJump,
     settings: &PlanSettings,
@@ -92,12 +109,31 @@ pub fn warm_start(
 ) -> Result<Vec<(f64, f64)>, PlanError> {
     check_sides(job, settings)?;
     let t = Instant::now();
-    let (plus, target) = (travel >= 0.0, travel.abs());
+    let plus = travel >= 0.0;
+    let mut close = settings.horizon;
+    let mut delay = delay_for(job, settings, (plus, travel.abs()), close)?;
+    if let Some(height) = settings.travel_height {
+        for _ in 0..HEIGHT_ROUNDS {
+            close = close_for(job, settings, (plus, delay), height)?;
+            delay = delay_for(job, settings, (plus, travel.abs()), close)?;
+        }
+    }
+    clock.simulate += t.elapsed();
+    Ok(family(job, settings, plus, (delay, close)))
+}
+
+/// The family's first delay whose travel toward the side `plus` reaches `target` m (scan, then
+/// bisection), or its farthest-travelling one, the valves closing at `close`.
+fn delay_for(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    (plus, target): (bool, f64),
+    close: f64,
+) -> Result<f64, PlanError> {
     let grid = delays(settings);
     let mut best = (0.0, f64::NEG_INFINITY);
-    let mut delay = None;
     for (k, &d) in grid.iter().enumerate() {
-        let x = travel_at(job, settings, plus, d)?;
+        let x = travel_at(job, settings, plus, (d, close))?;
         if x > best.1 {
             best = (d, x);
         }
@@ -105,18 +141,47 @@ pub fn warm_start(
             let (mut lo, mut hi) = (if k == 0 { d } else { grid[k - 1] }, d);
             for _ in 0..BISECTION_STEPS {
                 let mid = 0.5 * (lo + hi);
-                if travel_at(job, settings, plus, mid)? < target {
+                if travel_at(job, settings, plus, (mid, close))? < target {
                     lo = mid;
                 } else {
                     hi = mid;
                 }
             }
-            delay = Some(0.5 * (lo + hi));
-            break;
+            return Ok(0.5 * (lo + hi));
         }
     }
-    clock.simulate += t.elapsed();
-    Ok(family(job, settings, plus, delay.unwrap_or(best.0)))
+    Ok(best.0)
+}
+
+/// The common close time whose first flight reaches `height` m above standing (bisection
+/// between the trailing side's opening + 2 ms and the horizon; the nearer end when out of
+/// reach), at `delay`.
+fn close_for(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    (plus, delay): (bool, f64),
+    height: f64,
+) -> Result<f64, PlanError> {
+    let jump = |close: f64| -> Result<f64, PlanError> {
+        let run = simulate_windows(job, &family(job, settings, plus, (delay, close)))?;
+        Ok(run.flights.first().map_or(f64::NEG_INFINITY, |f| f.apex_height))
+    };
+    let (mut lo, mut hi) = (settings.sink + delay + 2e-3, settings.horizon);
+    if jump(hi)? <= height {
+        return Ok(hi);
+    }
+    if jump(lo)? >= height {
+        return Ok(lo);
+    }
+    for _ in 0..2 * BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if jump(mid)? < height {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// The farthest travel of the warm start's family toward the target's side, m (the scan's
@@ -124,7 +189,7 @@ pub fn warm_start(
 pub fn farthest(job: &PreparedJump, settings: &PlanSettings, travel: f64) -> Result<f64, PlanError> {
     let mut far = f64::NEG_INFINITY;
     for d in delays(settings) {
-        far = far.max(travel_at(job, settings, travel >= 0.0, d)?);
+        far = far.max(travel_at(job, settings, travel >= 0.0, (d, settings.horizon))?);
     }
     Ok(far)
 }
@@ -149,11 +214,11 @@ mod tests {
         let s = PlanSettings::default();
         // The symmetric robot's family is mirror-symmetric: the same delay on the other side
         // travels the same distance the other way.
-        let plus = travel_of(&simulate_windows(&job, &family(&job, &s, true, 0.03)).unwrap()).unwrap();
-        let minus = travel_of(&simulate_windows(&job, &family(&job, &s, false, 0.03)).unwrap()).unwrap();
+        let plus = travel_of(&simulate_windows(&job, &family(&job, &s, true, (0.03, s.horizon))).unwrap()).unwrap();
+        let minus = travel_of(&simulate_windows(&job, &family(&job, &s, false, (0.03, s.horizon))).unwrap()).unwrap();
         assert!(plus > 0.05, "{plus} m");
         assert!((plus + minus).abs() < 1e-6 * plus, "{plus} vs {minus} m");
-        let straight = travel_of(&simulate_windows(&job, &family(&job, &s, true, 0.0)).unwrap()).unwrap();
+        let straight = travel_of(&simulate_windows(&job, &family(&job, &s, true, (0.0, s.horizon))).unwrap()).unwrap();
         assert!(straight.abs() < 1e-9, "{straight} m");
         // The warm start brackets the target: its delay's run travels it.
         let w = warm_start(&job, &s, 0.1, &mut PlanTiming::default()).unwrap();

@@ -124,6 +124,25 @@ pub fn phases_of(
     Ok(phases)
 }
 
+/// Split the last phase (the flight) at `apex` into a rising and a falling flight phase of
+/// `steps` equal steps each.
+fn split_at(phases: &mut Vec<Phase>, apex: Option<f64>, steps: usize) -> Result<(), PlanError> {
+    let last = phases.last_mut().ok_or(PlanError::NoKnots)?;
+    let apex = apex
+        .filter(|&t| last.held.is_empty() && t > last.span.0 && t < last.span.1)
+        .ok_or_else(|| {
+            PlanError::Initialization("the initial jump has no apex inside its flight to split at".into())
+        })?;
+    let fall = Phase {
+        held: Vec::new(),
+        span: (apex, last.span.1),
+        shares: uniform(steps),
+    };
+    last.span.1 = apex;
+    phases.push(fall);
+    Ok(())
+}
+
 /// When a plan of the simulated `result` ends, s: at its first flight's touchdown when
 /// `to_touchdown` (a forward jump's plan), else at its apex.
 pub fn plan_end(result: &JumpResult, to_touchdown: bool) -> Result<f64, PlanError> {
@@ -160,6 +179,9 @@ pub struct MeshPlan {
     pub method: Collocation,
     /// Equidistribution passes ([`super::mesh`]).
     pub passes: usize,
+    /// Split a flight that runs on to the touchdown at its apex (two flight phases, the apex
+    /// a knot), for a forward jump with a height goal.
+    pub split_at_apex: bool,
 }
 
 /// Simulate `job` with its feet pinned (as the graph pins them) — to its apex, or to its first
@@ -182,6 +204,9 @@ pub fn initial_knots(job: &PreparedJump, mesh: MeshPlan) -> Result<(Vec<Phase>, 
     let steps = mesh.method.knot_steps(mesh.intervals);
     let end = plan_end(&result, job.scenario.end == EndCondition::Landing)?;
     let mut phases = phases_of(&result, robot.model.contacts.len(), steps, LIFTOFF_MERGE, end)?;
+    if mesh.split_at_apex {
+        split_at(&mut phases, result.flights.first().map(|f| f.apex_time), steps)?;
+    }
     let mut knots = sample_knots(job, &result, &phases)?;
     let mut intervals: Vec<Vec<f64>> = phases.iter().map(|_| uniform(mesh.intervals)).collect();
     for _ in 0..mesh.passes {

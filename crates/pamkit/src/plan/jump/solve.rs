@@ -200,12 +200,15 @@ pub enum Aim {
         height: f64,
     },
     /// The first touchdown (a foot's point on the ground) with the torso origin `travel` m
-    /// along world x from where it started (a forward jump, [`super::forward`]).
+    /// along world x from where it started (a forward jump, [`super::forward`]) and, with a
+    /// height goal, the flight's apex (a knot, the flight split there) at that jump height.
     Touchdown {
         /// The torso's start, world x, m.
         start: f64,
         /// Target travel, m.
         travel: f64,
+        /// Standing torso height and the target jump height above it, m, if asked for.
+        apex: Option<(f64, f64)>,
     },
 }
 
@@ -213,7 +216,11 @@ impl Aim {
     /// The aim of `settings` for a robot standing `standing` m high at world x `start` m.
     pub fn of(settings: &PlanSettings, standing: f64, start: f64) -> Aim {
         match settings.travel {
-            Some(travel) => Aim::Touchdown { start, travel },
+            Some(travel) => Aim::Touchdown {
+                start,
+                travel,
+                apex: settings.travel_height.map(|h| (standing, h)),
+            },
             None => Aim::Apex {
                 standing,
                 height: settings.target_height,
@@ -240,14 +247,43 @@ impl Aim {
         })
     }
 
-    /// The condition that ends the last phase: the apex, or the seed's first touchdown.
+    /// The jump height at a forward jump's split apex (the knot between its two flight
+    /// phases) above standing, m, with its target; `None` without a height goal.
+    fn split_apex(self, tg: &TrajectoryGraph, values: &Values) -> Result<Option<(f64, f64)>, PlanError> {
+        let Aim::Touchdown {
+            apex: Some((standing, height)),
+            ..
+        } = self
+        else {
+            return Ok(None);
+        };
+        let n = tg.last_boundary().ok_or(PlanError::NoKnots)?;
+        let torso = values.pose(tg.knots[n].rigid.pose[0]).map_err(PlanError::solving)?;
+        Ok(Some((torso.trans.z - standing, height)))
+    }
+
+    /// How far `values` is from the goal, in the goal's tolerances: the miss of the height or
+    /// travel, and of a forward jump's apex height.
+    fn miss(self, tg: &TrajectoryGraph, values: &Values) -> Result<f64, PlanError> {
+        let miss = (self.reached(tg, values)? - self.target()).abs();
+        Ok(match self.split_apex(tg, values)? {
+            Some((h, target)) => miss.hypot(h - target),
+            None => miss,
+        })
+    }
+
+    /// The condition that ends the last phase: the apex, or the seed's first touchdown (and a
+    /// forward jump's apex between its two flight phases, with a height goal).
     fn add_end(self, tg: &mut TrajectoryGraph, job: &PreparedJump, sd: &Seed, sigma: f64) -> Result<(), PlanError> {
         match self {
             Aim::Apex { .. } => tg.add_apex(APEX_SIGMA),
-            Aim::Touchdown { .. } => {
+            Aim::Touchdown { apex, .. } => {
                 let c = sd
                     .touchdown
                     .ok_or_else(|| PlanError::Initialization("the simulated jump never touches down again".into()))?;
+                if apex.is_some() {
+                    tg.add_apex_at(tg.last_boundary().ok_or(PlanError::NoKnots)?, APEX_SIGMA)?;
+                }
                 tg.add_touchdown(&job.robot.model, c, sigma)
             }
         }
@@ -261,7 +297,13 @@ impl Aim {
                 tg.add_height_goal(standing + height, sigma)?;
                 tg.add_still_torso(TWIST_SIGMA)
             }
-            Aim::Touchdown { start, travel } => tg.add_forward_goal(start + travel, sigma),
+            Aim::Touchdown { start, travel, apex } => {
+                if let Some((standing, height)) = apex {
+                    let n = tg.last_boundary().ok_or(PlanError::NoKnots)?;
+                    tg.add_height_goal_at(n, standing + height, sigma)?;
+                }
+                tg.add_forward_goal(start + travel, sigma)
+            }
         }
     }
 }
@@ -417,20 +459,9 @@ pub fn plan_jump_with_progress(
                 iteration: outer + 1,
                 planned,
             });
-            let twist = match aim {
-                Aim::Apex { .. } => twist_of(&it.tg, &it.values)?,
-                Aim::Touchdown { .. } => 0.0,
-            };
-            let miss = (planned - aim.target()).abs();
-            let slip = match settings.friction_cone {
-                Some(mu) => cone_violation(&job.robot.model, &it.tg, &it.values, mu)?,
-                None => 0.0,
-            };
-            let merit = (miss / GOAL_TOLERANCE)
-                .hypot(twist / TWIST_TOLERANCE)
-                .hypot(slip / CONE_TOLERANCE);
+            let (merit, done) = merit(job, settings, aim, &it)?;
             let stalled = best.record(merit, &it);
-            if (miss <= GOAL_TOLERANCE && twist <= TWIST_TOLERANCE && slip <= CONE_TOLERANCE) || stalled {
+            if done || stalled {
                 break;
             }
         }
@@ -468,6 +499,28 @@ pub fn plan_jump_with_progress(
         (iterations, solves, analyses),
         (clock, started),
     )
+}
+
+/// A converged iterate's merit — the goal's miss, the apex twist and, with the friction cone,
+/// the cone's violation, each in its tolerance, combined — and whether all three are within
+/// their tolerances (the plan is done).
+fn merit(job: &PreparedJump, settings: &PlanSettings, aim: Aim, it: &Iterate) -> Result<(f64, bool), PlanError> {
+    let twist = match aim {
+        Aim::Apex { .. } => twist_of(&it.tg, &it.values)?,
+        Aim::Touchdown { .. } => 0.0,
+    };
+    let miss = aim.miss(&it.tg, &it.values)?;
+    let slip = match settings.friction_cone {
+        Some(mu) => cone_violation(&job.robot.model, &it.tg, &it.values, mu)?,
+        None => 0.0,
+    };
+    let merit = (miss / GOAL_TOLERANCE)
+        .hypot(twist / TWIST_TOLERANCE)
+        .hypot(slip / CONE_TOLERANCE);
+    Ok((
+        merit,
+        miss <= GOAL_TOLERANCE && twist <= TWIST_TOLERANCE && slip <= CONE_TOLERANCE,
+    ))
 }
 
 /// An iterate of the planner: valve times, the seed simulated with them, the planning graph
@@ -801,15 +854,19 @@ fn finish_plan(
     }
     clock.total = started.elapsed();
     Ok(JumpPlan {
-        planned_height: match aim {
-            Aim::Apex { .. } => aim.reached(&graph, &graph.values)?,
-            Aim::Touchdown { .. } => highest_knot(&graph, standing)?,
+        planned_height: match (aim, aim.split_apex(&graph, &graph.values)?) {
+            (Aim::Apex { .. }, _) => aim.reached(&graph, &graph.values)?,
+            (Aim::Touchdown { .. }, Some((h, _))) => h,
+            (Aim::Touchdown { .. }, None) => highest_knot(&graph, standing)?,
         },
         simulated_height: verification.jump_height,
         travel,
         windows: c.windows,
         phases,
-        target_height: settings.target_height,
+        target_height: match aim {
+            Aim::Touchdown { apex: Some((_, h)), .. } => h,
+            _ => settings.target_height,
+        },
         report,
         size: (graph.values.len(), graph.graph.len()),
         solves,
