@@ -234,11 +234,15 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
     let ms = plan.timing.total.as_secs_f64() * 1e3;
     let mut s = match plan.travel {
         Some(t) => format!(
-            "plan for a {:.3} m forward jump (torso travel at the first touchdown): planned {:.4} m (the graph's own touchdown), simulated {} (hard valves); jump height {:.4} m simulated, in {ms:.0} ms\n",
+            "plan for a {:.3} m forward jump (torso travel at the first touchdown): planned {:.4} m (the graph's own touchdown), simulated {} (hard valves); jump height {:.4} m simulated{}, in {ms:.0} ms\n",
             t.target,
             t.planned,
             t.simulated.map_or("no touchdown".to_string(), |x| format!("{x:.4} m")),
             plan.simulated_height,
+            plan.settings.travel_height.map_or(String::new(), |h| format!(
+                " for {h:.3} m (planned {:.4} m, the graph's apex knot)",
+                plan.planned_height
+            )),
         ),
         None => format!(
             "plan for a {:.3} m jump: planned {:.4} m (the graph's own apex), simulated {:.4} m (hard valves), in {ms:.0} ms\n",
