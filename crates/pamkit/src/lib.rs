@@ -18,6 +18,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod actuation;
+pub mod bisect;
 pub mod calib;
 pub mod compare;
 pub mod description;

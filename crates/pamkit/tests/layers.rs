@@ -13,6 +13,7 @@ const LAYERS: &[&str] = &[
     "spatial",
     "linalg",
     "golden",
+    "bisect",
     "multibody",
     "pneumatics",
     "muscle",

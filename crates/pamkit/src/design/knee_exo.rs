@@ -332,16 +332,7 @@ pub fn knee_exo_pressure_for_mean_torque(
             });
         }
     }
-    let mut lo = 0.0;
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if mean(mid)? < target_mean_torque {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+    crate::bisect::bisect(0.0, hi, 60, &mut |mid| Ok(mean(mid)? < target_mean_torque))
 }
 
 /// The §6.1 design study (Fig. 6.4) at one muscle gauge pressure.

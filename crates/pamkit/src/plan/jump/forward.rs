@@ -12,6 +12,7 @@
 use super::PlanError;
 use super::assemble::{PlanSettings, is_left};
 use super::solve::{PlanTiming, simulate_windows};
+use crate::bisect::bisect;
 use crate::sim::{JumpResult, PreparedJump};
 use std::time::Instant;
 
@@ -138,16 +139,10 @@ fn delay_for(
             best = (d, x);
         }
         if x >= target {
-            let (mut lo, mut hi) = (if k == 0 { d } else { grid[k - 1] }, d);
-            for _ in 0..BISECTION_STEPS {
-                let mid = 0.5 * (lo + hi);
-                if travel_at(job, settings, plus, (mid, close))? < target {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            return Ok(0.5 * (lo + hi));
+            let lo = if k == 0 { d } else { grid[k - 1] };
+            return bisect(lo, d, BISECTION_STEPS, &mut |mid| {
+                Ok(travel_at(job, settings, plus, (mid, close))? < target)
+            });
         }
     }
     Ok(best.0)
@@ -166,22 +161,14 @@ fn close_for(
         let run = simulate_windows(job, &family(job, settings, plus, (delay, close)))?;
         Ok(run.flights.first().map_or(f64::NEG_INFINITY, |f| f.apex_height))
     };
-    let (mut lo, mut hi) = (settings.sink + delay + 2e-3, settings.horizon);
+    let (lo, hi) = (settings.sink + delay + 2e-3, settings.horizon);
     if jump(hi)? <= height {
         return Ok(hi);
     }
     if jump(lo)? >= height {
         return Ok(lo);
     }
-    for _ in 0..2 * BISECTION_STEPS {
-        let mid = 0.5 * (lo + hi);
-        if jump(mid)? < height {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+    bisect(lo, hi, 2 * BISECTION_STEPS, &mut |mid| Ok(jump(mid)? < height))
 }
 
 /// The farthest travel of the warm start's family toward the target's side, m (the scan's

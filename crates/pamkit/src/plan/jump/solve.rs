@@ -666,21 +666,15 @@ fn warm_start(
     let open = settings.sink;
     let height = |close: f64| simulate_windows(job, &vec![(open, close); n]).map(|r| r.jump_height);
     let target = settings.target_height;
-    let (mut lo, mut hi) = (open + 2e-3, settings.horizon);
+    let (lo, hi) = (open + 2e-3, settings.horizon);
     let close = if height(hi)? <= target {
         hi
     } else if height(lo)? >= target {
         lo
     } else {
-        for _ in 0..WARM_START_STEPS {
-            let mid = 0.5 * (lo + hi);
-            if height(mid)? < target {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        crate::bisect::bisect(lo, hi, WARM_START_STEPS, &mut |mid| {
+            Ok::<_, PlanError>(height(mid)? < target)
+        })?
     };
     clock.simulate += t.elapsed();
     Ok(vec![(open, close); n])
