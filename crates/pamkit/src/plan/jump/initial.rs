@@ -91,8 +91,9 @@ pub fn phases_of(
         let e = events[i];
         if e.kind == ContactEventKind::Touchdown {
             return Err(PlanError::Initialization(format!(
-                "the initial jump touches down again at {:.1} ms before its flight: only liftoff sequences are planned",
-                e.time * 1e3
+                "the initial jump touches down again at {:.1} ms, before the plan's end at {:.1} ms: only liftoff sequences are planned",
+                e.time * 1e3,
+                end * 1e3
             )));
         }
         let t = e.time;
