@@ -180,7 +180,7 @@ fn row(layout: &Layout, kind: &str, latest: f64, settings: &PsoSettings) -> usiz
         r.jump_height,
         r.air_used * 1e3,
         r.peaks.iter().map(|p| p.pressure_gauge).fold(0.0, f64::max) * 1e-3,
-        r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max) * 1e3,
+        r.largest_slide() * 1e3,
         r.liftoff_time().map_or(f64::NAN, |t| t * 1e3),
         timing.join(", ")
     );

@@ -106,7 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.jump_height,
             r.end_root_height,
             r.end_tilt.to_degrees(),
-            r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max) * 1e3,
+            r.largest_slide() * 1e3,
             ms(knee),
             ms(hip)
         );

@@ -52,7 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         outcomes.push(Outcome {
             height: r.jump_height,
             slipped: r.slipped(mu),
-            slid: r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max),
+            slid: r.largest_slide(),
             pinned_demand: p.friction_demand(),
         });
     }

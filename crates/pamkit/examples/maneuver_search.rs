@@ -32,7 +32,7 @@ fn ending(r: &JumpResult) -> &'static str {
 
 /// The largest slide of any foot, mm.
 fn slid_mm(r: &JumpResult) -> f64 {
-    r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max) * 1e3
+    r.largest_slide() * 1e3
 }
 
 fn forward(base: &PreparedJump, n: usize, rng: &mut rand_chacha::ChaCha8Rng) {

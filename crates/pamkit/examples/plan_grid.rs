@@ -74,7 +74,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pinned = simulate_windows(&job, &windows_of(&x))?;
     let coulomb_job = job_with_windows(&job, &windows_of(&x))?;
     let coulomb = simulate(&coulomb_job, &mut SimWorkspace::new(&coulomb_job.robot), false)?;
-    let slid: f64 = coulomb.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
+    let slid: f64 = coulomb.largest_slide();
     let loaded: f64 = coulomb.feet.iter().map(|f| f.loaded_slip_time).fold(0.0, f64::max);
     println!(
         "  pinned feet need μ ≥ {:.2}; with {}: {} ({}), feet slid {:.1} mm ({:.1} ms while loaded)",

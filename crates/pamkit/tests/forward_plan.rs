@@ -62,7 +62,7 @@ fn a_forward_plan_travels_its_distance_in_the_graph_and_in_both_simulations() {
         let r = simulate(&coulomb, &mut SimWorkspace::new(&coulomb.robot), false).unwrap();
         let x = travel_of(&r).expect("the Coulomb run touches down");
         assert!((x - target).abs() < 0.02, "{target}: {x} m with Coulomb feet");
-        let slid = r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
+        let slid = r.largest_slide();
         assert!(slid < 3e-3, "{target}: slid {slid} m");
         // The plan's own check on the scenario's feet is that run.
         assert_eq!(travel_of(&plan.on_scenario_feet), Some(x));

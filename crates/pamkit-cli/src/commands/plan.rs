@@ -278,7 +278,7 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
         } else {
             String::new()
         };
-        let slid = r.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max);
+        let slid = r.largest_slide();
         let _ = writeln!(
             s,
             "  with the scenario's feet ({}): jumps {:.3} m{travel}{fell}; the feet slide up to {:.2} mm",

@@ -347,6 +347,11 @@ impl JumpResult {
         self.feet.iter().any(|f| f.slips(mu))
     }
 
+    /// The farthest any foot slid, m (0 for feet that held or were pinned).
+    pub fn largest_slide(&self) -> f64 {
+        self.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max)
+    }
+
     /// Largest friction demand of any foot (the μ the run needs while stuck and loaded).
     pub fn friction_demand(&self) -> f64 {
         self.feet.iter().map(|f| f.friction_demand).fold(0.0, f64::max)

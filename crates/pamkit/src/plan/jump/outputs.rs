@@ -128,7 +128,7 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
             "friction": job.scenario.friction.describe(),
             "jump_height_m": plan.on_scenario_feet.jump_height,
             "travel_m": super::forward::travel_of(&plan.on_scenario_feet),
-            "largest_slide_m": plan.on_scenario_feet.feet.iter().map(|f| f.slip_distance).fold(0.0, f64::max),
+            "largest_slide_m": plan.on_scenario_feet.largest_slide(),
             "end": plan.on_scenario_feet.end.name(),
         },
         "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
