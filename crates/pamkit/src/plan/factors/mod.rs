@@ -17,6 +17,7 @@
 //! | [`BiarticularTendon`] | Eq. 5.17 at two joints + Hooke | F, c, q₁, q₂ | N |
 //! | [`JointTorqueSum`] | Eq. 5.18 per muscle span | τ, q, q̇, F₁…Fₙ | N·m |
 //! | [`ValveStepMass`] | Eqs. 5.13 + 5.16, window integrated over the step | m, ṁ_open, t, t_o, t_c | mg (scale) |
+//! | [`WindowedStepAir`], [`WindowedIntervalAir`] | the same over several windows (inflate and vent) | a, ṁ…, t, t_o, t_c… | mg (scale) |
 //! | [`AirConservation`] | Eq. 5.14, flows integrated as the muscles' gain | m_s, m | mg (scale) |
 //! | [`KnotTime`] | §5.1.2 | t, Δt_p | s (scale) |
 //!
@@ -42,6 +43,7 @@ pub mod rigid;
 pub mod tendon;
 pub mod tube_flow;
 pub mod valve_step;
+pub mod windowed_air;
 
 #[cfg(test)]
 mod subgraph_tests;
@@ -57,6 +59,7 @@ pub use muscle_volume::{MuscleVolumeFactor, muscle_volume};
 pub use tendon::TendonFactor;
 pub use tube_flow::TubeFlow;
 pub use valve_step::{ValveIntervalMass, ValveStepMass, sigmoid, softplus, window_integral};
+pub use windowed_air::{WindowedFlow, WindowedIntervalAir, WindowedStepAir};
 
 use crate::plan::graph::GraphError;
 

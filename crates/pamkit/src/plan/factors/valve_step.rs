@@ -172,7 +172,14 @@ fn quadratic_weights<T: AdScalar>(s: T) -> [T; 3] {
 /// The air through the valve over `[t_a, t_a + σ_end·H]` of an interval of length `H`: the
 /// quadratic through the open-valve flows `f` at `t_a`, the midpoint and `t_b`, integrated over
 /// the part of the span the window leaves open (edges clipped by [`clipped_edge`]), kg.
-fn interval_air<T: AdScalar>(f: [T; 3], ta: T, big_h: T, span_end: T, valve: (T, T), time_constant: f64) -> T {
+pub(super) fn interval_air<T: AdScalar>(
+    f: [T; 3],
+    ta: T,
+    big_h: T,
+    span_end: T,
+    valve: (T, T),
+    time_constant: f64,
+) -> T {
     let t1 = ta + big_h * span_end;
     let open = (clipped_edge(ta, t1, valve.0, time_constant) - ta) / big_h;
     let close = (clipped_edge(ta, t1, valve.1, time_constant) - ta) / big_h;
