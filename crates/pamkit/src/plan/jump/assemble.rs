@@ -5,6 +5,7 @@
 use super::PlanError;
 use super::goal::{TorsoPosition, TorsoTwist, VerticalVelocity};
 use super::initial::{KnotInit, MeshPlan, Phase};
+use super::valve_windows::{self, Slot};
 use crate::actuation::Actuation;
 use crate::model::Robot;
 use crate::multibody::Model;
@@ -22,9 +23,10 @@ use crate::plan::factors::rigid::knot::{ContactMode, KnotKeys, PinLevels, add_kn
 use crate::plan::factors::tendon::TendonFactor;
 use crate::plan::factors::tube_flow::TubeFlow;
 use crate::plan::factors::valve_step::{ValveIntervalMass, ValveStepMass};
+use crate::plan::factors::windowed_air::{WindowedFlow, WindowedIntervalAir, WindowedStepAir};
 use crate::plan::graph::factors::{BetweenScalar, Bounds, Ordering, PriorPose, PriorScalar, PriorVector};
 use crate::plan::graph::{Graph, Noise, ScalarKey, Values};
-use crate::pneumatics::tube_mass_flow;
+use crate::pneumatics::{ValveAction, tube_mass_flow};
 
 /// How consecutive knots of a phase are tied in time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,9 +103,23 @@ pub struct PlanSettings {
     /// A forward jump's apex height goal, m above standing (thesis §5.2's height, reached in
     /// the flight to the touchdown, whose apex is then a knot), or none.
     pub travel_height: Option<f64>,
+    /// The valve windows of the plan in order per actuator ([`super::valve_windows`]): several
+    /// inflate and vent windows per muscle, each with its own times. Empty: the thesis' one
+    /// inflate window per actuator.
+    pub valve_slots: Vec<Slot>,
 }
 
 impl PlanSettings {
+    /// The plan's valve windows for `n` actuators: [`Self::valve_slots`], or one inflate window
+    /// each.
+    pub fn slots(&self, n: usize) -> Vec<Slot> {
+        if self.valve_slots.is_empty() {
+            valve_windows::single(n)
+        } else {
+            self.valve_slots.clone()
+        }
+    }
+
     /// Knot-to-knot steps per phase.
     pub fn knot_steps(&self) -> usize {
         self.collocation.knot_steps(self.steps_per_phase)
@@ -138,6 +154,7 @@ impl Default for PlanSettings {
             goal_sigma: 1e-5,
             travel: None,
             travel_height: None,
+            valve_slots: Vec::new(),
         }
     }
 }
@@ -153,6 +170,8 @@ pub struct MuscleKeys {
     pub volume: ScalarKey,
     /// Flow the open valve would pass, kg/s.
     pub open_flow: ScalarKey,
+    /// Flow the valve open to atmosphere would pass out, kg/s (a muscle with a vent window).
+    pub vent_flow: Option<ScalarKey>,
     /// Contraction, m.
     pub contraction: ScalarKey,
     /// Tension, N.
@@ -172,6 +191,8 @@ pub struct KnotVars {
     pub tank_pressure: ScalarKey,
     /// Per actuator.
     pub muscles: Vec<MuscleKeys>,
+    /// Air vented so far by every muscle, kg (a plan with a vent window).
+    pub vented: Option<ScalarKey>,
     /// Phase the knot's dynamics belong to.
     pub phase: usize,
 }
@@ -186,8 +207,11 @@ pub struct TrajectoryGraph {
     pub knots: Vec<KnotVars>,
     /// Phase durations, s.
     pub durations: Vec<ScalarKey>,
-    /// Valve (open, close) time keys per actuator (shared within a group when symmetric).
+    /// Valve (open, close) time keys per window of [`Self::slots`] (shared within a group when
+    /// symmetric).
     pub valves: Vec<(ScalarKey, ScalarKey)>,
+    /// The valve windows: per actuator one inflate window (the thesis'), or several.
+    pub slots: Vec<Slot>,
     /// The phases.
     pub phases: Vec<Phase>,
 }
@@ -240,7 +264,7 @@ impl From<crate::plan::factors::rigid::RigidError> for BuildError {
 }
 
 /// Build the graph for `robot` from the initial phases and knots, valves starting at `windows`
-/// (per actuator, (open, close) s), without the apex and goal factors
+/// (per window of the settings' slots, (open, close) s), without the apex and goal factors
 /// ([`TrajectoryGraph::add_apex`], [`TrajectoryGraph::add_height_goal`]).
 pub fn assemble(
     robot: &Robot,
@@ -252,8 +276,25 @@ pub fn assemble(
     let model = &robot.model;
     let mut values = Values::new();
     let mut graph = Graph::new();
-    let (durations, valves) = decision_variables(&robot.actuation, phases, windows, s, &mut values, &mut graph)?;
-    let knots = knot_variables(robot, init, &mut values)?;
+    let slots = s.slots(robot.actuation.actuators.len());
+    if slots.len() != windows.len() {
+        return Err(PlanError::Initialization(format!(
+            "{} valve windows for {} planned windows",
+            windows.len(),
+            slots.len()
+        )));
+    }
+    let (durations, valves) =
+        decision_variables(&robot.actuation, phases, (&slots, windows), s, &mut values, &mut graph)?;
+    let knots = knot_variables(robot, init, &slots, &mut values)?;
+    let atmosphere = match knots.first().is_some_and(|k| k.vented.is_some()) {
+        true => {
+            let k = values.add_scalar(robot.actuation.gas.atmosphere);
+            graph.add(PriorScalar::new(k, robot.actuation.gas.atmosphere, Noise::constraint(1)).map_err(err)?);
+            Some(k)
+        }
+        false => None,
+    };
     // Feet pinned where they stand at the start.
     let feet: Vec<PinnedFoot> = (0..model.contacts.len())
         .map(|c| PinnedFoot::at(model, c, &init[0].rigid))
@@ -263,8 +304,11 @@ pub fn assemble(
     for (n, k) in knots.iter().enumerate() {
         rigid_knot_factors(model, phases, &knots, n, &feet, s.constraint_sigma, &mut graph)?;
         actuator_knot_factors(robot, k, &init[n], s.constraint_sigma, &mut graph)?;
+        if let Some(atm) = atmosphere {
+            vent_flow_factors(robot, k, atm, s.constraint_sigma, &mut graph)?;
+        }
     }
-    collocation_factors(robot, &knots, &durations, &valves, phases, s, &mut graph)?;
+    collocation_factors(robot, &knots, &durations, (&slots, &valves), phases, s, &mut graph)?;
     start_priors(robot, &knots, init, &mut graph)?;
     Ok(TrajectoryGraph {
         graph,
@@ -272,44 +316,65 @@ pub fn assemble(
         knots,
         durations,
         valves,
+        slots,
         phases: phases.to_vec(),
     })
 }
 
-/// Phase-duration keys, and (open, close) valve-time keys per actuator.
+/// Each venting muscle's vent flow at knot `k`: the valve-to-muscle tube from the muscle to
+/// the atmosphere (thesis Eq. 4.14, as the simulator vents), `atm` the atmosphere's key.
+fn vent_flow_factors(robot: &Robot, k: &KnotVars, atm: ScalarKey, c: f64, graph: &mut Graph) -> Result<(), PlanError> {
+    let act = &robot.actuation;
+    for (m, a) in k.muscles.iter().zip(&act.actuators) {
+        if let Some(v) = m.vent_flow {
+            let noise = Noise::isotropic(1, c).map_err(err)?;
+            graph.add(TubeFlow::new(v, m.pressure, atm, &a.tube, &act.gas, noise).map_err(err)?);
+        }
+    }
+    Ok(())
+}
+
+/// Phase-duration keys, and (open, close) valve-time keys per window.
 type DecisionKeys = (Vec<ScalarKey>, Vec<(ScalarKey, ScalarKey)>);
 
 /// Phase durations (bounded) and valve open/close times (bounded, ordered, a weak prior on
-/// each opening; one pair per valve group), with the groups' close times weakly tied.
+/// each muscle's first opening; one pair per valve group and window), with the groups' close
+/// times of each window weakly tied. A muscle's windows follow one another.
 fn decision_variables(
     act: &Actuation,
     phases: &[Phase],
-    windows: &[(f64, f64)],
+    (slots, windows): (&[Slot], &[(f64, f64)]),
     s: &PlanSettings,
     values: &mut Values,
     graph: &mut Graph,
 ) -> Result<DecisionKeys, PlanError> {
-    let na = act.actuators.len();
     let durations: Vec<ScalarKey> = phases.iter().map(|p| values.add_scalar(p.span.1 - p.span.0)).collect();
     for &d in &durations {
         graph.add(Bounds::new(d, 1e-3, 2.0, Noise::constraint(1)).map_err(err)?);
     }
-    let mut groups: Vec<(String, (ScalarKey, ScalarKey))> = Vec::new();
-    let mut valves = Vec::with_capacity(na);
-    for (i, a) in act.actuators.iter().enumerate() {
-        let g = valve_group(&a.name, s.symmetric);
+    // (group, the window's place among its muscle's) → keys.
+    let mut groups: Vec<((String, usize), (ScalarKey, ScalarKey))> = Vec::new();
+    let mut valves: Vec<(ScalarKey, ScalarKey)> = Vec::with_capacity(slots.len());
+    for (j, slot) in slots.iter().enumerate() {
+        let ordinal = slots[..j].iter().filter(|x| x.actuator == slot.actuator).count();
+        let g = (valve_group(&act.actuators[slot.actuator].name, s.symmetric), ordinal);
         let keys = match groups.iter().find(|(n, _)| *n == g) {
             Some((_, k)) => *k,
             None => {
-                let (o, cl) = windows[i];
+                let (o, cl) = windows[j];
                 let k = (values.add_scalar(o), values.add_scalar(cl));
                 graph.add(Bounds::new(k.0, 0.0, s.horizon.min(s.latest_opening), Noise::constraint(1)).map_err(err)?);
                 graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
-                graph.add(Ordering::new(k.0, k.1, 2e-3, Noise::constraint(1)).map_err(err)?);
-                graph.add(
-                    PriorScalar::new(k.0, s.sink, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?)
-                        .map_err(err)?,
-                );
+                graph.add(Ordering::new(k.0, k.1, valve_windows::MIN_WINDOW, Noise::constraint(1)).map_err(err)?);
+                if ordinal == 0 {
+                    graph.add(
+                        PriorScalar::new(k.0, s.sink, Noise::isotropic(1, s.open_prior_sigma).map_err(err)?)
+                            .map_err(err)?,
+                    );
+                } else if let Some(&(_, before)) = groups.iter().rev().find(|((n, o), _)| *n == g.0 && o + 1 == ordinal)
+                {
+                    graph.add(Ordering::new(before.1, k.0, 0.0, Noise::constraint(1)).map_err(err)?);
+                }
                 groups.push((g, k));
                 k
             }
@@ -318,24 +383,26 @@ fn decision_variables(
     }
     // Tie-break for the freedom a height goal leaves between valve groups: their close times
     // are pulled weakly together (σ = open_prior_sigma), so one close time sets the jump.
-    for pair in groups.windows(2) {
-        graph.add(
-            BetweenScalar::new(
-                (pair[0].1).1,
-                (pair[1].1).1,
-                0.0,
-                Noise::isotropic(1, s.open_prior_sigma).map_err(err)?,
-            )
-            .map_err(err)?,
-        );
+    let tie = Noise::isotropic(1, s.open_prior_sigma).map_err(err)?;
+    for (n, (g, k)) in groups.iter().enumerate() {
+        if let Some((_, next)) = groups[n + 1..].iter().find(|(h, _)| h.1 == g.1) {
+            graph.add(BetweenScalar::new(k.1, next.1, 0.0, tie.clone()).map_err(err)?);
+        }
     }
 
     Ok((durations, valves))
 }
 
 /// Every knot's variables, initialized from the simulated knots.
-fn knot_variables(robot: &Robot, init: &[KnotInit], values: &mut Values) -> Result<Vec<KnotVars>, PlanError> {
+fn knot_variables(
+    robot: &Robot,
+    init: &[KnotInit],
+    slots: &[Slot],
+    values: &mut Values,
+) -> Result<Vec<KnotVars>, PlanError> {
     let (model, act) = (&robot.model, &robot.actuation);
+    let vents = |i: usize| slots.iter().any(|s| s.actuator == i && s.action == ValveAction::Vent);
+    let layout = crate::model::StateLayout::new(model, act.actuators.len());
     let mut knots = Vec::with_capacity(init.len());
     for k in init {
         let rigid = KnotKeys::insert(model, &k.rigid, values).map_err(err)?;
@@ -357,6 +424,12 @@ fn knot_variables(robot: &Robot, init: &[KnotInit], values: &mut Values) -> Resu
                     )
                     .mass_flow,
                 ),
+                vent_flow: vents(i).then(|| {
+                    let a = &act.actuators[i];
+                    values.add_scalar(
+                        tube_mass_flow(&a.tube, &act.gas, o.balance.pressure, act.gas.atmosphere, 0.0).mass_flow,
+                    )
+                }),
                 contraction: values.add_scalar(o.balance.contraction),
                 force: values.add_scalar(o.balance.force),
             })
@@ -367,6 +440,9 @@ fn knot_variables(robot: &Robot, init: &[KnotInit], values: &mut Values) -> Resu
             tank_mass: values.add_scalar(k.tank_mass),
             tank_pressure: values.add_scalar(k.tank_pressure),
             muscles,
+            vented: (0..act.actuators.len())
+                .any(vents)
+                .then(|| values.add_scalar(k.y[layout.vented()])),
             phase: k.phase,
         });
     }
@@ -514,12 +590,13 @@ fn collocation_factors(
     robot: &Robot,
     knots: &[KnotVars],
     durations: &[ScalarKey],
-    valves: &[(ScalarKey, ScalarKey)],
+    (slots, valves): (&[Slot], &[(ScalarKey, ScalarKey)]),
     phases: &[Phase],
     s: &PlanSettings,
     graph: &mut Graph,
 ) -> Result<(), PlanError> {
     let (na, c) = (robot.actuation.actuators.len(), s.constraint_sigma);
+    let valves = &ValveKeys::of(slots, valves, na);
     let noise = |d: usize| Noise::isotropic(d, c).map_err(err);
     // The boundary knot ends one phase and starts the next; the step ending at knot n + 1
     // belongs to that knot's phase.
@@ -538,7 +615,8 @@ fn collocation_factors(
             )
             .map_err(err)?,
         );
-        let masses: Vec<[ScalarKey; 2]> = (0..na).map(|i| [a.muscles[i].mass, b.muscles[i].mass]).collect();
+        let mut masses: Vec<[ScalarKey; 2]> = (0..na).map(|i| [a.muscles[i].mass, b.muscles[i].mass]).collect();
+        masses.extend(a.vented.zip(b.vented).map(|(x, y)| [x, y]));
         graph.add(
             AirConservation::new([a.tank_mass, b.tank_mass], &masses, noise(1)?)
                 .and_then(|t| t.with_scale(1e-6))
@@ -573,7 +651,7 @@ struct Span<'a> {
 fn trapezoid_phase(
     robot: &Robot,
     span: &Span<'_>,
-    valves: &[(ScalarKey, ScalarKey)],
+    valves: &ValveKeys,
     s: &PlanSettings,
     graph: &mut Graph,
 ) -> Result<(), PlanError> {
@@ -589,20 +667,49 @@ fn trapezoid_phase(
             s.constraint_sigma,
         )
         .map_err(err)?;
-        for (i, valve) in valves.iter().enumerate() {
+        for (i, w) in valves.per_actuator.iter().enumerate() {
             let (ma, mb) = (&a.muscles[i], &b.muscles[i]);
             // Air masses in mg, so σ means the same as for the other residuals.
+            if let ([valve], []) = (&w.inflate[..], &w.vent[..]) {
+                graph.add(
+                    ValveStepMass::new(
+                        [ma.mass, mb.mass],
+                        [ma.open_flow, mb.open_flow],
+                        [a.time, b.time],
+                        valve.0,
+                        valve.1,
+                        s.valve_time_constant,
+                        noise.clone(),
+                    )
+                    .and_then(|t| t.with_scale(1e-6))
+                    .map_err(err)?,
+                );
+                continue;
+            }
+            let flows = w.flows([ma, mb]);
             graph.add(
-                ValveStepMass::new(
+                WindowedStepAir::new(
                     [ma.mass, mb.mass],
-                    [ma.open_flow, mb.open_flow],
+                    flows,
                     [a.time, b.time],
-                    valve.0,
-                    valve.1,
                     s.valve_time_constant,
+                    1e-6,
                     noise.clone(),
                 )
-                .and_then(|t| t.with_scale(1e-6))
+                .map_err(err)?,
+            );
+        }
+        if let (Some(va), Some(vb)) = (a.vented, b.vented) {
+            let flows = valves.vent_flows([a, b]);
+            graph.add(
+                WindowedStepAir::new(
+                    [va, vb],
+                    flows,
+                    [a.time, b.time],
+                    s.valve_time_constant,
+                    1e-6,
+                    noise.clone(),
+                )
                 .map_err(err)?,
             );
         }
@@ -615,7 +722,7 @@ fn trapezoid_phase(
 fn hermite_simpson_phase(
     robot: &Robot,
     span: &Span<'_>,
-    valves: &[(ScalarKey, ScalarKey)],
+    valves: &ValveKeys,
     s: &PlanSettings,
     graph: &mut Graph,
 ) -> Result<(), PlanError> {
@@ -632,24 +739,134 @@ fn hermite_simpson_phase(
             s.constraint_sigma,
         )
         .map_err(err)?;
-        for (j, valve) in valves.iter().enumerate() {
+        for (j, w) in valves.per_actuator.iter().enumerate() {
             let (ma, mm, mb) = (&a.muscles[j], &m.muscles[j], &b.muscles[j]);
+            let amount = [ma.mass, mm.mass, mb.mass];
+            if let ([valve], []) = (&w.inflate[..], &w.vent[..]) {
+                graph.add(
+                    ValveIntervalMass::new(
+                        amount,
+                        [ma.open_flow, mm.open_flow, mb.open_flow],
+                        [a.time, b.time],
+                        valve.0,
+                        valve.1,
+                        s.valve_time_constant,
+                        noise.clone(),
+                    )
+                    .and_then(|t| t.with_scale(1e-6))
+                    .map_err(err)?,
+                );
+                continue;
+            }
+            let flows = w.flows([ma, mm, mb]);
             graph.add(
-                ValveIntervalMass::new(
-                    [ma.mass, mm.mass, mb.mass],
-                    [ma.open_flow, mm.open_flow, mb.open_flow],
+                WindowedIntervalAir::new(
+                    amount,
+                    flows,
                     [a.time, b.time],
-                    valve.0,
-                    valve.1,
                     s.valve_time_constant,
+                    1e-6,
                     noise.clone(),
                 )
-                .and_then(|t| t.with_scale(1e-6))
+                .map_err(err)?,
+            );
+        }
+        if let (Some(va), Some(vm), Some(vb)) = (a.vented, m.vented, b.vented) {
+            let flows = valves.vent_flows([a, m, b]);
+            graph.add(
+                WindowedIntervalAir::new(
+                    [va, vm, vb],
+                    flows,
+                    [a.time, b.time],
+                    s.valve_time_constant,
+                    1e-6,
+                    noise.clone(),
+                )
                 .map_err(err)?,
             );
         }
     }
     Ok(())
+}
+
+/// The valve-time keys of each actuator's windows, by the side they open to.
+struct ValveKeys {
+    per_actuator: Vec<MuscleWindows>,
+}
+
+/// One muscle's window keys: inflate and vent, each (open, close).
+struct MuscleWindows {
+    inflate: Vec<(ScalarKey, ScalarKey)>,
+    vent: Vec<(ScalarKey, ScalarKey)>,
+}
+
+impl ValveKeys {
+    /// The keys of `valves` (one pair per slot) grouped by actuator.
+    fn of(slots: &[Slot], valves: &[(ScalarKey, ScalarKey)], na: usize) -> Self {
+        let side = |i: usize, action: ValveAction| -> Vec<(ScalarKey, ScalarKey)> {
+            slots
+                .iter()
+                .zip(valves)
+                .filter(|(s, _)| s.actuator == i && s.action == action)
+                .map(|(_, &k)| k)
+                .collect()
+        };
+        Self {
+            per_actuator: (0..na)
+                .map(|i| MuscleWindows {
+                    inflate: side(i, ValveAction::Inflate),
+                    vent: side(i, ValveAction::Vent),
+                })
+                .collect(),
+        }
+    }
+
+    /// Every venting muscle's vent flow at `knots` through its vent windows, into the vented
+    /// air.
+    fn vent_flows<const N: usize>(&self, knots: [&KnotVars; N]) -> Vec<WindowedFlow<N>> {
+        (0..self.per_actuator.len())
+            .filter_map(|i| {
+                let w = &self.per_actuator[i];
+                let flow = vent_keys(knots.map(|k| &k.muscles[i]))?;
+                (!w.vent.is_empty()).then(|| WindowedFlow {
+                    flow,
+                    windows: w.vent.clone(),
+                    sign: 1.0,
+                })
+            })
+            .collect()
+    }
+}
+
+impl MuscleWindows {
+    /// The muscle's flows at `knots`: the open-valve flow in through its inflate windows and
+    /// the vent flow out through its vent windows.
+    fn flows<const N: usize>(&self, knots: [&MuscleKeys; N]) -> Vec<WindowedFlow<N>> {
+        let mut out = Vec::with_capacity(2);
+        if !self.inflate.is_empty() {
+            out.push(WindowedFlow {
+                flow: knots.map(|k| k.open_flow),
+                windows: self.inflate.clone(),
+                sign: 1.0,
+            });
+        }
+        if let Some(flow) = vent_keys(knots).filter(|_| !self.vent.is_empty()) {
+            out.push(WindowedFlow {
+                flow,
+                windows: self.vent.clone(),
+                sign: -1.0,
+            });
+        }
+        out
+    }
+}
+
+/// The vent-flow keys of `knots`' muscle, if it has them at every knot.
+fn vent_keys<const N: usize>(knots: [&MuscleKeys; N]) -> Option<[ScalarKey; N]> {
+    knots
+        .iter()
+        .all(|k| k.vent_flow.is_some())
+        .then(|| knots.map(|k| k.vent_flow.unwrap_or(k.open_flow)))
 }
 
 /// The index of phase `p`'s first knot (the boundary knot it shares with the phase before).
@@ -684,6 +901,10 @@ fn start_priors(robot: &Robot, knots: &[KnotVars], init: &[KnotInit], graph: &mu
         );
     }
     graph.add(PriorScalar::new(k0.tank_mass, s0.tank_mass, Noise::isotropic(1, 1e-10).map_err(err)?).map_err(err)?);
+    if let Some(v) = k0.vented {
+        let vented = s0.y[crate::model::StateLayout::new(model, na).vented()];
+        graph.add(PriorScalar::new(v, vented, Noise::isotropic(1, 1e-10).map_err(err)?).map_err(err)?);
+    }
 
     Ok(())
 }

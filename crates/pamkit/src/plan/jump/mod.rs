@@ -29,6 +29,7 @@ pub mod maneuver;
 pub mod mesh;
 pub mod outputs;
 pub mod solve;
+pub mod valve_windows;
 
 #[cfg(test)]
 mod acceptance_tests;

@@ -111,7 +111,8 @@ impl PlannedTrajectory {
 /// `plan.json`: the target, the sink time (0 s but for a countermovement), planned and
 /// simulated heights, a forward jump's travel (target, planned, simulated; null for the
 /// others), the verification run's friction, the same valve times on the scenario's own feet,
-/// the valve windows under the `joints`' names, the phases and the solver's report.
+/// the valve windows under the `joints`' names (the first window's times, and every window
+/// with its action), the phases and the solver's report.
 pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serde_json::Value {
     let r = &plan.report;
     json!({
@@ -131,7 +132,12 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
             "largest_slide_m": plan.on_scenario_feet.largest_slide(),
             "end": plan.on_scenario_feet.end.name(),
         },
-        "valves": joints.iter().zip(&plan.windows).map(|(j, (o, c))| json!({"joint": j, "open_s": o, "close_s": c})).collect::<Vec<_>>(),
+        "valves": joints.iter().zip(plan.valve_windows()).map(|(j, w)| json!({
+            "joint": j,
+            "open_s": w.first().map(|x| x.1),
+            "close_s": w.first().map(|x| x.2),
+            "windows": w.iter().map(|(a, o, c)| json!({"action": a.name(), "open_s": o, "close_s": c})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
         "phases": plan.phases.iter().map(|(h, d)| json!({"contacts_held": h, "duration_s": d})).collect::<Vec<_>>(),
         "graph_vs_simulation_m": plan.planned_height - plan.simulated_height,
         "tie_breaks": tie_breaks(plan).iter().map(|(what, sigma, unit)| json!({"prior": what, "sigma": sigma, "unit": unit})).collect::<Vec<_>>(),
@@ -162,12 +168,18 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
 pub fn tie_breaks(plan: &JumpPlan) -> Vec<(String, f64, &'static str)> {
     vec![
         (
-            format!("each valve opening toward {} s", plan.settings.sink),
+            match plan.settings.valve_slots.is_empty() {
+                true => format!("each valve opening toward {} s", plan.settings.sink),
+                false => format!("each valve's first opening toward {} s", plan.settings.sink),
+            },
             plan.settings.open_prior_sigma,
             "s",
         ),
         (
-            "the valve groups' close times toward each other".into(),
+            match plan.settings.valve_slots.is_empty() {
+                true => "the valve groups' close times toward each other".into(),
+                false => "the valve groups' close times of each window toward each other".into(),
+            },
             plan.settings.open_prior_sigma,
             "s",
         ),

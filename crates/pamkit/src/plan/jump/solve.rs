@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use super::PlanError;
 use super::assemble::{PlanSettings, TrajectoryGraph, assemble};
 use super::explain::{Explanation, error_shares, limiting_bound, limiting_travel};
-use super::initial::{KnotInit, MeshPlan, Phase, initial_knots};
+use super::initial::{KnotInit, Phase, initial_knots};
+use super::valve_windows::{self, Slot};
 use crate::plan::graph::{Damping, Graph, LmParams, LmSolver, ScalarKey, SolveReport, Values, optimize};
 use crate::pneumatics::{ValveAction, ValveSchedule};
 use crate::sim::{ContactEventKind, EndCondition, Friction, JumpResult, PreparedJump, SimWorkspace, simulate};
@@ -56,7 +57,8 @@ impl PlanTiming {
 
 /// A planned jump.
 pub struct JumpPlan {
-    /// Valve (open, close) times per actuator, s.
+    /// Valve (open, close) times per planned window, s: one per actuator, or, when a valve has
+    /// several windows, per window of [`TrajectoryGraph::slots`] ([`Self::valve_windows`]).
     pub windows: Vec<(f64, f64)>,
     /// Per phase: the contacts held and the duration, s.
     pub phases: Vec<(Vec<usize>, f64)>,
@@ -98,6 +100,39 @@ pub struct JumpPlan {
     pub symbolic_analyses: usize,
     /// The settings it was planned with.
     pub settings: PlanSettings,
+}
+
+impl JumpPlan {
+    /// Each actuator's planned windows in time order: (inflate or vent, open s, close s).
+    pub fn valve_windows(&self) -> Vec<Vec<(ValveAction, f64, f64)>> {
+        let slots = &self.graph.slots;
+        let n = slots.iter().map(|s| s.actuator + 1).max().unwrap_or(0);
+        (0..n)
+            .map(|i| {
+                slots
+                    .iter()
+                    .zip(&self.windows)
+                    .filter(|(s, _)| s.actuator == i)
+                    .map(|(s, &(o, c))| (s.action, o, c))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Each actuator's planned hard-valve schedule (what the verification simulates).
+    pub fn schedules(&self) -> Result<Vec<ValveSchedule>, PlanError> {
+        let n = self.graph.slots.iter().map(|s| s.actuator + 1).max().unwrap_or(0);
+        (0..n)
+            .map(|i| {
+                valve_windows::schedule_of(&self.graph.slots, &self.windows, i).map_err(|source| {
+                    PlanError::ValveWindow {
+                        joint: format!("actuator {i}"),
+                        source,
+                    }
+                })
+            })
+            .collect()
+    }
 }
 
 /// A forward jump's horizontal torso travel from its start to its first touchdown, m.
@@ -170,9 +205,15 @@ struct Seed {
     touchdown: Option<usize>,
 }
 
-fn seed(job: &PreparedJump, windows: &[(f64, f64)], mesh: MeshPlan, clock: &mut PlanTiming) -> Result<Seed, PlanError> {
+fn seed(
+    job: &PreparedJump,
+    windows: &[(f64, f64)],
+    settings: &PlanSettings,
+    clock: &mut PlanTiming,
+) -> Result<Seed, PlanError> {
     let t = Instant::now();
-    let (phases, knots, sim) = initial_knots(&job_with_windows(job, windows)?, mesh)?;
+    let slots = settings.slots(job.robot.actuation.actuators.len());
+    let (phases, knots, sim) = initial_knots(&job_with_slots(job, &slots, windows)?, settings.mesh())?;
     clock.simulate += t.elapsed();
     let touchdown = sim.flights.first().and_then(|f| {
         sim.events
@@ -430,6 +471,7 @@ pub fn plan_jump_with_progress(
     progress: &mut dyn FnMut(PlanProgress),
 ) -> Result<JumpPlan, PlanError> {
     check_target(settings)?;
+    let settings = &with_scenario_windows(job, settings)?;
     let started = Instant::now();
     let landing;
     let job = match settings.travel {
@@ -441,7 +483,7 @@ pub fn plan_jump_with_progress(
     };
     let mut clock = PlanTiming::default();
     let mut solvers = Solvers::default();
-    let initial = timed_simulation(job, &scenario_windows(job, settings)?, &mut clock)?;
+    let initial = timed_simulation(job, settings, &scenario_windows(job, settings)?, &mut clock)?;
     let standing = initial.max_root_height - initial.jump_height;
     let aim = Aim::of(settings, standing, job.y0[0]);
     let windows = match settings.travel {
@@ -557,7 +599,7 @@ fn feasible(
     solvers: &mut Solvers,
     clock: &mut PlanTiming,
 ) -> Result<Iterate, PlanError> {
-    let seed = Rc::new(self::seed(job, &windows, settings.mesh(), clock)?);
+    let seed = Rc::new(self::seed(job, &windows, settings, clock)?);
     let t = Instant::now();
     let tg = planning_graph(job, &seed, &windows, settings, aim)?;
     clock.build += t.elapsed();
@@ -650,7 +692,8 @@ impl Best {
 /// Bisection steps of the warm start on the common close time (400 ms / 2¹² ≈ 0.1 ms).
 const WARM_START_STEPS: usize = 12;
 
-/// The warm start: every valve open from the sink time (0 s for a squat jump) and closing
+/// The warm start: the scenario's windows when a valve has several; else every valve open from
+/// the sink time (0 s for a squat jump) and closing
 /// together at the time whose simulated jump is the target (bisection on hard-valve
 /// simulations, about a millisecond each). The thesis seeds its graph with a simulated jump;
 /// seeding it with one near the goal keeps the Gauss–Newton steps out of the plateau where
@@ -661,6 +704,10 @@ fn warm_start(
     settings: &PlanSettings,
     clock: &mut PlanTiming,
 ) -> Result<Vec<(f64, f64)>, PlanError> {
+    if !settings.valve_slots.is_empty() {
+        // Several windows per muscle: the scenario's own, as the user laid them out.
+        return scenario_windows(job, settings);
+    }
     let t = Instant::now();
     let n = job.robot.actuation.actuators.len();
     let open = settings.sink;
@@ -680,14 +727,15 @@ fn warm_start(
     Ok(vec![(open, close); n])
 }
 
-/// [`simulate_windows`], its time added to the clock's simulation share.
+/// [`simulate_slots`] with `settings`' windows, its time added to the clock's simulation share.
 fn timed_simulation(
     job: &PreparedJump,
+    settings: &PlanSettings,
     windows: &[(f64, f64)],
     clock: &mut PlanTiming,
 ) -> Result<JumpResult, PlanError> {
     let t = Instant::now();
-    let run = simulate_windows(job, windows);
+    let run = simulate_slots(job, &settings.slots(job.robot.actuation.actuators.len()), windows);
     clock.simulate += t.elapsed();
     run
 }
@@ -773,12 +821,8 @@ fn control_step(
         for &(k, i, close) in &keys {
             let (o, c) = windows[i];
             let moved = if close { c } else { o } + step(k);
-            let out = if close {
-                moved > horizon || moved < o + 2e-3
-            } else {
-                moved < 0.0 || moved > c - 2e-3 || moved > latest
-            };
-            if out {
+            let (lo, hi) = valve_windows::bounds(&tg.slots, windows, i, close, horizon, latest);
+            if moved < lo || moved > hi {
                 grew.push(k);
             }
         }
@@ -790,13 +834,18 @@ fn control_step(
         }
         active.extend(grew);
     }
-    let next: Vec<(f64, f64)> = next
-        .into_iter()
-        .map(|(o, c)| {
-            let close = c.clamp(2e-3, horizon);
-            (o.clamp(0.0, (close - 2e-3).min(latest)), close)
-        })
-        .collect();
+    let next: Vec<(f64, f64)> = if settings.valve_slots.is_empty() {
+        next.into_iter()
+            .map(|(o, c)| {
+                let close = c.clamp(2e-3, horizon);
+                (o.clamp(0.0, (close - 2e-3).min(latest)), close)
+            })
+            .collect()
+    } else {
+        let mut w = next;
+        valve_windows::clamp(&settings.valve_slots, &mut w, horizon, latest);
+        w
+    };
     let moved = next
         .iter()
         .zip(windows)
@@ -815,10 +864,10 @@ fn finish_plan(
     (iterations, solves, analyses): (usize, usize, usize),
     (mut clock, started): (PlanTiming, Instant),
 ) -> Result<JumpPlan, PlanError> {
-    let verification = timed_simulation(job, &c.windows, &mut clock)?;
+    let verification = timed_simulation(job, settings, &c.windows, &mut clock)?;
     let t = Instant::now();
     let on_scenario_feet = simulate(
-        &job_with_windows(job, &c.windows)?,
+        &job_with_slots(job, &settings.slots(job.robot.actuation.actuators.len()), &c.windows)?,
         &mut SimWorkspace::new(&job.robot),
         false,
     )
@@ -904,6 +953,8 @@ fn explain(
             };
             limiting_travel(t.target.abs(), farthest, best).map(|(x, why)| (sign * x, why))
         }
+        // The family of every valve open over one window says nothing of a several-window plan.
+        None if !settings.valve_slots.is_empty() => None,
         None => {
             let n = windows.len();
             let open = settings.sink;
@@ -972,6 +1023,9 @@ fn twist_of(tg: &TrajectoryGraph, values: &Values) -> Result<f64, PlanError> {
 /// The valve windows of the scenario (per actuator, (open, close) s, closes capped at the
 /// horizon): the thesis' default valve times the first solve starts from.
 fn scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<Vec<(f64, f64)>, PlanError> {
+    if !settings.valve_slots.is_empty() {
+        return Ok(scenario_slots(job, settings.horizon)?.1);
+    }
     job.robot
         .actuation
         .actuators
@@ -984,6 +1038,50 @@ fn scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<Vec<(
                 })
         })
         .collect()
+}
+
+/// Every valve window of the scenario that opens before `horizon` (s), per actuator in time
+/// order ([`valve_windows::from_schedules`]).
+pub fn scenario_slots(job: &PreparedJump, horizon: f64) -> Result<valve_windows::SlotWindows, PlanError> {
+    let act = &job.robot.actuation.actuators;
+    valve_windows::from_schedules(act.iter().map(|a| (a.name.as_str(), &a.valve)), horizon)
+}
+
+/// `settings` planning every window the scenario's valves open before the horizon
+/// ([`PlanSettings::valve_slots`]) when some valve has more than one or vents; else unchanged.
+/// Only the squat jump plans several windows: a forward jump or a countermovement is a
+/// [`PlanError::Maneuver`] error.
+pub fn with_scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<PlanSettings, PlanError> {
+    let n = job.robot.actuation.actuators.len();
+    if !settings.valve_slots.is_empty() {
+        return Ok(settings.clone());
+    }
+    let (slots, _) = scenario_slots(job, settings.horizon)?;
+    if valve_windows::is_single(&slots, n) {
+        return Ok(settings.clone());
+    }
+    let maneuver = match (
+        settings.travel,
+        settings.sink > 0.0 || settings.latest_opening.is_finite(),
+    ) {
+        (Some(_), _) => Some("forward"),
+        (None, true) => Some("countermovement"),
+        (None, false) => None,
+    };
+    if let Some(maneuver) = maneuver {
+        return Err(PlanError::Maneuver {
+            maneuver,
+            reason: format!(
+                "it plans one inflate window per muscle, and the scenario's valves have {} windows before the {:.0} ms horizon (plan them as a squat jump, or give one window per muscle)",
+                slots.len(),
+                settings.horizon * 1e3
+            ),
+        });
+    }
+    Ok(PlanSettings {
+        valve_slots: slots,
+        ..settings.clone()
+    })
 }
 
 /// The trajectory graph solved for consistency only (thesis §5.2's initialization made
@@ -1001,7 +1099,7 @@ pub fn solve_consistent(
         None => scenario_windows(job, settings)?,
     };
     let mut clock = PlanTiming::default();
-    let sd = seed(job, &windows, settings.mesh(), &mut clock)?;
+    let sd = seed(job, &windows, settings, &mut clock)?;
     let standing = sd.sim.max_root_height - sd.sim.jump_height;
     let mut tg = assemble(&job.robot, &sd.phases, &sd.knots, &windows, settings)?;
     let mut solvers = Solvers::default();
@@ -1060,13 +1158,18 @@ fn to_landing(job: &PreparedJump) -> PreparedJump {
 
 /// `job` with each actuator's valve open over `windows[i]` (hard valves).
 pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
+    job_with_slots(job, &valve_windows::single(windows.len()), windows)
+}
+
+/// `job` with its valves open over `windows`, one per window of `slots` ([`valve_windows`];
+/// hard valves).
+pub fn job_with_slots(job: &PreparedJump, slots: &[Slot], windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
     let mut j = job.clone();
-    for (a, &(o, c)) in j.robot.actuation.actuators.iter_mut().zip(windows) {
-        a.valve =
-            ValveSchedule::window(o.max(0.0), c.max(o.max(0.0) + 1e-4)).map_err(|source| PlanError::ValveWindow {
-                joint: a.name.clone(),
-                source,
-            })?;
+    for (i, a) in j.robot.actuation.actuators.iter_mut().enumerate() {
+        a.valve = valve_windows::schedule_of(slots, windows, i).map_err(|source| PlanError::ValveWindow {
+            joint: a.name.clone(),
+            source,
+        })?;
     }
     Ok(j)
 }
@@ -1075,7 +1178,12 @@ pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<Pr
 /// pinned as the graph pins them (thesis Fig. 5.3): the planner's verification. Its feet's
 /// friction demand ([`JumpResult::feet`]) is what the plan needs of the ground.
 pub fn simulate_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<JumpResult, PlanError> {
-    let mut j = job_with_windows(job, windows)?;
+    simulate_slots(job, &valve_windows::single(windows.len()), windows)
+}
+
+/// [`simulate_windows`] with the windows of `slots`.
+pub fn simulate_slots(job: &PreparedJump, slots: &[Slot], windows: &[(f64, f64)]) -> Result<JumpResult, PlanError> {
+    let mut j = job_with_slots(job, slots, windows)?;
     j.scenario.friction = Friction::Pinned;
     let mut sw = SimWorkspace::new(&j.robot);
     simulate(&j, &mut sw, true).map_err(|source| PlanError::Simulation {

@@ -1,0 +1,144 @@
+//! Several valve windows per muscle in the planner (issue 19): a valve that inflates, vents
+//! and inflates again before liftoff, each window with its own open and close times in the
+//! graph, planned to a target height and checked by simulation and by the air's conservation
+//! across tank, muscles and vent.
+
+use pamkit::model::{Robot, StateLayout};
+use pamkit::plan::jump::PlanError;
+use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::solve::{GOAL_TOLERANCE, JumpPlan, plan_jump, planner_lm};
+use pamkit::pneumatics::{ValveAction, ValveSchedule};
+use pamkit::sim::{PreparedJump, Scenario, prepare};
+
+/// The built-in robot with every valve on `events` ((time s, action)).
+fn job(events: &[(f64, ValveAction)]) -> PreparedJump {
+    let robot = Robot::jumping_robot().unwrap();
+    let joints: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+    let mut job = prepare(&robot, &Scenario::default_jump(&joints)).unwrap();
+    for a in &mut job.robot.actuation.actuators {
+        a.valve = ValveSchedule::from_pairs(events).unwrap();
+    }
+    job
+}
+
+fn plan(job: &PreparedJump, height: f64) -> JumpPlan {
+    let s = PlanSettings {
+        target_height: height,
+        ..PlanSettings::default()
+    };
+    plan_jump(job, &s, planner_lm(40)).unwrap()
+}
+
+/// Every muscle keeps its windows' actions, in order, each at least 2 ms long and none
+/// overlapping the next, inside the horizon.
+fn assert_windows(plan: &JumpPlan, actions: &[ValveAction]) {
+    for w in plan.valve_windows() {
+        assert_eq!(w.iter().map(|x| x.0).collect::<Vec<_>>(), actions, "{w:?}");
+        for (i, &(_, o, c)) in w.iter().enumerate() {
+            assert!(
+                o >= 0.0 && c <= plan.settings.horizon + 1e-12 && c - o >= 2e-3 - 1e-9,
+                "{w:?}"
+            );
+            if let Some(next) = w.get(i + 1) {
+                assert!(next.1 >= c - 1e-9, "windows overlap: {w:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
+    use ValveAction::{Inflate, Seal, Vent};
+    let job = job(&[
+        (0.0, Inflate),
+        (0.04, Seal),
+        (0.05, Vent),
+        (0.07, Seal),
+        (0.08, Inflate),
+        (0.14, Seal),
+    ]);
+    let target = 0.15;
+    let p = plan(&job, target);
+    assert!(p.dynamics_satisfied);
+    assert!(
+        (p.planned_height - target).abs() <= GOAL_TOLERANCE,
+        "planned {}",
+        p.planned_height
+    );
+    assert!(
+        (p.simulated_height - target).abs() < 3e-3,
+        "simulated {}",
+        p.simulated_height
+    );
+    assert_eq!(p.windows.len(), 12, "three windows per muscle");
+    assert_windows(&p, &[Inflate, Vent, Inflate]);
+    // The schedules the plan reports are what its verification simulated.
+    let sched = p.schedules().unwrap();
+    assert_eq!(sched[0].events().len(), 6);
+
+    // Air in the graph: tank + muscles + vented is the same at every knot, and the vent has
+    // let out about what the verification's vent did by the apex.
+    let g = &p.graph;
+    let v = &g.values;
+    let total = |k: &pamkit::plan::jump::assemble::KnotVars| {
+        let muscles: f64 = k.muscles.iter().map(|m| v.scalar(m.mass).unwrap()).sum();
+        v.scalar(k.tank_mass).unwrap() + muscles + v.scalar(k.vented.expect("a vented node")).unwrap()
+    };
+    let first = total(&g.knots[0]);
+    for k in &g.knots {
+        assert!((total(k) - first).abs() < 1e-9, "air {} vs {first} kg", total(k));
+    }
+    let last = g.knots.last().unwrap();
+    let vented = v.scalar(last.vented.unwrap()).unwrap();
+    let layout = StateLayout::new(&job.robot.model, job.robot.actuation.actuators.len());
+    let simulated = p.verification.samples.last().unwrap().y[layout.vented()];
+    assert!(vented > 1e-5, "the vent let out {vented} kg");
+    assert!(
+        (vented - simulated).abs() < 0.02 * simulated,
+        "vented {vented} kg in the graph, {simulated} kg simulated"
+    );
+}
+
+#[test]
+fn two_inflations_plan_and_a_maneuver_that_plans_one_window_refuses_several() {
+    use ValveAction::{Inflate, Seal};
+    let job = job(&[(0.0, Inflate), (0.03, Seal), (0.06, Inflate), (0.1, Seal)]);
+    let p = plan(&job, 0.12);
+    assert!(
+        (p.planned_height - 0.12).abs() <= GOAL_TOLERANCE,
+        "planned {}",
+        p.planned_height
+    );
+    assert!(
+        (p.simulated_height - 0.12).abs() < 3e-3,
+        "simulated {}",
+        p.simulated_height
+    );
+    assert_windows(&p, &[Inflate, Inflate]);
+    assert!(p.graph.knots[0].vented.is_none(), "no vent, no vented node");
+    for (name, s) in [
+        (
+            "forward",
+            PlanSettings {
+                travel: Some(0.2),
+                ..PlanSettings::default()
+            },
+        ),
+        (
+            "countermovement",
+            PlanSettings {
+                sink: 0.1,
+                ..PlanSettings::default()
+            },
+        ),
+    ] {
+        match plan_jump(&job, &s, planner_lm(40)) {
+            Err(PlanError::Maneuver { maneuver, reason }) => {
+                assert_eq!(maneuver, name);
+                assert!(reason.contains("4 windows") || reason.contains("8 windows"), "{reason}");
+            }
+            Err(e) => panic!("{name}: {e}"),
+            Ok(_) => panic!("{name}: planned several windows"),
+        }
+    }
+}
