@@ -9,6 +9,7 @@ use pamkit::plan::jump::explain::miss_message;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::plan_json;
 use pamkit::plan::jump::solve::{plan_jump_with_progress, planner_lm};
+use pamkit::pneumatics::ValveAction;
 use pamkit::units::{self, Dimension};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -21,7 +22,7 @@ const HEIGHT_TOLERANCE: f64 = 0.01;
 #[pyclass(frozen, module = "pamkit")]
 pub struct Plan {
     joints: Vec<String>,
-    windows: Vec<(f64, f64)>,
+    windows: Vec<Vec<(ValveAction, f64, f64)>>,
     target: f64,
     planned: f64,
     simulated: f64,
@@ -33,12 +34,27 @@ pub struct Plan {
 
 #[pymethods]
 impl Plan {
-    /// Valve window per muscle-driven joint: `{joint: (open_s, close_s)}`.
+    /// Valve window per muscle-driven joint: `{joint: (open_s, close_s)}` (its first window
+    /// when it has several; see `windows`).
     #[getter]
     fn valves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (j, w) in self.joints.iter().zip(&self.windows) {
-            d.set_item(j, *w)?;
+            if let Some(&(_, o, c)) = w.first() {
+                d.set_item(j, (o, c))?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Every planned window per muscle-driven joint, in time order:
+    /// `{joint: [(action, open_s, close_s), ...]}`, action `"inflate"` or `"vent"`.
+    #[getter]
+    fn windows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (j, w) in self.joints.iter().zip(&self.windows) {
+            let list: Vec<(&str, f64, f64)> = w.iter().map(|&(a, o, c)| (a.name(), o, c)).collect();
+            d.set_item(j, list)?;
         }
         Ok(d)
     }
@@ -226,11 +242,14 @@ pub fn plan(
     if strict && let Some(m) = &miss {
         return Err(errors::solver(m));
     }
-    let schedule = Py::new(py, scenario.get().with_windows(&joints, &planned.windows)?)?;
+    let schedules = planned
+        .schedules()
+        .map_err(|e| errors::solver(format!("planning: {e}")))?;
+    let schedule = Py::new(py, scenario.get().with_schedules(&joints, &schedules)?)?;
     Ok(Plan {
         report: plan_json(&planned, &joints, &job),
         joints,
-        windows: planned.windows.clone(),
+        windows: planned.valve_windows(),
         target,
         planned: planned.planned_height,
         simulated: planned.simulated_height,

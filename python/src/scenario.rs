@@ -7,6 +7,7 @@ use crate::robot::Robot;
 use pamkit::description::actuation::{JUMPING_ROBOT_ACTUATION, load_actuation_file, parse_actuation};
 use pamkit::description::scenario::{DEFAULT_SCENARIO, FileRef, ScenarioFile, resolve_valves, scenario_from_table};
 use pamkit::description::{load_robot_file, parse_sdf};
+use pamkit::pneumatics::ValveSchedule;
 use pamkit::robots::jumping;
 use pamkit::sim::{PreparedJump, budget, prepare};
 use pyo3::prelude::*;
@@ -211,18 +212,22 @@ impl Scenario {
         Ok(job)
     }
 
-    /// A copy with other valve windows, one `(open, close)` per actuated joint (s).
-    pub fn with_windows(&self, joints: &[String], windows: &[(f64, f64)]) -> PyResult<Self> {
+    /// A copy with other valve schedules, one per actuated joint (its events, s).
+    pub fn with_schedules(&self, joints: &[String], schedules: &[ValveSchedule]) -> PyResult<Self> {
         let mut table = self.table.clone();
         let mut valves = Table::new();
-        for (j, (o, c)) in joints.iter().zip(windows) {
-            let event = |t: f64, action: &str| {
-                let mut e = Table::new();
-                e.insert("at".into(), Value::Float(t));
-                e.insert("action".into(), Value::String(action.into()));
-                Value::Table(e)
-            };
-            valves.insert(j.clone(), Value::Array(vec![event(*o, "inflate"), event(*c, "seal")]));
+        for (j, sched) in joints.iter().zip(schedules) {
+            let events = sched
+                .events()
+                .iter()
+                .map(|e| {
+                    let mut t = Table::new();
+                    t.insert("at".into(), Value::Float(e.time));
+                    t.insert("action".into(), Value::String(e.action.name().into()));
+                    Value::Table(t)
+                })
+                .collect();
+            valves.insert(j.clone(), Value::Array(events));
         }
         table.insert("valves".into(), Value::Table(valves));
         Self::build(table, self.source_name.clone(), self.dir.clone(), true)

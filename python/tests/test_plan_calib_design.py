@@ -1,6 +1,7 @@
 """plan, the calibration fits and the design studies against the CLI and the targets."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -160,3 +161,20 @@ def test_fit_warnings_read_as_the_cli_prints_them(bench, cli, tmp_path):
             for w in d[what]["warnings"]]
     assert ours, "the virtual bench's sensor data have isolated points"
     assert ours == [line for line in out.splitlines() if line.startswith("  warning (")]
+
+
+def test_a_plan_keeps_every_window_of_an_inflate_vent_inflate_scenario():
+    repo = Path(__file__).resolve().parents[2]
+    robot = pamkit.Robot.builtin()
+    scenario = pamkit.Scenario.from_toml(repo / "models" / "reinflate_plan.toml")
+    p = pamkit.plan(robot, height=0.15, scenario=scenario)
+    assert p.reached and p.simulated_height == pytest.approx(0.15, abs=3e-3)
+    for joint, w in p.windows.items():
+        assert [a for a, _, _ in w] == ["inflate", "vent", "inflate"], joint
+        assert all(o < c for _, o, c in w)
+        assert p.valves[joint] == (w[0][1], w[0][2])
+    # The schedule carries every window: simulated, it jumps as the plan's check on the
+    # scenario's own feet did.
+    res = pamkit.simulate(robot, p.schedule)
+    feet = p.report["on_scenario_feet"]["jump_height_m"]
+    assert res.summary["jump_height_m"] == pytest.approx(feet, abs=1e-6)

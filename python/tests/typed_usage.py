@@ -16,6 +16,7 @@ first: float = float(batch["jump_height_m"][0])
 summaries = pamkit.simulate_batch(robot, scenario, nthread=1)
 plan: pamkit.Plan = pamkit.plan(robot, height="15 cm")
 valves: dict[str, tuple[float, float]] = plan.valves
+windows: dict[str, list[tuple[str, float, float]]] = plan.windows
 ahead: pamkit.Plan = pamkit.plan(robot, distance=0.15, maneuver="forward")
 travelled: Optional[float] = ahead.simulated_distance
 fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})

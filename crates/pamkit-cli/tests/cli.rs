@@ -985,3 +985,53 @@ fn an_unreachable_jump_fails_with_the_best_height_found() {
     assert!(dir.join("plan.json").exists(), "the best attempt is still written");
     fails(&["plan", "--height", "-1"], &["--height"]);
 }
+
+#[test]
+fn a_plan_keeps_every_valve_window_of_the_scenario_and_writes_them_all() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-plan-windows-{}", std::process::id()));
+    let out = dir.join("plan");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/reinflate_plan.toml");
+    let run = pamkit(&["plan", scenario, "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(text.starts_with("plan for a 0.150 m jump"), "{text}");
+    let line = text.lines().find(|l| l.trim_start().starts_with("knee_r")).unwrap();
+    assert!(
+        line.contains("inflate 0.0–") && line.contains(", vent ") && line.matches("inflate").count() == 2,
+        "{line}"
+    );
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    let windows = plan["valves"][0]["windows"].as_array().unwrap();
+    let actions: Vec<&str> = windows.iter().map(|w| w["action"].as_str().unwrap()).collect();
+    assert_eq!(actions, ["inflate", "vent", "inflate"]);
+    assert_eq!(plan["valves"][0]["open_s"], windows[0]["open_s"]);
+    // schedule.toml has every event; simulated with the scenario's feet it jumps as the plan's
+    // own check on those feet did.
+    let sched = std::fs::read_to_string(out.join("schedule.toml")).unwrap();
+    assert_eq!(
+        sched
+            .lines()
+            .find(|l| l.starts_with("knee_r"))
+            .unwrap()
+            .matches("action")
+            .count(),
+        6
+    );
+    let sim = dir.join("sim");
+    let run = pamkit(&[
+        "simulate",
+        "--schedule",
+        out.join("schedule.toml").to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
+    let h = summary["jump_height_m"].as_f64().unwrap();
+    let feet = plan["on_scenario_feet"]["jump_height_m"].as_f64().unwrap();
+    assert!(
+        (h - feet).abs() < 1e-6,
+        "simulate --schedule jumps {h} m, the plan's check {feet} m"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -16,7 +16,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use pamkit::multibody::Workspace;
 use pamkit::plan::jump::assemble::PlanSettings;
-use pamkit::plan::jump::solve::{job_with_windows, planner_lm, simulate_windows};
+use pamkit::plan::jump::solve::{job_with_slots, planner_lm, simulate_windows};
 use std::path::PathBuf;
 
 /// `pamkit demo`.
@@ -96,7 +96,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         plan_dir.display(),
         job.scenario.friction.describe()
     );
-    let text = run_and_write(&job_with_windows(&job, &plan.windows)?, &out)?;
+    let text = run_and_write(&job_with_slots(&job, &plan.graph.slots, &plan.windows)?, &out)?;
     write_json(&out.path("model.json"), &model_json)?;
     write_json(&out.path("crouch_hold.json"), &hold.json)?;
     out.commit()?;

@@ -14,7 +14,7 @@ use pamkit::plan::jump::explain;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json, tie_breaks};
 use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, phase_names, plan_jump_with_progress, planner_lm};
-use pamkit::pneumatics::ValveSchedule;
+use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{LOADED_FRACTION, observe};
 use pamkit::units::{self, Dimension};
 use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
@@ -249,8 +249,19 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
             plan.target_height, plan.planned_height, plan.simulated_height,
         ),
     };
-    for (j, (o, c)) in joints.iter().zip(&plan.windows) {
-        let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
+    for (j, w) in joints.iter().zip(plan.valve_windows()) {
+        match &w[..] {
+            [(ValveAction::Inflate, o, c)] => {
+                let _ = writeln!(s, "  {j:<8} open {:>7.1} ms  close {:>7.1} ms", o * 1e3, c * 1e3);
+            }
+            _ => {
+                let list: Vec<String> = w
+                    .iter()
+                    .map(|(a, o, c)| format!("{} {:.1}–{:.1} ms", a.name(), o * 1e3, c * 1e3))
+                    .collect();
+                let _ = writeln!(s, "  {j:<8} {}", list.join(", "));
+            }
+        }
     }
     for (p, ((_, d), name)) in plan.phases.iter().zip(&names).enumerate() {
         let _ = writeln!(s, "  phase {p}: {name}, {:.1} ms", d * 1e3);
@@ -324,11 +335,7 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
 /// the folder `out` (an [`OutDir`]'s staging folder or a subfolder of it).
 pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
     write_json(&out.join("plan.json"), &plan_json(plan, joints, job))?;
-    let schedules = joints
-        .iter()
-        .zip(&plan.windows)
-        .map(|(j, &(o, c))| Ok((j.clone(), ValveSchedule::window(o, c)?)))
-        .collect::<Result<Vec<_>>>()?;
+    let schedules: Vec<(String, ValveSchedule)> = joints.iter().cloned().zip(plan.schedules()?).collect();
     let sched = schedule_toml(
         "Valve schedule planned by `pamkit plan` (use: pamkit simulate --schedule schedule.toml)",
         &schedules,
