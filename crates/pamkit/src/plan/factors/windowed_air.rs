@@ -28,38 +28,57 @@ pub struct WindowedFlow<const N: usize> {
     pub sign: f64,
 }
 
-/// Checks shared by both factors: a positive time constant and scale, signs of ±1, a window.
-fn check<const N: usize>(
-    factor: &'static str,
-    flows: &[WindowedFlow<N>],
+/// What both factors hold: the quantity at the knots, its flows, the end times and the
+/// constants.
+#[derive(Debug, Clone)]
+struct Windows<const N: usize> {
+    amount: [ScalarKey; N],
+    flows: Vec<WindowedFlow<N>>,
+    time: [ScalarKey; 2],
     time_constant: f64,
-) -> Result<(), GraphError> {
-    require_positive(factor, "sigmoid time constant", time_constant)?;
-    if flows.is_empty() || flows.iter().any(|f| f.windows.is_empty() || f.sign.abs() != 1.0) {
-        return Err(GraphError::InvalidParameter {
-            factor,
-            reason: "every flow needs at least one window and a sign of +1 or −1".to_string(),
-        });
-    }
-    Ok(())
+    scale: f64,
 }
 
-/// The distinct keys in order: quantity, then per flow its knot values and windows, then the
-/// times (a key two windows share, e.g. one window's close the next one's open, once).
-fn key_list<const N: usize>(amount: &[ScalarKey], flows: &[WindowedFlow<N>], time: [ScalarKey; 2]) -> Vec<Key> {
-    let mut all: Vec<ScalarKey> = amount.to_vec();
-    for f in flows {
-        all.extend(f.flow);
-        all.extend(f.windows.iter().flat_map(|&(o, cl)| [o, cl]));
-    }
-    all.extend(time);
-    let mut keys: Vec<Key> = Vec::with_capacity(all.len());
-    for k in all.into_iter().map(Key::from) {
-        if !keys.contains(&k) {
-            keys.push(k);
+impl<const N: usize> Windows<N> {
+    /// Checked: a `dim`-D noise, a positive time constant and scale, at least one flow, each with
+    /// a window and a sign of ±1. Returns the distinct keys in order (quantity, then per flow
+    /// its knot values and windows, then the times; a key two windows share once) with it.
+    fn new(
+        factor: &'static str,
+        (amount, flows, time): ([ScalarKey; N], Vec<WindowedFlow<N>>, [ScalarKey; 2]),
+        (time_constant, scale): (f64, f64),
+        (noise, dim): (&Noise, usize),
+    ) -> Result<(Vec<Key>, Self), GraphError> {
+        check_noise(factor, noise, dim)?;
+        require_positive(factor, "sigmoid time constant", time_constant)?;
+        require_positive(factor, "scale", scale)?;
+        if flows.is_empty() || flows.iter().any(|f| f.windows.is_empty() || f.sign.abs() != 1.0) {
+            return Err(GraphError::InvalidParameter {
+                factor,
+                reason: "every flow needs at least one window and a sign of +1 or −1".to_string(),
+            });
         }
+        let mut all: Vec<ScalarKey> = amount.to_vec();
+        for f in &flows {
+            all.extend(f.flow);
+            all.extend(f.windows.iter().flat_map(|&(o, cl)| [o, cl]));
+        }
+        all.extend(time);
+        let mut keys: Vec<Key> = Vec::with_capacity(all.len());
+        for k in all.into_iter().map(Key::from) {
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        let w = Self {
+            amount,
+            flows,
+            time,
+            time_constant,
+            scale,
+        };
+        Ok((keys, w))
     }
-    keys
 }
 
 /// A quantity over one trapezoidal step through several valve windows: keys
@@ -69,11 +88,7 @@ fn key_list<const N: usize>(amount: &[ScalarKey], flows: &[WindowedFlow<N>], tim
 #[derive(Debug, Clone)]
 pub struct WindowedStepAir {
     keys: Vec<Key>,
-    amount: [ScalarKey; 2],
-    flows: Vec<WindowedFlow<2>>,
-    time: [ScalarKey; 2],
-    time_constant: f64,
-    scale: f64,
+    w: Windows<2>,
     noise: Noise,
 }
 
@@ -88,18 +103,13 @@ impl WindowedStepAir {
         scale: f64,
         noise: Noise,
     ) -> Result<Self, GraphError> {
-        check_noise("windowed_step_air", &noise, 1)?;
-        check("windowed_step_air", &flows, time_constant)?;
-        require_positive("windowed_step_air", "scale", scale)?;
-        Ok(Self {
-            keys: key_list(&amount, &flows, time),
-            amount,
-            flows,
-            time,
-            time_constant,
-            scale,
-            noise,
-        })
+        let (keys, w) = Windows::new(
+            "windowed_step_air",
+            (amount, flows, time),
+            (time_constant, scale),
+            (&noise, 1),
+        )?;
+        Ok(Self { keys, w, noise })
     }
 }
 
@@ -109,17 +119,18 @@ impl Factor for WindowedStepAir {
     const TANGENT_DIM: usize = 0;
     /// The quantity's change against its windowed flows.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
-        let (t0, t1) = (x.scalar(self.time[0])?, x.scalar(self.time[1])?);
-        let mut change = x.scalar(self.amount[1])? - x.scalar(self.amount[0])?;
-        for f in &self.flows {
+        let w = &self.w;
+        let (t0, t1) = (x.scalar(w.time[0])?, x.scalar(w.time[1])?);
+        let mut change = x.scalar(w.amount[1])? - x.scalar(w.amount[0])?;
+        for f in &w.flows {
             let mean = (x.scalar(f.flow[0])? + x.scalar(f.flow[1])?) * c::<T>(0.5);
-            let mut w = c::<T>(0.0);
+            let mut open = c::<T>(0.0);
             for &(o, cl) in &f.windows {
-                w += window_integral(t0, t1, x.scalar(o)?, x.scalar(cl)?, self.time_constant);
+                open += window_integral(t0, t1, x.scalar(o)?, x.scalar(cl)?, w.time_constant);
             }
-            change -= w * mean * f.sign;
+            change -= open * mean * f.sign;
         }
-        r[0] = change / self.scale;
+        r[0] = change / w.scale;
         Ok(())
     }
 }
@@ -133,11 +144,7 @@ impl Factor for WindowedStepAir {
 #[derive(Debug, Clone)]
 pub struct WindowedIntervalAir {
     keys: Vec<Key>,
-    amount: [ScalarKey; 3],
-    flows: Vec<WindowedFlow<3>>,
-    time: [ScalarKey; 2],
-    time_constant: f64,
-    scale: f64,
+    w: Windows<3>,
     noise: Noise,
 }
 
@@ -153,18 +160,13 @@ impl WindowedIntervalAir {
         scale: f64,
         noise: Noise,
     ) -> Result<Self, GraphError> {
-        check_noise("windowed_interval_air", &noise, 2)?;
-        check("windowed_interval_air", &flows, time_constant)?;
-        require_positive("windowed_interval_air", "scale", scale)?;
-        Ok(Self {
-            keys: key_list(&amount, &flows, time),
-            amount,
-            flows,
-            time,
-            time_constant,
-            scale,
-            noise,
-        })
+        let (keys, w) = Windows::new(
+            "windowed_interval_air",
+            (amount, flows, time),
+            (time_constant, scale),
+            (&noise, 2),
+        )?;
+        Ok(Self { keys, w, noise })
     }
 }
 
@@ -174,20 +176,21 @@ impl Factor for WindowedIntervalAir {
     const TANGENT_DIM: usize = 0;
     /// The air into the midpoint and into the end, each against the windowed flows.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
-        let (ta, tb) = (x.scalar(self.time[0])?, x.scalar(self.time[1])?);
+        let w = &self.w;
+        let (ta, tb) = (x.scalar(w.time[0])?, x.scalar(w.time[1])?);
         let big_h = tb - ta;
-        let a0 = x.scalar(self.amount[0])?;
-        let (mut half, mut whole) = (x.scalar(self.amount[1])? - a0, x.scalar(self.amount[2])? - a0);
-        for f in &self.flows {
+        let a0 = x.scalar(w.amount[0])?;
+        let (mut half, mut whole) = (x.scalar(w.amount[1])? - a0, x.scalar(w.amount[2])? - a0);
+        for f in &w.flows {
             let q = [x.scalar(f.flow[0])?, x.scalar(f.flow[1])?, x.scalar(f.flow[2])?];
             for &(o, cl) in &f.windows {
                 let valve = (x.scalar(o)?, x.scalar(cl)?);
-                half -= interval_air(q, ta, big_h, c::<T>(0.5), valve, self.time_constant) * f.sign;
-                whole -= interval_air(q, ta, big_h, c::<T>(1.0), valve, self.time_constant) * f.sign;
+                half -= interval_air(q, ta, big_h, c::<T>(0.5), valve, w.time_constant) * f.sign;
+                whole -= interval_air(q, ta, big_h, c::<T>(1.0), valve, w.time_constant) * f.sign;
             }
         }
-        r[0] = half / self.scale;
-        r[1] = whole / self.scale;
+        r[0] = half / w.scale;
+        r[1] = whole / w.scale;
         Ok(())
     }
 }
