@@ -141,10 +141,15 @@ pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
         Some(t) => (t.target, t.simulated.unwrap_or(f64::NAN), "travel", "--goal distance"),
         None => (plan.target_height, plan.simulated_height, "height", "--height"),
     };
+    let several = !plan.settings.valve_slots.is_empty();
     let windows_text = || {
-        plan.windows
+        plan.valve_windows()
             .iter()
-            .map(|(o, c)| format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3))
+            .flatten()
+            .map(|(a, o, c)| match several {
+                true => format!("{} {:.1}–{:.1} ms", a.name(), o * 1e3, c * 1e3),
+                false => format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3),
+            })
             .collect::<Vec<_>>()
             .join(", ")
     };

@@ -692,8 +692,8 @@ impl Best {
 /// Bisection steps of the warm start on the common close time (400 ms / 2¹² ≈ 0.1 ms).
 const WARM_START_STEPS: usize = 12;
 
-/// The warm start: the scenario's windows when a valve has several; else every valve open from
-/// the sink time (0 s for a squat jump) and closing
+/// The warm start ([`windowed_warm_start`] when a valve has several windows): every valve open
+/// from the sink time (0 s for a squat jump) and closing
 /// together at the time whose simulated jump is the target (bisection on hard-valve
 /// simulations, about a millisecond each). The thesis seeds its graph with a simulated jump;
 /// seeding it with one near the goal keeps the Gauss–Newton steps out of the plateau where
@@ -705,8 +705,7 @@ fn warm_start(
     clock: &mut PlanTiming,
 ) -> Result<Vec<(f64, f64)>, PlanError> {
     if !settings.valve_slots.is_empty() {
-        // Several windows per muscle: the scenario's own, as the user laid them out.
-        return scenario_windows(job, settings);
+        return windowed_warm_start(job, settings, clock);
     }
     let t = Instant::now();
     let n = job.robot.actuation.actuators.len();
@@ -725,6 +724,52 @@ fn warm_start(
     };
     clock.simulate += t.elapsed();
     Ok(vec![(open, close); n])
+}
+
+/// The warm start of several windows per muscle: the scenario's windows as the user laid them
+/// out, every muscle's last inflate window closing at the common time whose simulated jump is
+/// the target (bisection, as for one window); the scenario's windows as they are when no
+/// muscle's last window inflates.
+fn windowed_warm_start(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    clock: &mut PlanTiming,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    let t = Instant::now();
+    let slots = &settings.valve_slots;
+    let windows = scenario_windows(job, settings)?;
+    let n = job.robot.actuation.actuators.len();
+    let last: Vec<usize> = (0..n)
+        .filter_map(|i| slots.iter().rposition(|s| s.actuator == i))
+        .filter(|&j| slots[j].action == ValveAction::Inflate)
+        .collect();
+    let Some(lo) = last
+        .iter()
+        .map(|&j| windows[j].0 + valve_windows::MIN_WINDOW)
+        .reduce(f64::max)
+    else {
+        return Ok(windows);
+    };
+    let with_close = |close: f64| {
+        let mut w = windows.clone();
+        for &j in &last {
+            w[j].1 = close;
+        }
+        w
+    };
+    let height = |close: f64| simulate_slots(job, slots, &with_close(close)).map(|r| r.jump_height);
+    let (target, hi) = (settings.target_height, settings.horizon);
+    let close = if lo >= hi || height(hi)? <= target {
+        hi
+    } else if height(lo)? >= target {
+        lo
+    } else {
+        crate::bisect::bisect(lo, hi, WARM_START_STEPS, &mut |mid| {
+            Ok::<_, PlanError>(height(mid)? < target)
+        })?
+    };
+    clock.simulate += t.elapsed();
+    Ok(with_close(close))
 }
 
 /// [`simulate_slots`] with `settings`' windows, its time added to the clock's simulation share.
