@@ -6,13 +6,15 @@
 //! the countermovement to 0.35 m, its sink search included, and a 0.30 m jump of the robot
 //! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times), and
 //! forward jumps of 0.10, 0.20 and 0.30 m of torso travel (30 intervals per phase, planned to
-//! the first touchdown).
+//! the first touchdown), and a 0.15 m jump whose valves inflate, vent and inflate again
+//! (`models/reinflate_plan.toml`'s windows, 24 valve times).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::solve::{plan_jump, planner_lm, simulate_windows};
+use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{PreparedJump, Scenario, prepare};
 use std::hint::black_box;
 
@@ -88,6 +90,36 @@ fn bench(c: &mut Criterion) {
         );
         group.bench_function(format!("forward_{:.2}cm", travel * 100.0), |b| {
             b.iter(|| plan_jump(black_box(&job), &settings, planner_lm(40)).expect("plan"))
+        });
+    }
+    let mut windowed = job.clone();
+    let events = [
+        (0.0, ValveAction::Inflate),
+        (0.04, ValveAction::Seal),
+        (0.05, ValveAction::Vent),
+        (0.07, ValveAction::Seal),
+        (0.08, ValveAction::Inflate),
+        (0.14, ValveAction::Seal),
+    ];
+    for a in &mut windowed.robot.actuation.actuators {
+        a.valve = ValveSchedule::from_pairs(&events).expect("schedule");
+    }
+    for target in [0.15, 0.30] {
+        let settings = PlanSettings {
+            target_height: target,
+            ..PlanSettings::default()
+        };
+        let plan = plan_jump(&windowed, &settings, planner_lm(40)).expect("plan");
+        println!(
+            "inflate, vent, inflate {target:.2} m: graph {:.4} m, simulated {:.4} m, {} valve times, {} variables, {} solves",
+            plan.planned_height,
+            plan.simulated_height,
+            2 * plan.windows.len(),
+            plan.size.0,
+            plan.solves
+        );
+        group.bench_function(format!("reinflate_{:.2}cm", target * 100.0), |b| {
+            b.iter(|| plan_jump(black_box(&windowed), &settings, planner_lm(40)).expect("plan"))
         });
     }
     group.finish();
