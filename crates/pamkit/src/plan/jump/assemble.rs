@@ -287,13 +287,13 @@ pub fn assemble(
     let (durations, valves) =
         decision_variables(&robot.actuation, phases, (&slots, windows), s, &mut values, &mut graph)?;
     let knots = knot_variables(robot, init, &slots, &mut values)?;
-    let atmosphere = match knots.first().is_some_and(|k| k.vented.is_some()) {
-        true => {
-            let k = values.add_scalar(robot.actuation.gas.atmosphere);
-            graph.add(PriorScalar::new(k, robot.actuation.gas.atmosphere, Noise::constraint(1)).map_err(err)?);
-            Some(k)
-        }
-        false => None,
+    // The vent flows' downstream end, held at the atmosphere's absolute pressure.
+    let atmosphere = if knots.first().is_some_and(|k| k.vented.is_some()) {
+        let k = values.add_scalar(robot.actuation.gas.atmosphere);
+        graph.add(PriorScalar::new(k, robot.actuation.gas.atmosphere, Noise::constraint(1)).map_err(err)?);
+        Some(k)
+    } else {
+        None
     };
     // Feet pinned where they stand at the start.
     let feet: Vec<PinnedFoot> = (0..model.contacts.len())

@@ -146,9 +146,13 @@ pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
         plan.valve_windows()
             .iter()
             .flatten()
-            .map(|(a, o, c)| match several {
-                true => format!("{} {:.1}–{:.1} ms", a.name(), o * 1e3, c * 1e3),
-                false => format!("{:.1}–{:.1} ms", o * 1e3, c * 1e3),
+            .map(|(a, o, c)| {
+                let action = if several {
+                    format!("{} ", a.name())
+                } else {
+                    String::new()
+                };
+                format!("{action}{:.1}–{:.1} ms", o * 1e3, c * 1e3)
             })
             .collect::<Vec<_>>()
             .join(", ")

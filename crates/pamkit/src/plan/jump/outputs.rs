@@ -168,17 +168,19 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
 pub fn tie_breaks(plan: &JumpPlan) -> Vec<(String, f64, &'static str)> {
     vec![
         (
-            match plan.settings.valve_slots.is_empty() {
-                true => format!("each valve opening toward {} s", plan.settings.sink),
-                false => format!("each valve's first opening toward {} s", plan.settings.sink),
+            if plan.settings.valve_slots.is_empty() {
+                format!("each valve opening toward {} s", plan.settings.sink)
+            } else {
+                format!("each valve's first opening toward {} s", plan.settings.sink)
             },
             plan.settings.open_prior_sigma,
             "s",
         ),
         (
-            match plan.settings.valve_slots.is_empty() {
-                true => "the valve groups' close times toward each other".into(),
-                false => "the valve groups' close times of each window toward each other".into(),
+            if plan.settings.valve_slots.is_empty() {
+                "the valve groups' close times toward each other".into()
+            } else {
+                "the valve groups' close times of each window toward each other".into()
             },
             plan.settings.open_prior_sigma,
             "s",

@@ -1099,6 +1099,7 @@ pub fn scenario_slots(job: &PreparedJump, horizon: f64) -> Result<valve_windows:
 pub fn with_scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<PlanSettings, PlanError> {
     let n = job.robot.actuation.actuators.len();
     if !settings.valve_slots.is_empty() {
+        valve_windows::check(&settings.valve_slots, n)?;
         return Ok(settings.clone());
     }
     let (slots, _) = scenario_slots(job, settings.horizon)?;
@@ -1207,10 +1208,13 @@ pub fn job_with_windows(job: &PreparedJump, windows: &[(f64, f64)]) -> Result<Pr
 }
 
 /// `job` with its valves open over `windows`, one per window of `slots` ([`valve_windows`];
-/// hard valves).
+/// hard valves); an actuator without a window keeps its schedule.
 pub fn job_with_slots(job: &PreparedJump, slots: &[Slot], windows: &[(f64, f64)]) -> Result<PreparedJump, PlanError> {
     let mut j = job.clone();
     for (i, a) in j.robot.actuation.actuators.iter_mut().enumerate() {
+        if !slots.iter().zip(windows).any(|(s, _)| s.actuator == i) {
+            continue;
+        }
         a.valve = valve_windows::schedule_of(slots, windows, i).map_err(|source| PlanError::ValveWindow {
             joint: a.name.clone(),
             source,

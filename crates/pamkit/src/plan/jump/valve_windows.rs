@@ -80,6 +80,27 @@ pub fn from_schedules<'a>(
     Ok((slots, times))
 }
 
+/// Slots a plan can use for `n` actuators: each window's actuator one of them and its action
+/// inflate or vent, and every actuator with an inflate window.
+pub fn check(slots: &[Slot], n: usize) -> Result<(), PlanError> {
+    let bad = |reason: String| Err(PlanError::Initialization(format!("planned valve windows: {reason}")));
+    if let Some(s) = slots.iter().find(|s| s.actuator >= n || s.action == ValveAction::Seal) {
+        return bad(format!(
+            "a {} window of actuator {}: expected an inflate or vent window of one of the {n} actuators",
+            s.action.name(),
+            s.actuator
+        ));
+    }
+    match (0..n).find(|&i| {
+        !slots
+            .iter()
+            .any(|s| s.actuator == i && s.action == ValveAction::Inflate)
+    }) {
+        Some(i) => bad(format!("actuator {i} has no inflate window")),
+        None => Ok(()),
+    }
+}
+
 /// Actuator `i`'s hard-valve schedule from its windows: each window's action at its opening
 /// and a seal at its close, a window moved to start no earlier than the previous one's close and
 /// to last at least 0.1 ms.
@@ -194,6 +215,24 @@ mod tests {
         let e = from_schedules([("hip_l", &sched(&[(0.0, "vent")]))].into_iter(), 0.4).unwrap_err();
         assert!(e.to_string().contains("hip_l"), "{e}");
         assert!(is_single(&single(3), 3));
+        assert!(check(&slots, 1).is_ok());
+        let e = check(&slots, 2).unwrap_err().to_string();
+        assert!(e.contains("actuator 1 has no inflate window"), "{e}");
+        let seal = [Slot {
+            actuator: 0,
+            action: ValveAction::Seal,
+        }];
+        assert!(check(&seal, 1).unwrap_err().to_string().contains("a seal window"));
+        let beyond = [Slot {
+            actuator: 3,
+            action: ValveAction::Inflate,
+        }];
+        assert!(
+            check(&beyond, 1)
+                .unwrap_err()
+                .to_string()
+                .contains("of one of the 1 actuators")
+        );
     }
 
     #[test]
