@@ -1033,5 +1033,24 @@ fn a_plan_keeps_every_valve_window_of_the_scenario_and_writes_them_all() {
         (h - feet).abs() < 1e-6,
         "simulate --schedule jumps {h} m, the plan's check {feet} m"
     );
+    // That schedule.toml starts the next plan, windows and all.
+    let again = dir.join("again");
+    let run = pamkit(&[
+        "plan",
+        "--schedule",
+        out.join("schedule.toml").to_str().unwrap(),
+        "--height",
+        "0.2",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(text.starts_with("plan for a 0.200 m jump"), "{text}");
+    let line = text.lines().find(|l| l.trim_start().starts_with("hip_l")).unwrap();
+    assert!(
+        line.contains(", vent ") && line.matches("inflate").count() == 2,
+        "{line}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

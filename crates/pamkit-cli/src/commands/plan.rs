@@ -78,6 +78,11 @@ pub struct PlanArgs {
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
+    /// Valve schedule to start from: a file with a `[valves]` table, as for `pamkit simulate
+    /// --schedule` (e.g. an earlier plan's schedule.toml), overriding the scenario's valves. A
+    /// valve with several windows before the horizon has each of them planned.
+    #[arg(long)]
+    pub schedule: Option<PathBuf>,
     /// Largest number of Levenberg–Marquardt iterations per projection solve.
     #[arg(long, default_value_t = 40)]
     pub max_iterations: usize,
@@ -93,7 +98,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         robot: None,
         scenario: a.scenario.clone(),
         valves: None,
-        schedule: None,
+        schedule: a.schedule.clone(),
         source: None,
         actuation: a.actuation.clone(),
         out: a.out.clone(),
