@@ -711,9 +711,15 @@ fn warm_start(
     let n = job.robot.actuation.actuators.len();
     let open = settings.sink;
     let height = |close: f64| simulate_windows(job, &vec![(open, close); n]).map(|r| r.jump_height);
-    let target = settings.target_height;
-    let (lo, hi) = (open + 2e-3, settings.horizon);
-    let close = if height(hi)? <= target {
+    let close = close_for(open + 2e-3, settings.horizon, settings.target_height, &height)?;
+    clock.simulate += t.elapsed();
+    Ok(vec![(open, close); n])
+}
+
+/// The close time in `[lo, hi]` (s) whose simulated jump `height(close)` is `target` (m), by
+/// bisection; an end of the range when the target is outside what it spans.
+fn close_for(lo: f64, hi: f64, target: f64, height: &dyn Fn(f64) -> Result<f64, PlanError>) -> Result<f64, PlanError> {
+    Ok(if lo >= hi || height(hi)? <= target {
         hi
     } else if height(lo)? >= target {
         lo
@@ -721,9 +727,7 @@ fn warm_start(
         crate::bisect::bisect(lo, hi, WARM_START_STEPS, &mut |mid| {
             Ok::<_, PlanError>(height(mid)? < target)
         })?
-    };
-    clock.simulate += t.elapsed();
-    Ok(vec![(open, close); n])
+    })
 }
 
 /// The warm start of several windows per muscle: the scenario's windows as the user laid them
@@ -758,16 +762,7 @@ fn windowed_warm_start(
         w
     };
     let height = |close: f64| simulate_slots(job, slots, &with_close(close)).map(|r| r.jump_height);
-    let (target, hi) = (settings.target_height, settings.horizon);
-    let close = if lo >= hi || height(hi)? <= target {
-        hi
-    } else if height(lo)? >= target {
-        lo
-    } else {
-        crate::bisect::bisect(lo, hi, WARM_START_STEPS, &mut |mid| {
-            Ok::<_, PlanError>(height(mid)? < target)
-        })?
-    };
+    let close = close_for(lo, settings.horizon, settings.target_height, &height)?;
     clock.simulate += t.elapsed();
     Ok(with_close(close))
 }
