@@ -141,4 +141,27 @@ fn two_inflations_plan_and_a_maneuver_that_plans_one_window_refuses_several() {
             Ok(_) => panic!("{name}: planned several windows"),
         }
     }
+    // With --symmetric the left and right valves share their times, so they must have the same
+    // windows.
+    let mut lopsided = job.clone();
+    let knee_l = lopsided
+        .robot
+        .actuation
+        .actuators
+        .iter_mut()
+        .find(|a| a.name == "knee_l")
+        .unwrap();
+    knee_l.valve = ValveSchedule::window(0.0, 0.1).unwrap();
+    let s = PlanSettings {
+        symmetric: true,
+        ..PlanSettings::default()
+    };
+    let e = plan_jump(&lopsided, &s, planner_lm(40))
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("knee_r and knee_l") && e.contains("knee_l has inflate"),
+        "{e}"
+    );
 }

@@ -1119,10 +1119,45 @@ pub fn with_scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Res
             ),
         });
     }
+    if settings.symmetric {
+        same_windows_in_groups(job, &slots)?;
+    }
     Ok(PlanSettings {
         valve_slots: slots,
         ..settings.clone()
     })
+}
+
+/// With `--symmetric` the two muscles of a valve group share their windows' times, so they
+/// must have the same windows: an error naming both otherwise.
+fn same_windows_in_groups(job: &PreparedJump, slots: &[Slot]) -> Result<(), PlanError> {
+    let act = &job.robot.actuation.actuators;
+    let actions = |i: usize| -> Vec<&str> {
+        slots
+            .iter()
+            .filter(|s| s.actuator == i)
+            .map(|s| s.action.name())
+            .collect()
+    };
+    for (i, a) in act.iter().enumerate() {
+        let group = super::assemble::valve_group(&a.name, true);
+        if let Some((j, b)) = act[..i]
+            .iter()
+            .enumerate()
+            .find(|(j, b)| super::assemble::valve_group(&b.name, true) == group && actions(*j) != actions(i))
+        {
+            return Err(PlanError::Initialization(format!(
+                "--symmetric shares the valve times of {} and {}, so they need the same windows before the horizon: {} has {}, {} has {}",
+                b.name,
+                a.name,
+                b.name,
+                actions(j).join(", "),
+                a.name,
+                actions(i).join(", ")
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The trajectory graph solved for consistency only (thesis §5.2's initialization made
