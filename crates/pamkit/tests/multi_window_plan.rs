@@ -72,6 +72,14 @@ fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
     );
     assert_eq!(p.windows.len(), 12, "three windows per muscle");
     assert_windows(&p, &[Inflate, Vent, Inflate]);
+    // The consistency solve of the same scenario holds all three windows too.
+    let c = pamkit::plan::jump::solve::solve_consistent(&job, &PlanSettings::default(), None, planner_lm(40)).unwrap();
+    assert_eq!(c.graph.slots.len(), 12);
+    assert!(
+        c.report.final_error < 100.0,
+        "consistency error {}",
+        c.report.final_error
+    );
     // The schedules the plan reports are what its verification simulated.
     let sched = p.schedules().unwrap();
     assert_eq!(sched[0].events().len(), 6);

@@ -1161,7 +1161,8 @@ fn same_windows_in_groups(job: &PreparedJump, slots: &[Slot]) -> Result<(), Plan
 }
 
 /// The trajectory graph solved for consistency only (thesis §5.2's initialization made
-/// exact): the jump is simulated with valves open over `windows` (the scenario's when `None`),
+/// exact): the jump is simulated with valves open over `windows` (the scenario's when `None`,
+/// every window of a valve that has several),
 /// the graph filled from it and solved with those valve times held and the last knot at the
 /// apex, without a height goal, so the discretized dynamics are satisfied.
 pub fn solve_consistent(
@@ -1170,9 +1171,15 @@ pub fn solve_consistent(
     windows: Option<&[(f64, f64)]>,
     lm: LmParams,
 ) -> Result<Consistent, PlanError> {
-    let windows = match windows {
-        Some(w) => w.to_vec(),
-        None => scenario_windows(job, settings)?,
+    // Without windows given, the scenario's, all of them when a valve has several (as a plan).
+    let resolved;
+    let (settings, windows) = match windows {
+        Some(w) => (settings, w.to_vec()),
+        None => {
+            resolved = with_scenario_windows(job, settings)?;
+            let w = scenario_windows(job, &resolved)?;
+            (&resolved, w)
+        }
     };
     let mut clock = PlanTiming::default();
     let sd = seed(job, &windows, settings, &mut clock)?;
