@@ -4,8 +4,8 @@
 //! across tank, muscles and vent.
 
 use pamkit::model::{Robot, StateLayout};
-use pamkit::plan::jump::PlanError;
-use pamkit::plan::jump::assemble::PlanSettings;
+use pamkit::plan::jump::assemble::{PlanSettings, is_left};
+use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::solve::{GOAL_TOLERANCE, JumpPlan, plan_jump, planner_lm};
 use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{PreparedJump, Scenario, prepare};
@@ -108,7 +108,7 @@ fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
 }
 
 #[test]
-fn two_inflations_plan_and_a_maneuver_that_plans_one_window_refuses_several() {
+fn two_inflations_plan_and_symmetric_valves_need_the_same_windows() {
     use ValveAction::{Inflate, Seal};
     let job = job(&[(0.0, Inflate), (0.03, Seal), (0.06, Inflate), (0.1, Seal)]);
     let p = plan(&job, 0.12);
@@ -124,31 +124,6 @@ fn two_inflations_plan_and_a_maneuver_that_plans_one_window_refuses_several() {
     );
     assert_windows(&p, &[Inflate, Inflate]);
     assert!(p.graph.knots[0].vented.is_none(), "no vent, no vented node");
-    for (name, s) in [
-        (
-            "forward",
-            PlanSettings {
-                travel: Some(0.2),
-                ..PlanSettings::default()
-            },
-        ),
-        (
-            "countermovement",
-            PlanSettings {
-                sink: 0.1,
-                ..PlanSettings::default()
-            },
-        ),
-    ] {
-        match plan_jump(&job, &s, planner_lm(40)) {
-            Err(PlanError::Maneuver { maneuver, reason }) => {
-                assert_eq!(maneuver, name);
-                assert!(reason.contains("4 windows") || reason.contains("8 windows"), "{reason}");
-            }
-            Err(e) => panic!("{name}: {e}"),
-            Ok(_) => panic!("{name}: planned several windows"),
-        }
-    }
     // With --symmetric the left and right valves share their times, so they must have the same
     // windows.
     let mut lopsided = job.clone();
@@ -172,4 +147,77 @@ fn two_inflations_plan_and_a_maneuver_that_plans_one_window_refuses_several() {
         e.contains("knee_r and knee_l") && e.contains("knee_l has inflate"),
         "{e}"
     );
+}
+
+/// The scenario's inflate, vent, inflate on every valve.
+fn reinflate_job() -> PreparedJump {
+    use ValveAction::{Inflate, Seal, Vent};
+    job(&[
+        (0.0, Inflate),
+        (0.04, Seal),
+        (0.05, Vent),
+        (0.07, Seal),
+        (0.08, Inflate),
+        (0.14, Seal),
+    ])
+}
+
+#[test]
+fn a_forward_jump_plans_every_window_the_trailing_side_later() {
+    use ValveAction::{Inflate, Vent};
+    let job = reinflate_job();
+    let s = PlanSettings {
+        travel: Some(0.2),
+        steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        ..PlanSettings::default()
+    };
+    let p = plan_jump(&job, &s, planner_lm(40)).unwrap();
+    let t = p.travel.expect("a forward plan reports its travel");
+    assert!((t.planned - 0.2).abs() <= GOAL_TOLERANCE, "planned {}", t.planned);
+    let simulated = t.simulated.expect("touched down");
+    assert!((simulated - 0.2).abs() < 3e-3, "simulated {simulated}");
+    assert_windows(&p, &[Inflate, Vent, Inflate]);
+    // Toward +x the left side trails: each of its windows opens later than the right side's.
+    let act = &job.robot.actuation.actuators;
+    let w = p.valve_windows();
+    for (l, left) in act.iter().enumerate().filter(|(_, a)| is_left(&a.name) == Some(true)) {
+        let r = act
+            .iter()
+            .position(|a| a.name == left.name.replace("_l", "_r"))
+            .unwrap();
+        for (a, b) in w[l].iter().zip(&w[r]) {
+            assert!(a.1 > b.1 + 0.01, "{}: {:?} vs {:?}", left.name, w[l], w[r]);
+        }
+    }
+}
+
+#[test]
+fn a_countermovement_plans_every_window_the_first_opening_at_its_sink() {
+    use ValveAction::{Inflate, Vent};
+    let job = reinflate_job();
+    let asked = PlanSettings {
+        target_height: 0.35,
+        ..PlanSettings::default()
+    };
+    let (s, sink) = with_maneuver(&job, &asked, Maneuver::Countermovement).unwrap();
+    let sink = sink.expect("a countermovement sinks").time;
+    assert!(sink > 0.05, "sinks for {sink} s");
+    let p = plan_jump(&job, &s, planner_lm(40)).unwrap();
+    assert!(p.dynamics_satisfied);
+    assert!(
+        (p.planned_height - 0.35).abs() <= GOAL_TOLERANCE,
+        "planned {}",
+        p.planned_height
+    );
+    assert!(
+        (p.simulated_height - 0.35).abs() < 5e-3,
+        "simulated {}",
+        p.simulated_height
+    );
+    assert_windows(&p, &[Inflate, Vent, Inflate]);
+    // The sink bounds each muscle's first opening only: its vent and second inflation come after.
+    for w in p.valve_windows() {
+        assert!(w[0].1 <= sink + 1e-9, "{w:?} opens after the {sink} s sink");
+        assert!(w[1].1 > sink && w[2].1 > sink, "{w:?}");
+    }
 }

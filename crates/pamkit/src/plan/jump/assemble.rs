@@ -90,7 +90,7 @@ pub struct PlanSettings {
     /// robot first sinks from its crouch (see [`super::maneuver`]).
     pub sink: f64,
     /// Latest valve opening, s (infinite: only the window's own bounds): a countermovement's
-    /// sink time, past which the feet slide out.
+    /// sink time, past which the feet slide out. It bounds each muscle's first window.
     pub latest_opening: f64,
     /// σ of the height goal, m: 10 µm, so a step of the goal-constrained graph meets the goal
     /// instead of trading a millimetre of it against the dynamics' remaining fractions of
@@ -363,7 +363,9 @@ fn decision_variables(
             None => {
                 let (o, cl) = windows[j];
                 let k = (values.add_scalar(o), values.add_scalar(cl));
-                graph.add(Bounds::new(k.0, 0.0, s.horizon.min(s.latest_opening), Noise::constraint(1)).map_err(err)?);
+                // The latest opening (a countermovement's sink) bounds a muscle's first window.
+                let latest = if ordinal == 0 { s.latest_opening } else { f64::INFINITY };
+                graph.add(Bounds::new(k.0, 0.0, s.horizon.min(latest), Noise::constraint(1)).map_err(err)?);
                 graph.add(Bounds::new(k.1, 0.0, s.horizon, Noise::constraint(1)).map_err(err)?);
                 graph.add(Ordering::new(k.0, k.1, valve_windows::MIN_WINDOW, Noise::constraint(1)).map_err(err)?);
                 if ordinal == 0 {

@@ -142,20 +142,27 @@ pub fn miss_message(plan: &JumpPlan, tolerance: f64) -> Option<String> {
         None => (plan.target_height, plan.simulated_height, "height", "--height"),
     };
     let several = !plan.settings.valve_slots.is_empty();
+    // One window per valve: "0.0–67.0 ms, …"; several: each valve's windows in the summary's
+    // order, "inflate 0.0–40.0 ms, vent …; inflate …".
     let windows_text = || {
-        plan.valve_windows()
+        let per_valve: Vec<String> = plan
+            .valve_windows()
             .iter()
-            .flatten()
-            .map(|(a, o, c)| {
-                let action = if several {
-                    format!("{} ", a.name())
-                } else {
-                    String::new()
-                };
-                format!("{action}{:.1}–{:.1} ms", o * 1e3, c * 1e3)
+            .map(|w| {
+                w.iter()
+                    .map(|(a, o, c)| {
+                        let action = if several {
+                            format!("{} ", a.name())
+                        } else {
+                            String::new()
+                        };
+                        format!("{action}{:.1}–{:.1} ms", o * 1e3, c * 1e3)
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
             })
-            .collect::<Vec<_>>()
-            .join(", ")
+            .collect();
+        per_valve.join(if several { "; " } else { ", " })
     };
     if (simulated - target).abs() <= tolerance {
         // A forward jump that travels its distance may still miss its height goal.

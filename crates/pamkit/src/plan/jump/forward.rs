@@ -11,8 +11,10 @@
 
 use super::PlanError;
 use super::assemble::{PlanSettings, is_left};
-use super::solve::{PlanTiming, simulate_windows};
+use super::solve::{PlanTiming, simulate_slots, warm_windows};
+use super::valve_windows;
 use crate::bisect::bisect;
+use crate::pneumatics::ValveAction;
 use crate::sim::{JumpResult, PreparedJump};
 use std::time::Instant;
 
@@ -33,25 +35,49 @@ pub fn travel_of(r: &JumpResult) -> Option<f64> {
     r.flights.first().and_then(|f| f.travel).map(|t| t[0])
 }
 
-/// The warm-start family at `delay` s: per actuator (open, close), the side that trails the
-/// target's direction (`toward_plus_x`: the left) opening `delay` later, every valve closing at
-/// `close` s.
+/// The warm-start family at `delay` s: per valve window (open, close), the side that trails
+/// the target's direction (`toward_plus_x`: the left) opening `delay` later, each muscle's last
+/// window closing at `close` s if it inflates. With one window per muscle, every valve opens at
+/// the sink; with several, the scenario's windows ([`warm_windows`]) are the leading side's and,
+/// moved `delay` later, the trailing side's (clamped to valid windows).
 fn family(
     job: &PreparedJump,
     settings: &PlanSettings,
     toward_plus_x: bool,
     (delay, close): (f64, f64),
-) -> Vec<(f64, f64)> {
-    let open = settings.sink;
-    job.robot
-        .actuation
-        .actuators
-        .iter()
-        .map(|a| {
-            let trails = is_left(&a.name) == Some(toward_plus_x);
-            (if trails { open + delay } else { open }, close)
-        })
-        .collect()
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    let act = &job.robot.actuation.actuators;
+    let slots = settings.slots(act.len());
+    let mut w = if settings.valve_slots.is_empty() {
+        vec![(settings.sink, close); act.len()]
+    } else {
+        warm_windows(job, settings)?
+    };
+    for (j, s) in slots.iter().enumerate() {
+        if is_left(&act[s.actuator].name) == Some(toward_plus_x) {
+            w[j].0 += delay;
+            w[j].1 += delay;
+        }
+        let last = !slots[j + 1..].iter().any(|x| x.actuator == s.actuator);
+        if last && s.action == ValveAction::Inflate {
+            w[j].1 = close;
+        }
+    }
+    if !settings.valve_slots.is_empty() {
+        valve_windows::clamp(&slots, &mut w, settings.horizon, settings.latest_opening);
+    }
+    Ok(w)
+}
+
+/// [`simulate_slots`] of the family's windows.
+fn simulate_family(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    toward_plus_x: bool,
+    (delay, close): (f64, f64),
+) -> Result<JumpResult, PlanError> {
+    let w = family(job, settings, toward_plus_x, (delay, close))?;
+    simulate_slots(job, &settings.slots(job.robot.actuation.actuators.len()), &w)
 }
 
 /// The delays of the warm start's scan, s: 0 to half the horizon (and 2 ms short of it) in
@@ -89,7 +115,7 @@ fn travel_at(
     toward_plus_x: bool,
     (delay, close): (f64, f64),
 ) -> Result<f64, PlanError> {
-    let run = simulate_windows(job, &family(job, settings, toward_plus_x, (delay, close)))?;
+    let run = simulate_family(job, settings, toward_plus_x, (delay, close))?;
     let sign = if toward_plus_x { 1.0 } else { -1.0 };
     Ok(travel_of(&run).map_or(f64::NEG_INFINITY, |x| sign * x))
 }
@@ -120,7 +146,7 @@ pub fn warm_start(
         }
     }
     clock.simulate += t.elapsed();
-    Ok(family(job, settings, plus, (delay, close)))
+    family(job, settings, plus, (delay, close))
 }
 
 /// The family's first delay whose travel toward the side `plus` reaches `target` m (scan, then
@@ -158,7 +184,7 @@ fn close_for(
     height: f64,
 ) -> Result<f64, PlanError> {
     let jump = |close: f64| -> Result<f64, PlanError> {
-        let run = simulate_windows(job, &family(job, settings, plus, (delay, close)))?;
+        let run = simulate_family(job, settings, plus, (delay, close))?;
         Ok(run.flights.first().map_or(f64::NEG_INFINITY, |f| f.apex_height))
     };
     let (lo, hi) = (settings.sink + delay + 2e-3, settings.horizon);
@@ -201,15 +227,15 @@ mod tests {
         let s = PlanSettings::default();
         // The symmetric robot's family is mirror-symmetric: the same delay on the other side
         // travels the same distance the other way.
-        let plus = travel_of(&simulate_windows(&job, &family(&job, &s, true, (0.03, s.horizon))).unwrap()).unwrap();
-        let minus = travel_of(&simulate_windows(&job, &family(&job, &s, false, (0.03, s.horizon))).unwrap()).unwrap();
+        let plus = travel_of(&simulate_family(&job, &s, true, (0.03, s.horizon)).unwrap()).unwrap();
+        let minus = travel_of(&simulate_family(&job, &s, false, (0.03, s.horizon)).unwrap()).unwrap();
         assert!(plus > 0.05, "{plus} m");
         assert!((plus + minus).abs() < 1e-6 * plus, "{plus} vs {minus} m");
-        let straight = travel_of(&simulate_windows(&job, &family(&job, &s, true, (0.0, s.horizon))).unwrap()).unwrap();
+        let straight = travel_of(&simulate_family(&job, &s, true, (0.0, s.horizon)).unwrap()).unwrap();
         assert!(straight.abs() < 1e-9, "{straight} m");
         // The warm start brackets the target: its delay's run travels it.
         let w = warm_start(&job, &s, 0.1, &mut PlanTiming::default()).unwrap();
-        let x = travel_of(&simulate_windows(&job, &w).unwrap()).unwrap();
+        let x = travel_of(&super::super::solve::simulate_windows(&job, &w).unwrap()).unwrap();
         assert!((x - 0.1).abs() < 1e-3, "{x} m");
         assert!(
             w.iter()

@@ -731,9 +731,9 @@ fn close_for(lo: f64, hi: f64, target: f64, height: &dyn Fn(f64) -> Result<f64, 
 }
 
 /// The warm start of several windows per muscle: the scenario's windows as the user laid them
-/// out, every muscle's last inflate window closing at the common time whose simulated jump is
-/// the target (bisection, as for one window); the scenario's windows as they are when no
-/// muscle's last window inflates.
+/// out ([`warm_windows`]), every muscle's last inflate window closing at the common time whose
+/// simulated jump is the target (bisection, as for one window); those windows as they are
+/// when no muscle's last window inflates.
 fn windowed_warm_start(
     job: &PreparedJump,
     settings: &PlanSettings,
@@ -741,7 +741,7 @@ fn windowed_warm_start(
 ) -> Result<Vec<(f64, f64)>, PlanError> {
     let t = Instant::now();
     let slots = &settings.valve_slots;
-    let windows = scenario_windows(job, settings)?;
+    let windows = warm_windows(job, settings)?;
     let n = job.robot.actuation.actuators.len();
     let last: Vec<usize> = (0..n)
         .filter_map(|i| slots.iter().rposition(|s| s.actuator == i))
@@ -1080,6 +1080,24 @@ fn scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<Vec<(
         .collect()
 }
 
+/// The several windows a warm start lays out: the scenario's, moved together so the first
+/// opening is a countermovement's sink ([`valve_windows::starting_at`]; the squat jump keeps
+/// them where the scenario has them).
+pub(super) fn warm_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<Vec<(f64, f64)>, PlanError> {
+    let windows = scenario_windows(job, settings)?;
+    Ok(if settings.sink > 0.0 {
+        valve_windows::starting_at(
+            &settings.valve_slots,
+            &windows,
+            settings.sink,
+            settings.horizon,
+            settings.latest_opening,
+        )
+    } else {
+        windows
+    })
+}
+
 /// Every valve window of the scenario that opens before `horizon` (s), per actuator in time
 /// order ([`valve_windows::from_schedules`]).
 pub fn scenario_slots(job: &PreparedJump, horizon: f64) -> Result<valve_windows::SlotWindows, PlanError> {
@@ -1089,8 +1107,6 @@ pub fn scenario_slots(job: &PreparedJump, horizon: f64) -> Result<valve_windows:
 
 /// `settings` planning every window the scenario's valves open before the horizon
 /// ([`PlanSettings::valve_slots`]) when some valve has more than one or vents; else unchanged.
-/// Only the squat jump plans several windows: a forward jump or a countermovement is a
-/// [`PlanError::Maneuver`] error.
 pub fn with_scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Result<PlanSettings, PlanError> {
     let n = job.robot.actuation.actuators.len();
     if !settings.valve_slots.is_empty() {
@@ -1100,24 +1116,6 @@ pub fn with_scenario_windows(job: &PreparedJump, settings: &PlanSettings) -> Res
     let (slots, _) = scenario_slots(job, settings.horizon)?;
     if valve_windows::is_single(&slots, n) {
         return Ok(settings.clone());
-    }
-    let maneuver = match (
-        settings.travel,
-        settings.sink > 0.0 || settings.latest_opening.is_finite(),
-    ) {
-        (Some(_), _) => Some("forward"),
-        (None, true) => Some("countermovement"),
-        (None, false) => None,
-    };
-    if let Some(maneuver) = maneuver {
-        return Err(PlanError::Maneuver {
-            maneuver,
-            reason: format!(
-                "it plans one inflate window per muscle, and the scenario's valves have {} windows before the {:.0} ms horizon (plan them as a squat jump, or give one window per muscle)",
-                slots.len(),
-                settings.horizon * 1e3
-            ),
-        });
     }
     if settings.symmetric {
         same_windows_in_groups(job, &slots)?;

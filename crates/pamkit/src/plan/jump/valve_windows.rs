@@ -127,16 +127,17 @@ pub fn schedule_of(slots: &[Slot], windows: &[(f64, f64)], i: usize) -> Result<V
 pub const MIN_WINDOW: f64 = 2e-3;
 
 /// Clamp several-window valve times to valid windows: each window inside `[0, horizon]`, at
-/// least [`MIN_WINDOW`] long, opening no later than `latest` and after its muscle's previous
-/// window has closed.
+/// least [`MIN_WINDOW`] long and opening after its muscle's previous window has closed; a
+/// muscle's first window opening no later than `latest` (a countermovement's sink: the later
+/// windows follow the push).
 pub fn clamp(slots: &[Slot], windows: &mut [(f64, f64)], horizon: f64, latest: f64) {
     let n = slots.iter().map(|s| s.actuator + 1).max().unwrap_or(0);
     for i in 0..n {
         let idx: Vec<usize> = (0..slots.len()).filter(|&j| slots[j].actuator == i).collect();
         let mut lo: f64 = 0.0;
-        for &j in &idx {
+        for (n, &j) in idx.iter().enumerate() {
             let (o, c) = windows[j];
-            let open = o.max(lo).min(latest);
+            let open = if n == 0 { o.max(lo).min(latest) } else { o.max(lo) };
             windows[j] = (open, c.max(open + MIN_WINDOW));
             lo = windows[j].1;
         }
@@ -149,15 +150,23 @@ pub fn clamp(slots: &[Slot], windows: &mut [(f64, f64)], horizon: f64, latest: f
     }
 }
 
+/// `windows` moved together so the earliest first opening of any muscle is at `open` s (a
+/// countermovement's sink: the scenario's pattern kept, its push starting when the sink ends),
+/// then clamped ([`clamp`]).
+pub fn starting_at(slots: &[Slot], windows: &[(f64, f64)], open: f64, horizon: f64, latest: f64) -> Vec<(f64, f64)> {
+    let first = windows.iter().map(|w| w.0).fold(f64::INFINITY, f64::min);
+    let by = if first.is_finite() { open - first } else { 0.0 };
+    let mut w: Vec<(f64, f64)> = windows.iter().map(|&(o, c)| (o + by, c + by)).collect();
+    clamp(slots, &mut w, horizon, latest);
+    w
+}
+
 /// The bounds a step must keep valve time `close ? windows[j].1 : windows[j].0` in: after the
 /// previous window of its muscle (or 0 s), before its own other end less [`MIN_WINDOW`], before
-/// the next window (or the horizon), and an opening not after `latest`.
+/// the next window (or the horizon), and a muscle's first opening not after `latest`.
 pub fn bounds(slots: &[Slot], windows: &[(f64, f64)], j: usize, close: bool, horizon: f64, latest: f64) -> (f64, f64) {
     let a = slots[j].actuator;
-    let prev = (0..j)
-        .rev()
-        .find(|&k| slots[k].actuator == a)
-        .map_or(0.0, |k| windows[k].1);
+    let prev = (0..j).rev().find(|&k| slots[k].actuator == a).map(|k| windows[k].1);
     let next = (j + 1..slots.len())
         .find(|&k| slots[k].actuator == a)
         .map_or(horizon, |k| windows[k].0);
@@ -165,7 +174,11 @@ pub fn bounds(slots: &[Slot], windows: &[(f64, f64)], j: usize, close: bool, hor
     if close {
         (o + MIN_WINDOW, next)
     } else {
-        (prev, (c - MIN_WINDOW).min(latest))
+        let hi = c - MIN_WINDOW;
+        match prev {
+            Some(p) => (p, hi),
+            None => (0.0, hi.min(latest)),
+        }
     }
 }
 
@@ -259,5 +272,12 @@ mod tests {
         assert_eq!(bounds(&slots, &w, 1, false, 0.4, 1.0), (0.05, 0.05));
         assert_eq!(bounds(&slots, &w, 0, true, 0.4, 1.0), (MIN_WINDOW, 0.05));
         assert_eq!(bounds(&slots, &w, 1, true, 0.4, 1.0).1, 0.4);
+        // `latest` (a countermovement's sink) bounds a muscle's first opening, not its later
+        // windows'.
+        assert_eq!(bounds(&slots, &w, 0, false, 0.4, 0.01), (0.0, 0.01));
+        assert_eq!(bounds(&slots, &w, 1, false, 0.4, 0.01), (0.05, 0.05));
+        let mut late = vec![(0.02, 0.05), (0.06, 0.08), (0.03, 0.2)];
+        clamp(&slots, &mut late, 0.4, 0.01);
+        assert_eq!(late, vec![(0.01, 0.05), (0.06, 0.08), (0.01, 0.2)]);
     }
 }
