@@ -7,7 +7,8 @@
 //! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times), and
 //! forward jumps of 0.10, 0.20 and 0.30 m of torso travel (30 intervals per phase, planned to
 //! the first touchdown), and a 0.15 m jump whose valves inflate, vent and inflate again
-//! (`models/reinflate_plan.toml`'s windows, 24 valve times).
+//! (`models/reinflate_plan.toml`'s windows, 24 valve times), and with those windows a 0.20 m
+//! forward jump and a 0.35 m countermovement.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamkit::model::Robot;
@@ -122,6 +123,29 @@ fn bench(c: &mut Criterion) {
             b.iter(|| plan_jump(black_box(&windowed), &settings, planner_lm(40)).expect("plan"))
         });
     }
+    let forward = PlanSettings {
+        travel: Some(0.2),
+        steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        ..PlanSettings::default()
+    };
+    let plan = plan_jump(&windowed, &forward, planner_lm(40)).expect("plan");
+    let t = plan.travel.expect("a forward plan's travel");
+    println!(
+        "inflate, vent, inflate forward 0.20 m: graph {:.4} m, simulated {:.4} m, {} solves",
+        t.planned,
+        t.simulated.unwrap_or(f64::NAN),
+        plan.solves
+    );
+    group.bench_function("reinflate_forward_20.00cm", |b| {
+        b.iter(|| plan_jump(black_box(&windowed), &forward, planner_lm(40)).expect("plan"))
+    });
+    println!(
+        "inflate, vent, inflate countermovement 0.35 m: simulated {:.4} m",
+        countermovement(&windowed)
+    );
+    group.bench_function("reinflate_countermovement_35.00cm", |b| {
+        b.iter(|| countermovement(black_box(&windowed)))
+    });
     group.finish();
 }
 
