@@ -43,6 +43,10 @@ pub enum Dimension {
     GasConstant,
     /// V (sensor signal)
     Voltage,
+    /// m/s (linear speed)
+    Speed,
+    /// rad/s (angular rate)
+    AngularRate,
     /// plain number (or percent)
     Dimensionless,
 }
@@ -85,6 +89,8 @@ impl Dimension {
             D::Viscosity => of!(D::Viscosity),
             D::GasConstant => of!(D::GasConstant),
             D::Voltage => of!(D::Voltage),
+            D::Speed => of!(D::Speed),
+            D::AngularRate => of!(D::AngularRate),
             D::Dimensionless => of!(D::Dimensionless),
         }
     }
@@ -109,6 +115,8 @@ impl Dimension {
             D::Viscosity => ("viscosity", "Pa·s", r#""1.8377e-5 Pa·s" or "0.018 cP""#),
             D::GasConstant => ("specific gas constant", "J/(kg·K)", r#""287.055 J/(kg·K)""#),
             D::Voltage => ("voltage", "V", r#""2.5 V" or "120 mV""#),
+            D::Speed => ("speed", "m/s", r#""0.02 m/s" or "2 cm/s""#),
+            D::AngularRate => ("angular rate", "rad/s", r#""0.02 rad/s" or "1 deg/s""#),
             D::Dimensionless => ("dimensionless", "1", r#""0.15" or "15 %""#),
         }
     }
@@ -318,6 +326,11 @@ const UNITS: &[(&str, Dimension, f64, Offset)] = &[
     ("J/kg/K", D::GasConstant, 1.0, Offset::None),
     ("V", D::Voltage, 1.0, Offset::None),
     ("mV", D::Voltage, 1e-3, Offset::None),
+    ("m/s", D::Speed, 1.0, Offset::None),
+    ("cm/s", D::Speed, 1e-2, Offset::None),
+    ("mm/s", D::Speed, 1e-3, Offset::None),
+    ("rad/s", D::AngularRate, 1.0, Offset::None),
+    ("deg/s", D::AngularRate, DEG, Offset::None),
     ("%", D::Dimensionless, 1e-2, Offset::None),
 ];
 
@@ -701,7 +714,9 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    const ALL: [Dimension; 18] = [
+    const ALL: [Dimension; 20] = [
+        D::Speed,
+        D::AngularRate,
         D::Voltage,
         D::Temperature,
         D::Viscosity,
@@ -807,6 +822,11 @@ mod tests {
             ("1 in^3", D::Volume, 1.6387064e-5),
             // Slope
             ("2 cm/rad", D::Slope, 0.02),
+            ("2 cm/s", D::Speed, 0.02),
+            ("0.5 m/s", D::Speed, 0.5),
+            ("20 mm/s", D::Speed, 0.02),
+            ("0.02 rad/s", D::AngularRate, 0.02),
+            ("180 deg/s", D::AngularRate, std::f64::consts::PI),
             ("0.1 m/rad", D::Slope, 0.1),
             ("5 mm/rad", D::Slope, 0.005),
             ("1 mm/deg", D::Slope, 0.18 / PI),

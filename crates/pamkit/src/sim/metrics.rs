@@ -40,18 +40,25 @@ pub(super) struct Metrics {
     start_xy: [f64; 2],
 }
 
-/// Largest speed (every velocity coordinate: m/s for the root's translation, rad/s otherwise)
-/// of a robot at rest.
-pub const REST_SPEED: f64 = 0.02;
-
-/// How long the robot must stay still to count as at rest, s.
-pub const REST_DWELL: f64 = 0.05;
-
 /// How closely a flight's top is located inside a step, as a fraction of the step.
 const THETA_TOLERANCE: f64 = 1e-9;
 
 /// A link frame this close to one of its own contact points is that contact (a foot link), m.
 const FRAME_AT_CONTACT: f64 = 0.01;
+
+/// Whether velocity `v` is still by `rule`: a floating root's translation (entries 3–5, its
+/// body twist being angular-first) within the rest speed, every other entry (the root's
+/// rotation, the joint rates) within the rest rate.
+fn still_velocity(v: &[f64], floating: bool, rule: &crate::sim::RestRule) -> bool {
+    v.iter().enumerate().all(|(i, x)| {
+        let bound = if floating && (3..6).contains(&i) {
+            rule.speed
+        } else {
+            rule.rate
+        };
+        x.abs() <= bound
+    })
+}
 
 impl Metrics {
     /// Metrics at the start state (after the start modes settled).
@@ -88,9 +95,14 @@ impl Metrics {
             max_root: sw.y[2],
             peak_power: f64::NEG_INFINITY,
             max_drift: 0.0,
-            // The root has fallen when it drops below 10 % of the standing height, or below
-            // half its start height for a start that low (the thesis' ch. 6 crouch starts at 7 cm).
-            fall_height: (0.1 * run.robot.standing_height).min(0.5 * job.y0[2]),
+            // The root has fallen when it drops below the scenario's fall height, by default
+            // 10 % of the standing height, or half its start height for a start that low (the
+            // thesis' ch. 6 crouch starts at 7 cm).
+            fall_height: run
+                .scenario
+                .rest
+                .fall_height
+                .unwrap_or((0.1 * run.robot.standing_height).min(0.5 * job.y0[2])),
             air0: air(run, &sw.y),
             peaks,
             feet,
@@ -237,20 +249,22 @@ impl Metrics {
         sw.y[2] < self.fall_height || (run.scenario.end == EndCondition::Rest && self.lowest_link <= 0.0)
     }
 
-    /// Whether the robot, at time `t`, has been at rest on its feet for [`REST_DWELL`]: every
-    /// foot stuck and every velocity coordinate within [`REST_SPEED`], after a landing (or after
-    /// the last valve event, if it has never flown).
+    /// Whether the robot, at time `t`, has been at rest on its feet for the scenario's
+    /// [`RestRule::dwell`](crate::sim::RestRule): every foot stuck, the torso's translation
+    /// within its rest speed and every rotation and joint rate within its rest rate, after a
+    /// landing (or after the last valve event, if it has never flown).
     pub fn at_rest(&mut self, run: &Run, sw: &SimWorkspace, t: f64, had_flight: bool) -> bool {
         let landed = sw.impacts.iter().any(|i| i.after_flight);
         let armed = landed || (!had_flight && t >= self.last_valve_event);
         let l = run.layout;
+        let rule = &run.scenario.rest;
         let still = (0..sw.armed.len()).all(|c| sw.modes.mode(c) == FootMode::Stuck)
-            && sw.y[l.v()..l.v() + l.nv].iter().all(|v| v.abs() <= REST_SPEED);
+            && still_velocity(&sw.y[l.v()..l.v() + l.nv], run.robot.model.is_floating(), rule);
         if !(armed && still) {
             self.still_since = None;
             return false;
         }
-        t - *self.still_since.get_or_insert(t) >= REST_DWELL - 1e-12
+        t - *self.still_since.get_or_insert(t) >= rule.dwell - 1e-12
     }
 
     /// Write the result.
@@ -560,20 +574,48 @@ mod tests {
         let damped_job = damped(0.5, small_push);
         let res = simulate(&damped_job, &mut SimWorkspace::new(&damped_job.robot), true).unwrap();
         assert_eq!(res.end, EndReason::Rest, "{:?} at {} s", res.end, res.end_time);
-        assert!(res.end_time > 0.02 + REST_DWELL && res.end_time < 3.0);
+        let rule = crate::sim::RestRule::default();
+        assert!(res.end_time > 0.02 + rule.dwell && res.end_time < 3.0);
         assert!(res.liftoff_time().is_none() && res.landing().is_none());
         let l = crate::model::StateLayout::new(&damped_job.robot.model, damped_job.robot.actuation.actuators.len());
-        let still = |y: &[f64]| y[l.v()..l.v() + l.nv].iter().all(|v| v.abs() <= REST_SPEED);
+        let still = |y: &[f64]| {
+            y[l.v()..l.v() + l.nv]
+                .iter()
+                .all(|v| v.abs() <= rule.speed.max(rule.rate))
+        };
         let last = res.samples.last().unwrap();
         assert!(still(&last.y), "{:?}", &last.y[l.v()..l.v() + l.nv]);
         // It was still for the whole dwell, and not for a dwell before that.
         let tail: Vec<_> = res
             .samples
             .iter()
-            .filter(|s| s.time >= res.end_time - REST_DWELL + 1e-3)
+            .filter(|s| s.time >= res.end_time - rule.dwell + 1e-3)
             .collect();
         assert!(tail.iter().all(|s| still(&s.y)));
         assert!(res.samples.iter().any(|s| !still(&s.y)));
+        // The scenario's bounds: looser ones find it at rest sooner; a fall height above where
+        // it came to rest counts that run as a fall.
+        let loose = damped(0.5, |s| {
+            small_push(s);
+            s.rest.speed = 0.1;
+            s.rest.rate = 0.1;
+            s.rest.dwell = 0.02;
+        });
+        let early = simulate(&loose, &mut SimWorkspace::new(&loose.robot), false).unwrap();
+        assert_eq!(early.end, EndReason::Rest);
+        assert!(
+            early.end_time < res.end_time - 0.05,
+            "{} vs {} s",
+            early.end_time,
+            res.end_time
+        );
+        let rested = last.y[2];
+        let high = damped(0.5, |s| {
+            small_push(s);
+            s.rest.fall_height = Some(rested + 0.02);
+        });
+        let fell = simulate(&high, &mut SimWorkspace::new(&high.robot), false).unwrap();
+        assert_eq!(fell.end, EndReason::Fell, "torso rested at {rested} m");
         // With its own light damping the bobbing outlasts the time limit: still moving.
         let light = job(small_push);
         let res = simulate(&light, &mut SimWorkspace::new(&light.robot), true).unwrap();

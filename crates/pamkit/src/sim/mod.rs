@@ -17,7 +17,7 @@ mod step;
 mod switching;
 
 pub use crate::description::scenario::{
-    DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, LOADED_FRACTION, Scenario, StartPose,
+    DEFAULT_FRICTION, EndCondition, Friction, IntegratorChoice, LOADED_FRACTION, RestRule, Scenario, StartPose,
 };
 pub use contact_state::*;
 pub use integrator::*;

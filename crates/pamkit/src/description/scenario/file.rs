@@ -371,7 +371,18 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
         "s",
     )?;
     let end_t = table("end")?;
-    only(end_t, "end", &["condition", "time_limit"])?;
+    only(
+        end_t,
+        "end",
+        &[
+            "condition",
+            "time_limit",
+            "rest_speed",
+            "rest_rate",
+            "rest_dwell",
+            "fall_height",
+        ],
+    )?;
     let condition = end_t.get("condition").and_then(Value::as_str).unwrap_or("apex");
     let end = EndCondition::parse(condition).ok_or_else(|| {
         err(
@@ -384,6 +395,32 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
         "end.time_limit",
         "s",
     )?;
+    let defaults = super::RestRule::default();
+    let rest = super::RestRule {
+        speed: positive(
+            get(end_t, "end", "rest_speed", Dimension::Speed, defaults.speed)?,
+            "end.rest_speed",
+            "m/s",
+        )?,
+        rate: positive(
+            get(end_t, "end", "rest_rate", Dimension::AngularRate, defaults.rate)?,
+            "end.rest_rate",
+            "rad/s",
+        )?,
+        dwell: positive(
+            get(end_t, "end", "rest_dwell", Dimension::Time, defaults.dwell)?,
+            "end.rest_dwell",
+            "s",
+        )?,
+        fall_height: match end_t.get("fall_height") {
+            None => None,
+            Some(v) => Some(positive(
+                quantity(v, "end.fall_height", Dimension::Length)?,
+                "end.fall_height",
+                "m",
+            )?),
+        },
+    };
     // A recorded run keeps one row per interval: a tiny interval never finished (below the
     // time's resolution the output time stopped advancing) or filled the memory.
     if time_limit / output_interval > MAX_OUTPUT_ROWS {
@@ -438,6 +475,7 @@ pub fn scenario_from_table(root: &Table, source_name: &str) -> Result<ScenarioFi
             friction,
             valve_switching: crate::actuation::Switching::Hard,
             output_interval,
+            rest,
         },
         plan: plan_request(root.get("plan"), source_name)?,
     })
@@ -773,5 +811,29 @@ mod tests {
             e.contains("end.condition") && e.contains("asleep") && e.contains("rest"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_rest_and_fall_bounds_read_with_their_units() {
+        let rest = |t: &str| parse_scenario(&format!("[end]\ncondition = \"rest\"\n{t}"), "s.toml");
+        assert_eq!(rest("").unwrap().scenario.rest, super::super::RestRule::default());
+        let r = rest(
+            "rest_speed = \"5 cm/s\"\nrest_rate = \"90 deg/s\"\nrest_dwell = \"0.2 s\"\nfall_height = \"70 cm\"\n",
+        )
+        .unwrap()
+        .scenario
+        .rest;
+        assert!((r.speed - 0.05).abs() < 1e-15 && (r.rate - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!((r.dwell - 0.2).abs() < 1e-15 && (r.fall_height.unwrap() - 0.7).abs() < 1e-15);
+        for (text, key) in [
+            ("rest_speed = \"5 cm\"", "end.rest_speed"),
+            ("rest_rate = \"5 m/s\"", "end.rest_rate"),
+            ("rest_dwell = \"-1 s\"", "end.rest_dwell"),
+            ("fall_height = 0", "end.fall_height"),
+            ("rest_sped = \"1 m/s\"", "end.rest_sped"),
+        ] {
+            let e = rest(text).unwrap_err();
+            assert_eq!(e.key, key, "{e}");
+        }
     }
 }

@@ -136,6 +136,35 @@ pub struct Scenario {
     pub valve_switching: Switching,
     /// Output sample interval, s (trajectory rows).
     pub output_interval: f64,
+    /// When a run to rest counts the robot at rest, and when any run counts it fallen.
+    pub rest: RestRule,
+}
+
+/// When the robot is at rest or has fallen (`[end]` `rest_speed`, `rest_rate`, `rest_dwell`,
+/// `fall_height`): the landing goals of issue 19, "at rest and upright", as bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestRule {
+    /// Largest speed of the torso's translation at rest, m/s.
+    pub speed: f64,
+    /// Largest rate of the torso's rotation and of every joint at rest, rad/s.
+    pub rate: f64,
+    /// How long the robot must stay that still on stuck feet, s.
+    pub dwell: f64,
+    /// Torso height below which the robot has fallen, m; `None`: 10 % of the standing height,
+    /// or half the start height for a start that low.
+    pub fall_height: Option<f64>,
+}
+
+impl Default for RestRule {
+    /// 0.02 m/s and 0.02 rad/s for 50 ms; the fall height by the standing height.
+    fn default() -> Self {
+        RestRule {
+            speed: 0.02,
+            rate: 0.02,
+            dwell: 0.05,
+            fall_height: None,
+        }
+    }
 }
 
 impl Scenario {
@@ -156,6 +185,7 @@ impl Scenario {
             friction: Friction::Coulomb(DEFAULT_FRICTION),
             valve_switching: Switching::Hard,
             output_interval: 1e-3,
+            rest: RestRule::default(),
         }
     }
 }
