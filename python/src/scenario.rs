@@ -22,7 +22,8 @@ use toml::{Table, Value};
 /// (source.pressure; plain "psi"/"kPa" are gauge), `valves` (a dict group → (open, close) or a
 /// list of `{"at": …, "action": …}` events; it adds to and overrides the file's groups),
 /// `friction` (contact.friction: μ or "pinned"), `end` (end.condition), `time_limit`,
-/// `integrator` ("dopri5" or "rk4"), `rtol`, `max_step`, `step`, `output_interval`.
+/// `rest_speed`, `rest_rate`, `rest_dwell`, `fall_height` (when a run to rest is at rest or
+/// fallen), `integrator` ("dopri5" or "rk4"), `rtol`, `max_step`, `step`, `output_interval`.
 ///
 /// >>> s = pamkit.Scenario(crouch="60 deg", source="65 psi",
 /// ...                     valves={"knee": (0.0, 0.15), "hip": ("20 ms", "150 ms")}, friction=0.9)
@@ -39,7 +40,7 @@ pub struct Scenario {
 }
 
 /// Keyword → (table, key) of the scenario file.
-const KEYWORDS: [(&str, &str, &str); 13] = [
+const KEYWORDS: [(&str, &str, &str); 17] = [
     ("crouch", "start", "crouch"),
     ("joints", "start", "joints"),
     ("source", "source", "pressure"),
@@ -47,6 +48,10 @@ const KEYWORDS: [(&str, &str, &str); 13] = [
     ("friction", "contact", "friction"),
     ("end", "end", "condition"),
     ("time_limit", "end", "time_limit"),
+    ("rest_speed", "end", "rest_speed"),
+    ("rest_rate", "end", "rest_rate"),
+    ("rest_dwell", "end", "rest_dwell"),
+    ("fall_height", "end", "fall_height"),
     ("integrator", "integrator", "method"),
     ("rtol", "integrator", "rtol"),
     ("max_step", "integrator", "max_step"),
@@ -174,6 +179,10 @@ fn is_quantity_key(key: &str) -> bool {
             "integrator.max_step",
             "integrator.step",
             "end.time_limit",
+            "end.rest_speed",
+            "end.rest_rate",
+            "end.rest_dwell",
+            "end.fall_height",
             "output.interval",
         ]
         .contains(&key)

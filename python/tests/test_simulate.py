@@ -107,6 +107,20 @@ def test_a_run_to_rest_reports_its_landing(robot):
     assert abs(f["torso_travel_at_touchdown_m"][0]) < 1e-9
 
 
+def test_the_rest_and_fall_bounds_decide_how_a_run_to_rest_ends(robot):
+    # A 20 ms push rises without a flight and bobs on the sealed muscles: with the default
+    # bounds it is still moving at 1.5 s; loose ones call it at rest, a high fall height fallen.
+    push = {"all": ("0 ms", "20 ms")}
+    moving = pamkit.simulate(robot, pamkit.Scenario(valves=push, end="rest", time_limit="1.5 s")).summary
+    assert moving["end"] == "time_limit"
+    loose = pamkit.Scenario(valves=push, end="rest", time_limit="1.5 s", rest_speed="2 m/s", rest_rate="20 rad/s")
+    assert pamkit.simulate(robot, loose).summary["end"] == "rest"
+    high = pamkit.Scenario(valves=push, end="rest", time_limit="1.5 s", fall_height="0.9 m")
+    assert pamkit.simulate(robot, high).summary["end"] == "fell"
+    with pytest.raises(pamkit.UnitError, match="rest_speed"):
+        pamkit.Scenario(rest_speed="2 m")
+
+
 def test_a_biarticular_robot_loads_names_its_muscles_jumps_higher_with_them_and_plans():
     from conftest import REPO
 
