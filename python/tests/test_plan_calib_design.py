@@ -20,6 +20,10 @@ def test_a_plan_simulates_to_its_target():
     # jump within millimetres of it.
     assert res.summary["jump_height_m"] == pytest.approx(p.simulated_height, abs=5e-3)
     assert p.report["target_height_m"] == 0.15
+    # The report's landing check is the schedule run on to rest (at least 3 s).
+    rest = pamkit.simulate(robot, p.schedule.replace(end="rest", time_limit="3 s")).summary
+    assert p.report["landing"]["outcome"] == rest["landing"]["outcome"] == "fallen"
+    assert p.report["landing"]["end_s"] == pytest.approx(rest["end_time_s"], abs=1e-9)
 
 
 def test_an_unreachable_plan_explains_itself():

@@ -822,6 +822,30 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
         .as_f64()
         .unwrap();
     assert!((travel - 0.15).abs() < 0.02, "simulate --schedule travels {travel} m");
+    // The plan's landing check is that schedule run on to rest: the same outcome and time.
+    let rest = dir.join("rest");
+    let run = pamkit(&[
+        "simulate",
+        "--schedule",
+        out.join("schedule.toml").to_str().unwrap(),
+        "--end",
+        "rest",
+        "--time-limit",
+        "3 s",
+        "--out",
+        rest.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(rest.join("summary.json")).unwrap()).unwrap();
+    let landing = &plan["landing"];
+    assert_eq!(landing["outcome"], summary["landing"]["outcome"], "{landing}");
+    assert_eq!(landing["outcome"], "fallen", "{landing}");
+    let (planned, simulated) = (
+        landing["end_s"].as_f64().unwrap(),
+        summary["end_time_s"].as_f64().unwrap(),
+    );
+    assert!((planned - simulated).abs() < 1e-9, "{planned} vs {simulated} s");
+    assert!(text.contains(&format!("then falls at {planned:.3} s")), "{text}");
     let o = dir.join("bad");
     let o = o.to_str().unwrap();
     fails(

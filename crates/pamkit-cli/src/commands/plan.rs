@@ -303,6 +303,7 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
             slid * 1e3
         );
     }
+    let _ = writeln!(s, "  {}", landing_line(&plan.landing, job.scenario.time_limit));
     let _ = writeln!(
         s,
         "  friction cone in the graph: {}",
@@ -430,4 +431,36 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
         write_atomic(&out.join("torso_travel.svg"), travel.to_svg().as_bytes())?;
     }
     Ok(())
+}
+
+/// The summary's line on the plan's landing check: how the run on to rest with the
+/// scenario's feet ends (its time limit the scenario's, at least the landing check's).
+fn landing_line(r: &pamkit::sim::JumpResult, time_limit: f64) -> String {
+    use pamkit::sim::LandingOutcome;
+    let limit = time_limit.max(pamkit::plan::jump::solve::LANDING_CHECK_LIMIT);
+    let torso = format!(
+        "torso {:.3} m high, tilted {:.1}°",
+        r.end_root_height,
+        r.end_tilt.to_degrees()
+    );
+    let touchdown = r.flights.first().and_then(|f| f.touchdown);
+    let how = match (r.landing(), touchdown) {
+        (Some(o), Some(td)) => {
+            let then = match o {
+                LandingOutcome::Landed => "comes to rest",
+                LandingOutcome::Fallen => "falls",
+                LandingOutcome::Moving => "is still moving",
+            };
+            format!(
+                "touches down at {:.1} ms, then {then} at {:.3} s ({torso})",
+                td * 1e3,
+                r.end_time
+            )
+        }
+        _ if r.end == pamkit::sim::EndReason::Fell => {
+            format!("falls at {:.3} s before its feet touch down ({torso})", r.end_time)
+        }
+        _ => format!("no touchdown by {:.3} s", r.end_time),
+    };
+    format!("run on to rest with the scenario's feet (at most {limit:.1} s): {how}")
 }

@@ -62,7 +62,8 @@ pub enum PlanError {
     /// A simulation the planner runs (the initial guess or a verification) failed.
     #[error("the {stage} simulation failed")]
     Simulation {
-        /// "initial", "verification", "countermovement sink" or "scenario-feet check".
+        /// "initial", "verification", "countermovement sink", "scenario-feet check" or
+        /// "landing check".
         stage: &'static str,
         /// What failed.
         #[source]

@@ -110,7 +110,9 @@ impl PlannedTrajectory {
 
 /// `plan.json`: the target, the sink time (0 s but for a countermovement), planned and
 /// simulated heights, a forward jump's travel (target, planned, simulated; null for the
-/// others), the verification run's friction, the same valve times on the scenario's own feet,
+/// others), the verification run's friction, the same valve times on the scenario's own feet
+/// and run on through the landing (`landing`: landed, fallen or still moving, null without a
+/// touchdown),
 /// the valve windows under the `joints`' names (the first window's times, and every window
 /// with its action), the phases and the solver's report.
 pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serde_json::Value {
@@ -131,6 +133,15 @@ pub fn plan_json(plan: &JumpPlan, joints: &[String], job: &PreparedJump) -> serd
             "travel_m": super::forward::travel_of(&plan.on_scenario_feet),
             "largest_slide_m": plan.on_scenario_feet.largest_slide(),
             "end": plan.on_scenario_feet.end.name(),
+        },
+        "landing": {
+            "outcome": plan.landing.landing().map(|o| o.name()),
+            "end": plan.landing.end.name(),
+            "end_s": plan.landing.end_time,
+            "touchdown_s": plan.landing.flights.first().and_then(|f| f.touchdown),
+            "torso_height_m": plan.landing.end_root_height,
+            "tilt_deg": plan.landing.end_tilt.to_degrees(),
+            "peak_normal_force_after_touchdown_N": plan.landing.peak_landing_force,
         },
         "valves": joints.iter().zip(plan.valve_windows()).map(|(j, w)| json!({
             "joint": j,

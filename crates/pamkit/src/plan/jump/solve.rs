@@ -87,6 +87,9 @@ pub struct JumpPlan {
     /// it pins them; to the apex, or to the touchdown for a forward jump): whether the plan
     /// survives real friction.
     pub on_scenario_feet: JumpResult,
+    /// The same run on through the touchdown and the landing stance to rest, a fall or
+    /// [`LANDING_CHECK_LIMIT`] (issue 19: whether the planned jump lands).
+    pub landing: JumpResult,
     /// The initial (default-valve) run.
     pub initial: JumpResult,
     /// The solved graph (for trajectories and plots).
@@ -906,13 +909,14 @@ fn finish_plan(
 ) -> Result<JumpPlan, PlanError> {
     let verification = timed_simulation(job, settings, &c.windows, &mut clock)?;
     let t = Instant::now();
-    let on_scenario_feet = simulate(
-        &job_with_slots(job, &settings.slots(job.robot.actuation.actuators.len()), &c.windows)?,
-        &mut SimWorkspace::new(&job.robot),
-        false,
-    )
-    .map_err(|source| PlanError::Simulation {
+    let planned_job = job_with_slots(job, &settings.slots(job.robot.actuation.actuators.len()), &c.windows)?;
+    let mut sw = SimWorkspace::new(&job.robot);
+    let on_scenario_feet = simulate(&planned_job, &mut sw, false).map_err(|source| PlanError::Simulation {
         stage: "scenario-feet check",
+        source,
+    })?;
+    let landing = simulate(&to_rest(&planned_job), &mut sw, false).map_err(|source| PlanError::Simulation {
+        stage: "landing check",
         source,
     })?;
     let mut graph = planning_graph(job, &c.seed, &c.windows, settings, aim)?;
@@ -956,6 +960,7 @@ fn finish_plan(
         dynamics_satisfied,
         verification,
         on_scenario_feet,
+        landing,
         initial,
         graph,
         explanation,
@@ -1228,6 +1233,18 @@ pub fn apex_height(tg: &TrajectoryGraph, standing: f64) -> Result<f64, PlanError
 /// The least time limit of a forward jump's simulations, s: a high jump (the bi-articular
 /// robot's 0.5 m) touches down after more than the default scenario's 1 s.
 const LANDING_TIME_LIMIT: f64 = 5.0;
+
+/// The least time limit of a plan's landing check, s: a 0.15 m squat jump touches down after
+/// about 0.9 s, and the issue's landing goal asks for rest within 1.5 s.
+pub const LANDING_CHECK_LIMIT: f64 = 3.0;
+
+/// `job` run on through its landing to rest (or a fall), at least [`LANDING_CHECK_LIMIT`].
+fn to_rest(job: &PreparedJump) -> PreparedJump {
+    let mut j = job.clone();
+    j.scenario.end = EndCondition::Rest;
+    j.scenario.time_limit = j.scenario.time_limit.max(LANDING_CHECK_LIMIT);
+    j
+}
 
 /// `job` simulated to its first touchdown after the flight (a forward jump's plan ends there).
 fn to_landing(job: &PreparedJump) -> PreparedJump {
