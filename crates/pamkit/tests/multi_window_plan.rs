@@ -221,3 +221,30 @@ fn a_countermovement_plans_every_window_the_first_opening_at_its_sink() {
         assert!(w[1].1 > sink && w[2].1 > sink, "{w:?}");
     }
 }
+
+#[test]
+fn a_height_beyond_the_windows_reach_starts_them_later_so_the_robot_sinks_first() {
+    use ValveAction::{Inflate, Vent};
+    let job = reinflate_job();
+    // Every last inflation held open to the horizon jumps about 0.21 m from the crouch.
+    let p = plan(&job, 0.30);
+    assert!(
+        (p.planned_height - 0.30).abs() <= GOAL_TOLERANCE,
+        "planned {}",
+        p.planned_height
+    );
+    assert!(
+        (p.simulated_height - 0.30).abs() < 3e-3,
+        "simulated {}",
+        p.simulated_height
+    );
+    assert_windows(&p, &[Inflate, Vent, Inflate]);
+    for w in p.valve_windows() {
+        assert!(w[0].1 > 0.05, "the first inflation opens at {} s", w[0].1);
+    }
+    // The sink keeps the feet: on the scenario's Coulomb feet they slide less than the 3 mm a
+    // countermovement's sink allows.
+    let slid = p.on_scenario_feet.largest_slide();
+    assert!(slid < pamkit::plan::jump::maneuver::FOOT_HOLD, "slid {slid} m");
+    assert!((p.on_scenario_feet.jump_height - 0.30).abs() < 0.01);
+}

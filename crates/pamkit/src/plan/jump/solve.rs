@@ -744,12 +744,12 @@ fn windowed_warm_start(
 ) -> Result<Vec<(f64, f64)>, PlanError> {
     let t = Instant::now();
     let slots = &settings.valve_slots;
-    let windows = warm_windows(job, settings)?;
     let n = job.robot.actuation.actuators.len();
     let last: Vec<usize> = (0..n)
         .filter_map(|i| slots.iter().rposition(|s| s.actuator == i))
         .filter(|&j| slots[j].action == ValveAction::Inflate)
         .collect();
+    let windows = later_start(job, settings, &last, warm_windows(job, settings)?)?;
     let Some(lo) = last
         .iter()
         .map(|&j| windows[j].0 + valve_windows::MIN_WINDOW)
@@ -768,6 +768,47 @@ fn windowed_warm_start(
     let close = close_for(lo, settings.horizon, settings.target_height, &height)?;
     clock.simulate += t.elapsed();
     Ok(with_close(close))
+}
+
+/// Step of [`later_start`]'s scan, s.
+const LATER_STEP: f64 = 0.01;
+
+/// The scenario's windows for a squat jump whose target they cannot reach even with every
+/// muscle's last inflate window (`last`) open to the horizon: moved together later in
+/// [`LATER_STEP`]s, up to half the horizon, to the first start that reaches it (the robot
+/// sinks from its crouch first, as the planner's own steps find), or the highest; unchanged
+/// when they reach it, or for a countermovement, whose start is its sink.
+fn later_start(
+    job: &PreparedJump,
+    settings: &PlanSettings,
+    last: &[usize],
+    windows: Vec<(f64, f64)>,
+) -> Result<Vec<(f64, f64)>, PlanError> {
+    let slots = &settings.valve_slots;
+    let (horizon, latest) = (settings.horizon, settings.latest_opening);
+    let open_to_horizon = |mut w: Vec<(f64, f64)>| {
+        for &j in last {
+            w[j].1 = horizon;
+        }
+        w
+    };
+    let height = |w: &[(f64, f64)]| simulate_slots(job, slots, w).map(|r| r.jump_height);
+    if settings.sink > 0.0 || last.is_empty() || height(&open_to_horizon(windows.clone()))? >= settings.target_height {
+        return Ok(windows);
+    }
+    let first = windows.iter().map(|w| w.0).fold(f64::INFINITY, f64::min);
+    let mut best = (f64::NEG_INFINITY, windows.clone());
+    for k in 1..=(0.5 * horizon / LATER_STEP).floor() as usize {
+        let moved = valve_windows::starting_at(slots, &windows, first + LATER_STEP * k as f64, horizon, latest);
+        let h = height(&open_to_horizon(moved.clone()))?;
+        if h >= settings.target_height {
+            return Ok(moved);
+        }
+        if h > best.0 {
+            best = (h, moved);
+        }
+    }
+    Ok(best.1)
 }
 
 /// [`simulate_slots`] with `settings`' windows, its time added to the clock's simulation share.
