@@ -6,7 +6,8 @@
 //!
 //! The warm start is a one-parameter family: the leading side's valves open at the sink time
 //! (0 s for a jump from the crouch), the trailing side's a delay later, all open to the
-//! horizon. Delaying the left side sends the robot toward +x, the right side toward −x; the
+//! horizon; a scenario with several windows per muscle keeps them, the trailing side's moved by
+//! the delay. Delaying the left side sends the robot toward +x, the right side toward −x; the
 //! delay whose simulated travel is the target is found by a scan and a bisection.
 
 use super::PlanError;
