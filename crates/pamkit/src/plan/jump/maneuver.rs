@@ -1,7 +1,7 @@
 //! Maneuvers the planner knows beyond the thesis' squat jump (§5.3 names the countermovement
 //! as future work): a maneuver sets where the warm start opens the valves and where the
-//! tie-break prior pulls the openings ([`PlanSettings::sink`]), and how late they may open
-//! ([`PlanSettings::latest_opening`]).
+//! tie-break prior pulls the openings ([`PlanSettings::sink`]), and how late each valve's
+//! first window may open ([`PlanSettings::latest_opening`]).
 //!
 //! In a **countermovement** the valves stay closed while the robot sinks from its crouch under
 //! its weight (the antagonistic springs slow it), then open and push: the sinking muscles are
