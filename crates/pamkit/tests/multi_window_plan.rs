@@ -46,6 +46,21 @@ fn assert_windows(plan: &JumpPlan, actions: &[ValveAction]) {
     }
 }
 
+/// The graph's apex meets `target` (m) within the goal tolerance, and the hard-valve
+/// simulation within `simulated` m.
+fn assert_height(p: &JumpPlan, target: f64, simulated: f64) {
+    assert!(
+        (p.planned_height - target).abs() <= GOAL_TOLERANCE,
+        "planned {}",
+        p.planned_height
+    );
+    assert!(
+        (p.simulated_height - target).abs() < simulated,
+        "simulated {}",
+        p.simulated_height
+    );
+}
+
 #[test]
 fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
     use ValveAction::{Inflate, Seal, Vent};
@@ -60,16 +75,7 @@ fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
     let target = 0.15;
     let p = plan(&job, target);
     assert!(p.dynamics_satisfied);
-    assert!(
-        (p.planned_height - target).abs() <= GOAL_TOLERANCE,
-        "planned {}",
-        p.planned_height
-    );
-    assert!(
-        (p.simulated_height - target).abs() < 3e-3,
-        "simulated {}",
-        p.simulated_height
-    );
+    assert_height(&p, target, 3e-3);
     assert_eq!(p.windows.len(), 12, "three windows per muscle");
     assert_windows(&p, &[Inflate, Vent, Inflate]);
     // The consistency solve of the same scenario holds all three windows too.
@@ -112,16 +118,7 @@ fn two_inflations_plan_and_symmetric_valves_need_the_same_windows() {
     use ValveAction::{Inflate, Seal};
     let job = job(&[(0.0, Inflate), (0.03, Seal), (0.06, Inflate), (0.1, Seal)]);
     let p = plan(&job, 0.12);
-    assert!(
-        (p.planned_height - 0.12).abs() <= GOAL_TOLERANCE,
-        "planned {}",
-        p.planned_height
-    );
-    assert!(
-        (p.simulated_height - 0.12).abs() < 3e-3,
-        "simulated {}",
-        p.simulated_height
-    );
+    assert_height(&p, 0.12, 3e-3);
     assert_windows(&p, &[Inflate, Inflate]);
     assert!(p.graph.knots[0].vented.is_none(), "no vent, no vented node");
     // With --symmetric the left and right valves share their times, so they must have the same
@@ -204,16 +201,7 @@ fn a_countermovement_plans_every_window_the_first_opening_at_its_sink() {
     assert!(sink > 0.05, "sinks for {sink} s");
     let p = plan_jump(&job, &s, planner_lm(40)).unwrap();
     assert!(p.dynamics_satisfied);
-    assert!(
-        (p.planned_height - 0.35).abs() <= GOAL_TOLERANCE,
-        "planned {}",
-        p.planned_height
-    );
-    assert!(
-        (p.simulated_height - 0.35).abs() < 5e-3,
-        "simulated {}",
-        p.simulated_height
-    );
+    assert_height(&p, 0.35, 5e-3);
     assert_windows(&p, &[Inflate, Vent, Inflate]);
     // The sink bounds each muscle's first opening only: its vent and second inflation come after.
     for w in p.valve_windows() {
@@ -228,16 +216,7 @@ fn a_height_beyond_the_windows_reach_starts_them_later_so_the_robot_sinks_first(
     let job = reinflate_job();
     // Every last inflation held open to the horizon jumps about 0.21 m from the crouch.
     let p = plan(&job, 0.30);
-    assert!(
-        (p.planned_height - 0.30).abs() <= GOAL_TOLERANCE,
-        "planned {}",
-        p.planned_height
-    );
-    assert!(
-        (p.simulated_height - 0.30).abs() < 3e-3,
-        "simulated {}",
-        p.simulated_height
-    );
+    assert_height(&p, 0.30, 3e-3);
     assert_windows(&p, &[Inflate, Vent, Inflate]);
     for w in p.valve_windows() {
         assert!(w[0].1 > 0.05, "the first inflation opens at {} s", w[0].1);
