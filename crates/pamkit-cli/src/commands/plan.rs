@@ -303,7 +303,7 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
             slid * 1e3
         );
     }
-    let _ = writeln!(s, "  {}", landing_line(&plan.landing, job.scenario.time_limit));
+    let _ = writeln!(s, "  {}", landing_line(&plan.landing));
     let _ = writeln!(
         s,
         "  friction cone in the graph: {}",
@@ -434,10 +434,9 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
 }
 
 /// The summary's line on the plan's landing check: how the run on to rest with the
-/// scenario's feet ends (its time limit the scenario's, at least the landing check's).
-fn landing_line(r: &pamkit::sim::JumpResult, time_limit: f64) -> String {
+/// scenario's feet ends (a run still moving or without a touchdown ends at its time limit).
+fn landing_line(r: &pamkit::sim::JumpResult) -> String {
     use pamkit::sim::LandingOutcome;
-    let limit = time_limit.max(pamkit::plan::jump::solve::LANDING_CHECK_LIMIT);
     let torso = format!(
         "torso {:.3} m high, tilted {:.1}°",
         r.end_root_height,
@@ -462,5 +461,5 @@ fn landing_line(r: &pamkit::sim::JumpResult, time_limit: f64) -> String {
         }
         _ => format!("no touchdown by {:.3} s", r.end_time),
     };
-    format!("run on to rest with the scenario's feet (at most {limit:.1} s): {how}")
+    format!("run on to rest with the scenario's feet: {how}")
 }
