@@ -845,6 +845,14 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
         summary["end_time_s"].as_f64().unwrap(),
     );
     assert!((planned - simulated).abs() < 1e-9, "{planned} vs {simulated} s");
+    // The plan folder holds that run too, as simulate writes it.
+    let written: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("landing/summary.json")).unwrap()).unwrap();
+    assert!(
+        (written["end_time_s"].as_f64().unwrap() - planned).abs() < 1e-9,
+        "{written}"
+    );
+    assert!(out.join("landing/animation.html").exists() && out.join("landing/trajectory.csv").exists());
     assert!(text.contains(&format!("then falls at {planned:.3} s")), "{text}");
     let o = dir.join("bad");
     let o = o.to_str().unwrap();

@@ -92,7 +92,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         );
     }
     println!(
-        "the plan goes to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots)\n\nsimulating the planned valve times with hard valves and the scenario's feet ({}):",
+        "the plan goes to {}/ (plan.json, schedule.toml, planned_trajectory.csv, plots, and landing/: the plan run on to rest)\n\nsimulating the planned valve times with hard valves and the scenario's feet ({}):",
         plan_dir.display(),
         job.scenario.friction.describe()
     );

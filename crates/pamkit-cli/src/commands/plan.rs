@@ -13,10 +13,11 @@ use pamkit::plan::jump::assemble::{Collocation, PlanSettings};
 use pamkit::plan::jump::explain;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::{PlannedTrajectory, plan_json, tie_breaks};
-use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, phase_names, plan_jump_with_progress, planner_lm};
+use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, landing_job, phase_names, plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::{ValveAction, ValveSchedule};
-use pamkit::sim::{LOADED_FRACTION, observe};
+use pamkit::sim::{LOADED_FRACTION, SimWorkspace, observe, simulate};
 use pamkit::units::{self, Dimension};
+use pamkit_outputs::{FileKind, jump_files, observations};
 use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -336,11 +337,12 @@ pub fn summary(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJu
     s
 }
 
-/// Write plan.json, schedule.toml, planned_trajectory.csv and the plan-vs-simulation plots (a
-/// forward jump's travel too) into
+/// Write plan.json, schedule.toml, planned_trajectory.csv, the plan-vs-simulation plots (a
+/// forward jump's travel too) and the landing check's run (`landing/`) into
 /// the folder `out` (an [`OutDir`]'s staging folder or a subfolder of it).
 pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::PreparedJump, out: &Path) -> Result<()> {
     write_json(&out.join("plan.json"), &plan_json(plan, joints, job))?;
+    write_landing(plan, job, &out.join("landing"))?;
     let schedules: Vec<(String, ValveSchedule)> = joints.iter().cloned().zip(plan.schedules()?).collect();
     let sched = schedule_toml(
         "Valve schedule planned by `pamkit plan` (use: pamkit simulate --schedule schedule.toml)",
@@ -429,6 +431,26 @@ pub fn write_plan(plan: &JumpPlan, joints: &[String], job: &pamkit::sim::Prepare
             .series(Series::new("simulated", sim_x).style(LineStyle::Dashed))
             .legend(LegendPos::Best);
         write_atomic(&out.join("torso_travel.svg"), travel.to_svg().as_bytes())?;
+    }
+    Ok(())
+}
+
+/// The plan's landing check as `pamkit simulate` writes a run — trajectory.csv, summary.json,
+/// animation.html and plots — into `dir`: the planned valves on the scenario's feet, run on
+/// through the touchdown to rest or a fall.
+fn write_landing(plan: &JumpPlan, job: &pamkit::sim::PreparedJump, dir: &Path) -> Result<()> {
+    let run = landing_job(job, plan)?;
+    let started = std::time::Instant::now();
+    let res = simulate(&run, &mut SimWorkspace::new(&run.robot), true)
+        .with_context(|| "the plan's landing check, run again to write it")?;
+    let seconds = started.elapsed().as_secs_f64();
+    let obs = observations(&run, &res).map_err(|e| anyhow::anyhow!("{e}"))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for f in jump_files(&run, &res, &obs, seconds, &[]) {
+        match f.kind {
+            FileKind::Csv => write_csv_text(&dir.join(f.name), &f.text)?,
+            FileKind::Json | FileKind::Svg | FileKind::Html => write_atomic(&dir.join(f.name), f.text.as_bytes())?,
+        }
     }
     Ok(())
 }

@@ -956,7 +956,7 @@ fn finish_plan(
         stage: "scenario-feet check",
         source,
     })?;
-    let landing = simulate(&to_rest(&planned_job), &mut sw, false).map_err(|source| PlanError::Simulation {
+    let landing = simulate(&to_rest(planned_job), &mut sw, false).map_err(|source| PlanError::Simulation {
         stage: "landing check",
         source,
     })?;
@@ -1280,11 +1280,21 @@ const LANDING_TIME_LIMIT: f64 = 5.0;
 pub const LANDING_CHECK_LIMIT: f64 = 3.0;
 
 /// `job` run on through its landing to rest (or a fall), at least [`LANDING_CHECK_LIMIT`].
-fn to_rest(job: &PreparedJump) -> PreparedJump {
-    let mut j = job.clone();
-    j.scenario.end = EndCondition::Rest;
-    j.scenario.time_limit = j.scenario.time_limit.max(LANDING_CHECK_LIMIT);
-    j
+fn to_rest(mut job: PreparedJump) -> PreparedJump {
+    job.scenario.end = EndCondition::Rest;
+    job.scenario.time_limit = job.scenario.time_limit.max(LANDING_CHECK_LIMIT);
+    job
+}
+
+/// The run of `plan`'s landing check ([`JumpPlan::landing`]): `job` (the scenario the plan was
+/// made for) with the planned valves and the scenario's feet, run on to rest.
+pub fn landing_job(job: &PreparedJump, plan: &JumpPlan) -> Result<PreparedJump, PlanError> {
+    let base = match plan.settings.travel {
+        Some(_) => to_landing(job),
+        None => job.clone(),
+    };
+    let n = job.robot.actuation.actuators.len();
+    Ok(to_rest(job_with_slots(&base, &plan.settings.slots(n), &plan.windows)?))
 }
 
 /// `job` simulated to its first touchdown after the flight (a forward jump's plan ends there).
