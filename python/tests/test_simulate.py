@@ -116,7 +116,8 @@ def test_the_rest_and_fall_bounds_decide_how_a_run_to_rest_ends(robot):
     loose = pamkit.Scenario(valves=push, end="rest", time_limit="1.5 s", rest_speed="2 m/s", rest_rate="20 rad/s")
     assert pamkit.simulate(robot, loose).summary["end"] == "rest"
     high = pamkit.Scenario(valves=push, end="rest", time_limit="1.5 s", fall_height="0.9 m")
-    assert pamkit.simulate(robot, high).summary["end"] == "fell"
+    with pytest.warns(UserWarning, match="fall_height = 0.9 m is not below the torso's start height"):
+        assert pamkit.simulate(robot, high).summary["end"] == "fell"
     with pytest.raises(pamkit.UnitError, match="rest_speed"):
         pamkit.Scenario(rest_speed="2 m")
 

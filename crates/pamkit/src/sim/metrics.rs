@@ -616,6 +616,14 @@ mod tests {
         });
         let fell = simulate(&high, &mut SimWorkspace::new(&high.robot), false).unwrap();
         assert_eq!(fell.end, EndReason::Fell, "torso rested at {rested} m");
+        // That bound is above the crouch's start: the scenario is warned it falls at once.
+        assert!(high.y0[2] < rested + 0.02);
+        assert!(
+            high.warnings().iter().any(|w| w.contains("end.fall_height")),
+            "{:?}",
+            high.warnings()
+        );
+        assert!(!damped_job.warnings().iter().any(|w| w.contains("fall_height")));
         // With its own light damping the bobbing outlasts the time limit: still moving.
         let light = job(small_push);
         let res = simulate(&light, &mut SimWorkspace::new(&light.robot), true).unwrap();

@@ -49,6 +49,13 @@ impl PreparedJump {
                 ));
             }
         }
+        let floating = self.robot.model.is_floating();
+        if let Some(h) = self.scenario.rest.fall_height.filter(|&h| floating && h >= self.y0[2]) {
+            out.push(format!(
+                "end.fall_height = {h} m is not below the torso's start height, {:.3} m: the run counts as fallen at once",
+                self.y0[2]
+            ));
+        }
         out
     }
 }
