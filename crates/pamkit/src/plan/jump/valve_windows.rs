@@ -135,9 +135,9 @@ pub fn clamp(slots: &[Slot], windows: &mut [(f64, f64)], horizon: f64, latest: f
     for i in 0..n {
         let idx: Vec<usize> = (0..slots.len()).filter(|&j| slots[j].actuator == i).collect();
         let mut lo: f64 = 0.0;
-        for (n, &j) in idx.iter().enumerate() {
+        for (k, &j) in idx.iter().enumerate() {
             let (o, c) = windows[j];
-            let open = if n == 0 { o.max(lo).min(latest) } else { o.max(lo) };
+            let open = if k == 0 { o.max(lo).min(latest) } else { o.max(lo) };
             windows[j] = (open, c.max(open + MIN_WINDOW));
             lo = windows[j].1;
         }
@@ -151,8 +151,8 @@ pub fn clamp(slots: &[Slot], windows: &mut [(f64, f64)], horizon: f64, latest: f
 }
 
 /// `windows` moved together so the earliest first opening of any muscle is at `open` s (a
-/// countermovement's sink: the scenario's pattern kept, its push starting when the sink ends),
-/// then clamped ([`clamp`]).
+/// countermovement's sink, or a later start for a target beyond the windows' reach: the
+/// scenario's pattern kept), then clamped ([`clamp`]).
 pub fn starting_at(slots: &[Slot], windows: &[(f64, f64)], open: f64, horizon: f64, latest: f64) -> Vec<(f64, f64)> {
     let first = windows.iter().map(|w| w.0).fold(f64::INFINITY, f64::min);
     let by = if first.is_finite() { open - first } else { 0.0 };
