@@ -219,6 +219,11 @@ pub fn plan(
         travel,
         travel_height: (forward && height.is_some()).then_some(target),
         steps_per_phase: intervals_per_phase,
+        mesh_passes: if forward {
+            pamkit::plan::jump::forward::MESH_PASSES
+        } else {
+            PlanSettings::default().mesh_passes
+        },
         symmetric,
         ..PlanSettings::default()
     };

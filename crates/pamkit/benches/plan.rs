@@ -4,7 +4,8 @@
 //! goal-constrained graph and the hard-valve verification — for the thesis' targets and an
 //! eight-point grid from 0.1 m to 95 % of the jump with every valve open over the horizon —
 //! the countermovement to 0.35 m, its sink search included, and a 0.30 m jump of the robot
-//! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times), and
+//! with bi-articular muscles (`models/jumping_biarticular.toml`, twelve valve times) and its
+//! 0.20 m forward jump, and
 //! forward jumps of 0.10, 0.20 and 0.30 m of torso travel (30 intervals per phase, planned to
 //! the first touchdown), and a 0.15 m jump whose valves inflate, vent and inflate again
 //! (`models/reinflate_plan.toml`'s windows, 24 valve times), and with those windows a 0.20 m
@@ -74,10 +75,28 @@ fn bench(c: &mut Criterion) {
     group.bench_function("biarticular_30.00cm", |b| {
         b.iter(|| plan_jump(black_box(&bi_job), &bi_settings, planner_lm(40)).expect("plan"))
     });
+    let bi_forward = PlanSettings {
+        travel: Some(0.2),
+        steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        mesh_passes: pamkit::plan::jump::forward::MESH_PASSES,
+        ..PlanSettings::default()
+    };
+    let plan = plan_jump(&bi_job, &bi_forward, planner_lm(40)).expect("plan");
+    let t = plan.travel.expect("a forward plan's travel");
+    println!(
+        "bi-articular forward 0.20 m: graph {:.4} m, simulated {:.4} m, {} solves",
+        t.planned,
+        t.simulated.unwrap_or(f64::NAN),
+        plan.solves
+    );
+    group.bench_function("biarticular_forward_20.00cm", |b| {
+        b.iter(|| plan_jump(black_box(&bi_job), &bi_forward, planner_lm(40)).expect("plan"))
+    });
     for travel in [0.1, 0.2, 0.3] {
         let settings = PlanSettings {
             travel: Some(travel),
             steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+            mesh_passes: pamkit::plan::jump::forward::MESH_PASSES,
             ..PlanSettings::default()
         };
         let plan = plan_jump(&job, &settings, planner_lm(40)).expect("plan");
@@ -126,6 +145,7 @@ fn bench(c: &mut Criterion) {
     let forward = PlanSettings {
         travel: Some(0.2),
         steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        mesh_passes: pamkit::plan::jump::forward::MESH_PASSES,
         ..PlanSettings::default()
     };
     let plan = plan_jump(&windowed, &forward, planner_lm(40)).expect("plan");

@@ -20,6 +20,7 @@ fn forward(travel: f64) -> PlanSettings {
     PlanSettings {
         travel: Some(travel),
         steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        mesh_passes: pamkit::plan::jump::forward::MESH_PASSES,
         ..PlanSettings::default()
     }
 }

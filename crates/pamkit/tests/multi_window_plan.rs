@@ -166,6 +166,7 @@ fn a_forward_jump_plans_every_window_the_trailing_side_later() {
     let s = PlanSettings {
         travel: Some(0.2),
         steps_per_phase: pamkit::plan::jump::forward::INTERVALS,
+        mesh_passes: pamkit::plan::jump::forward::MESH_PASSES,
         ..PlanSettings::default()
     };
     let p = plan_jump(&job, &s, planner_lm(40)).unwrap();

@@ -59,9 +59,9 @@ pub struct PlanArgs {
     #[arg(long, default_value = "hermite-simpson", value_parser = ["hermite-simpson", "trapezoidal"])]
     pub collocation: String,
     /// Mesh refinement passes that move each phase's intervals to where the collocation error is
-    /// (0: equal intervals).
-    #[arg(long, default_value_t = 3)]
-    pub mesh_passes: usize,
+    /// (0: equal intervals); default 3, or 8 for a forward jump (its long flight).
+    #[arg(long)]
+    pub mesh_passes: Option<usize>,
     /// One valve window per left/right pair (4 times) instead of one per muscle (8 times).
     #[arg(long)]
     pub symmetric: bool,
@@ -142,7 +142,11 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         } else {
             Collocation::HermiteSimpson
         },
-        mesh_passes: a.mesh_passes,
+        mesh_passes: a.mesh_passes.unwrap_or(if forward {
+            pamkit::plan::jump::forward::MESH_PASSES
+        } else {
+            PlanSettings::default().mesh_passes
+        }),
         symmetric: a.symmetric,
         friction_cone: a.friction_cone.then(|| job.scenario.friction.check_coefficient()),
         ..PlanSettings::default()

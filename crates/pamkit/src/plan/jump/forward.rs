@@ -25,6 +25,13 @@ use std::time::Instant;
 /// 0.30 m plan stalls there (15 solves); at 30 it is within 0.5 mm and plans in one or two.
 pub const INTERVALS: usize = 30;
 
+/// Mesh refinement passes for a forward jump (the front ends' default; 3 for the others): the
+/// long flight to the touchdown needs more passes to equidistribute its collocation error. At 3
+/// the bi-articular robot's 0.81 s flight is not there yet: two of the six projections of its
+/// 0.2 m plan stop short of the dynamics (24 s, 11 solves); at 8 each of 0.1, 0.2 and 0.3 m
+/// plans in one solve (1.8–2.3 s), the built-in robot's as before (one solve, within 0.6 mm).
+pub const MESH_PASSES: usize = 8;
+
 /// Step of the warm start's delay scan, s.
 const SCAN_STEP: f64 = 0.01;
 /// Bisection steps of the warm start on the delay (10 ms / 2¹⁰ ≈ 0.01 ms).
