@@ -132,3 +132,18 @@ fn a_goal_must_fit_its_maneuver() {
     let (s, sink) = with_maneuver(&job, &forward(0.2), Maneuver::Forward).unwrap();
     assert_eq!((s.travel, sink), (Some(0.2), None));
 }
+
+#[test]
+fn the_biarticular_robots_forward_plan_meets_its_travel_in_the_graph() {
+    // Its 0.81 s flight to the touchdown needs the forward jump's 8 mesh passes: with 3 the
+    // graph's travel stalls 2.6 mm off the target (two projections stop short of the dynamics).
+    let robot = Robot::jumping_biarticular().unwrap();
+    let names: Vec<&str> = robot.actuation.actuators.iter().map(|a| a.name.as_str()).collect();
+    let job = prepare(&robot, &Scenario::default_jump(&names)).unwrap();
+    let plan = plan_jump(&job, &forward(0.2), planner_lm(40)).unwrap();
+    let t = plan.travel.expect("a forward plan reports its travel");
+    assert!(plan.dynamics_satisfied);
+    assert!((t.planned - 0.2).abs() <= GOAL_TOLERANCE, "planned {}", t.planned);
+    let simulated = t.simulated.expect("touched down");
+    assert!((simulated - 0.2).abs() < 2e-3, "simulated {simulated}");
+}
