@@ -63,15 +63,8 @@ fn assert_height(p: &JumpPlan, target: f64, simulated: f64) {
 
 #[test]
 fn inflate_vent_inflate_plans_its_height_and_conserves_air_with_the_vent() {
-    use ValveAction::{Inflate, Seal, Vent};
-    let job = job(&[
-        (0.0, Inflate),
-        (0.04, Seal),
-        (0.05, Vent),
-        (0.07, Seal),
-        (0.08, Inflate),
-        (0.14, Seal),
-    ]);
+    use ValveAction::{Inflate, Vent};
+    let job = reinflate_job();
     let target = 0.15;
     let p = plan(&job, target);
     assert!(p.dynamics_satisfied);
