@@ -1,7 +1,7 @@
 //! `pamkit plan`: a target jump height in, valve open/close times out (thesis §5.1–5.2), by
 //! factor-graph trajectory optimization, verified by simulation.
 
-use crate::commands::simulate::{SimulateArgs, build_job_and_request};
+use crate::commands::simulate::{SimulateArgs, build_job_and_request, write_run};
 use crate::output::{OutDir, write_atomic, write_csv_text, write_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -17,7 +17,6 @@ use pamkit::plan::jump::solve::{JumpPlan, MAX_OUTER, landing_job, phase_names, p
 use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{LOADED_FRACTION, SimWorkspace, observe, simulate};
 use pamkit::units::{self, Dimension};
-use pamkit_outputs::{FileKind, jump_files, observations};
 use pamkit_report::{LegendPos, LinePlot, LineStyle, Series};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -448,15 +447,8 @@ fn write_landing(plan: &JumpPlan, job: &pamkit::sim::PreparedJump, dir: &Path) -
     let res = simulate(&run, &mut SimWorkspace::new(&run.robot), true)
         .with_context(|| "the plan's landing check, run again to write it")?;
     let seconds = started.elapsed().as_secs_f64();
-    let obs = observations(&run, &res).map_err(|e| anyhow::anyhow!("{e}"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    for f in jump_files(&run, &res, &obs, seconds, &[]) {
-        match f.kind {
-            FileKind::Csv => write_csv_text(&dir.join(f.name), &f.text)?,
-            FileKind::Json | FileKind::Svg | FileKind::Html => write_atomic(&dir.join(f.name), f.text.as_bytes())?,
-        }
-    }
-    Ok(())
+    write_run(&run, &res, seconds, &[], &|name| dir.join(name))
 }
 
 /// The summary's line on the plan's landing check: how the run on to rest with the

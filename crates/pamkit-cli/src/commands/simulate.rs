@@ -175,14 +175,27 @@ pub fn run_and_write(job: &PreparedJump, out: &OutDir) -> Result<String> {
     if let Some(bad) = pamkit::sim::health::first_non_finite_summary(&res) {
         bail!("the run's summary holds a non-finite number, {bad}: nothing is written");
     }
-    let obs = observations(job, &res).map_err(|e| anyhow!("{e}"))?;
-    for f in jump_files(job, &res, &obs, elapsed.as_secs_f64(), &warnings) {
+    write_run(job, &res, elapsed.as_secs_f64(), &warnings, &|name| out.path(name))?;
+    Ok(summary_text(robot, job, &res, out.target(), elapsed.as_secs_f64()))
+}
+
+/// Write a recorded run's files (trajectory.csv, summary.json, animation.html, plots) to
+/// `path(name)`; `seconds` is its wall time.
+pub fn write_run(
+    job: &PreparedJump,
+    res: &JumpResult,
+    seconds: f64,
+    warnings: &[String],
+    path: &dyn Fn(&str) -> PathBuf,
+) -> Result<()> {
+    let obs = observations(job, res).map_err(|e| anyhow!("{e}"))?;
+    for f in jump_files(job, res, &obs, seconds, warnings) {
         match f.kind {
-            FileKind::Csv => write_csv_text(&out.path(f.name), &f.text)?,
-            FileKind::Json | FileKind::Svg | FileKind::Html => write_atomic(&out.path(f.name), f.text.as_bytes())?,
+            FileKind::Csv => write_csv_text(&path(f.name), &f.text)?,
+            FileKind::Json | FileKind::Svg | FileKind::Html => write_atomic(&path(f.name), f.text.as_bytes())?,
         }
     }
-    Ok(summary_text(robot, job, &res, out.target(), elapsed.as_secs_f64()))
+    Ok(())
 }
 
 /// Simulate with recorded samples, behind a progress bar over simulated time when `slow`.
