@@ -47,6 +47,8 @@ pub enum Dimension {
     Speed,
     /// rad/s (angular rate)
     AngularRate,
+    /// s/rad (per angular rate: a Hunt–Crossley stop's damping)
+    PerAngularRate,
     /// plain number (or percent)
     Dimensionless,
 }
@@ -91,6 +93,7 @@ impl Dimension {
             D::Voltage => of!(D::Voltage),
             D::Speed => of!(D::Speed),
             D::AngularRate => of!(D::AngularRate),
+            D::PerAngularRate => of!(D::PerAngularRate),
             D::Dimensionless => of!(D::Dimensionless),
         }
     }
@@ -117,6 +120,7 @@ impl Dimension {
             D::Voltage => ("voltage", "V", r#""2.5 V" or "120 mV""#),
             D::Speed => ("speed", "m/s", r#""0.02 m/s" or "2 cm/s""#),
             D::AngularRate => ("angular rate", "rad/s", r#""0.02 rad/s" or "1 deg/s""#),
+            D::PerAngularRate => ("inverse angular rate", "s/rad", r#""1 s/rad" or "0.02 s/deg""#),
             D::Dimensionless => ("dimensionless", "1", r#""0.15" or "15 %""#),
         }
     }
@@ -331,6 +335,8 @@ const UNITS: &[(&str, Dimension, f64, Offset)] = &[
     ("mm/s", D::Speed, 1e-3, Offset::None),
     ("rad/s", D::AngularRate, 1.0, Offset::None),
     ("deg/s", D::AngularRate, DEG, Offset::None),
+    ("s/rad", D::PerAngularRate, 1.0, Offset::None),
+    ("s/deg", D::PerAngularRate, 1.0 / DEG, Offset::None),
     ("%", D::Dimensionless, 1e-2, Offset::None),
 ];
 
@@ -714,7 +720,8 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    const ALL: [Dimension; 20] = [
+    const ALL: [Dimension; 21] = [
+        D::PerAngularRate,
         D::Speed,
         D::AngularRate,
         D::Voltage,
@@ -827,6 +834,8 @@ mod tests {
             ("20 mm/s", D::Speed, 0.02),
             ("0.02 rad/s", D::AngularRate, 0.02),
             ("180 deg/s", D::AngularRate, std::f64::consts::PI),
+            ("1 s/rad", D::PerAngularRate, 1.0),
+            ("1 s/deg", D::PerAngularRate, 180.0 / std::f64::consts::PI),
             ("0.1 m/rad", D::Slope, 0.1),
             ("5 mm/rad", D::Slope, 0.005),
             ("1 mm/deg", D::Slope, 0.18 / PI),

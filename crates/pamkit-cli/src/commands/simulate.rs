@@ -40,7 +40,7 @@ pub struct SimulateArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub source: Option<String>,
     /// Actuation file (TOML), overriding the scenario's, e.g. one written by `pamkit calib fit-force`;
-    /// or a built-in one: `builtin:jumping_robot`, `builtin:jumping_biarticular`.
+    /// or a built-in one: `builtin:jumping_robot`, `builtin:jumping_biarticular`, `builtin:jumping_stops`.
     #[arg(long)]
     pub actuation: Option<PathBuf>,
     /// Robot file (SDF or URDF with the pamkit contact extension), overriding the scenario's.

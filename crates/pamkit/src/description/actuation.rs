@@ -6,7 +6,7 @@ use crate::actuation::{Actuation, Actuator, JointSpan};
 use crate::muscle::{MeshSmooth, Muscle, MuscleForce, MuscleVolume, PolySurface, REFERENCE_STRETCH_STIFFNESS};
 use crate::plausibility::{self, Quantity};
 use crate::pneumatics::{Gas, Tank, Tube, ValveSchedule};
-use crate::transmission::{JointLoads, Lever, LinearCam, Pulley, Transmission};
+use crate::transmission::{JointLoads, JointStop, Lever, LinearCam, Pulley, Transmission};
 use crate::units::{self, Dimension};
 use toml::{Table, Value};
 
@@ -28,9 +28,12 @@ pub const JUMPING_ROBOT_ACTUATION: &str = include_str!("../../../../models/jumpi
 /// The jumping robot with a bi-articular hip–knee muscle per leg (`models/jumping_biarticular.toml`).
 pub const JUMPING_BIARTICULAR_ACTUATION: &str = include_str!("../../../../models/jumping_biarticular.toml");
 
+/// The jumping robot with a stop at the straight pose on every joint (`models/jumping_stops.toml`).
+pub const JUMPING_STOPS_ACTUATION: &str = include_str!("../../../../models/jumping_stops.toml");
+
 /// The built-in actuation files by name (`builtin:NAME` on the command line): their text and
 /// the label errors use.
-pub const BUILTIN_ACTUATIONS: [(&str, &str, &str); 2] = [
+pub const BUILTIN_ACTUATIONS: [(&str, &str, &str); 3] = [
     (
         "jumping_robot",
         JUMPING_ROBOT_ACTUATION,
@@ -40,6 +43,11 @@ pub const BUILTIN_ACTUATIONS: [(&str, &str, &str); 2] = [
         "jumping_biarticular",
         JUMPING_BIARTICULAR_ACTUATION,
         "models/jumping_biarticular.toml (built in)",
+    ),
+    (
+        "jumping_stops",
+        JUMPING_STOPS_ACTUATION,
+        "models/jumping_stops.toml (built in)",
     ),
 ];
 
@@ -229,7 +237,17 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
                 ));
             }
         };
-        let loads = JointLoads::new(spring_k, spring_engage, damping).map_err(|e| r.err(&path, &e.to_string()))?;
+        let mut loads = JointLoads::new(spring_k, spring_engage, damping).map_err(|e| r.err(&path, &e.to_string()))?;
+        match get("stop") {
+            None => {}
+            Some(Value::Table(st)) => loads = loads.with_stop(r.stop(st, &format!("{}.stop", at("stop")))?),
+            Some(_) => {
+                return Err(r.err(
+                    &format!("{}.stop", at("stop")),
+                    "expected a table { angle = \"0 deg\", stiffness = \"1000 N·m/rad\", damping = \"1 s/rad\" }",
+                ));
+            }
+        }
         let tube = match get("tube") {
             Some(Value::Table(tt)) => r.tube(tt, &format!("{}.tube", at("tube")), Some(&tube))?,
             Some(_) => return Err(r.err(&format!("{path}.tube"), "expected a table like [tube]")),
@@ -273,6 +291,7 @@ const ACTUATOR_KEYS: &[&str] = &[
     "tendon_stiffness",
     "damping",
     "spring",
+    "stop",
     "tube",
     "length_scale",
     "name",
@@ -280,7 +299,7 @@ const ACTUATOR_KEYS: &[&str] = &[
 ];
 
 /// How many of [`ACTUATOR_KEYS`] `[defaults]` accepts (not `name` or `second`).
-const SHARED_KEYS: usize = 8;
+const SHARED_KEYS: usize = 9;
 
 struct Reader<'a> {
     source_name: &'a str,
@@ -442,6 +461,16 @@ impl Reader<'_> {
         )?;
         let engage = self.quantity(t, path, "engage_angle", Dimension::Angle, None)?;
         Ok((k, engage))
+    }
+
+    /// A mechanical stop: the absolute joint angle beyond which the joint cannot swing in the
+    /// muscle's pulling direction (rad), its stiffness (N·m/rad) and Hunt–Crossley damping (s/rad).
+    fn stop(&self, t: &Table, path: &str) -> Result<JointStop, ActuationError> {
+        self.only(t, path, &["angle", "stiffness", "damping"])?;
+        let angle = self.quantity(t, path, "angle", Dimension::Angle, None)?;
+        let stiffness = self.positive(t, path, "stiffness", Dimension::TorsionalStiffness, None)?;
+        let damping = self.quantity(t, path, "damping", Dimension::PerAngularRate, Some(0.0))?;
+        JointStop::new(angle, stiffness, damping).map_err(|e| self.err(path, &e.to_string()))
     }
 
     fn tube(&self, t: &Table, path: &str, base: Option<&Tube>) -> Result<Tube, ActuationError> {

@@ -114,6 +114,12 @@ impl Robot {
         Robot::new(jumping::model()?, builtin_actuation("jumping_biarticular")?)
     }
 
+    /// The built-in jumping robot with a stop at the straight pose on every joint
+    /// (`models/jumping_stops.toml`): the legs neither hyperextend nor cross in the air.
+    pub fn jumping_stops() -> Result<Robot, RobotError> {
+        Robot::new(jumping::model()?, builtin_actuation("jumping_stops")?)
+    }
+
     /// Attach every muscle taut at `config`: zero contraction and tendon stretch there.
     pub fn attach_at(&mut self, config: &Configuration) {
         for (i, a) in self.actuation.actuators.iter_mut().enumerate() {

@@ -1,6 +1,7 @@
 //! Joint torque from the muscle through its transmission, plus the joint's viscous damping
-//! (thesis Eq. 5.18) and the jumping robot's antagonistic torsion spring (thesis ch. 5,
-//! Fig. 5.1: "an elastic element ... opposes leg swing").
+//! (thesis Eq. 5.18), the jumping robot's antagonistic torsion spring (thesis ch. 5,
+//! Fig. 5.1: "an elastic element ... opposes leg swing") and an optional mechanical stop
+//! ([`JointStop`]).
 //!
 //! The spring is a physical part on the joint: it engages at a fixed joint angle in the
 //! robot description's own convention (0 = the straight pose for the built-in robot) and
@@ -12,9 +13,10 @@
 //! its stretch sign `s` ([`crate::actuation::Actuator::stretch_sign`]): `s = +1` pulls toward
 //! negative joint angles, `s = −1` toward positive ones.
 
-use super::{TransmissionError, TransmissionState, require_finite, require_non_negative};
+use super::{JointStop, TransmissionError, TransmissionState, require_finite, require_non_negative};
 
-/// Passive loads at one joint: viscous damping and a one-sided antagonistic spring.
+/// Passive loads at one joint: viscous damping, a one-sided antagonistic spring and, if the
+/// frame has one, a stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLoads {
     /// Antagonistic spring stiffness k, N·m/rad (0: no spring).
@@ -25,6 +27,9 @@ pub struct JointLoads {
     pub spring_engage_angle: f64,
     /// Viscous joint damping b, N·m·s/rad (thesis §5.2 estimates ≈ 0.03).
     pub damping: f64,
+    /// Mechanical stop beyond which the joint cannot swing in the muscle's pulling direction
+    /// (`None`: free, as the thesis' model).
+    pub stop: Option<JointStop>,
 }
 
 /// Partial derivatives of the joint torque (joint convention).
@@ -34,7 +39,7 @@ pub struct TorquePartials {
     pub d_force: f64,
     /// ∂τ/∂q, N·m/rad (with F held fixed).
     pub d_angle: f64,
-    /// ∂τ/∂q̇, N·m·s/rad (= −b).
+    /// ∂τ/∂q̇, N·m·s/rad (−b, plus the stop's part while it is engaged).
     pub d_rate: f64,
 }
 
@@ -49,7 +54,16 @@ impl JointLoads {
             spring_stiffness,
             spring_engage_angle,
             damping,
+            stop: None,
         })
+    }
+
+    /// The same loads with the frame's stop `stop`.
+    pub fn with_stop(self, stop: JointStop) -> Self {
+        Self {
+            stop: Some(stop),
+            ..self
+        }
     }
 
     /// Damping only (no spring), N·m·s/rad.
@@ -75,12 +89,21 @@ impl JointLoads {
         }
     }
 
+    /// The stop's torque at `q` (rad) and `q̇` (rad/s), N·m; 0 without a stop.
+    #[inline]
+    pub fn stop_torque(&self, q: f64, q_dot: f64, stretch_sign: f64) -> f64 {
+        self.stop.map_or(0.0, |st| st.torque(q, q_dot, stretch_sign))
+    }
+
     /// Joint torque (N·m, joint convention) from muscle tension `muscle_force` (N) through
     /// `state` (the transmission at θ = s·(q − q_attach)), at joint angle `q` (rad) and rate `q̇`
-    /// (rad/s): `τ = −s·a(θ)·F − b·q̇ + τ_spring(q)`. Thesis Eq. 5.18 with the spring added.
+    /// (rad/s): `τ = −s·a(θ)·F − b·q̇ + τ_spring(q) + τ_stop(q, q̇)`. Thesis Eq. 5.18 with the
+    /// spring and the stop added.
     #[inline]
     pub fn torque(&self, muscle_force: f64, state: &TransmissionState, q: f64, q_dot: f64, stretch_sign: f64) -> f64 {
-        -stretch_sign * state.moment_arm * muscle_force - self.damping * q_dot + self.spring_torque(q, stretch_sign)
+        -stretch_sign * state.moment_arm * muscle_force - self.damping * q_dot
+            + self.spring_torque(q, stretch_sign)
+            + self.stop_torque(q, q_dot, stretch_sign)
     }
 
     /// ∂τ/∂F, ∂τ/∂q (F held fixed; uses `state.d_moment_arm`) and ∂τ/∂q̇ of [`JointLoads::torque`].
@@ -90,6 +113,7 @@ impl JointLoads {
         muscle_force: f64,
         state: &TransmissionState,
         q: f64,
+        q_dot: f64,
         stretch_sign: f64,
     ) -> TorquePartials {
         let spring_slope = if self.spring_engaged(q, stretch_sign) {
@@ -97,11 +121,12 @@ impl JointLoads {
         } else {
             0.0
         };
+        let (stop_q, stop_qd) = self.stop.map_or((0.0, 0.0), |st| st.torque_partials(q, q_dot, stretch_sign));
         // dθ/dq = s, so d(−s·a(θ)·F)/dq = −s²·a′·F = −a′·F.
         TorquePartials {
             d_force: -stretch_sign * state.moment_arm,
-            d_angle: -state.d_moment_arm * muscle_force + spring_slope,
-            d_rate: -self.damping,
+            d_angle: -state.d_moment_arm * muscle_force + spring_slope + stop_q,
+            d_rate: -self.damping + stop_qd,
         }
     }
 }
@@ -173,7 +198,13 @@ mod tests {
 
     #[test]
     fn torque_partials_match_finite_differences() {
-        let loads = JointLoads::new(3.0, -0.7, 0.03).unwrap();
+        let stop = JointStop::new(-0.25, 500.0, 0.8).unwrap();
+        for loads in [JointLoads::new(3.0, -0.7, 0.03).unwrap(), JointLoads::new(3.0, -0.7, 0.03).unwrap().with_stop(stop)] {
+            partials_match_finite_differences(loads);
+        }
+    }
+
+    fn partials_match_finite_differences(loads: JointLoads) {
         let h = 1e-6;
         let attach = -0.4;
         for tx in transmissions() {
@@ -181,17 +212,19 @@ mod tests {
                 for q in [-1.3, -1.0, -0.4, -0.1, 0.2] {
                     for (force, q_dot) in [(0.0, 0.0), (120.0, -3.0), (800.0, 5.0)] {
                         let tau = |f: f64, qq: f64, qd: f64| loads.torque(f, &tx.state(s * (qq - attach)), qq, qd, s);
-                        let p = loads.torque_partials(force, &tx.state(s * (q - attach)), q, s);
+                        let p = loads.torque_partials(force, &tx.state(s * (q - attach)), q, q_dot, s);
                         let fd_f = central_difference(|f| tau(f, q, q_dot), force, h);
                         let fd_q = central_difference(|qq| tau(force, qq, q_dot), q, h);
                         let fd_qd = central_difference(|qd| tau(force, q, qd), q_dot, h);
-                        assert!((p.d_force - fd_f).abs() < 1e-8, "{tx:?} q {q}: ∂τ/∂F");
+                        // round-off of a central difference grows with the torque (the stop's, 10² N·m)
+                        let tol = 1e-8 * (1.0 + tau(force, q, q_dot).abs());
+                        assert!((p.d_force - fd_f).abs() < tol, "{tx:?} q {q}: ∂τ/∂F");
                         assert!(
                             (p.d_angle - fd_q).abs() < 1e-5 * (1.0 + force),
                             "{tx:?} q {q} s {s}: ∂τ/∂q {} vs {fd_q}",
                             p.d_angle
                         );
-                        assert!((p.d_rate - fd_qd).abs() < 1e-8, "{tx:?} q {q}: ∂τ/∂q̇");
+                        assert!((p.d_rate - fd_qd).abs() < tol, "{tx:?} q {q}: ∂τ/∂q̇");
                     }
                 }
             }

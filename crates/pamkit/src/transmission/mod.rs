@@ -1,6 +1,6 @@
 //! How a muscle's pull becomes joint torque, and how joint rotation changes the muscle path
 //! (thesis §5.1.4, §6.1 and §6.2.1): pulley, linear cam, lever arm, and the joint's own
-//! damping and antagonistic spring.
+//! damping, antagonistic spring and stop.
 //!
 //! # Sign convention (every transmission)
 //!
@@ -29,11 +29,13 @@
 
 mod cam;
 mod joint_loads;
+mod joint_stop;
 mod lever;
 mod pulley;
 
 pub use cam::{CamContact, ContactKind, LinearCam, cam_profile_length};
 pub use joint_loads::{JointLoads, TorquePartials};
+pub use joint_stop::JointStop;
 pub use lever::Lever;
 pub use pulley::Pulley;
 

@@ -113,7 +113,7 @@ pub struct TorqueTerm {
 }
 
 impl TorqueTerm {
-    /// The term of `actuator` on its first joint, with its spring and damping.
+    /// The term of `actuator` on its first joint, with its damping, spring and stop.
     pub fn first(actuator: &Actuator) -> Result<Self, GraphError> {
         Ok(Self {
             span: Span::new(
@@ -144,8 +144,8 @@ impl TorqueTerm {
 /// the joint's torque (N·m, joint convention), angle, rate and the tension of each muscle
 /// acting on it.
 ///
-/// `r = τ − Σᵢ (−sᵢ·aᵢ(θᵢ)·Fᵢ − bᵢ·q̇ + τ_spring,i(q))`, in N·m; only first-joint terms carry
-/// damping and springs. With one first-joint term it is [`super::JointTorque`].
+/// `r = τ − Σᵢ (−sᵢ·aᵢ(θᵢ)·Fᵢ + τ_passive,i(q, q̇))`, in N·m; only first-joint terms carry
+/// the passive torque (damping, spring and stop). With one first-joint term it is [`super::JointTorque`].
 #[derive(Debug, Clone)]
 pub struct JointTorqueSum {
     keys: Vec<Key>,
@@ -189,7 +189,7 @@ factor_base!(JointTorqueSum, "joint_torque_sum", 1);
 
 impl Factor for JointTorqueSum {
     const TANGENT_DIM: usize = 0;
-    /// `τ − Σ (−s·a(θ)·F − b·q̇ + τ_spring(q))`.
+    /// `τ − Σ (−s·a(θ)·F + τ_passive(q, q̇))`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let q = x.scalar(self.angle)?;
         let qd = x.scalar(self.rate)?;
@@ -199,10 +199,7 @@ impl Factor for JointTorqueSum {
             let arm = kinematics(&term.span.transmission, term.span.theta(q)).arm;
             tau -= arm * x.scalar(*force)? * s;
             if let Some(l) = &term.loads {
-                tau -= qd * l.damping;
-                if l.spring_engaged(q.re(), s) {
-                    tau += (lift::<T>(l.spring_engage_angle) - q) * l.spring_stiffness;
-                }
+                tau += super::joint_torque::passive_torque(l, q, qd, s);
             }
         }
         r[0] = x.scalar(self.torque)? - tau;

@@ -1,7 +1,7 @@
 //! Joint torque (thesis Eq. 5.18, `τ = f_m r − c θ̇`) as pamkit's actuation computes it: the
 //! muscle's pull through the transmission's moment arm, the joint's viscous damping and the
-//! one-sided antagonistic spring ([`crate::transmission::JointLoads::torque`]), expressed in
-//! the joint's own angle convention ([`crate::actuation::ActuatorOutput::joint_torque`]).
+//! one-sided antagonistic spring and the frame's stop ([`crate::transmission::JointLoads::torque`]),
+//! expressed in the joint's own angle convention ([`crate::actuation::ActuatorOutput::joint_torque`]).
 
 use super::kinematics::kinematics;
 use crate::actuation::Actuator;
@@ -14,10 +14,9 @@ use crate::transmission::{JointLoads, Transmission};
 /// Joint-torque factor (thesis Eq. 5.18, Fig. 5.4): keys `(τ, F, q, q̇)` — joint torque (N·m,
 /// joint convention), muscle force (N), joint angle (rad) and rate (rad/s).
 ///
-/// With θ = s·(q − q_attach): `r = τ − (−s·a(θ)·F − b·q̇ + τ_spring(q))`, in N·m, where the
-/// spring torque `k_s·(q_e − q)` acts only while `s·(q − q_e) < 0` (joint angle past the
-/// engagement angle in the muscle's pulling direction). For a pulley a = r, so with s = −1 and
-/// no spring this is Eq. 5.18, `τ = F·r − b·q̇`.
+/// With θ = s·(q − q_attach): `r = τ − (−s·a(θ)·F + τ_passive(q, q̇))`, in N·m, with the
+/// passive torque of [`passive_torque`]. For a pulley a = r, so with s = −1 and no spring or
+/// stop this is Eq. 5.18, `τ = F·r − b·q̇`.
 #[derive(Debug, Clone)]
 pub struct JointTorque {
     keys: [Key; 4],
@@ -60,6 +59,14 @@ impl JointTorque {
             }
         }
         super::require_finite("joint_torque", "spring engagement angle", l.spring_engage_angle)?;
+        if let Some(st) = l.stop {
+            crate::transmission::JointStop::new(st.angle, st.stiffness, st.damping).map_err(|e| {
+                GraphError::InvalidParameter {
+                    factor: "joint_torque",
+                    reason: e.to_string(),
+                }
+            })?;
+        }
         Ok(Self {
             keys: [torque.into(), force.into(), angle.into(), rate.into()],
             torque,
@@ -77,21 +84,34 @@ impl JointTorque {
 
 factor_base!(JointTorque, "joint_torque", 1);
 
+/// The joint's passive torque (N·m, joint convention) for a muscle of stretch sign `s`, as
+/// [`JointLoads::torque`] adds it: `−b·q̇`, the spring's `k_s·(q_e − q)` while `s·(q − q_e) < 0`
+/// and the stop's `s·k·δ·(1 + α·δ̇)` while δ = s·(q_stop − q) > 0 and the bracket is positive.
+pub(super) fn passive_torque<T: AdScalar>(loads: &JointLoads, q: T, q_dot: T, s: f64) -> T {
+    let mut tau = -q_dot * loads.damping;
+    if loads.spring_engaged(q.re(), s) {
+        tau += (lift::<T>(loads.spring_engage_angle) - q) * loads.spring_stiffness;
+    }
+    if let Some(st) = loads.stop {
+        let depth = (lift::<T>(st.angle) - q) * s;
+        let push = lift::<T>(1.0) - q_dot * (st.damping * s);
+        if depth.re() > 0.0 && push.re() > 0.0 {
+            tau += depth * push * (st.stiffness * s);
+        }
+    }
+    tau
+}
+
 impl Factor for JointTorque {
     const TANGENT_DIM: usize = 4;
-    /// `τ − (−s·a(θ)·F − b·q̇ + τ_spring(q))`.
+    /// `τ − (−s·a(θ)·F + τ_passive(q, q̇))`.
     fn residual<T: AdScalar>(&self, x: &Inputs<'_, T>, r: &mut [T]) -> Result<(), GraphError> {
         let s = self.stretch_sign;
         let q = x.scalar(self.angle)?;
         let theta = (q - self.attach_angle) * s;
         let arm = kinematics(&self.transmission, theta).arm;
-        let spring = if self.loads.spring_engaged(q.re(), s) {
-            (lift::<T>(self.loads.spring_engage_angle) - q) * self.loads.spring_stiffness
-        } else {
-            lift(0.0)
-        };
-        let tau = -arm * x.scalar(self.force)? * s - x.scalar(self.rate)? * self.loads.damping + spring;
-        r[0] = x.scalar(self.torque)? - tau;
+        let passive = passive_torque(&self.loads, q, x.scalar(self.rate)?, s);
+        r[0] = x.scalar(self.torque)? - (-arm * x.scalar(self.force)? * s + passive);
         Ok(())
     }
 }
@@ -111,6 +131,8 @@ mod tests {
                 a.transmission = tr.clone();
                 a.attach_angle = rng.range(-0.5, 0.5);
                 a.loads.spring_engage_angle = rng.range(-0.6, 0.1);
+                let stop = crate::transmission::JointStop::new(rng.range(-0.6, 0.3), 800.0, 0.5).unwrap();
+                a.loads = a.loads.with_stop(stop);
             }
             for _ in 0..25 {
                 let s = sim_point(&act, &mut rng);
@@ -126,8 +148,17 @@ mod tests {
                         "{tr:?} actuator {i}: r = {}",
                         r[0]
                     );
-                    if (s.q[i] - s.act.actuators[i].loads.spring_engage_angle).abs() > 1e-6 {
-                        assert_jacobians_with_step(&f, &v, 1e-7, 1e-6);
+                    let loads = &s.act.actuators[i].loads;
+                    let stop = loads.stop.unwrap();
+                    let sign = s.act.actuators[i].stretch_sign;
+                    let kinks = [
+                        s.q[i] - loads.spring_engage_angle,
+                        s.q[i] - stop.angle,
+                        1.0 - stop.damping * sign * s.qd[i],
+                    ];
+                    // the stop's torques (10² N·m) need a larger step than round-off allows at 1e-7
+                    if kinks.iter().all(|k| k.abs() > 1e-5) {
+                        assert_jacobians_with_step(&f, &v, 1e-6, 1e-5);
                     }
                 }
             }
