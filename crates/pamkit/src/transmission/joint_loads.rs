@@ -121,7 +121,9 @@ impl JointLoads {
         } else {
             0.0
         };
-        let (stop_q, stop_qd) = self.stop.map_or((0.0, 0.0), |st| st.torque_partials(q, q_dot, stretch_sign));
+        let (stop_q, stop_qd) = self
+            .stop
+            .map_or((0.0, 0.0), |st| st.torque_partials(q, q_dot, stretch_sign));
         // dθ/dq = s, so d(−s·a(θ)·F)/dq = −s²·a′·F = −a′·F.
         TorquePartials {
             d_force: -stretch_sign * state.moment_arm,
@@ -199,7 +201,10 @@ mod tests {
     #[test]
     fn torque_partials_match_finite_differences() {
         let stop = JointStop::new(-0.25, 500.0, 0.8).unwrap();
-        for loads in [JointLoads::new(3.0, -0.7, 0.03).unwrap(), JointLoads::new(3.0, -0.7, 0.03).unwrap().with_stop(stop)] {
+        for loads in [
+            JointLoads::new(3.0, -0.7, 0.03).unwrap(),
+            JointLoads::new(3.0, -0.7, 0.03).unwrap().with_stop(stop),
+        ] {
             partials_match_finite_differences(loads);
         }
     }
