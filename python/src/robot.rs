@@ -103,8 +103,9 @@ pub fn quantity(key: &str, value: &Bound<'_, PyAny>, dim: Dimension, range: Opti
 #[pymethods]
 impl Robot {
     /// The built-in planar two-legged jumping robot of thesis ch. 5 (65 psi tank), with the
-    /// built-in actuation `actuation`: `"jumping_robot"` (as built) or `"jumping_biarticular"`
-    /// (one bi-articular hip–knee muscle per leg added).
+    /// built-in actuation `actuation`: `"jumping_robot"` (as built), `"jumping_biarticular"`
+    /// (one bi-articular hip–knee muscle per leg added) or `"jumping_stops"` (a stop at the
+    /// straight pose on every joint, so the legs neither hyperextend nor cross in the air).
     ///
     /// >>> pamkit.Robot.builtin().joints
     /// ['hip_r', 'knee_r', 'hip_l', 'knee_l']

@@ -107,6 +107,15 @@ def test_a_run_to_rest_reports_its_landing(robot):
     assert abs(f["torso_travel_at_touchdown_m"][0]) < 1e-9
 
 
+def test_with_stops_at_the_straight_pose_the_same_push_lands_upright(robot):
+    stops = pamkit.Robot.builtin("jumping_stops")
+    push = pamkit.Scenario(valves={"all": ("0 ms", "68 ms")}, end="rest", time_limit="3 s")
+    assert pamkit.simulate(robot, push).summary["landing"]["outcome"] == "fallen"
+    s = pamkit.simulate(stops, push).summary
+    assert s["end"] == "rest" and s["landing"]["outcome"] == "landed"
+    assert s["flights"][0]["jump_height_m"] > 0.15 and s["landing"]["end_torso_height_m"] > 1.05
+
+
 def test_the_rest_and_fall_bounds_decide_how_a_run_to_rest_ends(robot):
     # A 20 ms push rises without a flight and bobs on the sealed muscles: with the default
     # bounds it is still moving at 1.5 s; loose ones call it at rest, a high fall height fallen.

@@ -91,6 +91,14 @@ fn hip_springs_at_70_deg(r: &mut Robot, _: &mut Scenario) {
     }
 }
 
+/// The stops of `models/jumping_stops.toml` (at the straight pose) on every joint.
+fn stops_at_straight(r: &mut Robot, _: &mut Scenario) {
+    let stops = Robot::jumping_stops().expect("the built-in stops robot");
+    for (a, b) in r.actuation.actuators.iter_mut().zip(&stops.actuation.actuators) {
+        a.loads.stop = b.loads.stop;
+    }
+}
+
 fn no_dead_volume(r: &mut Robot, _: &mut Scenario) {
     for a in &mut r.actuation.actuators {
         a.muscle.dead_volume = 0.0;
@@ -165,6 +173,15 @@ fn ledger() -> Vec<Row> {
             why: "joint_stiff_lims is read by nothing on master; 0° matches the knees",
             alternative: "hips engaging at −11.5°",
             measure: Measure::Jump(hip_springs_at_70_deg),
+        },
+        Row {
+            element: "joint stops",
+            thesis: "the springs \"prevent leg collisions mid-air\" (§5.1); no stop is described",
+            reference: "none (its simulation and plans end at the apex)",
+            pamkit: "none on the robot as built; models/jumping_stops.toml adds a stop at 0° (straight) on every joint, 100 N·m/rad, 3 s/rad",
+            why: "with the 2.1–2.5 N·m/rad springs alone the legs swing 59–67° past straight and cross before the apex, which the thesis says they do not, and no jump lands (examples/landing_stops)",
+            alternative: "stops at the straight pose",
+            measure: Measure::Jump(stops_at_straight),
         },
         Row {
             element: "foot contact",

@@ -844,4 +844,56 @@ transmission = { type = "pulley", radius = "4.5 cm" }
         let k = parse_actuation(&BASE.replace("\"80 N/cm\"", "\"80 kN/cm\""), "t.toml").unwrap();
         assert_relative_eq!(k.actuators[0].tendon_stiffness, 8e6);
     }
+    #[test]
+    fn a_stop_reads_its_angle_stiffness_and_damping_and_names_a_bad_key() {
+        let with = |stop: &str| format!("{BASE}stop = {stop}\n");
+        let a = parse_actuation(
+            &with(r#"{ angle = "-5 deg", stiffness = "100 N·m/rad", damping = "0.05 s/deg" }"#),
+            "t.toml",
+        )
+        .unwrap();
+        let st = a.actuators[0].loads.stop.expect("the stop");
+        assert_relative_eq!(st.angle, (-5f64).to_radians());
+        assert_relative_eq!(st.stiffness, 100.0);
+        assert_relative_eq!(st.damping, 0.05 * 180.0 / std::f64::consts::PI);
+        let free = parse_actuation(&with(r#"{ angle = "0 deg", stiffness = "1 N·m/rad" }"#), "t.toml").unwrap();
+        assert_eq!(
+            free.actuators[0].loads.stop.unwrap().damping,
+            0.0,
+            "damping defaults to 0"
+        );
+        assert!(
+            parse_actuation(BASE, "t.toml").unwrap().actuators[0]
+                .loads
+                .stop
+                .is_none()
+        );
+        for (stop, words) in [
+            (
+                r#"{ stiffness = "100 N·m/rad" }"#,
+                &["actuator[0].stop.angle", "missing"][..],
+            ),
+            (r#"{ angle = "0 deg" }"#, &["actuator[0].stop.stiffness", "missing"]),
+            (
+                r#"{ angle = "0 deg", stiffness = "0 N·m/rad" }"#,
+                &["actuator[0].stop.stiffness", "positive"],
+            ),
+            (
+                r#"{ angle = "0 deg", stiffness = "1 N·m/rad", damping = "-1 s/rad" }"#,
+                &["stop damping", "-1"],
+            ),
+            (
+                r#"{ angle = "0 deg", stiffness = "1 N·m/rad", damping = "1 s" }"#,
+                &["actuator[0].stop.damping", "s/rad"],
+            ),
+            (
+                r#"{ angle = "0 deg", stiffness = "1 N·m/rad", limit = 1 }"#,
+                &["actuator[0].stop.limit", "unknown key"],
+            ),
+            ("\"0 deg\"", &["actuator[0].stop", "expected a table"]),
+        ] {
+            let e = err(&with(stop));
+            assert!(words.iter().all(|w| e.contains(w)), "{stop}: {e}");
+        }
+    }
 }

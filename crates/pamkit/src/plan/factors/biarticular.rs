@@ -199,7 +199,7 @@ impl Factor for JointTorqueSum {
             let arm = kinematics(&term.span.transmission, term.span.theta(q)).arm;
             tau -= arm * x.scalar(*force)? * s;
             if let Some(l) = &term.loads {
-                tau += super::joint_torque::passive_torque(l, q, qd, s);
+                tau = super::joint_torque::with_passive_torque(tau, l, q, qd, s);
             }
         }
         r[0] = x.scalar(self.torque)? - tau;

@@ -15,7 +15,7 @@ use crate::transmission::{JointLoads, Transmission};
 /// joint convention), muscle force (N), joint angle (rad) and rate (rad/s).
 ///
 /// With θ = s·(q − q_attach): `r = τ − (−s·a(θ)·F + τ_passive(q, q̇))`, in N·m, with the
-/// passive torque of [`passive_torque`]. For a pulley a = r, so with s = −1 and no spring or
+/// passive torque of [`with_passive_torque`]. For a pulley a = r, so with s = −1 and no spring or
 /// stop this is Eq. 5.18, `τ = F·r − b·q̇`.
 #[derive(Debug, Clone)]
 pub struct JointTorque {
@@ -84,11 +84,12 @@ impl JointTorque {
 
 factor_base!(JointTorque, "joint_torque", 1);
 
-/// The joint's passive torque (N·m, joint convention) for a muscle of stretch sign `s`, as
-/// [`JointLoads::torque`] adds it: `−b·q̇`, the spring's `k_s·(q_e − q)` while `s·(q − q_e) < 0`
-/// and the stop's `s·k·δ·(1 + α·δ̇)` while δ = s·(q_stop − q) > 0 and the bracket is positive.
-pub(super) fn passive_torque<T: AdScalar>(loads: &JointLoads, q: T, q_dot: T, s: f64) -> T {
-    let mut tau = -q_dot * loads.damping;
+/// `tau` plus the joint's passive torque (N·m, joint convention) for a muscle of stretch sign
+/// `s`, as [`JointLoads::torque`] adds it: `−b·q̇`, the spring's `k_s·(q_e − q)` while
+/// `s·(q − q_e) < 0` and the stop's `s·k·δ·(1 + α·δ̇)` while δ = s·(q_stop − q) > 0 and the
+/// bracket is positive (in that order, so a joint without a stop sums as before the stop).
+pub(super) fn with_passive_torque<T: AdScalar>(mut tau: T, loads: &JointLoads, q: T, q_dot: T, s: f64) -> T {
+    tau -= q_dot * loads.damping;
     if loads.spring_engaged(q.re(), s) {
         tau += (lift::<T>(loads.spring_engage_angle) - q) * loads.spring_stiffness;
     }
@@ -110,8 +111,8 @@ impl Factor for JointTorque {
         let q = x.scalar(self.angle)?;
         let theta = (q - self.attach_angle) * s;
         let arm = kinematics(&self.transmission, theta).arm;
-        let passive = passive_torque(&self.loads, q, x.scalar(self.rate)?, s);
-        r[0] = x.scalar(self.torque)? - (-arm * x.scalar(self.force)? * s + passive);
+        let muscle = -arm * x.scalar(self.force)? * s;
+        r[0] = x.scalar(self.torque)? - with_passive_torque(muscle, &self.loads, q, x.scalar(self.rate)?, s);
         Ok(())
     }
 }
