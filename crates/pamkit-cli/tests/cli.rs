@@ -874,9 +874,40 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
     );
     fails(
         &["plan", "--goal", "clearance=0.1", "--out", o],
-        &["unknown goal", "height or distance"],
+        &["unknown goal", "height, distance or land"],
     );
-    fails(&["plan", "--goal", "land=yes", "--out", o], &["unknown goal \"land\""]);
+    fails(
+        &["plan", "--goal", "land=yes", "--out", o],
+        &["--goal land=yes", "expected a time"],
+    );
+    fails(
+        &["plan", "--goal", "land=-1s", "--out", o],
+        &["--goal land=-1s", "positive time"],
+    );
+    fails(
+        &["plan", "--goal", "land", "--out", o],
+        &["--goal land", "no target height"],
+    );
+    fails(
+        &[
+            "plan",
+            "--goal",
+            "land",
+            "--height",
+            "0.15",
+            "--maneuver",
+            "forward",
+            "--out",
+            o,
+        ],
+        &["squat jump", "--maneuver forward"],
+    );
+    fails(
+        &[
+            "plan", "--goal", "land", "--goal", "land=1s", "--height", "0.15", "--out", o,
+        ],
+        &["given twice"],
+    );
     fails(&["plan", "--goal", "distance", "--out", o], &["KEY=VALUE"]);
     fails(&["plan", "--goal", "distance=0", "--out", o], &["non-zero"]);
     fails(
@@ -1084,5 +1115,61 @@ fn a_plan_keeps_every_valve_window_of_the_scenario_and_writes_them_all() {
         line.contains(", vent ") && line.matches("inflate").count() == 2,
         "{line}"
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_land_plan_on_the_stopped_robot_lands_by_its_deadline_as_simulate_runs_it() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-land-{}", std::process::id()));
+    let out = dir.join("land");
+    let o = out.to_str().unwrap();
+    let run = pamkit(&[
+        "plan",
+        "--goal",
+        "land",
+        "--height",
+        "0.15",
+        "--actuation",
+        "builtin:jumping_stops",
+        "--out",
+        o,
+    ]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        text.contains("at rest and upright") && text.contains(": found"),
+        "{text}"
+    );
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["met"], true, "{plan}");
+    let end = plan["end_s"].as_f64().unwrap();
+    assert!(end <= 1.5, "{plan}");
+    assert!((plan["jump_height_m"].as_f64().unwrap() - 0.15).abs() <= 0.01, "{plan}");
+    // The written schedule, run by `simulate` to rest, lands as the plan says.
+    let sched = out.join("schedule.toml");
+    let check = dir.join("check");
+    let sim = pamkit(&[
+        "simulate",
+        "--schedule",
+        sched.to_str().unwrap(),
+        "--actuation",
+        "builtin:jumping_stops",
+        "--end",
+        "rest",
+        "--time-limit",
+        "2s",
+        "--out",
+        check.to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
+    // schedule.toml writes each time in ms, which can round its last bit; the time the robot
+    // settles moves by microseconds then (5.7 µs on this machine).
+    assert!(
+        (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-3,
+        "{summary}"
+    );
+    assert!(out.join("landing/animation.html").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -15,11 +15,20 @@
 //! heights, m (10 and more for a run with fewer than two flights), and reports how the run
 //! ends after the second.
 //!
-//! `cargo run --release --example landing_swarm [landing|double] [particles] [iterations] [seed]`.
+//! With `land` the swarm looks for issue 19's land case, a squat jump of `LAND_HEIGHT` that is
+//! at rest and upright within `LAND_TIME`: the score above plus 10, or, for a run at rest and
+//! up, 10 × |jump − 0.15 m| + 0.5 × (rest time, s) — a run meeting the case scores under 0.85.
+//!
+//! With `double-land` the double jump must also end at rest and up after its two flights (the
+//! issue's "lands upright after the second"): the miss, plus 1 if it does not.
+//!
+//! The robot is the one as built, or with `stops` the one of `models/jumping_stops.toml`.
+//!
+//! `cargo run --release --example landing_swarm [landing|double|double-land|land] [particles] [iterations] [seed] [built|stops]`.
 
-use pamkit::design::pso::{Bound, PsoSettings, pso_run};
+use pamkit::design::landing::{catch_bounds, catch_schedule};
+use pamkit::design::pso::{PsoSettings, pso_run};
 use pamkit::model::Robot;
-use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{
     EndCondition, EndReason, Friction, JumpResult, LandingOutcome, PreparedJump, Scenario, SimWorkspace, prepare,
     simulate,
@@ -27,38 +36,17 @@ use pamkit::sim::{
 
 /// Simulated time, s.
 const TIME_LIMIT: f64 = 2.0;
+/// Simulated time of a double jump that must land after its second flight, s.
+const DOUBLE_TIME_LIMIT: f64 = 3.0;
 /// The least torso height of a robot that counts as up, m (standing: 1.10 m; the default
 /// crouch: 0.95 m).
 const UP: f64 = 0.7;
 
-/// The design: the jump's seal time, then per group (knees, hips) the vent's delay after it,
-/// the re-inflation's delay after the vent and the seal's after that, s.
-fn bounds() -> Vec<Bound> {
-    let catch = [
-        Bound::linear(0.0, 0.8),
-        Bound::linear(0.002, 0.5),
-        Bound::linear(0.002, 0.3),
-    ];
-    let mut b = vec![Bound::linear(0.04, 0.15)];
-    b.extend(catch);
-    b.extend(catch);
-    b
-}
-
-/// `base` with the schedules of design `x`, simulated (None if it fails).
+/// `base` with the schedules of design `x` ([`catch_bounds`]), simulated (None if it fails).
 fn run(base: &PreparedJump, sw: &mut SimWorkspace, x: &[f64]) -> Option<JumpResult> {
     let mut job = base.clone();
     for a in &mut job.robot.actuation.actuators {
-        let k = if a.name.starts_with("knee") { 1 } else { 4 };
-        let vent = x[0] + x[k];
-        a.valve = ValveSchedule::from_pairs(&[
-            (0.0, ValveAction::Inflate),
-            (x[0], ValveAction::Seal),
-            (vent, ValveAction::Vent),
-            (vent + x[k + 1], ValveAction::Inflate),
-            (vent + x[k + 1] + x[k + 2], ValveAction::Seal),
-        ])
-        .ok()?;
+        a.valve = catch_schedule(x, a.name.starts_with("knee")).ok()?;
     }
     simulate(&job, sw, false).ok()
 }
@@ -90,11 +78,39 @@ fn double_score(r: &JumpResult) -> f64 {
     }
 }
 
+/// The double jump that lands (issue 19): the larger miss of the two flights' heights, plus 1
+/// unless the run ends at rest and up after exactly two flights (then it is the miss alone).
+fn double_land_score(r: &JumpResult) -> f64 {
+    let landed = r.flights.len() == 2 && r.end == EndReason::Rest && r.end_root_height >= UP;
+    double_score(r) + if landed { 0.0 } else { 1.0 }
+}
+
+/// The land case's jump height, m, and the time by which it must be at rest, s.
+const LAND_HEIGHT: f64 = 0.15;
+const LAND_TIME: f64 = 1.5;
+
+/// The land case's score (module docs).
+fn land_score(r: &JumpResult) -> f64 {
+    if r.end == EndReason::Rest && r.end_root_height >= UP && r.landing().is_some() {
+        10.0 * (r.jump_height - LAND_HEIGHT).abs() + 0.5 * r.end_time
+    } else {
+        10.0 + score(r)
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let double = match std::env::args().nth(1).as_deref() {
-        None | Some("landing") => false,
-        Some("double") => true,
-        Some(other) => return Err(format!("{other:?}: expected landing or double").into()),
+    let mode = std::env::args().nth(1);
+    let time_limit = if mode.as_deref() == Some("double-land") {
+        DOUBLE_TIME_LIMIT
+    } else {
+        TIME_LIMIT
+    };
+    let objective: fn(&JumpResult) -> f64 = match mode.as_deref() {
+        None | Some("landing") => score,
+        Some("double") => double_score,
+        Some("land") => land_score,
+        Some("double-land") => double_land_score,
+        Some(other) => return Err(format!("{other:?}: expected landing, double, double-land or land").into()),
     };
     let arg = |i: usize, default: u64| std::env::args().nth(i).map_or(Ok(default), |s| s.parse::<u64>());
     let settings = PsoSettings {
@@ -103,8 +119,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seed: arg(4, 3)?,
         ..PsoSettings::default()
     };
-    let objective = if double { double_score } else { score };
-    let robot = Robot::jumping_robot()?;
+    let robot = match std::env::args().nth(5).as_deref() {
+        None | Some("built") => Robot::jumping_robot()?,
+        Some("stops") => Robot::jumping_stops()?,
+        Some(other) => return Err(format!("{other:?}: expected built or stops").into()),
+    };
     let names: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     for (feet, friction) in [
@@ -113,11 +132,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ] {
         let mut scenario = Scenario::default_jump(&names);
         scenario.end = EndCondition::Rest;
-        scenario.time_limit = TIME_LIMIT;
+        scenario.time_limit = time_limit;
         scenario.friction = friction;
         let base = prepare(&robot, &scenario)?;
         let started = std::time::Instant::now();
-        let b = bounds();
+        let b = catch_bounds();
         let state = pso_run(
             &settings,
             &b,
@@ -138,8 +157,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )
         };
         let flights: Vec<String> = r.flights.iter().map(|f| format!("{:.3} m", f.apex_height)).collect();
+        let land_case = r.end == EndReason::Rest
+            && r.end_root_height >= UP
+            && r.end_time <= LAND_TIME
+            && (r.jump_height - LAND_HEIGHT).abs() <= 0.01;
         println!(
-            "{feet}: {} runs, {:.1} s; best score {:.3}: flights {}; {} at {:.3} s, jump {:.3} m, torso {:.3} m tilted {:.1}°; jump window 0–{:.0} ms, knees {}; hips {}",
+            "{feet}: {} runs, {:.1} s; best score {:.3}: flights {}; {} at {:.3} s, jump {:.3} m, torso {:.3} m tilted {:.1}°; jump window 0–{:.0} ms, knees {}; hips {}; the land case ({LAND_HEIGHT} m ± 1 cm, at rest and up by {LAND_TIME} s) {}",
             state.evaluations,
             started.elapsed().as_secs_f64(),
             state.global_best_value,
@@ -155,7 +178,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.end_tilt.to_degrees(),
             x[0] * 1e3,
             ms(1),
-            ms(4)
+            ms(4),
+            if land_case { "met" } else { "not met" }
         );
     }
     Ok(())

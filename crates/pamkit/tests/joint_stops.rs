@@ -112,3 +112,35 @@ fn the_planner_carries_the_stops_and_its_0_2_m_jump_lands() {
         plan.landing.end
     );
 }
+
+#[test]
+fn the_land_goal_is_missed_as_built_and_its_score_orders_landing_above_falling() {
+    use pamkit::design::landing::{LandGoal, LandSearch, meets, plan_landing, score};
+    let robot = Robot::jumping_robot().unwrap();
+    let (job, _) = squat_to_rest(&robot);
+    let goal = LandGoal::new(0.15, 1.5);
+    let small = LandSearch {
+        particles: 12,
+        iterations: 4,
+        seed: 1,
+    };
+    let plan = plan_landing(&job, &goal, &small, |_| true).unwrap();
+    assert_eq!(plan.evaluations, 48);
+    assert!(!plan.met, "{:?}", plan.result.end);
+    // The score is the best run's, and a fall scores worse than the stopped robot's landing.
+    assert_eq!(plan.score, score(&goal, &plan.result, robot.standing_height));
+    let (stopped, _) = run_and_overswing(&Robot::jumping_stops().unwrap());
+    let (fell, _) = run_and_overswing(&robot);
+    let standing = robot.standing_height;
+    assert!(score(&goal, &stopped, standing) < 10.0 && score(&goal, &fell, standing) > 100.0);
+    // The 0–68 ms landing jumps 0.168 m and rests at 1.71 s: not the 0.15 m by 1.5 s case, but
+    // it is with a 2 cm tolerance and a 2 s deadline.
+    assert!(!meets(&goal, &stopped, standing));
+    let loose = LandGoal {
+        height_tolerance: 0.02,
+        rest_by: 2.0,
+        ..goal
+    };
+    assert!(meets(&loose, &stopped, standing));
+    assert!(plan_landing(&job, &LandGoal::new(-0.1, 1.5), &small, |_| true).is_err());
+}

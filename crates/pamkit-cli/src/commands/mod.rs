@@ -14,6 +14,7 @@ pub mod inflate;
 pub mod model;
 pub mod muscle;
 pub mod plan;
+pub mod plan_land;
 pub mod rig;
 pub mod run;
 pub mod simulate;

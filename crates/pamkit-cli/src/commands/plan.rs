@@ -44,7 +44,9 @@ pub struct PlanArgs {
     pub height: Option<String>,
     /// A goal, `KEY=VALUE` (bare numbers: m): `height=0.2` (apex torso height above standing)
     /// or `distance=0.2` (a forward jump's horizontal torso travel from its start to the first
-    /// touchdown, world +x; negative toward −x; a forward jump may have a height goal too).
+    /// touchdown, world +x; negative toward −x; a forward jump may have a height goal too);
+    /// or `land` / `land=1.5s` (with a height: a squat jump at rest and upright by that time,
+    /// default 1.5 s, searched by simulating candidate schedules to rest).
     /// Default: the scenario's `[plan]` table.
     #[arg(long, allow_hyphen_values = true)]
     pub goal: Vec<String>,
@@ -107,6 +109,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         time_limit: None,
     })?;
     let goals = Goals::of(a, &request)?;
+    if let Some(rest_by) = goals.land {
+        return land(a, &job, &goals, rest_by, out);
+    }
     let maneuver = match a.maneuver.as_deref().or(request.maneuver.as_deref()) {
         Some(named) => Maneuver::parse(named).unwrap_or(Maneuver::Squat),
         None if goals.distance.is_some() => Maneuver::Forward,
@@ -173,11 +178,29 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
+/// `--goal land`: a squat jump (no other maneuver, no distance) searched to land by `rest_by` s.
+fn land(a: &PlanArgs, job: &pamkit::sim::PreparedJump, goals: &Goals, rest_by: f64, out: OutDir) -> Result<()> {
+    if let Some(m) = a.maneuver.as_deref().filter(|m| *m != "squat") {
+        bail!("--goal land: the land goal is planned for a squat jump, not --maneuver {m}");
+    }
+    if goals.distance.is_some() {
+        bail!("--goal land: a land goal takes a height, not a distance");
+    }
+    let Some(height) = goals.height else {
+        bail!("--goal land: no target height: give --height (e.g. --height 0.15)");
+    };
+    crate::commands::plan_land::run(job, height, rest_by, out)
+}
+
+/// Default deadline of `--goal land`: at rest by this time, s (issue 19's land case).
+const LAND_REST_BY: f64 = 1.5;
+
 /// The goals of a plan from `--height`, `--goal` and the scenario's `[plan]` table (the
-/// command line first), m.
+/// command line first), m; `land`: the deadline of a land goal, s.
 struct Goals {
     height: Option<f64>,
     distance: Option<f64>,
+    land: Option<f64>,
 }
 
 impl Goals {
@@ -185,16 +208,34 @@ impl Goals {
         let mut g = Goals {
             height: None,
             distance: None,
+            land: None,
         };
         let given = a.height.iter().map(|h| ("--height".to_string(), "height", h.as_str()));
-        let goals = a.goal.iter().map(|spec| match spec.split_once('=') {
+        let mut goal_specs = Vec::new();
+        for spec in &a.goal {
+            let option = format!("--goal {spec}");
+            let land = match spec.split_once('=') {
+                None if spec.trim() == "land" => Some(LAND_REST_BY),
+                Some((k, v)) if k.trim() == "land" => {
+                    Some(units::parse(v.trim(), Dimension::Time).map_err(|e| anyhow::anyhow!("{option}: {e}"))?)
+                }
+                _ => None,
+            };
+            match land {
+                Some(t) if !(t > 0.0 && t.is_finite()) => bail!("{option}: the deadline must be a positive time"),
+                Some(_) if g.land.is_some() => bail!("{option}: the land goal is given twice"),
+                Some(t) => g.land = Some(t),
+                None => goal_specs.push(spec),
+            }
+        }
+        let goals = goal_specs.into_iter().map(|spec| match spec.split_once('=') {
             Some((k, v)) => Ok((format!("--goal {spec}"), k.trim(), v.trim())),
-            None => bail!("--goal {spec:?}: expected KEY=VALUE, e.g. height=0.2 or distance=0.2 (m)"),
+            None => bail!("--goal {spec:?}: expected KEY=VALUE, e.g. height=0.2 or distance=0.2 (m), or land"),
         });
         for item in given.map(Ok).chain(goals) {
             let (option, key, value) = item?;
             if !["height", "distance"].contains(&key) {
-                bail!("{option}: unknown goal {key:?}: expected height or distance");
+                bail!("{option}: unknown goal {key:?}: expected height, distance or land");
             }
             let x = units::parse(value, Dimension::Length).map_err(|e| anyhow::anyhow!("{option}: {e}"))?;
             let slot = match key {
@@ -209,6 +250,9 @@ impl Goals {
         }
         if g.height.is_none() && g.distance.is_none() {
             (g.height, g.distance) = (request.height, request.distance);
+        }
+        if a.goal.is_empty() && a.height.is_none() {
+            g.land = request.land;
         }
         Ok(g)
     }

@@ -3,6 +3,7 @@
 //! particle swarm and parallel parameter sweeps.
 
 pub mod knee_exo;
+pub mod landing;
 pub mod objective;
 pub mod problem;
 pub mod pso;

@@ -62,6 +62,8 @@ pub struct PlanRequest {
     /// A forward jump's horizontal torso travel from its start to the first touchdown, m
     /// (world +x; negative toward −x).
     pub distance: Option<f64>,
+    /// A land goal's deadline: the jump at rest and upright by this time, s (`land = "1.5 s"`).
+    pub land: Option<f64>,
 }
 
 /// The maneuvers a `[plan]` table may name (those of `pamkit plan --maneuver`).
@@ -74,7 +76,7 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
         return Ok(PlanRequest::default());
     };
     let t = v.as_table().ok_or_else(|| err("plan", "must be a table".into()))?;
-    let keys = ["height", "maneuver", "distance"];
+    let keys = ["height", "maneuver", "distance", "land"];
     if let Some(k) = t.keys().find(|k| !keys.contains(&k.as_str())) {
         return Err(err(&format!("plan.{k}"), crate::keys::unknown_key(k, &keys)));
     }
@@ -104,6 +106,19 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
             Some(d)
         }
     };
+    let land = match t.get("land") {
+        None => None,
+        Some(v) => {
+            let t = units::toml_quantity(v, Dimension::Time).map_err(|m| err("plan.land", m))?;
+            if !(t > 0.0 && t.is_finite()) {
+                return Err(err(
+                    "plan.land",
+                    format!("{t} s: expected a positive deadline such as \"1.5 s\""),
+                ));
+            }
+            Some(t)
+        }
+    };
     let maneuver = match t.get("maneuver") {
         None => None,
         Some(Value::String(m)) if MANEUVERS.contains(&m.as_str()) => Some(m.clone()),
@@ -121,6 +136,7 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
         height,
         maneuver,
         distance,
+        land,
     })
 }
 
@@ -676,6 +692,10 @@ mod tests {
         assert_eq!(e("[plan]\ndistance = 0\n").key, "plan.distance");
         assert_eq!(e("[plan]\ndistance = \"3 s\"\n").key, "plan.distance");
         assert_eq!(e("plan = 3\n").key, "plan");
+        let f = parse_scenario("[plan]\nheight = \"15 cm\"\nland = \"1200 ms\"\n", "s.toml").unwrap();
+        assert!((f.plan.land.unwrap() - 1.2).abs() < 1e-15);
+        assert_eq!(e("[plan]\nland = \"0 s\"\n").key, "plan.land");
+        assert_eq!(e("[plan]\nland = \"1 m\"\n").key, "plan.land");
     }
 
     #[test]

@@ -1,0 +1,153 @@
+//! `pamkit plan --goal land`: a squat jump of the target height that is at rest and upright by
+//! a deadline, searched by simulation ([`pamkit::design::landing`]; the factor graph plans only
+//! to the apex), written as schedule.toml, plan.json and the run (`landing/`).
+
+use crate::commands::simulate::write_run;
+use crate::output::{OutDir, write_atomic, write_json};
+use anyhow::{Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use pamkit::description::scenario::schedule_toml;
+use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, plan_landing};
+use pamkit::sim::{EndReason, PreparedJump, SimWorkspace, simulate};
+use serde_json::json;
+use std::time::Instant;
+
+/// Search, write and print the land plan of a `height` m jump at rest by `rest_by` s into `out`
+/// (committed even if the goal is missed: the closest attempt is worth a look).
+pub fn run(job: &PreparedJump, height: f64, rest_by: f64, out: OutDir) -> Result<()> {
+    let goal = LandGoal::new(height, rest_by);
+    let search = LandSearch::default();
+    let pb = ProgressBar::new(search.iterations as u64);
+    pb.set_style(
+        ProgressStyle::with_template("searching landings {pos}/{len} swarm iterations [{bar:30}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let started = Instant::now();
+    let plan = plan_landing(job, &goal, &search, |s| {
+        pb.set_position(s.iteration as u64);
+        pb.set_message(format!("best score {:.3}", s.global_best_value));
+        true
+    });
+    pb.finish_and_clear();
+    let plan = plan?;
+    let seconds = started.elapsed().as_secs_f64();
+    write(job, &plan, seconds, &out)?;
+    out.commit()?;
+    print!("{}", summary(job, &plan, seconds));
+    if !plan.met {
+        bail!("{}", miss(&plan));
+    }
+    Ok(())
+}
+
+/// The valve schedules by actuator name.
+fn named(job: &PreparedJump, plan: &LandPlan) -> Vec<(String, pamkit::pneumatics::ValveSchedule)> {
+    let names = job.robot.actuation.actuators.iter().map(|a| a.name.clone());
+    names.zip(plan.schedules.iter().cloned()).collect()
+}
+
+/// schedule.toml, plan.json and `landing/` (the best schedule's run, recorded).
+fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Result<()> {
+    let dir = out.dir();
+    let sched = schedule_toml(
+        "Valve schedule of `pamkit plan --goal land` (use: pamkit simulate --schedule schedule.toml --end rest)",
+        &named(job, plan),
+    );
+    write_atomic(&dir.join("schedule.toml"), sched.as_bytes())?;
+    let r = &plan.result;
+    let valves: Vec<_> = named(job, plan)
+        .iter()
+        .map(|(name, s)| {
+            json!({"joint": name, "events": s.events().iter().map(|e| json!({"time_s": e.time, "action": e.action.name()})).collect::<Vec<_>>()})
+        })
+        .collect();
+    let g = &plan.goal;
+    let report = json!({
+        "goal": {"kind": "land", "height_m": g.height, "height_tolerance_m": g.height_tolerance,
+                 "rest_by_s": g.rest_by, "upright_torso_m": g.upright * job.robot.standing_height},
+        "met": plan.met,
+        "jump_height_m": r.flights.first().map(|f| f.apex_height),
+        "flights": r.flights.len(),
+        "end": r.end.name(), "end_s": r.end_time, "torso_height_m": r.end_root_height,
+        "tilt_deg": r.end_tilt.to_degrees(),
+        "landing": r.landing().map(|o| o.name()),
+        "valves": valves,
+        "search": {"method": "particle swarm (thesis §6.2) over the push's seal time and a vent, re-inflation and seal per joint group, each run simulated to rest on the scenario's feet",
+                   "evaluations": plan.evaluations, "score": plan.score, "seconds": seconds},
+    });
+    write_json(&dir.join("plan.json"), &report)?;
+    let mut recorded = job.clone();
+    for (a, s) in recorded.robot.actuation.actuators.iter_mut().zip(&plan.schedules) {
+        a.valve = s.clone();
+    }
+    recorded.scenario.end = pamkit::sim::EndCondition::Rest;
+    recorded.scenario.time_limit = g.rest_by + pamkit::design::landing::OVERRUN;
+    let res = simulate(&recorded, &mut SimWorkspace::new(&recorded.robot), true)?;
+    let landing = dir.join("landing");
+    std::fs::create_dir_all(&landing)?;
+    write_run(&recorded, &res, seconds, &[], &|name| landing.join(name))
+}
+
+/// The text summary: the goal, the schedule and how the run ended.
+fn summary(job: &PreparedJump, plan: &LandPlan, seconds: f64) -> String {
+    let g = &plan.goal;
+    let mut s = format!(
+        "land plan for a {:.3} m jump at rest and upright (torso ≥ {:.2} m) by {:.2} s: {}, in {:.1} s ({} runs)\n",
+        g.height,
+        g.upright * job.robot.standing_height,
+        g.rest_by,
+        if plan.met { "found" } else { "not found" },
+        seconds,
+        plan.evaluations
+    );
+    for (name, sched) in named(job, plan) {
+        let ev: Vec<String> = sched
+            .events()
+            .iter()
+            .map(|e| format!("{} {:.1} ms", e.action.name(), e.time * 1e3))
+            .collect();
+        s.push_str(&format!("  {name:<8} {}\n", ev.join(", ")));
+    }
+    s.push_str(&format!("  {}\n", outcome(plan)));
+    s.push_str(&format!(
+        "  with the scenario's feet ({}); the factor graph does not model the landing, so every candidate was simulated\n",
+        job.scenario.friction.describe()
+    ));
+    s
+}
+
+/// How the best run went, in one line.
+fn outcome(plan: &LandPlan) -> String {
+    let r = &plan.result;
+    let jump = r
+        .flights
+        .first()
+        .map_or("no flight".to_string(), |f| format!("jumps {:.3} m", f.apex_height));
+    let end = match r.end {
+        EndReason::Rest => "comes to rest",
+        EndReason::Fell => "falls",
+        EndReason::TimeLimit => "is still moving",
+        other => other.name(),
+    };
+    format!(
+        "{jump} ({} flight{}), then {end} at {:.3} s (torso {:.3} m high, tilted {:.1}°)",
+        r.flights.len(),
+        if r.flights.len() == 1 { "" } else { "s" },
+        r.end_time,
+        r.end_root_height,
+        r.end_tilt.to_degrees()
+    )
+}
+
+/// The error of a missed land goal: the closest schedule found.
+fn miss(plan: &LandPlan) -> String {
+    let g = &plan.goal;
+    format!(
+        "no schedule found lands a {:.3} m jump (± {:.0} mm) at rest and upright by {:.2} s; the closest {}",
+        g.height,
+        g.height_tolerance * 1e3,
+        g.rest_by,
+        outcome(plan)
+    )
+}
