@@ -9,9 +9,12 @@
 //! forward jumps of 0.10, 0.20 and 0.30 m of torso travel (30 intervals per phase, planned to
 //! the first touchdown), and a 0.15 m jump whose valves inflate, vent and inflate again
 //! (`models/reinflate_plan.toml`'s windows, 24 valve times), and with those windows a 0.20 m
-//! forward jump and a 0.35 m countermovement.
+//! forward jump and a 0.35 m countermovement; the robot with stops at the straight pose
+//! (`models/jumping_stops.toml`): its 0.20 m jump, and the land goal of a 0.15 m jump at rest
+//! by 1.5 s (`pamkit plan --goal land`, a swarm of 2560 simulated runs).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pamkit::design::landing::{LandGoal, LandSearch, plan_landing};
 use pamkit::model::Robot;
 use pamkit::plan::jump::assemble::PlanSettings;
 use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
@@ -166,6 +169,31 @@ fn bench(c: &mut Criterion) {
     group.bench_function("reinflate_countermovement_35.00cm", |b| {
         b.iter(|| countermovement(black_box(&windowed)))
     });
+    let stops = Robot::jumping_stops().expect("built-in stopped robot");
+    let stopped = prepare(&stops, &Scenario::default_jump(&joints)).expect("default scenario");
+    let twenty = PlanSettings {
+        target_height: 0.2,
+        ..PlanSettings::default()
+    };
+    let plan = plan_jump(&stopped, &twenty, planner_lm(40)).expect("plan");
+    println!(
+        "stops 0.20 m: graph {:.4} m, simulated {:.4} m, {} solves, landing {:?}",
+        plan.planned_height,
+        plan.simulated_height,
+        plan.solves,
+        plan.landing.landing()
+    );
+    group.bench_function("stops_20.00cm", |b| {
+        b.iter(|| plan_jump(black_box(&stopped), &twenty, planner_lm(40)).expect("plan"))
+    });
+    let goal = LandGoal::new(0.15, 1.5);
+    let land = || plan_landing(&stopped, &goal, &LandSearch::default(), |_| true).expect("land search");
+    let found = land();
+    println!(
+        "stops land 0.15 m by 1.5 s: met {}, jump {:.4} m, at rest at {:.3} s",
+        found.met, found.result.jump_height, found.result.end_time
+    );
+    group.bench_function("stops_land_15.00cm", |b| b.iter(|| black_box(land())));
     group.finish();
 }
 
