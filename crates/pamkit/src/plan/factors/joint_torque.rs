@@ -15,8 +15,8 @@ use crate::transmission::{JointLoads, Transmission};
 /// joint convention), muscle force (N), joint angle (rad) and rate (rad/s).
 ///
 /// With θ = s·(q − q_attach): `r = τ − (−s·a(θ)·F + τ_passive(q, q̇))`, in N·m, with the
-/// passive torque of [`with_passive_torque`]. For a pulley a = r, so with s = −1 and no spring or
-/// stop this is Eq. 5.18, `τ = F·r − b·q̇`.
+/// passive torque of [`JointLoads::torque`] (damping, spring and stop). For a pulley a = r, so
+/// with s = −1 and no spring or stop this is Eq. 5.18, `τ = F·r − b·q̇`.
 #[derive(Debug, Clone)]
 pub struct JointTorque {
     keys: [Key; 4],
