@@ -8,6 +8,9 @@
 //! (at rest, the torso at least `UP` high).
 //! `cargo run --release --example landing_damping [first close ms] [last close ms] [step ms]`.
 
+#[path = "common/close_times.rs"]
+mod close_times;
+use close_times::close_times;
 use pamkit::model::Robot;
 use pamkit::pneumatics::ValveSchedule;
 use pamkit::sim::{EndCondition, EndReason, JumpResult, Scenario, SimWorkspace, prepare, simulate};
@@ -20,16 +23,8 @@ const UP: f64 = 0.7;
 const DAMPINGS: [f64; 7] = [0.03, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let arg = |i: usize, default: f64| std::env::args().nth(i).map_or(Ok(default), |s| s.parse::<f64>());
-    let (first, last, step) = (arg(1, 30.0)? * 1e-3, arg(2, 120.0)? * 1e-3, arg(3, 2.0)? * 1e-3);
-    if !(first > 0.0 && last >= first && step > 0.0) {
-        return Err(
-            format!("close times {first}–{last} s in steps of {step} s: expected 0 < first ≤ last, step > 0").into(),
-        );
-    }
-    let closes: Vec<f64> = (0..=((last - first) / step).round() as usize)
-        .map(|k| first + step * k as f64)
-        .collect();
+    let closes = close_times(30.0, 120.0, 2.0)?;
+    let (first, last) = (closes[0], closes[closes.len() - 1]);
     let robot = Robot::jumping_robot()?;
     let joints: Vec<String> = robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
     let names: Vec<&str> = joints.iter().map(String::as_str).collect();

@@ -8,6 +8,9 @@
 //! earliest rest.
 //! `cargo run --release --example landing_stops [first close ms] [last close ms] [step ms]`.
 
+#[path = "common/close_times.rs"]
+mod close_times;
+use close_times::close_times;
 use pamkit::model::Robot;
 use pamkit::pneumatics::ValveSchedule;
 use pamkit::sim::{EndCondition, EndReason, JumpResult, Scenario, SimWorkspace, prepare, simulate};
@@ -23,16 +26,8 @@ const JUMP: f64 = 0.01;
 const VARIANTS: [(f64, f64); 4] = [(100.0, 0.3), (300.0, 3.0), (1000.0, 1.0), (3000.0, 1.0)];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let arg = |i: usize, default: f64| std::env::args().nth(i).map_or(Ok(default), |s| s.parse::<f64>());
-    let (first, last, step) = (arg(1, 30.0)? * 1e-3, arg(2, 150.0)? * 1e-3, arg(3, 3.0)? * 1e-3);
-    if !(first > 0.0 && last >= first && step > 0.0) {
-        return Err(
-            format!("close times {first}–{last} s in steps of {step} s: expected 0 < first ≤ last, step > 0").into(),
-        );
-    }
-    let closes: Vec<f64> = (0..=((last - first) / step).round() as usize)
-        .map(|k| first + step * k as f64)
-        .collect();
+    let closes = close_times(30.0, 150.0, 3.0)?;
+    let (first, last) = (closes[0], closes[closes.len() - 1]);
     let grid: Vec<(f64, f64)> = closes
         .iter()
         .flat_map(|&k| closes.iter().map(move |&h| (k, h)))
