@@ -83,10 +83,12 @@ fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Res
     }
     recorded.scenario.end = pamkit::sim::EndCondition::Rest;
     recorded.scenario.time_limit = g.rest_by + pamkit::design::landing::OVERRUN;
+    let started = Instant::now();
     let res = simulate(&recorded, &mut SimWorkspace::new(&recorded.robot), true)?;
+    let run_seconds = started.elapsed().as_secs_f64();
     let landing = dir.join("landing");
     std::fs::create_dir_all(&landing)?;
-    write_run(&recorded, &res, seconds, &[], &|name| landing.join(name))
+    write_run(&recorded, &res, run_seconds, &[], &|name| landing.join(name))
 }
 
 /// The text summary: the goal, the schedule and how the run ended.

@@ -244,7 +244,7 @@ pub fn parse_actuation(text: &str, source_name: &str) -> Result<Actuation, Actua
             Some(_) => {
                 return Err(r.err(
                     &format!("{}.stop", at("stop")),
-                    "expected a table { angle = \"0 deg\", stiffness = \"1000 N·m/rad\", damping = \"1 s/rad\" }",
+                    "expected a table { angle = \"0 deg\", stiffness = \"100 N·m/rad\", damping = \"3 s/rad\" }",
                 ));
             }
         }

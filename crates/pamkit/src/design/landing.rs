@@ -155,9 +155,10 @@ pub fn meets(goal: &LandGoal, r: &JumpResult, standing: f64) -> bool {
 }
 
 /// The search's score of run `r` (lower is better): at rest and upright after a flight,
-/// `10·|h − goal| + 0.5·t_rest + 10·(t_rest − deadline)⁺`; otherwise 10 more than how far it
-/// got — 1000 + 100·(0.1 m − jump)⁺ without a flight of 0.1 m, 100 + 10·(time left) after a
-/// fall, 10 + 10·(upright − torso)⁺ while still moving, 5 + 10·(upright − torso) collapsed.
+/// `10·|h − goal| + 0.5·t_rest + 10·(t_rest − deadline)⁺` (m and s as numbers); otherwise by how
+/// far it got — 1010 + 100·(0.1 m − jump)⁺ without a flight that touched down, 110 + 10·(time
+/// left) after a fall, 20 + 10·(upright − torso)⁺ while still moving, 15 + 10·(upright − torso)
+/// at rest collapsed.
 pub fn score(goal: &LandGoal, r: &JumpResult, standing: f64) -> f64 {
     let up = goal.upright * standing;
     let Some(first) = r.flights.first() else {
@@ -178,8 +179,9 @@ pub fn score(goal: &LandGoal, r: &JumpResult, standing: f64) -> f64 {
     }
 }
 
-/// Search `job`'s robot (its scenario: start, feet, rest rule) for a schedule meeting `goal`;
-/// `on_iteration` runs after each swarm iteration and returns false to stop early.
+/// Search `job`'s robot (its scenario: start, feet, rest rule; not its valves, which the
+/// design replaces) for a schedule meeting `goal`; `on_iteration` runs after each swarm
+/// iteration and returns false to stop early.
 pub fn plan_landing(
     job: &PreparedJump,
     goal: &LandGoal,

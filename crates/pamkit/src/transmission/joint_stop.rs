@@ -44,7 +44,8 @@ impl JointStop {
         stretch_sign * (self.angle - q)
     }
 
-    /// The stop's torque at joint angle `q` (rad) and rate `q̇` (rad/s), N·m (joint convention):
+    /// Hunt & Crossley (1975), linear-spring form on the joint angle (beyond the thesis): the
+    /// stop's torque at joint angle `q` (rad) and rate `q̇` (rad/s), N·m (joint convention),
     /// `s·k·δ·max(0, 1 + α·δ̇)` with δ̇ = −s·q̇ while δ > 0, else 0.
     #[inline]
     pub fn torque(&self, q: f64, q_dot: f64, stretch_sign: f64) -> f64 {
