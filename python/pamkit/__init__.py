@@ -18,6 +18,7 @@ from ._pamkit import (
     Error,
     FileError,
     InputError,
+    LandPlan,
     Plan,
     Result,
     Robot,
@@ -26,6 +27,7 @@ from ._pamkit import (
     UnitError,
     __version__,
     plan,
+    plan_land,
     simulate,
     simulate_batch,
 )
@@ -35,6 +37,7 @@ __all__ = [
     "Error",
     "FileError",
     "InputError",
+    "LandPlan",
     "Plan",
     "Result",
     "Robot",
@@ -45,6 +48,7 @@ __all__ = [
     "calib",
     "design",
     "plan",
+    "plan_land",
     "simulate",
     "simulate_batch",
 ]

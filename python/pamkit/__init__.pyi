@@ -4,6 +4,7 @@ from ._pamkit import (
     Error as Error,
     FileError as FileError,
     InputError as InputError,
+    LandPlan as LandPlan,
     Plan as Plan,
     Result as Result,
     Robot as Robot,
@@ -12,6 +13,7 @@ from ._pamkit import (
     UnitError as UnitError,
     __version__ as __version__,
     plan as plan,
+    plan_land as plan_land,
     simulate as simulate,
     simulate_batch as simulate_batch,
 )

@@ -123,6 +123,20 @@ class Plan:
     @property
     def schedule(self) -> Scenario: ...
 
+class LandPlan:
+    """A land plan: whether the goal is met, the best run's jump and rest, its schedule, the report."""
+
+    @property
+    def met(self) -> bool: ...
+    @property
+    def jump_height(self) -> Optional[float]: ...
+    @property
+    def rest_time(self) -> Optional[float]: ...
+    @property
+    def report(self) -> dict[str, Any]: ...
+    @property
+    def schedule(self) -> Scenario: ...
+
 def simulate(robot: Optional[Robot] = None, scenario: Optional[Scenario] = None) -> Result: ...
 @overload
 def simulate_batch(
@@ -151,6 +165,16 @@ def plan(
     maneuver: Optional[Literal["squat", "countermovement", "forward"]] = None,
     distance: Optional[Quantity] = None,
 ) -> Plan: ...
+def plan_land(
+    robot: Optional[Robot] = None,
+    height: Optional[Quantity] = None,
+    rest_by: Optional[Quantity] = None,
+    scenario: Optional[Scenario] = None,
+    particles: int = 64,
+    iterations: int = 40,
+    seed: int = 3,
+    strict: bool = True,
+) -> LandPlan: ...
 
 Columns = Sequence[tuple[str, Sequence[float]]]
 

@@ -241,6 +241,19 @@ impl Scenario {
         table.insert("valves".into(), Value::Table(valves));
         Self::build(table, self.source_name.clone(), self.dir.clone(), true)
     }
+
+    /// A copy that runs to rest (or a fall) with the time limit `time_limit` s.
+    pub fn to_rest(&self, time_limit: f64) -> PyResult<Self> {
+        let mut table = self.table.clone();
+        let mut end = match table.get("end") {
+            Some(Value::Table(t)) => t.clone(),
+            _ => Table::new(),
+        };
+        end.insert("condition".into(), Value::String("rest".into()));
+        end.insert("time_limit".into(), Value::Float(time_limit));
+        table.insert("end".into(), Value::Table(end));
+        Self::build(table, self.source_name.clone(), self.dir.clone(), true)
+    }
 }
 
 /// Resolve a scenario file reference against the scenario's folder.

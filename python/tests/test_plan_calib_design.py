@@ -182,3 +182,23 @@ def test_a_plan_keeps_every_window_of_an_inflate_vent_inflate_scenario():
     res = pamkit.simulate(robot, p.schedule)
     feet = p.report["on_scenario_feet"]["jump_height_m"]
     assert res.summary["jump_height_m"] == pytest.approx(feet, abs=1e-6)
+
+
+def test_a_land_plan_of_the_stopped_robot_rests_upright_by_its_deadline():
+    stops = pamkit.Robot.builtin("jumping_stops")
+    p = pamkit.plan_land(stops, height="15 cm")
+    assert p.met and abs(p.jump_height - 0.15) <= 0.01 and p.rest_time <= 1.5
+    assert p.report["met"] is True and p.report["goal"]["rest_by_s"] == 1.5
+    # The returned schedule, simulated to rest, lands as the plan says.
+    s = pamkit.simulate(stops, p.schedule).summary
+    assert s["landing"]["outcome"] == "landed"
+    assert s["end_time_s"] == pytest.approx(p.rest_time, abs=1e-9)
+
+
+def test_a_land_goal_out_of_reach_names_the_closest_run():
+    with pytest.raises(pamkit.SolverError, match="closest"):
+        pamkit.plan_land(pamkit.Robot.builtin(), height=0.15, particles=8, iterations=2)
+    p = pamkit.plan_land(pamkit.Robot.builtin(), height=0.15, particles=8, iterations=2, strict=False)
+    assert not p.met and p.report["search"]["evaluations"] == 16
+    with pytest.raises(pamkit.InputError, match="height"):
+        pamkit.plan_land(height=-1)

@@ -19,6 +19,8 @@ valves: dict[str, tuple[float, float]] = plan.valves
 windows: dict[str, list[tuple[str, float, float]]] = plan.windows
 ahead: pamkit.Plan = pamkit.plan(robot, distance=0.15, maneuver="forward")
 travelled: Optional[float] = ahead.simulated_distance
+landed: pamkit.LandPlan = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15, rest_by="1.5 s")
+rest: Optional[float] = landed.rest_time
 fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})
 r2: float = fit.metrics["r_squared"]
 sweep = pamkit.design.sweep("pulley", points=3, progress=lambda done, total: None)

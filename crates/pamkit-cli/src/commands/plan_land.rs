@@ -7,9 +7,8 @@ use crate::output::{OutDir, write_atomic, write_json};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::scenario::schedule_toml;
-use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, plan_landing};
+use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, land_json, plan_landing};
 use pamkit::sim::{EndReason, PreparedJump, SimWorkspace, simulate};
-use serde_json::json;
 use std::time::Instant;
 
 /// Search, write and print the land plan of a `height` m jump at rest by `rest_by` s into `out`
@@ -55,34 +54,14 @@ fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Res
         &named(job, plan),
     );
     write_atomic(&dir.join("schedule.toml"), sched.as_bytes())?;
-    let r = &plan.result;
-    let valves: Vec<_> = named(job, plan)
-        .iter()
-        .map(|(name, s)| {
-            json!({"joint": name, "events": s.events().iter().map(|e| json!({"time_s": e.time, "action": e.action.name()})).collect::<Vec<_>>()})
-        })
-        .collect();
-    let g = &plan.goal;
-    let report = json!({
-        "goal": {"kind": "land", "height_m": g.height, "height_tolerance_m": g.height_tolerance,
-                 "rest_by_s": g.rest_by, "upright_torso_m": g.upright * job.robot.standing_height},
-        "met": plan.met,
-        "jump_height_m": r.flights.first().map(|f| f.apex_height),
-        "flights": r.flights.len(),
-        "end": r.end.name(), "end_s": r.end_time, "torso_height_m": r.end_root_height,
-        "tilt_deg": r.end_tilt.to_degrees(),
-        "landing": r.landing().map(|o| o.name()),
-        "valves": valves,
-        "search": {"method": "particle swarm (thesis §6.2) over the push's seal time and a vent, re-inflation and seal per joint group, each run simulated to rest on the scenario's feet",
-                   "evaluations": plan.evaluations, "score": plan.score, "seconds": seconds},
-    });
+    let report = land_json(job, plan, seconds);
     write_json(&dir.join("plan.json"), &report)?;
     let mut recorded = job.clone();
     for (a, s) in recorded.robot.actuation.actuators.iter_mut().zip(&plan.schedules) {
         a.valve = s.clone();
     }
     recorded.scenario.end = pamkit::sim::EndCondition::Rest;
-    recorded.scenario.time_limit = g.rest_by + pamkit::design::landing::OVERRUN;
+    recorded.scenario.time_limit = plan.goal.rest_by + pamkit::design::landing::OVERRUN;
     let started = Instant::now();
     let res = simulate(&recorded, &mut SimWorkspace::new(&recorded.robot), true)?;
     let run_seconds = started.elapsed().as_secs_f64();

@@ -8,6 +8,7 @@
 use super::pso::{Bound, PsoError, PsoSettings, PsoState, pso_run};
 use crate::pneumatics::{ValveAction, ValveError, ValveSchedule};
 use crate::sim::{EndCondition, EndReason, JumpResult, PreparedJump, SimError, SimWorkspace, simulate};
+use serde_json::json;
 
 /// How long a candidate runs past the deadline, s (so one that rests a little late still
 /// scores by its rest time).
@@ -230,6 +231,41 @@ pub fn plan_landing(
         design,
         result,
         evaluations: state.evaluations,
+    })
+}
+
+/// `plan.json` of a land plan of `job`'s robot found in `seconds`: the goal, whether it is met,
+/// how the best run ended, its valve events and the search.
+pub fn land_json(job: &PreparedJump, plan: &LandPlan, seconds: f64) -> serde_json::Value {
+    let r = &plan.result;
+    let g = &plan.goal;
+    let valves: Vec<_> = job
+        .robot
+        .actuation
+        .actuators
+        .iter()
+        .zip(&plan.schedules)
+        .map(|(a, s)| {
+            let events: Vec<_> = s
+                .events()
+                .iter()
+                .map(|e| json!({"time_s": e.time, "action": e.action.name()}))
+                .collect();
+            json!({"joint": a.name, "events": events})
+        })
+        .collect();
+    json!({
+        "goal": {"kind": "land", "height_m": g.height, "height_tolerance_m": g.height_tolerance,
+                 "rest_by_s": g.rest_by, "upright_torso_m": g.upright * job.robot.standing_height},
+        "met": plan.met,
+        "jump_height_m": r.flights.first().map(|f| f.apex_height),
+        "flights": r.flights.len(),
+        "end": r.end.name(), "end_s": r.end_time, "torso_height_m": r.end_root_height,
+        "tilt_deg": r.end_tilt.to_degrees(),
+        "landing": r.landing().map(|o| o.name()),
+        "valves": valves,
+        "search": {"method": "particle swarm (thesis §6.2) over the push's seal time and a vent, re-inflation and seal per joint group, each run simulated to rest on the scenario's feet",
+                   "evaluations": plan.evaluations, "score": plan.score, "seconds": seconds},
     })
 }
 

@@ -1,0 +1,155 @@
+//! `pamkit.plan_land`: a squat jump of a target height at rest and upright by a deadline,
+//! searched by simulation as `pamkit plan --goal land` does (`pamkit::design::landing`).
+
+use crate::errors;
+use crate::robot::Robot;
+use crate::scenario::Scenario;
+use pamkit::design::landing::{LandGoal, LandSearch, OVERRUN, land_json, plan_landing};
+use pamkit::units::{self, Dimension};
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// A land plan: whether the goal is met, the best run, its schedule and the report.
+#[pyclass(frozen, module = "pamkit")]
+pub struct LandPlan {
+    met: bool,
+    jump_height: Option<f64>,
+    rest_time: Option<f64>,
+    report: serde_json::Value,
+    schedule: Py<Scenario>,
+}
+
+#[pymethods]
+impl LandPlan {
+    /// Whether the best run jumps the target height (± 1 cm) and is at rest and upright by the
+    /// deadline.
+    #[getter]
+    fn met(&self) -> bool {
+        self.met
+    }
+
+    /// The best run's first flight's jump height, m (None without a flight).
+    #[getter]
+    fn jump_height(&self) -> Option<f64> {
+        self.jump_height
+    }
+
+    /// When the best run came to rest, s (None if it fell or was still moving).
+    #[getter]
+    fn rest_time(&self) -> Option<f64> {
+        self.rest_time
+    }
+
+    /// The report, the same as the CLI's `plan.json` for `--goal land` (a dict).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::json::to_python(py, &self.report)
+    }
+
+    /// The scenario with the found schedule, run to rest: `pamkit.simulate(robot, p.schedule)`.
+    #[getter]
+    fn schedule(&self, py: Python<'_>) -> Py<Scenario> {
+        self.schedule.clone_ref(py)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LandPlan(met {}, jump {}, at rest {})",
+            self.met,
+            self.jump_height.map_or("none".into(), |h| format!("{h:.3} m")),
+            self.rest_time.map_or("never".into(), |t| format!("at {t:.3} s"))
+        )
+    }
+}
+
+/// Search a squat jump of `height` (m, or a string with a unit) that is at rest and upright by
+/// `rest_by` (s or a string, default 1.5 s) from `scenario`'s crouch, tank and feet: the swarm
+/// of thesis §6.2 (`particles` × `iterations`) over the push's seal time and a vent,
+/// re-inflation and seal per joint group, each candidate simulated to rest. Releases the GIL
+/// while it runs. With `strict` (default) a missed goal raises `pamkit.SolverError` naming the
+/// closest run; otherwise the plan is returned with `.met` False.
+///
+/// >>> p = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15)
+#[pyfunction]
+#[pyo3(signature = (robot=None, height=None, rest_by=None, scenario=None, particles=64, iterations=40, seed=3, strict=true))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan_land(
+    py: Python<'_>,
+    robot: Option<&Bound<'_, Robot>>,
+    height: Option<&Bound<'_, PyAny>>,
+    rest_by: Option<&Bound<'_, PyAny>>,
+    scenario: Option<&Bound<'_, Scenario>>,
+    particles: usize,
+    iterations: usize,
+    seed: u64,
+    strict: bool,
+) -> PyResult<LandPlan> {
+    let height = match height {
+        Some(h) => quantity("height", h, Dimension::Length)?,
+        None => {
+            return Err(errors::input(
+                "plan_land: give height, the target jump height (e.g. 0.15)",
+            ));
+        }
+    };
+    let rest_by = rest_by.map_or(Ok(1.5), |t| quantity("rest_by", t, Dimension::Time))?;
+    let robot = match robot {
+        Some(r) => r.get().inner.clone(),
+        None => Arc::new(crate::robot::builtin_robot()?),
+    };
+    let scenario: Py<Scenario> = match scenario {
+        Some(s) => s.clone().unbind(),
+        None => Py::new(py, Scenario::py_default()?)?,
+    };
+    let job = scenario.get().job(&robot)?;
+    let goal = LandGoal::new(height, rest_by);
+    let search = LandSearch {
+        particles,
+        iterations,
+        seed,
+    };
+    let started = std::time::Instant::now();
+    let plan = py
+        .detach(|| plan_landing(&job, &goal, &search, |_| true))
+        .map_err(|e| errors::solver(format!("plan_land: {e}")))?;
+    let report = land_json(&job, &plan, started.elapsed().as_secs_f64());
+    if strict && !plan.met {
+        return Err(errors::solver(format!(
+            "plan_land: no schedule found lands a {height:.3} m jump at rest and upright by {rest_by:.2} s; the closest jumps {} and ends {} at {:.3} s",
+            plan.result
+                .flights
+                .first()
+                .map_or("no flight".into(), |f| format!("{:.3} m", f.apex_height)),
+            plan.result.end.name(),
+            plan.result.end_time
+        )));
+    }
+    let joints: Vec<String> = job.robot.actuation.actuators.iter().map(|a| a.name.clone()).collect();
+    let schedule = scenario
+        .get()
+        .with_schedules(&joints, &plan.schedules)?
+        .to_rest(rest_by + OVERRUN)?;
+    let r = &plan.result;
+    Ok(LandPlan {
+        met: plan.met,
+        jump_height: r.flights.first().map(|f| f.apex_height),
+        rest_time: (r.end == pamkit::sim::EndReason::Rest).then_some(r.end_time),
+        report,
+        schedule: Py::new(py, schedule)?,
+    })
+}
+
+/// A quantity argument `name` of dimension `dim`: SI, or a string with a unit.
+fn quantity(name: &str, v: &Bound<'_, PyAny>, dim: Dimension) -> PyResult<f64> {
+    let x = if let Ok(s) = v.extract::<String>() {
+        units::parse(&s, dim).map_err(|e| errors::unit(format!("{name}: {s:?}: {e}")))?
+    } else {
+        v.extract::<f64>()
+            .map_err(|_| errors::input(format!("{name}: expected {} or a string with a unit", dim.si_unit())))?
+    };
+    if x > 0.0 && x.is_finite() {
+        Ok(x)
+    } else {
+        Err(errors::input(format!("{name}: {x} {} must be positive", dim.si_unit())))
+    }
+}
