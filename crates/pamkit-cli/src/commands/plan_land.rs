@@ -7,7 +7,7 @@ use crate::output::{OutDir, write_atomic, write_json};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::scenario::schedule_toml;
-use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, land_json, plan_landing};
+use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, land_json, plan_job, plan_landing};
 use pamkit::sim::{EndReason, PreparedJump, SimWorkspace, simulate};
 use std::time::Instant;
 
@@ -56,12 +56,7 @@ fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Res
     write_atomic(&dir.join("schedule.toml"), sched.as_bytes())?;
     let report = land_json(job, plan, seconds);
     write_json(&dir.join("plan.json"), &report)?;
-    let mut recorded = job.clone();
-    for (a, s) in recorded.robot.actuation.actuators.iter_mut().zip(&plan.schedules) {
-        a.valve = s.clone();
-    }
-    recorded.scenario.end = pamkit::sim::EndCondition::Rest;
-    recorded.scenario.time_limit = plan.goal.rest_by + pamkit::design::landing::OVERRUN;
+    let recorded = plan_job(job, plan)?;
     let started = Instant::now();
     let res = simulate(&recorded, &mut SimWorkspace::new(&recorded.robot), true)?;
     let run_seconds = started.elapsed().as_secs_f64();

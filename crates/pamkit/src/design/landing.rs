@@ -143,6 +143,11 @@ fn candidate(job: &PreparedJump, x: &[f64], rest_by: f64) -> Result<PreparedJump
     Ok(j)
 }
 
+/// `job` with `plan`'s schedules, run to rest as the search ran it (record it to write the run).
+pub fn plan_job(job: &PreparedJump, plan: &LandPlan) -> Result<PreparedJump, ValveError> {
+    candidate(job, &plan.design, plan.goal.rest_by)
+}
+
 /// Whether run `r` of a robot standing `standing` m high meets `goal`: one flight or more, the
 /// first `goal.height` within the tolerance, at rest by `goal.rest_by` with the torso upright.
 pub fn meets(goal: &LandGoal, r: &JumpResult, standing: f64) -> bool {
