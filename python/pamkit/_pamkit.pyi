@@ -131,6 +131,8 @@ class LandPlan:
     @property
     def jump_height(self) -> Optional[float]: ...
     @property
+    def flight_heights(self) -> list[float]: ...
+    @property
     def rest_time(self) -> Optional[float]: ...
     @property
     def report(self) -> dict[str, Any]: ...
@@ -174,6 +176,7 @@ def plan_land(
     iterations: int = 40,
     seed: int = 3,
     strict: bool = True,
+    second: Optional[Quantity] = None,
 ) -> LandPlan: ...
 
 Columns = Sequence[tuple[str, Sequence[float]]]

@@ -1,5 +1,6 @@
-//! `pamkit.plan_land`: a squat jump of a target height at rest and upright by a deadline,
-//! searched by simulation as `pamkit plan --goal land` does (`pamkit::design::landing`).
+//! `pamkit.plan_land`: a squat jump of a target height — or, with `second`, a double jump — at
+//! rest and upright by a deadline, searched by simulation as `pamkit plan --goal land` and
+//! `--maneuver double-jump` do (`pamkit::design::landing`).
 
 use crate::errors;
 use crate::robot::Robot;
@@ -14,6 +15,7 @@ use std::sync::Arc;
 pub struct LandPlan {
     met: bool,
     jump_height: Option<f64>,
+    flight_heights: Vec<f64>,
     rest_time: Option<f64>,
     report: serde_json::Value,
     schedule: Py<Scenario>,
@@ -21,8 +23,8 @@ pub struct LandPlan {
 
 #[pymethods]
 impl LandPlan {
-    /// Whether the best run jumps the target height (± 1 cm) and is at rest and upright by the
-    /// deadline.
+    /// Whether the best run jumps the target height (± 1 cm; a double jump each flight ± 2 cm)
+    /// and is at rest and upright by the deadline.
     #[getter]
     fn met(&self) -> bool {
         self.met
@@ -32,6 +34,12 @@ impl LandPlan {
     #[getter]
     fn jump_height(&self) -> Option<f64> {
         self.jump_height
+    }
+
+    /// Every flight's jump height of the best run, m (a double jump's two first).
+    #[getter]
+    fn flight_heights(&self) -> Vec<f64> {
+        self.flight_heights.clone()
     }
 
     /// When the best run came to rest, s (None if it fell or was still moving).
@@ -63,15 +71,17 @@ impl LandPlan {
 }
 
 /// Search a squat jump of `height` (m, or a string with a unit) that is at rest and upright by
-/// `rest_by` (s or a string, default 1.5 s) from `scenario`'s crouch, tank and feet: the swarm
-/// of thesis §6.2 (`particles` × `iterations`) over the push's seal time and a vent,
-/// re-inflation and seal per joint group, each candidate simulated to rest. Releases the GIL
-/// while it runs. With `strict` (default) a missed goal raises `pamkit.SolverError` naming the
-/// closest run; otherwise the plan is returned with `.met` False.
+/// `rest_by` (s or a string; default 1.5 s, 3 s for a double jump) from `scenario`'s crouch, tank
+/// and feet — with `second`, a double jump whose second flight jumps that high: the push's seal
+/// time bisected to the first flight, then per flight the swarm of thesis §6.2 (`particles` ×
+/// at most `iterations`) over a vent, re-inflation and seal per joint group, each candidate
+/// simulated to rest. Releases the GIL while it runs. With `strict` (default) a missed goal
+/// raises `pamkit.SolverError` naming the closest run; otherwise the plan is returned with
+/// `.met` False.
 ///
 /// >>> p = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15)
 #[pyfunction]
-#[pyo3(signature = (robot=None, height=None, rest_by=None, scenario=None, particles=64, iterations=40, seed=3, strict=true))]
+#[pyo3(signature = (robot=None, height=None, rest_by=None, scenario=None, particles=64, iterations=40, seed=3, strict=true, second=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_land(
     py: Python<'_>,
@@ -83,6 +93,7 @@ pub fn plan_land(
     iterations: usize,
     seed: u64,
     strict: bool,
+    second: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<LandPlan> {
     let height = match height {
         Some(h) => quantity("height", h, Dimension::Length)?,
@@ -92,7 +103,9 @@ pub fn plan_land(
             ));
         }
     };
-    let rest_by = rest_by.map_or(Ok(1.5), |t| quantity("rest_by", t, Dimension::Time))?;
+    let second = second.map(|h| quantity("second", h, Dimension::Length)).transpose()?;
+    let default_rest_by = if second.is_some() { 3.0 } else { 1.5 };
+    let rest_by = rest_by.map_or(Ok(default_rest_by), |t| quantity("rest_by", t, Dimension::Time))?;
     let robot = match robot {
         Some(r) => r.get().inner.clone(),
         None => Arc::new(crate::robot::builtin_robot()?),
@@ -102,7 +115,10 @@ pub fn plan_land(
         None => Py::new(py, Scenario::py_default()?)?,
     };
     let job = scenario.get().job(&robot)?;
-    let goal = LandGoal::new(height, rest_by);
+    let goal = match second {
+        Some(second) => LandGoal::double(height, second, rest_by),
+        None => LandGoal::new(height, rest_by),
+    };
     let search = LandSearch {
         particles,
         iterations,
@@ -115,11 +131,15 @@ pub fn plan_land(
     let report = land_json(&job, &plan, started.elapsed().as_secs_f64());
     if strict && !plan.met {
         return Err(errors::solver(format!(
-            "plan_land: no schedule found lands a {height:.3} m jump at rest and upright by {rest_by:.2} s; the closest jumps {} and ends {} at {:.3} s",
-            plan.result
-                .flights
-                .first()
-                .map_or("no flight".into(), |f| format!("{:.3} m", f.apex_height)),
+            "plan_land: no schedule found lands {} at rest and upright by {rest_by:.2} s; the closest jumps {} and ends {} at {:.3} s",
+            heights_text(&goal.heights, " then "),
+            match plan.result.flights.len() {
+                0 => "no flight".to_string(),
+                _ => heights_text(
+                    &plan.result.flights.iter().map(|f| f.apex_height).collect::<Vec<_>>(),
+                    ", then "
+                ),
+            },
             plan.result.end.name(),
             plan.result.end_time
         )));
@@ -133,10 +153,17 @@ pub fn plan_land(
     Ok(LandPlan {
         met: plan.met,
         jump_height: r.flights.first().map(|f| f.apex_height),
+        flight_heights: r.flights.iter().map(|f| f.apex_height).collect(),
         rest_time: (r.end == pamkit::sim::EndReason::Rest).then_some(r.end_time),
         report,
         schedule: Py::new(py, schedule)?,
     })
+}
+
+/// Heights as "0.150 m then 0.100 m" (joined by `sep`).
+fn heights_text(heights: &[f64], sep: &str) -> String {
+    let h: Vec<String> = heights.iter().map(|h| format!("{h:.3} m")).collect();
+    h.join(sep)
 }
 
 /// A quantity argument `name` of dimension `dim`: SI, or a string with a unit.

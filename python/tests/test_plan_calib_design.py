@@ -199,6 +199,20 @@ def test_a_land_goal_out_of_reach_names_the_closest_run():
     with pytest.raises(pamkit.SolverError, match="closest"):
         pamkit.plan_land(pamkit.Robot.builtin(), height=0.15, particles=8, iterations=2)
     p = pamkit.plan_land(pamkit.Robot.builtin(), height=0.15, particles=8, iterations=2, strict=False)
-    assert not p.met and p.report["search"]["evaluations"] == 16
+    # 16 bisections of the push, its run, and the 8 × 2 swarm in full (nothing lands as built).
+    assert not p.met and p.report["search"]["evaluations"] == 16 + 1 + 16
     with pytest.raises(pamkit.InputError, match="height"):
         pamkit.plan_land(height=-1)
+    with pytest.raises(pamkit.InputError, match="second"):
+        pamkit.plan_land(height=0.15, second="-1 cm")
+
+
+def test_a_double_jump_of_the_stopped_robot_flies_twice_and_lands_upright():
+    stops = pamkit.Robot.builtin("jumping_stops")
+    p = pamkit.plan_land(stops, height=0.15, second="10 cm")
+    assert p.met and p.report["goal"]["kind"] == "double-jump" and p.report["goal"]["rest_by_s"] == 3.0
+    first, second = p.flight_heights[:2]
+    assert abs(first - 0.15) <= 0.02 and abs(second - 0.10) <= 0.02
+    s = pamkit.simulate(stops, p.schedule).summary
+    assert s["landing"]["outcome"] == "landed" and len(s["flights"]) >= 2
+    assert s["end_time_s"] == pytest.approx(p.rest_time, abs=1e-9)

@@ -20,6 +20,7 @@ windows: dict[str, list[tuple[str, float, float]]] = plan.windows
 ahead: pamkit.Plan = pamkit.plan(robot, distance=0.15, maneuver="forward")
 travelled: Optional[float] = ahead.simulated_distance
 landed: pamkit.LandPlan = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15, rest_by="1.5 s")
+twice: list[float] = pamkit.plan_land(height=0.15, second="10 cm", strict=False).flight_heights
 rest: Optional[float] = landed.rest_time
 fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})
 r2: float = fit.metrics["r_squared"]

@@ -781,8 +781,17 @@ fn a_scenario_plan_table_gives_the_target_and_the_command_line_overrides_it() {
     assert!((plan["travel"]["target_m"].as_f64().unwrap() - 0.1).abs() < 1e-12);
     std::fs::write(&scenario, valves).unwrap();
     fails(&["plan", s, "--out", over.to_str().unwrap()], &["--height", "[plan]"]);
-    std::fs::write(&scenario, "[plan]\nmaneuver = \"double-jump\"\n").unwrap();
-    fails(&["plan", s, "--height", "0.1"], &["plan.maneuver", "countermovement"]);
+    std::fs::write(&scenario, "[plan]\nmaneuver = \"backflip\"\n").unwrap();
+    fails(
+        &["plan", s, "--height", "0.1"],
+        &["plan.maneuver", "countermovement", "double-jump"],
+    );
+    // The table's double jump takes its second height from the table too.
+    std::fs::write(&scenario, "[plan]\nmaneuver = \"double-jump\"\nsecond = \"0.1 m\"\n").unwrap();
+    fails(
+        &["plan", s, "--out", over.to_str().unwrap()],
+        &["--maneuver double-jump", "give both"],
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -874,7 +883,33 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
     );
     fails(
         &["plan", "--goal", "clearance=0.1", "--out", o],
-        &["unknown goal", "height, distance or land"],
+        &["unknown goal", "height, distance, second or land"],
+    );
+    fails(
+        &["plan", "--goal", "height=0.15", "--goal", "second=0.1", "--out", o],
+        &["--goal second=0.1", "--maneuver double-jump"],
+    );
+    fails(
+        &["plan", "--maneuver", "double-jump", "--goal", "height=0.15", "--out", o],
+        &["--maneuver double-jump", "--goal second=0.10"],
+    );
+    fails(
+        &[
+            "plan",
+            "--maneuver",
+            "double-jump",
+            "--goal",
+            "distance=0.2",
+            "--goal",
+            "second=0.1",
+            "--out",
+            o,
+        ],
+        &["--maneuver double-jump", "not a distance"],
+    );
+    fails(
+        &["plan", "--maneuver", "double-jump", "--goal", "second=-1", "--out", o],
+        &["--goal second=-1", "positive length"],
     );
     fails(
         &["plan", "--goal", "land=yes", "--out", o],
@@ -1171,5 +1206,64 @@ fn a_land_plan_on_the_stopped_robot_lands_by_its_deadline_as_simulate_runs_it() 
         "{summary}"
     );
     assert!(out.join("landing/animation.html").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_double_jump_on_the_stopped_robot_flies_twice_and_lands_as_simulate_runs_it() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-double-{}", std::process::id()));
+    let out = dir.join("double");
+    let o = out.to_str().unwrap();
+    let run = pamkit(&[
+        "plan",
+        "--maneuver",
+        "double-jump",
+        "--goal",
+        "height=15cm",
+        "--goal",
+        "second=10cm",
+        "--actuation",
+        "builtin:jumping_stops",
+        "--out",
+        o,
+    ]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        text.contains("double-jump plan for 0.150 m then 0.100 m") && text.contains(": found"),
+        "{text}"
+    );
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["met"], true, "{plan}");
+    assert_eq!(plan["goal"]["kind"], "double-jump", "{plan}");
+    let flights = plan["flights"].as_array().unwrap();
+    for (f, h) in flights.iter().zip([0.15, 0.10]) {
+        assert!((f["jump_height_m"].as_f64().unwrap() - h).abs() <= 0.02, "{plan}");
+    }
+    let end = plan["end_s"].as_f64().unwrap();
+    assert!(end <= 3.0, "{plan}");
+    let sched = out.join("schedule.toml");
+    let check = dir.join("check");
+    let sim = pamkit(&[
+        "simulate",
+        "--schedule",
+        sched.to_str().unwrap(),
+        "--actuation",
+        "builtin:jumping_stops",
+        "--end",
+        "rest",
+        "--time-limit",
+        "3.5s",
+        "--out",
+        check.to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
+    assert!(summary["flights"].as_array().unwrap().len() >= 2, "{summary}");
+    assert!(
+        (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-3,
+        "{summary}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

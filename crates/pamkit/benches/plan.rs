@@ -194,6 +194,23 @@ fn bench(c: &mut Criterion) {
         found.met, found.result.jump_height, found.result.end_time
     );
     group.bench_function("stops_land_15.00cm", |b| b.iter(|| black_box(land())));
+    let double = LandGoal::double(0.15, 0.10, 3.0);
+    let twice = || plan_landing(&stopped, &double, &LandSearch::default(), |_| true).expect("double-jump search");
+    let found = twice();
+    let heights: Vec<String> = found
+        .result
+        .flights
+        .iter()
+        .map(|f| format!("{:.4} m", f.apex_height))
+        .collect();
+    println!(
+        "stops double jump 0.15 then 0.10 m by 3 s: met {}, flights {}, at rest at {:.3} s, {} runs",
+        found.met,
+        heights.join(", "),
+        found.result.end_time,
+        found.evaluations
+    );
+    group.bench_function("stops_double_15_10cm", |b| b.iter(|| black_box(twice())));
     group.finish();
 }
 

@@ -125,7 +125,9 @@ fn the_land_goal_is_missed_as_built_and_its_score_orders_landing_above_falling()
         seed: 1,
     };
     let plan = plan_landing(&job, &goal, &small, |_| true).unwrap();
-    assert_eq!(plan.evaluations, 48);
+    // 16 bisections of the push, its run, and the swarm's 12 × 4 in full: as built no candidate
+    // lands, so the search never stops early.
+    assert_eq!(plan.evaluations, 16 + 1 + 48);
     assert!(!plan.met, "{:?}", plan.result.end);
     // The score is the best run's, and a fall scores worse than the stopped robot's landing.
     assert_eq!(plan.score, score(&goal, &plan.result, robot.standing_height));
@@ -139,7 +141,7 @@ fn the_land_goal_is_missed_as_built_and_its_score_orders_landing_above_falling()
     let loose = LandGoal {
         height_tolerance: 0.02,
         rest_by: 2.0,
-        ..goal
+        ..goal.clone()
     };
     assert!(meets(&loose, &stopped, standing));
     assert!(plan_landing(&job, &LandGoal::new(-0.1, 1.5), &small, |_| true).is_err());

@@ -7,6 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::scenario::schedule_toml;
+use pamkit::design::landing::LandGoal;
 use pamkit::model::RobotWorkspace;
 use pamkit::plan::graph::LmParams;
 use pamkit::plan::jump::assemble::{Collocation, PlanSettings};
@@ -46,7 +47,8 @@ pub struct PlanArgs {
     /// or `distance=0.2` (a forward jump's horizontal torso travel from its start to the first
     /// touchdown, world +x; negative toward −x; a forward jump may have a height goal too);
     /// or `land` / `land=1.5s` (with a height: a squat jump at rest and upright by that time,
-    /// default 1.5 s, searched by simulating candidate schedules to rest).
+    /// default 1.5 s, searched by simulating candidate schedules to rest); or `second=0.1` (a
+    /// double jump's second flight height; at rest by the land deadline, default 3 s).
     /// Default: the scenario's `[plan]` table.
     #[arg(long, allow_hyphen_values = true)]
     pub goal: Vec<String>,
@@ -73,9 +75,11 @@ pub struct PlanArgs {
     /// `squat` (the thesis' jump: the valves open from the crouch), `countermovement` (the
     /// robot first sinks with its valves closed, then pushes: the sink time is searched by
     /// simulation with the scenario's feet) or `forward` (one side's valves open later, so the
-    /// robot travels; planned to the first touchdown, with a distance goal).
+    /// robot travels; planned to the first touchdown, with a distance goal) or `double-jump`
+    /// (two flights, `--goal height=` then `--goal second=`, landing upright after the second:
+    /// searched by simulation, as the land goal is).
     /// Default: the scenario's `[plan] maneuver`, else `forward` with a distance goal, else `squat`.
-    #[arg(long, value_parser = ["squat", "countermovement", "forward"])]
+    #[arg(long, value_parser = ["squat", "countermovement", "forward", "double-jump"])]
     pub maneuver: Option<String>,
     /// Actuation file (TOML), overriding the scenario's, as for `pamkit simulate`.
     #[arg(long)]
@@ -109,10 +113,17 @@ pub fn run(a: &PlanArgs) -> Result<()> {
         time_limit: None,
     })?;
     let goals = Goals::of(a, &request)?;
+    let named = a.maneuver.as_deref().or(request.maneuver.as_deref());
+    if named == Some(DOUBLE_JUMP) {
+        return double_jump(&job, &goals, out);
+    }
+    if let Some(second) = goals.second {
+        bail!("--goal second={second}: a second flight's height is a double jump's goal; add --maneuver {DOUBLE_JUMP}");
+    }
     if let Some(rest_by) = goals.land {
         return land(a, &job, &goals, rest_by, out);
     }
-    let maneuver = match a.maneuver.as_deref().or(request.maneuver.as_deref()) {
+    let maneuver = match named {
         Some(named) => Maneuver::parse(named).unwrap_or(Maneuver::Squat),
         None if goals.distance.is_some() => Maneuver::Forward,
         None => Maneuver::Squat,
@@ -189,18 +200,41 @@ fn land(a: &PlanArgs, job: &pamkit::sim::PreparedJump, goals: &Goals, rest_by: f
     let Some(height) = goals.height else {
         bail!("--goal land: no target height: give --height (e.g. --height 0.15)");
     };
-    crate::commands::plan_land::run(job, height, rest_by, out)
+    crate::commands::plan_land::run(job, LandGoal::new(height, rest_by), out)
 }
+
+/// `--maneuver double-jump`: two flights of the height and second goals, at rest and upright
+/// after the second by the land deadline (default [`DOUBLE_REST_BY`]), searched by simulation.
+fn double_jump(job: &pamkit::sim::PreparedJump, goals: &Goals, out: OutDir) -> Result<()> {
+    if goals.distance.is_some() {
+        bail!("--maneuver {DOUBLE_JUMP}: a double jump's goals are two heights, not a distance");
+    }
+    let (Some(first), Some(second)) = (goals.height, goals.second) else {
+        bail!(
+            "--maneuver {DOUBLE_JUMP}: give both flights' jump heights, e.g. --goal height=0.15 --goal second=0.10 (m), or height and second in the scenario's [plan] table"
+        );
+    };
+    let rest_by = goals.land.unwrap_or(DOUBLE_REST_BY);
+    crate::commands::plan_land::run(job, LandGoal::double(first, second, rest_by), out)
+}
+
+/// The searched double jump's `--maneuver` name.
+const DOUBLE_JUMP: &str = "double-jump";
 
 /// Default deadline of `--goal land`: at rest by this time, s (issue 19's land case).
 const LAND_REST_BY: f64 = 1.5;
 
+/// Default deadline of a double jump: at rest after the second flight by this time, s.
+const DOUBLE_REST_BY: f64 = 3.0;
+
 /// The goals of a plan from `--height`, `--goal` and the scenario's `[plan]` table (the
-/// command line first), m; `land`: the deadline of a land goal, s.
+/// command line first), m; `land`: the deadline of a land goal, s; `second`: a double jump's
+/// second flight height, m.
 struct Goals {
     height: Option<f64>,
     distance: Option<f64>,
     land: Option<f64>,
+    second: Option<f64>,
 }
 
 impl Goals {
@@ -209,6 +243,7 @@ impl Goals {
             height: None,
             distance: None,
             land: None,
+            second: None,
         };
         let given = a.height.iter().map(|h| ("--height".to_string(), "height", h.as_str()));
         let mut goal_specs = Vec::new();
@@ -234,13 +269,15 @@ impl Goals {
         });
         for item in given.map(Ok).chain(goals) {
             let (option, key, value) = item?;
-            if !["height", "distance"].contains(&key) {
-                bail!("{option}: unknown goal {key:?}: expected height, distance or land");
+            if !["height", "distance", "second"].contains(&key) {
+                bail!("{option}: unknown goal {key:?}: expected height, distance, second or land");
             }
             let x = units::parse(value, Dimension::Length).map_err(|e| anyhow::anyhow!("{option}: {e}"))?;
             let slot = match key {
                 "height" if x > 0.0 && x.is_finite() => &mut g.height,
                 "height" => bail!("{option}: {value:?} must be a positive length (the jump height above standing)"),
+                "second" if x > 0.0 && x.is_finite() => &mut g.second,
+                "second" => bail!("{option}: {value:?} must be a positive length (the second flight's jump height)"),
                 "distance" if x != 0.0 && x.is_finite() => &mut g.distance,
                 _ => bail!("{option}: {value:?} must be a non-zero length (negative: toward −x)"),
             };
@@ -248,8 +285,8 @@ impl Goals {
                 bail!("{option}: the {key} goal is given twice");
             }
         }
-        if g.height.is_none() && g.distance.is_none() {
-            (g.height, g.distance) = (request.height, request.distance);
+        if g.height.is_none() && g.distance.is_none() && g.second.is_none() {
+            (g.height, g.distance, g.second) = (request.height, request.distance, request.second);
         }
         if a.goal.is_empty() && a.height.is_none() {
             g.land = request.land;

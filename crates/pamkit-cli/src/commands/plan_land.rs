@@ -1,31 +1,40 @@
-//! `pamkit plan --goal land`: a squat jump of the target height that is at rest and upright by
-//! a deadline, searched by simulation ([`pamkit::design::landing`]; the factor graph plans only
-//! to the apex), written as schedule.toml, plan.json and the run (`landing/`).
+//! `pamkit plan --goal land` and `--maneuver double-jump`: a squat jump of the target height, or
+//! two flights of the target heights, at rest and upright by a deadline, searched by simulation
+//! ([`pamkit::design::landing`]; the factor graph plans only to the apex), written as
+//! schedule.toml, plan.json and the run (`landing/`).
 
 use crate::commands::simulate::write_run;
 use crate::output::{OutDir, write_atomic, write_json};
 use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamkit::description::scenario::schedule_toml;
-use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, land_json, plan_job, plan_landing};
+use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, OVERRUN, land_json, plan_job, plan_landing};
 use pamkit::sim::{EndReason, PreparedJump, SimWorkspace, simulate};
 use std::time::Instant;
 
-/// Search, write and print the land plan of a `height` m jump at rest by `rest_by` s into `out`
-/// (committed even if the goal is missed: the closest attempt is worth a look).
-pub fn run(job: &PreparedJump, height: f64, rest_by: f64, out: OutDir) -> Result<()> {
-    let goal = LandGoal::new(height, rest_by);
+/// Search, write and print the plan of `goal` into `out` (committed even if the goal is missed:
+/// the closest attempt is worth a look).
+pub fn run(job: &PreparedJump, goal: LandGoal, out: OutDir) -> Result<()> {
     let search = LandSearch::default();
-    let pb = ProgressBar::new(search.iterations as u64);
+    let catches = goal.heights.len();
+    let pb = ProgressBar::new((catches * search.iterations) as u64);
     pb.set_style(
-        ProgressStyle::with_template("searching landings {pos}/{len} swarm iterations [{bar:30}] {msg}")
+        ProgressStyle::with_template("searching {msg} [{bar:30}] {pos}/{len} swarm iterations at most")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
     let started = Instant::now();
     let plan = plan_landing(job, &goal, &search, |s| {
-        pb.set_position(s.iteration as u64);
-        pb.set_message(format!("best score {:.3}", s.global_best_value));
+        pb.set_position(((s.catch - 1) * search.iterations + s.iteration) as u64);
+        let what = if s.catch == s.catches {
+            "the landing"
+        } else {
+            "the next push"
+        };
+        pb.set_message(format!(
+            "{what} ({} of {}), best score {:.3}",
+            s.catch, s.catches, s.best
+        ));
         true
     });
     pb.finish_and_clear();
@@ -49,14 +58,22 @@ fn named(job: &PreparedJump, plan: &LandPlan) -> Vec<(String, pamkit::pneumatics
 /// schedule.toml, plan.json and `landing/` (the best schedule's run, recorded).
 fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Result<()> {
     let dir = out.dir();
+    let what = if plan.goal.heights.len() == 1 {
+        "--goal land"
+    } else {
+        "--maneuver double-jump"
+    };
     let sched = schedule_toml(
-        "Valve schedule of `pamkit plan --goal land` (use: pamkit simulate --schedule schedule.toml --end rest)",
+        &format!(
+            "Valve schedule of `pamkit plan {what}` (use: pamkit simulate --schedule schedule.toml --end rest --time-limit {}s)",
+            plan.goal.rest_by + OVERRUN
+        ),
         &named(job, plan),
     );
     write_atomic(&dir.join("schedule.toml"), sched.as_bytes())?;
     let report = land_json(job, plan, seconds);
     write_json(&dir.join("plan.json"), &report)?;
-    let recorded = plan_job(job, plan)?;
+    let recorded = plan_job(job, plan);
     let started = Instant::now();
     let res = simulate(&recorded, &mut SimWorkspace::new(&recorded.robot), true)?;
     let run_seconds = started.elapsed().as_secs_f64();
@@ -69,8 +86,8 @@ fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Res
 fn summary(job: &PreparedJump, plan: &LandPlan, seconds: f64) -> String {
     let g = &plan.goal;
     let mut s = format!(
-        "land plan for a {:.3} m jump at rest and upright (torso ≥ {:.2} m) by {:.2} s: {}, in {:.1} s ({} runs)\n",
-        g.height,
+        "{} at rest and upright (torso ≥ {:.2} m) by {:.2} s: {}, in {:.1} s ({} runs)\n",
+        goal_text(g),
         g.upright * job.robot.standing_height,
         g.rest_by,
         if plan.met { "found" } else { "not found" },
@@ -93,13 +110,25 @@ fn summary(job: &PreparedJump, plan: &LandPlan, seconds: f64) -> String {
     s
 }
 
+/// The goal in words: "land plan for a 0.150 m jump" or "double-jump plan for 0.150 m then
+/// 0.100 m".
+fn goal_text(g: &LandGoal) -> String {
+    let heights: Vec<String> = g.heights.iter().map(|h| format!("{h:.3} m")).collect();
+    match g.heights.len() {
+        1 => format!("land plan for a {} jump", heights[0]),
+        _ => format!("double-jump plan for {}", heights.join(" then ")),
+    }
+}
+
 /// How the best run went, in one line.
 fn outcome(plan: &LandPlan) -> String {
     let r = &plan.result;
-    let jump = r
-        .flights
-        .first()
-        .map_or("no flight".to_string(), |f| format!("jumps {:.3} m", f.apex_height));
+    let heights: Vec<String> = r.flights.iter().map(|f| format!("{:.3} m", f.apex_height)).collect();
+    let jump = match heights.len() {
+        0 => "no flight".to_string(),
+        1 => format!("jumps {}", heights[0]),
+        _ => format!("jumps {}", heights.join(", then ")),
+    };
     let end = match r.end {
         EndReason::Rest => "comes to rest",
         EndReason::Fell => "falls",
@@ -119,9 +148,10 @@ fn outcome(plan: &LandPlan) -> String {
 /// The error of a missed land goal: the closest schedule found.
 fn miss(plan: &LandPlan) -> String {
     let g = &plan.goal;
+    let heights: Vec<String> = g.heights.iter().map(|h| format!("{h:.3} m")).collect();
     format!(
-        "no schedule found lands a {:.3} m jump (± {:.0} mm) at rest and upright by {:.2} s; the closest {}",
-        g.height,
+        "no schedule found lands {} (each ± {:.0} mm) at rest and upright by {:.2} s; the closest {}",
+        heights.join(" then "),
         g.height_tolerance * 1e3,
         g.rest_by,
         outcome(plan)

@@ -64,10 +64,13 @@ pub struct PlanRequest {
     pub distance: Option<f64>,
     /// A land goal's deadline: the jump at rest and upright by this time, s (`land = "1.5 s"`).
     pub land: Option<f64>,
+    /// A double jump's second flight height, m (`second = "0.1 m"`).
+    pub second: Option<f64>,
 }
 
-/// The maneuvers a `[plan]` table may name (those of `pamkit plan --maneuver`).
-pub const MANEUVERS: [&str; 3] = ["squat", "countermovement", "forward"];
+/// The maneuvers a `[plan]` table may name (those of `pamkit plan --maneuver`): the factor
+/// graph's, then the double jump, which is searched by simulation.
+pub const MANEUVERS: [&str; 4] = ["squat", "countermovement", "forward", "double-jump"];
 
 /// The `[plan]` table (absent: nothing requested).
 fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, ScenarioError> {
@@ -76,23 +79,26 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
         return Ok(PlanRequest::default());
     };
     let t = v.as_table().ok_or_else(|| err("plan", "must be a table".into()))?;
-    let keys = ["height", "maneuver", "distance", "land"];
+    let keys = ["height", "maneuver", "distance", "land", "second"];
     if let Some(k) = t.keys().find(|k| !keys.contains(&k.as_str())) {
         return Err(err(&format!("plan.{k}"), crate::keys::unknown_key(k, &keys)));
     }
-    let height = match t.get("height") {
-        None => None,
-        Some(v) => {
-            let h = units::toml_quantity(v, Dimension::Length).map_err(|m| err("plan.height", m))?;
-            if !(h > 0.0 && h.is_finite()) {
-                return Err(err(
-                    "plan.height",
-                    format!("{h} m: expected a positive jump height such as \"0.2 m\""),
-                ));
-            }
-            Some(h)
+    let positive_height = |key: &str| -> Result<Option<f64>, ScenarioError> {
+        let Some(v) = t.get(key) else {
+            return Ok(None);
+        };
+        let at = format!("plan.{key}");
+        let h = units::toml_quantity(v, Dimension::Length).map_err(|m| err(&at, m))?;
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(err(
+                &at,
+                format!("{h} m: expected a positive jump height such as \"0.2 m\""),
+            ));
         }
+        Ok(Some(h))
     };
+    let height = positive_height("height")?;
+    let second = positive_height("second")?;
     let distance = match t.get("distance") {
         None => None,
         Some(v) => {
@@ -137,6 +143,7 @@ fn plan_request(v: Option<&Value>, source_name: &str) -> Result<PlanRequest, Sce
         maneuver,
         distance,
         land,
+        second,
     })
 }
 
@@ -520,9 +527,9 @@ pub fn parse_schedule_file(text: &str, source_name: &str) -> Result<Vec<(String,
 
 /// A `[valves]` table that [`parse_scenario`] reads back (e.g. as `pamkit simulate --schedule`):
 /// one line per joint, `{ open, close }` for a single inflate-and-seal window, else the event
-/// list. Times in ms, written so they parse back to the same seconds within 1e-15 s.
+/// list. Times in s, in the shortest form that parses back to the same bits.
 pub fn schedule_toml(comment: &str, schedules: &[(String, ValveSchedule)]) -> String {
-    let ms = |t: f64| format!("\"{} ms\"", t * 1e3);
+    let secs = |t: f64| format!("\"{t} s\"");
     let mut out = String::new();
     for line in comment.lines() {
         out.push_str(&format!("# {line}\n"));
@@ -531,12 +538,12 @@ pub fn schedule_toml(comment: &str, schedules: &[(String, ValveSchedule)]) -> St
     for (joint, s) in schedules {
         let line = match s.events() {
             [o, c] if o.action == ValveAction::Inflate && c.action == ValveAction::Seal => {
-                format!("{{ open = {}, close = {} }}", ms(o.time), ms(c.time))
+                format!("{{ open = {}, close = {} }}", secs(o.time), secs(c.time))
             }
             events => {
                 let list: Vec<String> = events
                     .iter()
-                    .map(|e| format!("{{ at = {}, action = \"{}\" }}", ms(e.time), e.action.name()))
+                    .map(|e| format!("{{ at = {}, action = \"{}\" }}", secs(e.time), e.action.name()))
                     .collect();
                 format!("[{}]", list.join(", "))
             }
@@ -681,6 +688,14 @@ mod tests {
         assert_eq!(f.plan.maneuver.as_deref(), Some("countermovement"));
         assert_eq!(parse_scenario("", "s.toml").unwrap().plan, PlanRequest::default());
         let e = |text: &str| parse_scenario(text, "s.toml").unwrap_err();
+        let f = parse_scenario(
+            "[plan]\nmaneuver = \"double-jump\"\nheight = 0.15\nsecond = \"10 cm\"\n",
+            "s.toml",
+        )
+        .unwrap();
+        assert_eq!(f.plan.maneuver.as_deref(), Some("double-jump"));
+        assert!((f.plan.second.unwrap() - 0.10).abs() < 1e-15);
+        assert_eq!(e("[plan]\nsecond = \"-1 cm\"\n").key, "plan.second");
         let bad = e("[plan]\nmaneuver = \"double\"\n");
         assert_eq!(bad.key, "plan.maneuver", "{bad}");
         assert!(bad.message.contains("countermovement"), "{bad}");
@@ -745,17 +760,16 @@ mod tests {
         assert_eq!(back.len(), 2);
         for (j, a) in &written {
             let b = &back.iter().find(|(k, _)| k == j).unwrap().1;
-            assert_eq!(a.events().len(), b.events().len());
-            for (x, y) in a.events().iter().zip(b.events()) {
-                assert_eq!(x.action, y.action);
-                assert!(
-                    (x.time - y.time).abs() < 1e-15,
-                    "{} s came back as {} s",
-                    x.time,
-                    y.time
-                );
-            }
+            assert_eq!(a, b, "{j} came back changed: {text}");
         }
+        // Every time reads back to the same bits, however many digits it needs.
+        let times = [0.062406692504882816, 1.4755888527751367, 1e-7, 2.0 / 3.0];
+        let pairs: Vec<(f64, ValveAction)> = times.iter().map(|&t| (t, ValveAction::Vent)).collect();
+        let mut sorted = pairs.clone();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let many = vec![("k".to_string(), ValveSchedule::from_pairs(&sorted).unwrap())];
+        let back = parse_scenario(&schedule_toml("", &many), "many.toml").unwrap().valves;
+        assert_eq!(back, many);
     }
 
     #[test]

@@ -174,8 +174,9 @@ mod tests {
             assert_eq!(Maneuver::parse(m.name()), Some(m));
         }
         assert_eq!(Maneuver::parse("backflip"), None);
-        // A scenario's [plan] table accepts exactly these names.
-        let names: Vec<&str> = Maneuver::ALL.map(Maneuver::name).into();
+        // A scenario's [plan] table accepts exactly these names, and the searched double jump.
+        let mut names: Vec<&str> = Maneuver::ALL.map(Maneuver::name).into();
+        names.push("double-jump");
         assert_eq!(names, crate::description::scenario::MANEUVERS);
     }
 
