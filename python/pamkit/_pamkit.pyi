@@ -177,6 +177,7 @@ def plan_land(
     seed: int = 3,
     strict: bool = True,
     second: Optional[Quantity] = None,
+    distance: Optional[Quantity] = None,
 ) -> LandPlan: ...
 
 Columns = Sequence[tuple[str, Sequence[float]]]

@@ -72,16 +72,17 @@ impl LandPlan {
 
 /// Search a squat jump of `height` (m, or a string with a unit) that is at rest and upright by
 /// `rest_by` (s or a string; default 1.5 s, 3 s for a double jump) from `scenario`'s crouch, tank
-/// and feet — with `second`, a double jump whose second flight jumps that high: the push's seal
-/// time bisected to the first flight, then per flight the swarm of thesis §6.2 (`particles` ×
-/// at most `iterations`) over a vent, re-inflation and seal per joint group, each candidate
-/// simulated to rest. Releases the GIL while it runs. With `strict` (default) a missed goal
+/// and feet — with `second`, a double jump whose second flight jumps that high; with `distance`,
+/// a forward jump whose torso travels that far by its touchdown (and jumps `height` if given):
+/// the push (its seal time bisected to the first flight; a forward push's windows swarmed),
+/// then per flight the swarm of thesis §6.2 (`particles` × at most `iterations`) over a vent,
+/// re-inflation and seal per joint group, each candidate simulated to rest. Releases the GIL while it runs. With `strict` (default) a missed goal
 /// raises `pamkit.SolverError` naming the closest run; otherwise the plan is returned with
 /// `.met` False.
 ///
 /// >>> p = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15)
 #[pyfunction]
-#[pyo3(signature = (robot=None, height=None, rest_by=None, scenario=None, particles=64, iterations=40, seed=3, strict=true, second=None))]
+#[pyo3(signature = (robot=None, height=None, rest_by=None, scenario=None, particles=64, iterations=40, seed=3, strict=true, second=None, distance=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_land(
     py: Python<'_>,
@@ -94,14 +95,16 @@ pub fn plan_land(
     seed: u64,
     strict: bool,
     second: Option<&Bound<'_, PyAny>>,
+    distance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<LandPlan> {
-    let height = match height {
-        Some(h) => quantity("height", h, Dimension::Length)?,
-        None => {
-            return Err(errors::input(
-                "plan_land: give height, the target jump height (e.g. 0.15)",
-            ));
+    let height = height.map(|h| quantity("height", h, Dimension::Length)).transpose()?;
+    let distance = match distance.map(|d| crate::plan::length("distance", d)).transpose()? {
+        Some(d) if !(d != 0.0 && d.is_finite()) => {
+            return Err(errors::input(format!(
+                "distance: {d} m must be a non-zero length (negative: toward −x)"
+            )));
         }
+        d => d,
     };
     let second = second.map(|h| quantity("second", h, Dimension::Length)).transpose()?;
     let default_rest_by = if second.is_some() { 3.0 } else { 1.5 };
@@ -115,9 +118,20 @@ pub fn plan_land(
         None => Py::new(py, Scenario::py_default()?)?,
     };
     let job = scenario.get().job(&robot)?;
-    let goal = match second {
-        Some(second) => LandGoal::double(height, second, rest_by),
-        None => LandGoal::new(height, rest_by),
+    let goal = match (height, second, distance) {
+        (_, Some(_), Some(_)) => {
+            return Err(errors::input(
+                "plan_land: a forward jump (distance) lands once: give second or distance, not both",
+            ));
+        }
+        (h, None, Some(d)) => LandGoal::forward(d, h, rest_by),
+        (Some(h), Some(second), None) => LandGoal::double(h, second, rest_by),
+        (Some(h), None, None) => LandGoal::new(h, rest_by),
+        (None, _, None) => {
+            return Err(errors::input(
+                "plan_land: give height, the target jump height (e.g. 0.15), or distance, a forward jump's travel (e.g. 0.2)",
+            ));
+        }
     };
     let search = LandSearch {
         particles,
@@ -132,7 +146,10 @@ pub fn plan_land(
     if strict && !plan.met {
         return Err(errors::solver(format!(
             "plan_land: no schedule found lands {} at rest and upright by {rest_by:.2} s; the closest jumps {} and ends {} at {:.3} s",
-            heights_text(&goal.heights, " then "),
+            match goal.distance {
+                Some(d) => format!("a {d:.3} m forward jump"),
+                None => heights_text(&goal.heights, " then "),
+            },
             match plan.result.flights.len() {
                 0 => "no flight".to_string(),
                 _ => heights_text(

@@ -265,7 +265,7 @@ pub fn plan(
 }
 
 /// A length argument `name`: metres, or a string with a unit.
-fn length(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub(crate) fn length(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
     if let Ok(s) = v.extract::<String>() {
         units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("{name}: {s:?}: {e}")))
     } else {

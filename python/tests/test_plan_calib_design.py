@@ -216,3 +216,17 @@ def test_a_double_jump_of_the_stopped_robot_flies_twice_and_lands_upright():
     s = pamkit.simulate(stops, p.schedule).summary
     assert s["landing"]["outcome"] == "landed" and len(s["flights"]) >= 2
     assert s["end_time_s"] == pytest.approx(p.rest_time, abs=1e-9)
+
+
+def test_a_forward_jump_of_the_stopped_robot_travels_and_lands_upright():
+    stops = pamkit.Robot.builtin("jumping_stops")
+    p = pamkit.plan_land(stops, distance="20 cm")
+    assert p.met and p.report["goal"]["kind"] == "forward"
+    assert abs(p.report["travel_m"] - 0.2) <= 0.02 and p.rest_time <= 1.5
+    s = pamkit.simulate(stops, p.schedule).summary
+    assert s["landing"]["outcome"] == "landed"
+    assert s["flights"][0]["torso_travel_at_touchdown_m"][0] == pytest.approx(p.report["travel_m"], abs=1e-9)
+    with pytest.raises(pamkit.InputError, match="distance"):
+        pamkit.plan_land(stops, distance=0)
+    with pytest.raises(pamkit.InputError, match="not both"):
+        pamkit.plan_land(stops, height=0.15, second=0.1, distance=0.2)

@@ -25,3 +25,4 @@ rest: Optional[float] = landed.rest_time
 fit = pamkit.calib.fit_force({"pressure_kPa": [100.0], "contraction_mm": [1.0], "force_N": [10.0]})
 r2: float = fit.metrics["r_squared"]
 sweep = pamkit.design.sweep("pulley", points=3, progress=lambda done, total: None)
+landed_ahead: Optional[float] = pamkit.plan_land(distance="20 cm", strict=False).rest_time

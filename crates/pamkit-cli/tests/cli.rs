@@ -935,13 +935,41 @@ fn a_forward_plan_travels_its_distance_and_goals_must_fit_the_maneuver() {
             "--out",
             o,
         ],
-        &["squat jump", "--maneuver forward"],
+        &["--goal land", "no distance for the forward jump"],
     );
     fails(
         &[
             "plan", "--goal", "land", "--goal", "land=1s", "--height", "0.15", "--out", o,
         ],
         &["given twice"],
+    );
+    fails(
+        &[
+            "plan",
+            "--goal",
+            "land",
+            "--height",
+            "0.15",
+            "--maneuver",
+            "countermovement",
+            "--out",
+            o,
+        ],
+        &["squat or a forward jump", "--maneuver countermovement"],
+    );
+    fails(
+        &[
+            "plan",
+            "--goal",
+            "land",
+            "--goal",
+            "distance=0.2",
+            "--maneuver",
+            "squat",
+            "--out",
+            o,
+        ],
+        &["--goal land", "forward jump's goal"],
     );
     fails(&["plan", "--goal", "distance", "--out", o], &["KEY=VALUE"]);
     fails(&["plan", "--goal", "distance=0", "--out", o], &["non-zero"]);
@@ -1263,6 +1291,62 @@ fn a_double_jump_on_the_stopped_robot_flies_twice_and_lands_as_simulate_runs_it(
     assert!(summary["flights"].as_array().unwrap().len() >= 2, "{summary}");
     assert!(
         (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-3,
+        "{summary}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_forward_land_plan_on_the_stopped_robot_travels_and_lands_as_simulate_runs_it() {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-forward-land-{}", std::process::id()));
+    let out = dir.join("forward");
+    let o = out.to_str().unwrap();
+    let run = pamkit(&[
+        "plan",
+        "--goal",
+        "distance=20cm",
+        "--goal",
+        "land",
+        "--actuation",
+        "builtin:jumping_stops",
+        "--out",
+        o,
+    ]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        text.contains("0.200 m forward jump") && text.contains("travels"),
+        "{text}"
+    );
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["met"], true, "{plan}");
+    assert_eq!(plan["goal"]["kind"], "forward", "{plan}");
+    assert!((plan["travel_m"].as_f64().unwrap() - 0.2).abs() <= 0.02, "{plan}");
+    let end = plan["end_s"].as_f64().unwrap();
+    assert!(end <= 1.5, "{plan}");
+    let check = dir.join("check");
+    let sim = pamkit(&[
+        "simulate",
+        "--schedule",
+        out.join("schedule.toml").to_str().unwrap(),
+        "--actuation",
+        "builtin:jumping_stops",
+        "--end",
+        "rest",
+        "--time-limit",
+        "2s",
+        "--out",
+        check.to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
+    let travel = summary["flights"][0]["torso_travel_at_touchdown_m"][0]
+        .as_f64()
+        .unwrap();
+    assert!((travel - plan["travel_m"].as_f64().unwrap()).abs() < 1e-9, "{summary}");
+    assert!(
+        (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-9,
         "{summary}"
     );
     std::fs::remove_dir_all(&dir).ok();

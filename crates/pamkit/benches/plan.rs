@@ -211,6 +211,17 @@ fn bench(c: &mut Criterion) {
         found.evaluations
     );
     group.bench_function("stops_double_15_10cm", |b| b.iter(|| black_box(twice())));
+    let ahead = LandGoal::forward(0.2, None, 1.5);
+    let forward = || plan_landing(&stopped, &ahead, &LandSearch::default(), |_| true).expect("forward land search");
+    let found = forward();
+    println!(
+        "stops forward 0.20 m landing by 1.5 s: met {}, travel {:.4} m, at rest at {:.3} s, {} runs",
+        found.met,
+        found.result.flights[0].travel.map_or(f64::NAN, |t| t[0]),
+        found.result.end_time,
+        found.evaluations
+    );
+    group.bench_function("stops_forward_land_20cm", |b| b.iter(|| black_box(forward())));
     group.finish();
 }
 

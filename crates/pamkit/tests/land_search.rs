@@ -1,9 +1,12 @@
-//! The land goal and the double jump (issue 19), searched one flight at a time on the robot with
-//! stops (`models/jumping_stops.toml`): the push is bisected to the first flight's height, each
-//! catch leaves the earlier flights alone, the search stops once the goal is met, and what it
-//! finds is a real landing — upright, at rest, energy lost at every touchdown, air conserved.
+//! The land goal, the double jump and the forward jump that lands (issue 19), searched one stage
+//! at a time on the robot with stops (`models/jumping_stops.toml`): the push is bisected to the
+//! first flight's height (a forward push is swarmed to the travel), each catch leaves the earlier
+//! flights alone, the search stops once the goal is met, and what it finds is a real landing —
+//! upright, at rest, energy lost at every touchdown, air conserved.
 
-use pamkit::design::landing::{LandGoal, LandPlan, LandSearch, PUSH_SEAL, meets, plan_job, plan_landing, score};
+use pamkit::design::landing::{
+    FORWARD_WINDOW, LandGoal, LandPlan, LandSearch, PUSH_SEAL, Stage, meets, plan_job, plan_landing, score,
+};
 use pamkit::model::Robot;
 use pamkit::pneumatics::{ValveAction, ValveSchedule};
 use pamkit::sim::{EndCondition, EndReason, PreparedJump, Scenario, SimWorkspace, prepare, simulate};
@@ -112,7 +115,8 @@ fn an_out_of_reach_double_jump_is_not_met_and_returns_the_closest_run() {
     };
     let mut seen = Vec::new();
     let plan = plan_landing(&job, &goal, &small, |p| {
-        seen.push((p.catch, p.iteration));
+        seen.push((p.stage, p.iteration));
+        assert_eq!(p.kind, if p.stage == 1 { Stage::NextPush } else { Stage::Landing });
         true
     })
     .unwrap();
@@ -137,4 +141,47 @@ fn an_out_of_reach_double_jump_is_not_met_and_returns_the_closest_run() {
         ..goal
     };
     assert!(plan_landing(&job, &none, &small, |_| true).is_err());
+}
+
+#[test]
+fn a_forward_jump_travels_within_2_cm_and_lands_upright_at_rest() {
+    let job = stopped_job();
+    let goal = LandGoal::forward(0.2, None, 1.5);
+    let mut kinds = Vec::new();
+    let plan = plan_landing(&job, &goal, &LandSearch::default(), |p| {
+        kinds.push(p.kind);
+        true
+    })
+    .unwrap();
+    assert!(plan.met, "{:?} {:?}", plan.result.flights, plan.result.end);
+    let travel = plan.result.flights[0].travel.unwrap()[0];
+    assert!((travel - 0.2).abs() <= 0.02, "{travel}");
+    assert!(goal.travel_miss(&plan.result) <= goal.distance_tolerance);
+    assert_real_landing(&job, &plan);
+    // Upright and level: the torso's tilt at rest under 2° (assert_real_landing), not only high.
+    assert!(plan.result.end_time <= 1.5);
+    // The push stage came first, then the landing; the push's windows lie in their bounds, and
+    // each muscle has its own (the sides differ, or the robot would not travel).
+    assert_eq!(kinds.first(), Some(&Stage::Push));
+    assert_eq!(kinds.last(), Some(&Stage::Landing));
+    let n = job.robot.actuation.actuators.len();
+    assert_eq!(plan.design.len(), 2 * n + 3 * n);
+    for w in plan.design[..2 * n].chunks(2) {
+        assert!(w[0] >= FORWARD_WINDOW[0][0] && w[0] <= FORWARD_WINDOW[0][1], "{w:?}");
+        assert!(w[1] >= FORWARD_WINDOW[1][0] && w[1] <= FORWARD_WINDOW[1][1], "{w:?}");
+    }
+    let opens: Vec<f64> = plan.schedules.iter().map(|s| s.events()[0].time).collect();
+    assert!(opens.iter().any(|&t| (t - opens[0]).abs() > 1e-3), "{opens:?}");
+    // A forward jump lands once, and its distance must be a length.
+    let twice = LandGoal {
+        heights: vec![0.15, 0.1],
+        ..goal.clone()
+    };
+    assert!(plan_landing(&job, &twice, &LandSearch::default(), |_| true).is_err());
+    assert!(
+        plan_landing(&job, &LandGoal::forward(0.0, None, 1.5), &LandSearch::default(), |_| {
+            true
+        })
+        .is_err()
+    );
 }

@@ -47,7 +47,8 @@ pub struct PlanArgs {
     /// or `distance=0.2` (a forward jump's horizontal torso travel from its start to the first
     /// touchdown, world +x; negative toward −x; a forward jump may have a height goal too);
     /// or `land` / `land=1.5s` (with a height: a squat jump at rest and upright by that time,
-    /// default 1.5 s, searched by simulating candidate schedules to rest); or `second=0.1` (a
+    /// default 1.5 s; with a distance, a forward jump; searched by simulating candidate
+    /// schedules to rest); or `second=0.1` (a
     /// double jump's second flight height; at rest by the land deadline, default 3 s).
     /// Default: the scenario's `[plan]` table.
     #[arg(long, allow_hyphen_values = true)]
@@ -189,18 +190,23 @@ pub fn run(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
-/// `--goal land`: a squat jump (no other maneuver, no distance) searched to land by `rest_by` s.
+/// `--goal land`: a squat jump of the height goal, or with a distance goal a forward jump,
+/// searched to land by `rest_by` s.
 fn land(a: &PlanArgs, job: &pamkit::sim::PreparedJump, goals: &Goals, rest_by: f64, out: OutDir) -> Result<()> {
-    if let Some(m) = a.maneuver.as_deref().filter(|m| *m != "squat") {
-        bail!("--goal land: the land goal is planned for a squat jump, not --maneuver {m}");
+    let maneuver = a.maneuver.as_deref();
+    if let Some(m) = maneuver.filter(|m| !["squat", "forward"].contains(m)) {
+        bail!("--goal land: the land goal is planned for a squat or a forward jump, not --maneuver {m}");
     }
-    if goals.distance.is_some() {
-        bail!("--goal land: a land goal takes a height, not a distance");
-    }
-    let Some(height) = goals.height else {
-        bail!("--goal land: no target height: give --height (e.g. --height 0.15)");
+    let goal = match (goals.distance, goals.height) {
+        (Some(d), h) if maneuver != Some("squat") => LandGoal::forward(d, h, rest_by),
+        (Some(_), _) => bail!("--goal land: a distance is a forward jump's goal, not --maneuver squat's"),
+        (None, _) if maneuver == Some("forward") => {
+            bail!("--goal land: no distance for the forward jump: give --goal distance=0.2")
+        }
+        (None, Some(h)) => LandGoal::new(h, rest_by),
+        (None, None) => bail!("--goal land: no target height: give --height (e.g. --height 0.15)"),
     };
-    crate::commands::plan_land::run(job, LandGoal::new(height, rest_by), out)
+    crate::commands::plan_land::run(job, goal, out)
 }
 
 /// `--maneuver double-jump`: two flights of the height and second goals, at rest and upright

@@ -16,8 +16,8 @@ use std::time::Instant;
 /// the closest attempt is worth a look).
 pub fn run(job: &PreparedJump, goal: LandGoal, out: OutDir) -> Result<()> {
     let search = LandSearch::default();
-    let catches = goal.heights.len();
-    let pb = ProgressBar::new((catches * search.iterations) as u64);
+    let stages = goal.flights() + usize::from(goal.distance.is_some());
+    let pb = ProgressBar::new((stages * search.iterations) as u64);
     pb.set_style(
         ProgressStyle::with_template("searching {msg} [{bar:30}] {pos}/{len} swarm iterations at most")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -25,15 +25,13 @@ pub fn run(job: &PreparedJump, goal: LandGoal, out: OutDir) -> Result<()> {
     );
     let started = Instant::now();
     let plan = plan_landing(job, &goal, &search, |s| {
-        pb.set_position(((s.catch - 1) * search.iterations + s.iteration) as u64);
-        let what = if s.catch == s.catches {
-            "the landing"
-        } else {
-            "the next push"
-        };
+        pb.set_position(((s.stage - 1) * search.iterations + s.iteration) as u64);
         pb.set_message(format!(
-            "{what} ({} of {}), best score {:.3}",
-            s.catch, s.catches, s.best
+            "{} (stage {} of {}), best score {:.3}",
+            s.kind.name(),
+            s.stage,
+            s.stages,
+            s.best
         ));
         true
     });
@@ -58,10 +56,10 @@ fn named(job: &PreparedJump, plan: &LandPlan) -> Vec<(String, pamkit::pneumatics
 /// schedule.toml, plan.json and `landing/` (the best schedule's run, recorded).
 fn write(job: &PreparedJump, plan: &LandPlan, seconds: f64, out: &OutDir) -> Result<()> {
     let dir = out.dir();
-    let what = if plan.goal.heights.len() == 1 {
-        "--goal land"
-    } else {
-        "--maneuver double-jump"
+    let what = match (plan.goal.distance, plan.goal.heights.len()) {
+        (Some(_), _) => "--goal distance=… --goal land",
+        (None, 1) => "--goal land",
+        _ => "--maneuver double-jump",
     };
     let sched = schedule_toml(
         &format!(
@@ -110,12 +108,14 @@ fn summary(job: &PreparedJump, plan: &LandPlan, seconds: f64) -> String {
     s
 }
 
-/// The goal in words: "land plan for a 0.150 m jump" or "double-jump plan for 0.150 m then
-/// 0.100 m".
+/// The goal in words: "land plan for a 0.150 m jump", "double-jump plan for 0.150 m then
+/// 0.100 m" or "land plan for a 0.200 m forward jump".
 fn goal_text(g: &LandGoal) -> String {
     let heights: Vec<String> = g.heights.iter().map(|h| format!("{h:.3} m")).collect();
-    match g.heights.len() {
-        1 => format!("land plan for a {} jump", heights[0]),
+    match (g.distance, heights.len()) {
+        (Some(d), 0) => format!("land plan for a {d:.3} m forward jump"),
+        (Some(d), _) => format!("land plan for a {d:.3} m forward jump {} high", heights[0]),
+        (None, 1) => format!("land plan for a {} jump", heights[0]),
         _ => format!("double-jump plan for {}", heights.join(" then ")),
     }
 }
@@ -129,6 +129,14 @@ fn outcome(plan: &LandPlan) -> String {
         1 => format!("jumps {}", heights[0]),
         _ => format!("jumps {}", heights.join(", then ")),
     };
+    let travel = r
+        .flights
+        .first()
+        .and_then(|f| f.travel)
+        .filter(|_| plan.goal.distance.is_some())
+        .map_or(String::new(), |t| {
+            format!(", travels {:.3} m by its first touchdown", t[0])
+        });
     let end = match r.end {
         EndReason::Rest => "comes to rest",
         EndReason::Fell => "falls",
@@ -136,7 +144,7 @@ fn outcome(plan: &LandPlan) -> String {
         other => other.name(),
     };
     format!(
-        "{jump} ({} flight{}), then {end} at {:.3} s (torso {:.3} m high, tilted {:.1}°)",
+        "{jump} ({} flight{}){travel}, then {end} at {:.3} s (torso {:.3} m high, tilted {:.1}°)",
         r.flights.len(),
         if r.flights.len() == 1 { "" } else { "s" },
         r.end_time,
@@ -149,10 +157,12 @@ fn outcome(plan: &LandPlan) -> String {
 fn miss(plan: &LandPlan) -> String {
     let g = &plan.goal;
     let heights: Vec<String> = g.heights.iter().map(|h| format!("{h:.3} m")).collect();
+    let what = match g.distance {
+        Some(d) => format!("a {d:.3} m forward jump (± {:.0} mm)", g.distance_tolerance * 1e3),
+        None => format!("{} (each ± {:.0} mm)", heights.join(" then "), g.height_tolerance * 1e3),
+    };
     format!(
-        "no schedule found lands {} (each ± {:.0} mm) at rest and upright by {:.2} s; the closest {}",
-        heights.join(" then "),
-        g.height_tolerance * 1e3,
+        "no schedule found lands {what} at rest and upright by {:.2} s; the closest {}",
         g.rest_by,
         outcome(plan)
     )
