@@ -49,12 +49,15 @@ fn the_land_search_bisects_the_push_leaves_the_flight_alone_and_stops_once_met()
     assert!(meets(&goal, &plan.result, job.robot.standing_height));
     assert_eq!(plan.score, score(&goal, &plan.result, job.robot.standing_height));
     assert_real_landing(&job, &plan);
-    // It stopped once met, well short of the swarm's cap (81 runs on this machine).
+    // It stopped once met with still feet, well short of the swarm's cap (209 runs on this machine).
     assert!(
         plan.evaluations < 17 + search.particles * search.iterations / 4,
         "{}",
         plan.evaluations
     );
+    // The landing's swarm looked on for still feet: under 2 mm of slide in the whole run (1.54
+    // mm here; its first landing, in the first iteration, slid 11.8 mm).
+    assert!(plan.result.largest_slide() < 0.002, "{}", plan.result.largest_slide());
     // The push alone, run to its apex, jumps the goal's height: the bisection's 16 steps.
     let seal = plan.design[0];
     assert!(seal > PUSH_SEAL[0] && seal < PUSH_SEAL[1], "{seal}");

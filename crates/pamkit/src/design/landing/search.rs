@@ -14,7 +14,40 @@ use crate::sim::{EndCondition, JumpResult, PreparedJump, SimWorkspace, simulate}
 type GroupEvents = Vec<Vec<(f64, ValveAction)>>;
 
 /// The largest torso tilt at a forward jump's touchdown that its push may leave, rad (1°).
-const TOUCHDOWN_TILT: f64 = 0.017_453_292_519_943_295;
+const TOUCHDOWN_TILT: f64 = std::f64::consts::PI / 180.0;
+
+/// A landing whose feet slide less than this in the whole run ends its stage at once, m.
+const STILL_FEET: f64 = 0.002;
+
+/// Iterations the landing's swarm goes on after its best first meets the goal, looking for one
+/// whose feet slide less than [`STILL_FEET`].
+const LANDING_PATIENCE: usize = 5;
+
+/// How a stage's best run stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// Not yet there.
+    Short,
+    /// Meets the stage's goal; the stage may look a little longer for a better one.
+    Met,
+    /// Good enough to end the stage now.
+    Done,
+}
+
+/// One stage of the search: what it places and how it judges runs.
+struct StageSpec<'a> {
+    /// 1-based stage, and what it places.
+    stage: usize,
+    kind: Stage,
+    /// A design's valve events.
+    design: &'a (dyn Fn(&[f64]) -> GroupEvents + Sync),
+    /// Where its runs end.
+    end: EndCondition,
+    /// A run's score (lower is better).
+    objective: &'a (dyn Fn(&JumpResult) -> f64 + Sync),
+    /// A best run's verdict.
+    verdict: &'a (dyn Fn(&JumpResult) -> Verdict + Sync),
+}
 
 /// The job, how its muscles group, and the run's time limit.
 struct Runner<'a> {
@@ -44,28 +77,31 @@ impl Runner<'_> {
     }
 }
 
-/// One stage's swarm: `eval` scores a design, `done` says whether a run meets the stage's part
-/// of the goal (checked on each new best, which `design` turns into events); returns the best
-/// design, the runs it took and whether `on_iteration` stopped the search.
-#[allow(clippy::too_many_arguments)]
+/// One stage's swarm over `bounds`, of `stages` in all: it ends when a new best's verdict is
+/// [`Verdict::Done`], [`LANDING_PATIENCE`] iterations after the first [`Verdict::Met`], or when
+/// the swarm is spent. Returns the best design (the latest best that met the goal, if the
+/// final best does not), the runs it took and whether `on_iteration` stopped the search.
 fn swarm_stage(
     runner: &Runner<'_>,
     settings: &PsoSettings,
     bounds: &[Bound],
-    progress: (usize, usize, Stage),
-    design: &(dyn Fn(&[f64]) -> GroupEvents + Sync),
-    end: EndCondition,
-    objective: &(dyn Fn(&JumpResult) -> f64 + Sync),
-    done: &dyn Fn(&JumpResult) -> bool,
+    (spec, stages): (&StageSpec<'_>, usize),
     on_iteration: &mut dyn FnMut(&LandProgress) -> bool,
 ) -> Result<(Vec<f64>, usize, bool), LandError> {
     let job = runner.job;
-    let eval =
-        |w: &mut SimWorkspace, y: &[f64]| runner.run(w, &design(y), end).map_or(f64::INFINITY, |r| objective(&r));
+    let eval = |w: &mut SimWorkspace, y: &[f64]| {
+        runner
+            .run(w, &(spec.design)(y), spec.end)
+            .map_or(f64::INFINITY, |r| (spec.objective)(&r))
+    };
     let mut sw = SimWorkspace::new(&job.robot);
     let mut best_value = f64::INFINITY;
+    let mut met_at = None;
+    // The latest best that met the goal: a later best may score lower without meeting it
+    // (e.g. resting sooner with the height a little further off).
+    let mut kept: Option<Vec<f64>> = None;
+    let mut best_meets = false;
     let mut stopped = false;
-    let (stage, stages, kind) = progress;
     let state = pso_run(
         settings,
         bounds,
@@ -74,9 +110,9 @@ fn swarm_stage(
         &eval,
         |s: &PsoState| {
             let p = LandProgress {
-                stage,
+                stage: spec.stage,
                 stages,
-                kind,
+                kind: spec.kind,
                 iteration: s.iteration,
                 best: s.global_best_value,
             };
@@ -86,13 +122,30 @@ fn swarm_stage(
             }
             if s.global_best_value < best_value {
                 best_value = s.global_best_value;
-                let best = runner.run(&mut sw, &design(&s.best_design(bounds)), end);
-                return !best.is_ok_and(|r| done(&r));
+                let design = s.best_design(bounds);
+                let verdict = runner
+                    .run(&mut sw, &(spec.design)(&design), spec.end)
+                    .map_or(Verdict::Short, |r| (spec.verdict)(&r));
+                best_meets = verdict != Verdict::Short;
+                if best_meets {
+                    kept = Some(design);
+                }
+                match verdict {
+                    Verdict::Done => return false,
+                    Verdict::Met => {
+                        met_at.get_or_insert(s.iteration);
+                    }
+                    Verdict::Short => {}
+                }
             }
-            true
+            met_at.is_none_or(|at| s.iteration < at + LANDING_PATIENCE)
         },
     )?;
-    Ok((state.best_design(bounds), state.evaluations, stopped))
+    let best = match kept {
+        Some(design) if !best_meets => design,
+        _ => state.best_design(bounds),
+    };
+    Ok((best, state.evaluations, stopped))
 }
 
 /// Checks `goal`'s values: positive heights (at least one without a distance, at most one with
@@ -192,22 +245,22 @@ pub fn plan_landing(
                 _ => 50.0 + 10.0 * height.min(10.0),
             }
         };
+        // (A push scored on its slide too lands less often: 2 of seeds 1–7 instead of 6.)
         let push_done = |r: &JumpResult| {
-            goal.travel_miss(r) <= 0.25 * goal.distance_tolerance
+            let done = goal.travel_miss(r) <= 0.25 * goal.distance_tolerance
                 && flight_score(goal, r, 0) <= 0.5 * goal.height_tolerance
-                && r.end_tilt.abs() <= TOUCHDOWN_TILT
+                && r.end_tilt.abs() <= TOUCHDOWN_TILT;
+            if done { Verdict::Done } else { Verdict::Short }
         };
-        let (x, runs, halt) = swarm_stage(
-            &runner,
-            &settings,
-            &bounds,
-            (1, stages, Stage::Push),
-            &windows,
-            EndCondition::Landing,
-            &push_score,
-            &push_done,
-            &mut on_iteration,
-        )?;
+        let spec = StageSpec {
+            stage: 1,
+            kind: Stage::Push,
+            design: &windows,
+            end: EndCondition::Landing,
+            objective: &push_score,
+            verdict: &push_done,
+        };
+        let (x, runs, halt) = swarm_stage(&runner, &settings, &bounds, (&spec, stages), &mut on_iteration)?;
         evaluations += runs;
         stopped = halt;
         let events = windows(&x);
@@ -253,11 +306,17 @@ pub fn plan_landing(
         // The landing's catch need not place the flights closer than the earlier stages did.
         let reach = (0.5 * goal.height_tolerance).max(flight_score(goal, &result, catch - 1));
         let travel_reach = (0.5 * goal.distance_tolerance).max(goal.travel_miss(&result));
-        let done = |r: &JumpResult| {
+        let verdict = |r: &JumpResult| {
             if landing {
-                meets(goal, r, standing) && goal.miss(r) <= reach && goal.travel_miss(r) <= travel_reach
+                match meets(goal, r, standing) && goal.miss(r) <= reach && goal.travel_miss(r) <= travel_reach {
+                    true if r.largest_slide() < STILL_FEET => Verdict::Done,
+                    true => Verdict::Met,
+                    false => Verdict::Short,
+                }
+            } else if flight_score(goal, r, catch) <= 0.5 * goal.height_tolerance {
+                Verdict::Done
             } else {
-                flight_score(goal, r, catch) <= 0.5 * goal.height_tolerance
+                Verdict::Short
             }
         };
         let base = events.clone();
@@ -269,18 +328,15 @@ pub fn plan_landing(
                 .map(|(e, c)| with_catch(e, liftoff, c))
                 .collect()
         };
-        let kind = if landing { Stage::Landing } else { Stage::NextPush };
-        let (y, runs, halt) = swarm_stage(
-            &runner,
-            &settings,
-            &bounds,
-            (catch + usize::from(forward), stages, kind),
-            &extend,
-            EndCondition::Rest,
-            &objective,
-            &done,
-            &mut on_iteration,
-        )?;
+        let spec = StageSpec {
+            stage: catch + usize::from(forward),
+            kind: if landing { Stage::Landing } else { Stage::NextPush },
+            design: &extend,
+            end: EndCondition::Rest,
+            objective: &objective,
+            verdict: &verdict,
+        };
+        let (y, runs, halt) = swarm_stage(&runner, &settings, &bounds, (&spec, stages), &mut on_iteration)?;
         evaluations += runs;
         stopped = halt;
         design.extend(&y);
