@@ -1181,23 +1181,18 @@ fn a_plan_keeps_every_valve_window_of_the_scenario_and_writes_them_all() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-#[test]
-fn a_land_plan_on_the_stopped_robot_lands_by_its_deadline_as_simulate_runs_it() {
-    let dir = std::env::temp_dir().join(format!("pamkit-cli-land-{}", std::process::id()));
-    let out = dir.join("land");
-    let o = out.to_str().unwrap();
-    let run = pamkit(&[
-        "plan",
-        "--goal",
-        "land",
-        "--height",
-        "0.15",
-        "--actuation",
-        "builtin:jumping_stops",
-        "--out",
-        o,
-    ]);
-    let text = String::from_utf8_lossy(&run.stdout);
+/// `pamkit plan ARGS` on the stopped robot into a fresh folder named `name`, which must find
+/// its plan, then `pamkit simulate` of the schedule.toml it wrote, to rest by `limit`: the
+/// plan's stdout, its plan.json and the simulation's summary.json. The written schedule reads
+/// back to the same bits, so the simulation must land at the plan's own rest time.
+fn stopped_land_plan_resimulated(name: &str, args: &[&str], limit: &str) -> (String, Value, Value) {
+    let dir = std::env::temp_dir().join(format!("pamkit-cli-{name}-{}", std::process::id()));
+    let out = dir.join("plan");
+    let mut full = vec!["plan"];
+    full.extend_from_slice(args);
+    full.extend(["--actuation", "builtin:jumping_stops", "--out", out.to_str().unwrap()]);
+    let run = pamkit(&full);
+    let text = String::from_utf8_lossy(&run.stdout).to_string();
     assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
     assert!(
         text.contains("at rest and upright") && text.contains(": found"),
@@ -1205,125 +1200,7 @@ fn a_land_plan_on_the_stopped_robot_lands_by_its_deadline_as_simulate_runs_it() 
     );
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert_eq!(plan["met"], true, "{plan}");
-    let end = plan["end_s"].as_f64().unwrap();
-    assert!(end <= 1.5, "{plan}");
-    assert!((plan["jump_height_m"].as_f64().unwrap() - 0.15).abs() <= 0.01, "{plan}");
-    // The written schedule, run by `simulate` to rest, lands as the plan says.
-    let sched = out.join("schedule.toml");
-    let check = dir.join("check");
-    let sim = pamkit(&[
-        "simulate",
-        "--schedule",
-        sched.to_str().unwrap(),
-        "--actuation",
-        "builtin:jumping_stops",
-        "--end",
-        "rest",
-        "--time-limit",
-        "2s",
-        "--out",
-        check.to_str().unwrap(),
-    ]);
-    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
-    // schedule.toml writes each time in ms, which can round its last bit; the time the robot
-    // settles moves by microseconds then (5.7 µs on this machine).
-    assert!(
-        (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-3,
-        "{summary}"
-    );
     assert!(out.join("landing/animation.html").exists());
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn a_double_jump_on_the_stopped_robot_flies_twice_and_lands_as_simulate_runs_it() {
-    let dir = std::env::temp_dir().join(format!("pamkit-cli-double-{}", std::process::id()));
-    let out = dir.join("double");
-    let o = out.to_str().unwrap();
-    let run = pamkit(&[
-        "plan",
-        "--maneuver",
-        "double-jump",
-        "--goal",
-        "height=15cm",
-        "--goal",
-        "second=10cm",
-        "--actuation",
-        "builtin:jumping_stops",
-        "--out",
-        o,
-    ]);
-    let text = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
-    assert!(
-        text.contains("double-jump plan for 0.150 m then 0.100 m") && text.contains(": found"),
-        "{text}"
-    );
-    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
-    assert_eq!(plan["met"], true, "{plan}");
-    assert_eq!(plan["goal"]["kind"], "double-jump", "{plan}");
-    let flights = plan["flights"].as_array().unwrap();
-    for (f, h) in flights.iter().zip([0.15, 0.10]) {
-        assert!((f["jump_height_m"].as_f64().unwrap() - h).abs() <= 0.02, "{plan}");
-    }
-    let end = plan["end_s"].as_f64().unwrap();
-    assert!(end <= 3.0, "{plan}");
-    let sched = out.join("schedule.toml");
-    let check = dir.join("check");
-    let sim = pamkit(&[
-        "simulate",
-        "--schedule",
-        sched.to_str().unwrap(),
-        "--actuation",
-        "builtin:jumping_stops",
-        "--end",
-        "rest",
-        "--time-limit",
-        "3.5s",
-        "--out",
-        check.to_str().unwrap(),
-    ]);
-    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
-    assert!(summary["flights"].as_array().unwrap().len() >= 2, "{summary}");
-    assert!(
-        (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-3,
-        "{summary}"
-    );
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn a_forward_land_plan_on_the_stopped_robot_travels_and_lands_as_simulate_runs_it() {
-    let dir = std::env::temp_dir().join(format!("pamkit-cli-forward-land-{}", std::process::id()));
-    let out = dir.join("forward");
-    let o = out.to_str().unwrap();
-    let run = pamkit(&[
-        "plan",
-        "--goal",
-        "distance=20cm",
-        "--goal",
-        "land",
-        "--actuation",
-        "builtin:jumping_stops",
-        "--out",
-        o,
-    ]);
-    let text = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{text}{}", String::from_utf8_lossy(&run.stderr));
-    assert!(
-        text.contains("0.200 m forward jump") && text.contains("travels"),
-        "{text}"
-    );
-    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
-    assert_eq!(plan["met"], true, "{plan}");
-    assert_eq!(plan["goal"]["kind"], "forward", "{plan}");
-    assert!((plan["travel_m"].as_f64().unwrap() - 0.2).abs() <= 0.02, "{plan}");
-    let end = plan["end_s"].as_f64().unwrap();
-    assert!(end <= 1.5, "{plan}");
     let check = dir.join("check");
     let sim = pamkit(&[
         "simulate",
@@ -1334,20 +1211,63 @@ fn a_forward_land_plan_on_the_stopped_robot_travels_and_lands_as_simulate_runs_i
         "--end",
         "rest",
         "--time-limit",
-        "2s",
+        limit,
         "--out",
         check.to_str().unwrap(),
     ]);
     assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(check.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["landing"]["outcome"], "landed", "{summary}");
-    let travel = summary["flights"][0]["torso_travel_at_touchdown_m"][0]
-        .as_f64()
-        .unwrap();
-    assert!((travel - plan["travel_m"].as_f64().unwrap()).abs() < 1e-9, "{summary}");
+    let end = plan["end_s"].as_f64().unwrap();
     assert!(
         (summary["end_time_s"].as_f64().unwrap() - end).abs() < 1e-9,
         "{summary}"
     );
     std::fs::remove_dir_all(&dir).ok();
+    (text, plan, summary)
+}
+
+#[test]
+fn a_land_plan_on_the_stopped_robot_lands_by_its_deadline_as_simulate_runs_it() {
+    let (_, plan, _) = stopped_land_plan_resimulated("land", &["--goal", "land", "--height", "0.15"], "2s");
+    assert!(plan["end_s"].as_f64().unwrap() <= 1.5, "{plan}");
+    assert!((plan["jump_height_m"].as_f64().unwrap() - 0.15).abs() <= 0.01, "{plan}");
+}
+
+#[test]
+fn a_double_jump_on_the_stopped_robot_flies_twice_and_lands_as_simulate_runs_it() {
+    let args = [
+        "--maneuver",
+        "double-jump",
+        "--goal",
+        "height=15cm",
+        "--goal",
+        "second=10cm",
+    ];
+    let (text, plan, summary) = stopped_land_plan_resimulated("double", &args, "3.5s");
+    assert!(text.contains("double-jump plan for 0.150 m then 0.100 m"), "{text}");
+    assert_eq!(plan["goal"]["kind"], "double-jump", "{plan}");
+    let flights = plan["flights"].as_array().unwrap();
+    for (f, h) in flights.iter().zip([0.15, 0.10]) {
+        assert!((f["jump_height_m"].as_f64().unwrap() - h).abs() <= 0.02, "{plan}");
+    }
+    assert!(plan["end_s"].as_f64().unwrap() <= 3.0, "{plan}");
+    assert!(summary["flights"].as_array().unwrap().len() >= 2, "{summary}");
+}
+
+#[test]
+fn a_forward_land_plan_on_the_stopped_robot_travels_and_lands_as_simulate_runs_it() {
+    let (text, plan, summary) =
+        stopped_land_plan_resimulated("forward-land", &["--goal", "distance=20cm", "--goal", "land"], "2s");
+    assert!(
+        text.contains("0.200 m forward jump") && text.contains("travels"),
+        "{text}"
+    );
+    assert_eq!(plan["goal"]["kind"], "forward", "{plan}");
+    assert!((plan["travel_m"].as_f64().unwrap() - 0.2).abs() <= 0.02, "{plan}");
+    assert!(plan["end_s"].as_f64().unwrap() <= 1.5, "{plan}");
+    let travel = summary["flights"][0]["torso_travel_at_touchdown_m"][0]
+        .as_f64()
+        .unwrap();
+    assert!((travel - plan["travel_m"].as_f64().unwrap()).abs() < 1e-9, "{summary}");
 }
