@@ -1,6 +1,6 @@
-//! `pamkit.plan_land`: a squat jump of a target height — or, with `second`, a double jump — at
-//! rest and upright by a deadline, searched by simulation as `pamkit plan --goal land` and
-//! `--maneuver double-jump` do (`pamkit::design::landing`).
+//! `pamkit.plan_land`: a squat jump of a target height — or, with `second`, a double jump; with
+//! `distance`, a forward jump — at rest and upright by a deadline, searched by simulation as
+//! `pamkit plan --goal land` and `--maneuver double-jump` do (`pamkit::design::landing`).
 
 use crate::errors;
 use crate::robot::Robot;
@@ -76,9 +76,9 @@ impl LandPlan {
 /// a forward jump whose torso travels that far by its touchdown (and jumps `height` if given):
 /// the push (its seal time bisected to the first flight; a forward push's windows swarmed),
 /// then per flight the swarm of thesis §6.2 (`particles` × at most `iterations`) over a vent,
-/// re-inflation and seal per joint group, each candidate simulated to rest. Releases the GIL while it runs. With `strict` (default) a missed goal
-/// raises `pamkit.SolverError` naming the closest run; otherwise the plan is returned with
-/// `.met` False.
+/// re-inflation and seal per joint group, each candidate simulated to rest. Releases the GIL
+/// while it runs. With `strict` (default) a missed goal raises `pamkit.SolverError` naming the
+/// closest run; otherwise the plan is returned with `.met` False.
 ///
 /// >>> p = pamkit.plan_land(pamkit.Robot.builtin("jumping_stops"), height=0.15)
 #[pyfunction]

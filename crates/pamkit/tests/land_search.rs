@@ -34,6 +34,15 @@ fn assert_real_landing(job: &PreparedJump, plan: &LandPlan) {
     assert!(r.impacts.iter().all(|i| i.energy_lost >= 0.0), "{:?}", r.impacts);
     let (start, end) = r.air_mass;
     assert!((end - start).abs() < 1e-9 * start, "{start} → {end}");
+    // Every valve is sealed by the time the robot is at rest: nothing moves it afterwards.
+    for s in &plan.schedules {
+        let last = s.events().last().unwrap();
+        assert!(
+            last.action == ValveAction::Seal && last.time <= r.end_time,
+            "{:?}",
+            s.events()
+        );
+    }
     let again = plan_job(job, plan);
     let rerun = simulate(&again, &mut SimWorkspace::new(&again.robot), false).unwrap();
     assert_eq!((rerun.end, rerun.end_time), (r.end, r.end_time));
@@ -49,7 +58,8 @@ fn the_land_search_bisects_the_push_leaves_the_flight_alone_and_stops_once_met()
     assert!(meets(&goal, &plan.result, job.robot.standing_height));
     assert_eq!(plan.score, score(&goal, &plan.result, job.robot.standing_height));
     assert_real_landing(&job, &plan);
-    // It stopped once met with still feet, well short of the swarm's cap (209 runs on this machine).
+    // It stopped once met with still feet, well short of the swarm's cap (210 runs on this
+    // machine, the sealed schedule's check included).
     assert!(
         plan.evaluations < 17 + search.particles * search.iterations / 4,
         "{}",
@@ -126,7 +136,10 @@ fn an_out_of_reach_double_jump_is_not_met_and_returns_the_closest_run() {
     assert!(!plan.met);
     // No early stop: both catches ran their three iterations, in order.
     assert_eq!(seen, [(1, 1), (1, 2), (1, 3), (2, 1), (2, 2), (2, 3)]);
-    assert_eq!(plan.evaluations, 16 + 1 + 2 * 12 * 3);
+    // The push's bisection and run, both swarms in full, and — the closest run being at rest —
+    // its sealed schedule's run.
+    let sealed = usize::from(plan.result.end == EndReason::Rest);
+    assert_eq!(plan.evaluations, 16 + 1 + 2 * 12 * 3 + sealed);
     // The closest run's second flight falls short of 0.6 m, and the miss says by how much.
     assert!(goal.miss(&plan.result) > 0.3, "{:?}", plan.result.flights);
     // A callback that says stop ends the search after that iteration.
@@ -137,7 +150,8 @@ fn an_out_of_reach_double_jump_is_not_met_and_returns_the_closest_run() {
     })
     .unwrap();
     assert_eq!(calls, 1);
-    assert_eq!(stopped.evaluations, 16 + 1 + 12);
+    let sealed = usize::from(stopped.result.end == EndReason::Rest);
+    assert_eq!(stopped.evaluations, 16 + 1 + 12 + sealed);
     assert!(plan_landing(&job, &LandGoal::double(0.15, f64::NAN, 3.0), &small, |_| true).is_err());
     let none = LandGoal {
         heights: vec![],

@@ -1,7 +1,8 @@
-//! `pamkit plan --goal land` and `--maneuver double-jump`: a squat jump of the target height, or
-//! two flights of the target heights, at rest and upright by a deadline, searched by simulation
-//! ([`pamkit::design::landing`]; the factor graph plans only to the apex), written as
-//! schedule.toml, plan.json and the run (`landing/`).
+//! `pamkit plan --goal land` and `--maneuver double-jump`: a squat jump of the target height,
+//! two flights of the target heights, or (with a distance goal) a forward jump, at rest and
+//! upright by a deadline, searched by simulation ([`pamkit::design::landing`]; the factor graph
+//! plans only to the apex or the touchdown), written as schedule.toml, plan.json and the run
+//! (`landing/`).
 
 use crate::commands::simulate::write_run;
 use crate::output::{OutDir, write_atomic, write_json};

@@ -294,10 +294,11 @@ pub fn meets(goal: &LandGoal, r: &JumpResult, standing: f64) -> bool {
 }
 
 /// The search's score of run `r` (lower is better): at rest and upright after the goal's
-/// flights, `10·(miss + travel miss) + 0.5·t_rest + 10·(t_rest − deadline)⁺` ([`LandGoal::miss`],
-/// [`LandGoal::travel_miss`]; m and s as numbers); otherwise by how far it got — 1010 + 10·(flights short) + 100·(0.1 m − jump)⁺
-/// short of the flights or without a touchdown after one, 110 + 10·(time left) after a fall,
-/// 20 + 10·(upright − torso)⁺ while still moving, 15 + 10·(upright − torso) at rest collapsed.
+/// flights, `10·(miss + travel miss) + 0.5·t_rest + 10·(t_rest − deadline)⁺`
+/// ([`LandGoal::miss`], [`LandGoal::travel_miss`]; m and s as numbers); otherwise by how far it
+/// got — 1010 + 10·(flights short) + 100·(0.1 m − jump)⁺ short of the flights or without a
+/// touchdown after one, 110 + 10·(time left) after a fall, 20 + 10·(upright − torso)⁺ while
+/// still moving, 15 + 10·(upright − torso) at rest collapsed.
 pub fn score(goal: &LandGoal, r: &JumpResult, standing: f64) -> f64 {
     let up = goal.upright * standing;
     let short = goal.flights().saturating_sub(r.flights.len());
@@ -361,6 +362,22 @@ mod tests {
         assert_eq!(flight_score(&goal, &flown(&[0.16]), 1), 11.0);
         // Short of the goal's flights scores above every landing.
         assert!(score(&goal, &flown(&[0.15]), 1.1) >= 1010.0);
+    }
+
+    #[test]
+    fn the_travel_miss_is_along_x_at_the_first_touchdown() {
+        let ahead = LandGoal::forward(0.2, None, 1.5);
+        let mut r = flown(&[0.25, -0.01]);
+        assert_eq!(ahead.travel_miss(&r), f64::INFINITY, "no touchdown, no travel");
+        r.flights[0].travel = Some([0.185, 0.3]);
+        r.flights[1].travel = Some([0.2, 0.0]);
+        assert!((ahead.travel_miss(&r) - 0.015).abs() < 1e-15);
+        // Toward −x, and a jump in place, which has no travel to miss.
+        assert!((LandGoal::forward(-0.185, None, 1.5).travel_miss(&r) - 0.37).abs() < 1e-15);
+        assert_eq!(LandGoal::new(0.15, 1.5).travel_miss(&r), 0.0);
+        // Without a height goal a forward jump needs one flight, and misses no height.
+        assert_eq!((ahead.flights(), ahead.miss(&r)), (1, 0.0));
+        assert_eq!(ahead.miss(&flown(&[])), f64::INFINITY);
     }
 
     #[test]

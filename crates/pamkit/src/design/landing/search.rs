@@ -8,7 +8,7 @@ use super::{
 };
 use crate::design::pso::{Bound, PsoSettings, PsoState, pso_run};
 use crate::pneumatics::{ValveAction, ValveSchedule};
-use crate::sim::{EndCondition, JumpResult, PreparedJump, SimWorkspace, simulate};
+use crate::sim::{EndCondition, EndReason, JumpResult, PreparedJump, SimWorkspace, simulate};
 
 /// Each group's valve events, in time order.
 type GroupEvents = Vec<Vec<(f64, ValveAction)>>;
@@ -148,6 +148,16 @@ fn swarm_stage(
     Ok((best, state.evaluations, stopped))
 }
 
+/// `events` up to time `t`, s, with the valve sealed there if it was still open (inflating or
+/// venting).
+fn sealed_by(events: &[(f64, ValveAction)], t: f64) -> Vec<(f64, ValveAction)> {
+    let mut kept: Vec<(f64, ValveAction)> = events.iter().copied().filter(|e| e.0 < t).collect();
+    if kept.last().is_some_and(|e| e.1 != ValveAction::Seal) {
+        kept.push((t, ValveAction::Seal));
+    }
+    kept
+}
+
 /// Checks `goal`'s values: positive heights (at least one without a distance, at most one with
 /// it), a non-zero finite distance, a positive deadline.
 fn check(goal: &LandGoal) -> Result<(), LandError> {
@@ -186,8 +196,10 @@ fn check(goal: &LandGoal) -> Result<(), LandError> {
 ///   others; for a forward jump every muscle) — by the swarm: the next flight's push, or, for
 ///   the last flight, the landing.
 ///
-/// A catch whose best run makes no further flight ends the search there. `on_iteration` runs
-/// after each swarm iteration and returns false to stop the search.
+/// A catch whose best run makes no further flight ends the search there. If the best run comes
+/// to rest, every valve still open then is sealed at the rest time and the schedule run once
+/// more (the plan's run). `on_iteration` runs after each swarm iteration and returns false to
+/// stop the search.
 pub fn plan_landing(
     job: &PreparedJump,
     goal: &LandGoal,
@@ -343,6 +355,13 @@ pub fn plan_landing(
         events = extend(&y);
         result = runner.run(&mut sw, &events, EndCondition::Rest)?;
     }
+    // At rest, every valve seals: the search's run ended there, so a valve still inflating or
+    // venting after it would move the robot where no candidate was simulated.
+    if result.end == EndReason::Rest {
+        events = events.iter().map(|e| sealed_by(e, result.end_time)).collect();
+        result = runner.run(&mut sw, &events, EndCondition::Rest)?;
+        evaluations += 1;
+    }
     let best = runner.job_with(&events, EndCondition::Rest)?;
     Ok(LandPlan {
         goal: goal.clone(),
@@ -353,4 +372,26 @@ pub fn plan_landing(
         result,
         evaluations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ValveAction::{Inflate, Seal, Vent};
+
+    #[test]
+    fn a_valve_open_at_rest_is_sealed_there_and_later_events_dropped() {
+        let events = [(0.0, Inflate), (0.06, Seal), (0.3, Vent), (0.4, Inflate), (0.9, Seal)];
+        assert_eq!(
+            sealed_by(&events, 0.8),
+            [(0.0, Inflate), (0.06, Seal), (0.3, Vent), (0.4, Inflate), (0.8, Seal)]
+        );
+        assert_eq!(
+            sealed_by(&events, 0.35),
+            [(0.0, Inflate), (0.06, Seal), (0.3, Vent), (0.35, Seal)]
+        );
+        // Sealed already: nothing to add; every event before the rest: unchanged.
+        assert_eq!(sealed_by(&events, 0.2), [(0.0, Inflate), (0.06, Seal)]);
+        assert_eq!(sealed_by(&events, 1.0), events);
+    }
 }
