@@ -6,7 +6,7 @@ use crate::errors;
 use crate::robot::Robot;
 use crate::scenario::Scenario;
 use pamkit::design::landing::{LandGoal, LandSearch, OVERRUN, land_json, plan_landing};
-use pamkit::units::{self, Dimension};
+use pamkit::units::Dimension;
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -183,14 +183,10 @@ fn heights_text(heights: &[f64], sep: &str) -> String {
     h.join(sep)
 }
 
-/// A quantity argument `name` of dimension `dim`: SI, or a string with a unit.
+/// A positive quantity argument `name` of dimension `dim`: SI, or a string with a unit
+/// ([`crate::robot::quantity`]).
 fn quantity(name: &str, v: &Bound<'_, PyAny>, dim: Dimension) -> PyResult<f64> {
-    let x = if let Ok(s) = v.extract::<String>() {
-        units::parse(&s, dim).map_err(|e| errors::unit(format!("{name}: {s:?}: {e}")))?
-    } else {
-        v.extract::<f64>()
-            .map_err(|_| errors::input(format!("{name}: expected {} or a string with a unit", dim.si_unit())))?
-    };
+    let x = crate::robot::quantity(name, v, dim, None)?;
     if x > 0.0 && x.is_finite() {
         Ok(x)
     } else {

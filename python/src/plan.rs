@@ -10,7 +10,7 @@ use pamkit::plan::jump::maneuver::{Maneuver, with_maneuver};
 use pamkit::plan::jump::outputs::plan_json;
 use pamkit::plan::jump::solve::{plan_jump_with_progress, planner_lm};
 use pamkit::pneumatics::ValveAction;
-use pamkit::units::{self, Dimension};
+use pamkit::units::Dimension;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
@@ -264,12 +264,7 @@ pub fn plan(
     })
 }
 
-/// A length argument `name`: metres, or a string with a unit.
+/// A length argument `name`: metres, or a string with a unit ([`crate::robot::quantity`]).
 pub(crate) fn length(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    if let Ok(s) = v.extract::<String>() {
-        units::parse(&s, Dimension::Length).map_err(|e| errors::unit(format!("{name}: {s:?}: {e}")))
-    } else {
-        v.extract::<f64>()
-            .map_err(|_| errors::input(format!("{name}: expected metres or a string with a unit")))
-    }
+    crate::robot::quantity(name, v, Dimension::Length, None)
 }
