@@ -220,7 +220,8 @@ pub struct LandPlan {
     pub met: bool,
     /// Its score ([`score`]; lower is better).
     pub score: f64,
-    /// Runs simulated.
+    /// Runs scored: the push's bisection, the swarms' candidates, and the runs between stages
+    /// (each stage also runs each new best once more to judge it; those are not counted).
     pub evaluations: usize,
 }
 
